@@ -1,0 +1,176 @@
+"""Seed 000's three per-sample checks, each written once (design notes §3, §5).
+
+Every margin is a function of the design, one humerus orientation ``R_H``
+(through its first and third columns), the IK mode and the model parameters,
+and is evaluated on numpy arrays or CasADi symbols through :mod:`exoopt.ops`.
+
+Geometry (radians). With ``c = z0 . z2`` the middle axis is
+``z1 = a z0 + b z2 + s k (z0 x z2)``, where ``a``, ``b`` solve
+``z0 . z1 = cos a1`` and ``z1 . z2 = cos a2``, ``k = sqrt((1 - a^2 - b^2 - 2abc)/(1 - c^2))``
+and ``s = -1`` in mode 1 (``theta2`` in (0, pi)) and ``+1`` in mode 2, because
+``z1 . (z0 x z2) = -sin a1 sin a2 sin theta2``. ``J = [z0 z1 z2]`` has the
+Gram matrix ``J^T J`` with unit diagonal and off-diagonals ``cos a1``,
+``cos a2``, ``c``, so ``sigma_min(J)`` depends on ``c`` alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import casadi as ca
+import numpy as np
+
+from exoopt.constraints.core import Constraint, ConstraintSet
+from exoopt.exo.collision import CollisionModel
+from exoopt.ops import CASADI, NUMPY, Ops
+from exoopt.spherical import angle_between, arc_distance, normalized
+
+#: Collision check points in order: joint axes and link mid-points.
+CHECK_POINTS = ("z0", "z1", "z2", "m01", "m12")
+
+
+@dataclass
+class ExoGeometry:
+    """Per-sample geometry of one design (vectors ``(3, ...)`` numpy or ``3x1`` CasADi)."""
+
+    a1: Any
+    a2: Any
+    z0: Any
+    z1: Any
+    z2: Any
+    m01: Any
+    m12: Any
+    elbow: Any
+    c: Any
+    eps: float
+    collision: CollisionModel
+
+    def point(self, name: str) -> Any:
+        return getattr(self, name)
+
+
+def exo_geometry(
+    design: Any,
+    col1: Any,
+    col3: Any,
+    mode: int,
+    eps: float,
+    collision: CollisionModel,
+    ops: Ops = NUMPY,
+) -> ExoGeometry:
+    """Geometry of design ``design`` at humerus orientations with columns ``col1``, ``col3``.
+
+    Parameters
+    ----------
+    design : sequence of 5
+        ``a0x, a0y, a1, a2, a3`` (rad), numbers or symbols.
+    col1, col3 : ``(3, n)`` arrays or ``3x1`` symbols
+        First and third columns of ``R_H`` (torso frame).
+    mode : {1, 2}
+    eps : float
+        Singularity threshold on ``sigma_min(J)``.
+    """
+    if mode not in (1, 2):
+        raise ValueError(f"mode {mode} must be 1 or 2")
+    a0x, a0y, a1, a2, a3 = (design[i] for i in range(5))
+    z0 = ops.vec(ops.sin(a0y), -ops.sin(a0x) * ops.cos(a0y), ops.cos(a0x) * ops.cos(a0y))
+    if ops.name == "numpy":
+        z0 = np.asarray(z0).reshape((3,) + (1,) * (np.ndim(col1) - 1)) * np.ones_like(col1)
+    z2 = ops.cos(a3) * col1 + ops.sin(a3) * col3
+    elbow = -col3
+    c = ops.minimum(ops.maximum(ops.dot(z0, z2), -1.0), 1.0)
+    c1, c2 = ops.cos(a1), ops.cos(a2)
+    one_m_c2 = ops.maximum(1.0 - c * c, 1e-300)
+    a = (c1 - c * c2) / one_m_c2
+    b = (c2 - c * c1) / one_m_c2
+    k = ops.sqrt(ops.maximum(1.0 - a * a - b * b - 2.0 * a * b * c, 0.0) / one_m_c2)
+    s = -1.0 if mode == 1 else 1.0
+    z1 = a * z0 + b * z2 + (s * k) * ops.cross(z0, z2)
+    return ExoGeometry(
+        a1=a1,
+        a2=a2,
+        z0=z0,
+        z1=z1,
+        z2=z2,
+        m01=normalized(z0 + z1, ops),
+        m12=normalized(z1 + z2, ops),
+        elbow=elbow,
+        c=c,
+        eps=eps,
+        collision=collision,
+    )
+
+
+def reach_margin(g: ExoGeometry, ops: Ops) -> Any:
+    """Eq. (5): ``min(acos(c) - |a1 - a2|, a1 + a2 - acos(c))`` (rad); reachable when > 0."""
+    ang = ops.acos(g.c)
+    return ops.minimum(ang - ops.fabs(g.a1 - g.a2), g.a1 + g.a2 - ang)
+
+
+def sigma_min_from_gram(p: Any, q: Any, r: Any, ops: Ops = NUMPY) -> Any:
+    """Smallest singular value of a matrix of unit columns whose Gram matrix has
+    off-diagonals ``p, q, r``.
+
+    ``J^T J = I + M`` with ``M`` zero on the diagonal; the eigenvalues of ``M`` solve
+    ``mu^3 - P mu - Q = 0`` with ``P = p^2 + q^2 + r^2`` and ``Q = 2 p q r``; the
+    smallest is ``-2 sqrt(P/3) cos(acos(x)/3 - pi/3)`` with ``x = (3Q/2P) sqrt(3/P)``.
+    """
+    P = p * p + q * q + r * r
+    Pm = ops.maximum(P, 1e-300)
+    x = ops.minimum(ops.maximum(1.5 * (2.0 * p * q * r) / Pm * ops.sqrt(3.0 / Pm), -1.0), 1.0)
+    mu = -2.0 * ops.sqrt(P / 3.0) * ops.cos(ops.acos(x) / 3.0 - np.pi / 3.0)
+    return ops.sqrt(ops.maximum(1.0 + mu, 0.0))
+
+
+def singularity_margin(g: ExoGeometry, ops: Ops) -> Any:
+    """Eq. (8): ``sigma_min(J) - eps``; nonsingular when > 0."""
+    return sigma_min_from_gram(ops.cos(g.a1), ops.cos(g.a2), g.c, ops) - g.eps
+
+
+def _arm_margin(point: str):
+    def margin(g: ExoGeometry, ops: Ops) -> Any:
+        return angle_between(g.point(point), g.elbow, ops) - g.collision.arm_radius
+
+    margin.__doc__ = f"Angle (rad) from {point} to the elbow direction, less the arm radius."
+    return margin
+
+
+def _torso_margin(point: str):
+    def margin(g: ExoGeometry, ops: Ops) -> Any:
+        m = g.collision
+        return arc_distance(g.point(point), m.torso_a, m.torso_b, ops) - m.torso_radius
+
+    margin.__doc__ = f"Angular distance (rad) from {point} to the torso arc, less the torso radius."
+    return margin
+
+
+def default_constraints(collision: bool = True) -> ConstraintSet:
+    """Seed 000's checks in the order of exclusive counting: reach, collision, singularity."""
+    items = [Constraint("reach", "reach", reach_margin, "rad", strict=True, description="eq. (5)")]
+    if collision:
+        for p in CHECK_POINTS:
+            items.append(Constraint(f"arm_clearance_{p}", "collision", _arm_margin(p), "rad", description="eq. (6), upper arm"))
+        for p in CHECK_POINTS:
+            items.append(Constraint(f"torso_clearance_{p}", "collision", _torso_margin(p), "rad", description="eq. (6), torso"))
+    items.append(Constraint("singularity", "singularity", singularity_margin, "1", strict=True, description="eq. (8)"))
+    return ConstraintSet(items)
+
+
+def margins_function(
+    mode: int,
+    eps: float,
+    collision: CollisionModel = CollisionModel(),
+    constraints: ConstraintSet | None = None,
+) -> ca.Function:
+    """CasADi function ``(design[5], col1[3], col3[3]) -> margins[m]`` of the symbolic definitions.
+
+    The outputs follow ``constraints.names``; design angles in radians.
+    """
+    cs = constraints if constraints is not None else default_constraints(collision.enabled)
+    d = ca.SX.sym("design", 5)
+    c1 = ca.SX.sym("col1", 3)
+    c3 = ca.SX.sym("col3", 3)
+    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI)
+    out = ca.vertcat(*[c.evaluate(geo, CASADI) for c in cs])
+    return ca.Function("exo_margins", [d, c1, c3], [out], ["design", "col1", "col3"], ["margins"])

@@ -1,0 +1,162 @@
+"""Fast counting kernel for seed 000's built-in checks (numba).
+
+This is a second form of the definitions in :mod:`exoopt.constraints.exo`, not a
+second definition: each test below is the sign of the corresponding symbolic
+margin rewritten without inverse trigonometry, and ``tests/constraints`` checks
+that both forms classify random samples and designs identically.
+
+- reach, ``|a1-a2| < acos c < a1+a2``  <=>  ``cos(a1+a2) < c < cos|a1-a2|``
+  (the upper angle bound always holds when ``a1+a2 >= pi``);
+- arm clearance, ``angle(p, e) >= r``  <=>  ``p . e <= cos r``;
+- torso clearance: inside the arc's lune ``|p . n| >= sin r``, else
+  ``max(p . a, p . b) <= cos r``; mid-points are unnormalised with the
+  constant norms ``|z0+z1| = sqrt(2+2cos a1)``, ``|z1+z2| = sqrt(2+2cos a2)``;
+- singularity, ``sigma_min(J) > eps``  <=>  ``J^T J - eps^2 I`` positive
+  definite, by Sylvester's criterion on its leading minors.
+
+Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.exo.collision import CollisionModel
+from exoopt.spherical import arc_frame
+
+#: Length of the per-design parameter vector built by :func:`design_vector`.
+N_PARAMS = 34
+REACHED, UNREACHABLE, COLLIDING, SINGULAR = 0, 1, 2, 3
+
+
+def design_vector(design_rad: NDArray[np.float64], mode: int, eps: float, collision: CollisionModel) -> NDArray[np.float64]:
+    """Precomputed per-design constants for the kernel, shape ``(N_PARAMS,)``."""
+    a0x, a0y, a1, a2, a3 = (float(v) for v in design_rad)
+    v = np.zeros(N_PARAMS)
+    z0 = np.array([math.sin(a0y), -math.sin(a0x) * math.cos(a0y), math.cos(a0x) * math.cos(a0y)])
+    v[0:3] = z0
+    v[3], v[4] = math.cos(a3), math.sin(a3)
+    v[5] = math.cos(a1 + a2) if a1 + a2 < math.pi else -2.0
+    v[6] = math.cos(abs(a1 - a2))
+    v[7], v[8] = math.cos(a1), math.cos(a2)
+    v[9] = -1.0 if mode == 1 else 1.0
+    v[10] = 1.0 / math.sqrt(2.0 + 2.0 * math.cos(a1))
+    v[11] = 1.0 / math.sqrt(2.0 + 2.0 * math.cos(a2))
+    e = 1.0 - eps * eps
+    v[12] = e
+    # design-constant leading minors of J^T J - eps^2 I
+    v[13] = 1.0 if (e > 0.0 and e * e - v[7] * v[7] > 0.0) else 0.0
+    if collision.enabled:
+        v[14] = 1.0
+        v[15] = math.cos(collision.arm_radius)
+        v[16] = math.sin(collision.torso_radius)
+        v[17] = math.cos(collision.torso_radius)
+        n, ta, tb = arc_frame(collision.torso_a, collision.torso_b)
+        v[18:21] = collision.torso_a
+        v[21:24] = collision.torso_b
+        v[24:27] = n
+        v[27:30] = ta
+        v[30:33] = tb
+        v[33] = 1.0 if _torso_hits(v[0], v[1], v[2], v) else 0.0
+    return v
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _torso_hits(px, py, pz, v):
+    pta = px * v[27] + py * v[28] + pz * v[29]
+    ptb = px * v[30] + py * v[31] + pz * v[32]
+    if pta >= 0.0 and ptb >= 0.0:
+        return abs(px * v[24] + py * v[25] + pz * v[26]) < v[16]
+    pa = px * v[18] + py * v[19] + pz * v[20]
+    pb = px * v[21] + py * v[22] + pz * v[23]
+    return max(pa, pb) > v[17]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def classify_sample(v, x1, y1, w1, x3, y3, w3):
+    """Code (0-3) of one sample with ``R_H`` columns ``(x1, y1, w1)``, ``(x3, y3, w3)``."""
+    z0x, z0y, z0z = v[0], v[1], v[2]
+    z2x = v[3] * x1 + v[4] * x3
+    z2y = v[3] * y1 + v[4] * y3
+    z2z = v[3] * w1 + v[4] * w3
+    c = z0x * z2x + z0y * z2y + z0z * z2z
+    if not (c > v[5] and c < v[6]):
+        return UNREACHABLE
+    if v[14] != 0.0:
+        one = max(1.0 - c * c, 1e-300)
+        a = (v[7] - c * v[8]) / one
+        b = (v[8] - c * v[7]) / one
+        kk = 1.0 - a * a - b * b - 2.0 * a * b * c
+        k = v[9] * math.sqrt(max(kk, 0.0) / one)
+        wx = z0y * z2z - z0z * z2y
+        wy = z0z * z2x - z0x * z2z
+        wz = z0x * z2y - z0y * z2x
+        z1x = a * z0x + b * z2x + k * wx
+        z1y = a * z0y + b * z2y + k * wy
+        z1z = a * z0z + b * z2z + k * wz
+        ex, ey, ez = -x3, -y3, -w3
+        ca = v[15]
+        if z0x * ex + z0y * ey + z0z * ez > ca:
+            return COLLIDING
+        if z1x * ex + z1y * ey + z1z * ez > ca:
+            return COLLIDING
+        if z2x * ex + z2y * ey + z2z * ez > ca:
+            return COLLIDING
+        m1x, m1y, m1z = (z0x + z1x) * v[10], (z0y + z1y) * v[10], (z0z + z1z) * v[10]
+        if m1x * ex + m1y * ey + m1z * ez > ca:
+            return COLLIDING
+        m2x, m2y, m2z = (z1x + z2x) * v[11], (z1y + z2y) * v[11], (z1z + z2z) * v[11]
+        if m2x * ex + m2y * ey + m2z * ez > ca:
+            return COLLIDING
+        if v[33] != 0.0:  # z0 inside the torso region: a per-design constant
+            return COLLIDING
+        if _torso_hits(z1x, z1y, z1z, v) or _torso_hits(z2x, z2y, z2z, v):
+            return COLLIDING
+        if _torso_hits(m1x, m1y, m1z, v) or _torso_hits(m2x, m2y, m2z, v):
+            return COLLIDING
+    if v[13] == 0.0:
+        return SINGULAR
+    e = v[12]
+    p, q = v[7], v[8]
+    det = e * e * e + 2.0 * p * q * c - e * (p * p + q * q + c * c)
+    if not det > 0.0:
+        return SINGULAR
+    return REACHED
+
+
+@numba.njit(cache=True)
+def count_design(v, cols):
+    """Exclusive counts ``[reached, unreachable, colliding, singular]`` of one design.
+
+    ``cols`` is ``(6, n)``: rows ``x1, y1, w1, x3, y3, w3`` of ``R_H``'s columns 1 and 3.
+    """
+    out = np.zeros(4, np.int64)
+    n = cols.shape[1]
+    for i in range(n):
+        out[classify_sample(v, cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i])] += 1
+    return out
+
+
+@numba.njit(cache=True)
+def classify_design(v, cols):
+    """Per-sample codes (0-3) of one design, shape ``(n,)``."""
+    n = cols.shape[1]
+    out = np.empty(n, np.int8)
+    for i in range(n):
+        out[i] = classify_sample(v, cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i])
+    return out
+
+
+@numba.njit(cache=True, parallel=True)
+def count_designs(V, cols):
+    """Counts for many designs: ``V`` is ``(m, N_PARAMS)``; returns ``(m, 4)``."""
+    m = V.shape[0]
+    out = np.zeros((m, 4), np.int64)
+    for j in numba.prange(m):
+        out[j] = count_design(V[j], cols)
+    return out
+

@@ -1,0 +1,21 @@
+"""Sets of rotations in SO(3): repulsion, super-Fibonacci and uniform random."""
+
+from exoopt.sampling.so3 import (
+    RotationSet,
+    covering_radius,
+    mean_nearest_neighbour_angle,
+    random_rotations,
+    repulsion_rotations,
+    rotation_set,
+    super_fibonacci_rotations,
+)
+
+__all__ = [
+    "RotationSet",
+    "covering_radius",
+    "mean_nearest_neighbour_angle",
+    "random_rotations",
+    "repulsion_rotations",
+    "rotation_set",
+    "super_fibonacci_rotations",
+]

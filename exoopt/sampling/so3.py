@@ -1,0 +1,195 @@
+"""Rotation sample sets on the quaternion hemisphere.
+
+All sets are returned as unit quaternions ``(w, x, y, z)`` with ``w >= 0``,
+shape ``(n, 4)``. Distances between rotations are rotation angles
+``2 acos |q1 . q2|`` (rad), so ``q`` and ``-q`` count as one rotation.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import cKDTree
+
+from exoopt.fileio import atomic_write
+from exoopt.rotations import canonical_quaternions
+
+Array = NDArray[np.float64]
+
+#: Version of the repulsion algorithm; part of the cache key.
+REPULSION_VERSION = 1
+#: Methods accepted by :func:`rotation_set`.
+METHODS = ("repulsion", "super-fibonacci", "random")
+
+
+def _chord_to_angle(d: Array) -> Array:
+    """Rotation angle (rad) from the chord length between unit quaternions."""
+    return 4.0 * np.arcsin(np.clip(d / 2.0, 0.0, 1.0))
+
+
+def _tree(q: Array) -> cKDTree:
+    """KD-tree over ``q`` and ``-q`` so that antipodes are one rotation."""
+    return cKDTree(np.vstack([q, -q]))
+
+
+def random_rotations(n: int, seed: int = 0) -> Array:
+    """``n`` uniformly distributed rotations (normalised Gaussian 4-vectors).
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+    """
+    rng = np.random.default_rng(seed)
+    q = rng.standard_normal((n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return canonical_quaternions(q)
+
+
+def super_fibonacci_rotations(n: int) -> Array:
+    """Deterministic low-dispersion set of ``n`` rotations (Alexa, CVPR 2022).
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+    """
+    phi = np.sqrt(2.0)
+    psi = 1.533751168755204288118041
+    s = np.arange(n) + 0.5
+    t = s / n
+    r = np.sqrt(t)
+    big_r = np.sqrt(1.0 - t)
+    alpha = 2.0 * np.pi * s / phi
+    beta = 2.0 * np.pi * s / psi
+    q = np.stack([r * np.sin(alpha), r * np.cos(alpha), big_r * np.sin(beta), big_r * np.cos(beta)], 1)
+    return canonical_quaternions(q)
+
+
+def repulsion_rotations(
+    n: int, seed: int = 0, iterations: int = 60, neighbours: int = 16
+) -> Array:
+    """Evenly spread rotations by mutual repulsion on the quaternion hemisphere.
+
+    Seed 000 §2: random unit quaternions are repelled from each other while kept on
+    the unit 3-sphere. Each point is pushed by its ``neighbours`` nearest points
+    among the set and its antipodes (so ``q`` and ``-q`` repel as one rotation)
+    with an inverse-square force, projected onto the tangent space; the step
+    shrinks over the iterations.
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+    """
+    q = random_rotations(n, seed)
+    k = min(neighbours, 2 * n - 1)
+    # mean spacing on S^3 of 2n points (antipodes included): volume 2 pi^2
+    spacing = (2.0 * np.pi**2 / (2 * n)) ** (1.0 / 3.0)
+    for it in range(iterations):
+        pts = np.vstack([q, -q])
+        tree = cKDTree(pts)
+        dist, idx = tree.query(q, k=k + 1)
+        dist, idx = dist[:, 1:], idx[:, 1:]
+        diff = q[:, None, :] - pts[idx]
+        w = 1.0 / np.maximum(dist, 1e-12) ** 3
+        force = np.sum(diff * w[..., None], axis=1)
+        force -= np.sum(force * q, axis=1, keepdims=True) * q
+        norm = np.linalg.norm(force, axis=1, keepdims=True)
+        step = 0.25 * spacing * (1.0 - it / iterations)
+        q = q + step * force / np.maximum(norm, 1e-300)
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return canonical_quaternions(q)
+
+
+def mean_nearest_neighbour_angle(q: Array) -> float:
+    """Mean rotation angle (rad) from each rotation to its nearest other one."""
+    q = np.asarray(q, float)
+    d, _ = _tree(q).query(q, k=2)
+    return float(np.mean(_chord_to_angle(d[:, 1])))
+
+
+def covering_radius(q: Array, n_probe: int = 200_000, seed: int = 12345) -> float:
+    """Estimated covering radius (rad): the largest distance from a random rotation to the set.
+
+    A lower bound that converges from below as ``n_probe`` grows.
+    """
+    d, _ = _tree(np.asarray(q, float)).query(random_rotations(n_probe, seed), k=1)
+    return float(np.max(_chord_to_angle(d)))
+
+
+def cache_dir() -> Path:
+    """Directory for cached sample sets: ``$EXOOPT_CACHE_DIR`` or ``~/.cache/exoopt``."""
+    env = os.environ.get("EXOOPT_CACHE_DIR")
+    return Path(env) if env else Path.home() / ".cache" / "exoopt"
+
+
+@dataclass(frozen=True)
+class RotationSet:
+    """A named set of rotations with its quality figures.
+
+    Attributes
+    ----------
+    quaternions : ndarray, shape (n, 4)
+        Unit quaternions ``(w, x, y, z)``, ``w >= 0``.
+    method : str
+        One of :data:`METHODS` or ``"file"``.
+    """
+
+    quaternions: Array
+    method: str
+    seed: int | None = None
+
+    @property
+    def n(self) -> int:
+        return int(self.quaternions.shape[0])
+
+    def mean_nearest_neighbour_angle_deg(self) -> float:
+        """Mean nearest-neighbour rotation angle in degrees."""
+        return float(np.degrees(mean_nearest_neighbour_angle(self.quaternions)))
+
+    def covering_radius_deg(self, n_probe: int = 200_000) -> float:
+        """Estimated covering radius in degrees (see :func:`covering_radius`)."""
+        return float(np.degrees(covering_radius(self.quaternions, n_probe)))
+
+
+def rotation_set(
+    method: str = "repulsion", n: int = 30_000, seed: int = 0, use_cache: bool = True
+) -> RotationSet:
+    """Build (or load from the on-disk cache) a rotation set.
+
+    Parameters
+    ----------
+    method : {"repulsion", "super-fibonacci", "random"}
+    n : int
+        Number of rotations, at least 2.
+    seed : int
+        Seed of the random start (ignored by ``"super-fibonacci"``).
+    use_cache : bool
+        Cache slow sets (repulsion) under :func:`cache_dir`, keyed by their parameters.
+    """
+    if method not in METHODS:
+        raise ValueError(f"unknown sample method {method!r}; choose one of {', '.join(METHODS)}")
+    if n < 2:
+        raise ValueError(f"sample count {n} must be at least 2")
+    if method == "super-fibonacci":
+        return RotationSet(super_fibonacci_rotations(n), method)
+    if method == "random":
+        return RotationSet(random_rotations(n, seed), method, seed)
+    key = hashlib.sha256(f"repulsion-v{REPULSION_VERSION}-n{n}-seed{seed}".encode()).hexdigest()[:16]
+    path = cache_dir() / f"so3-repulsion-{n}-{seed}-{key}.npy"
+    if use_cache and path.exists():
+        try:
+            q = np.load(path)
+            if q.shape == (n, 4):
+                return RotationSet(q, method, seed)
+        except (OSError, ValueError):
+            pass
+    q = repulsion_rotations(n, seed)
+    if use_cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_write(path, "wb") as fh:
+            np.save(fh, q)
+    return RotationSet(q, method, seed)
