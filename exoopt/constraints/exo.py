@@ -103,9 +103,17 @@ def exo_geometry(
 
 
 def reach_margin(g: ExoGeometry, ops: Ops) -> Any:
-    """Eq. (5): ``min(acos(c) - |a1 - a2|, a1 + a2 - acos(c))`` (rad); reachable when > 0."""
+    """Eq. (5): ``min(acos(c) - |a1 - a2|, min(a1 + a2, 2 pi - a1 - a2) - acos(c))`` (rad); reachable when > 0.
+
+    ``z0 . z2 = cos a1 cos a2 - sin a1 sin a2 cos theta2`` spans
+    ``[cos(a1 + a2), cos(a1 - a2)]``, so the largest reachable angle is
+    ``a1 + a2`` only while ``a1 + a2 <= pi``; beyond, it is ``2 pi - a1 - a2``.
+    Eq. (5) as printed omits this second bound; the two agree on every design
+    with ``a1 + a2 <= 180 deg`` (all published designs).
+    """
     ang = ops.acos(g.c)
-    return ops.minimum(ang - ops.fabs(g.a1 - g.a2), g.a1 + g.a2 - ang)
+    s = g.a1 + g.a2
+    return ops.minimum(ang - ops.fabs(g.a1 - g.a2), ops.minimum(s, 2.0 * np.pi - s) - ang)
 
 
 def sigma_min_from_gram(p: Any, q: Any, r: Any, ops: Ops = NUMPY) -> Any:

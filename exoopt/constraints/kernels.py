@@ -5,8 +5,7 @@ second definition: each test below is the sign of the corresponding symbolic
 margin rewritten without inverse trigonometry, and ``tests/constraints`` checks
 that both forms classify random samples and designs identically.
 
-- reach, ``|a1-a2| < acos c < a1+a2``  <=>  ``cos(a1+a2) < c < cos|a1-a2|``
-  (the upper angle bound always holds when ``a1+a2 >= pi``);
+- reach, ``|a1-a2| < acos c < min(a1+a2, 2 pi-a1-a2)``  <=>  ``cos(a1+a2) < c < cos|a1-a2|``;
 - arm clearance, ``angle(p, e) >= r``  <=>  ``p . e <= cos r``;
 - torso clearance: inside the arc's lune ``|p . n| >= sin r``, else
   ``max(p . a, p . b) <= cos r``; mid-points are unnormalised with the
@@ -40,7 +39,7 @@ def design_vector(design_rad: NDArray[np.float64], mode: int, eps: float, collis
     z0 = np.array([math.sin(a0y), -math.sin(a0x) * math.cos(a0y), math.cos(a0x) * math.cos(a0y)])
     v[0:3] = z0
     v[3], v[4] = math.cos(a3), math.sin(a3)
-    v[5] = math.cos(a1 + a2) if a1 + a2 < math.pi else -2.0
+    v[5] = math.cos(a1 + a2)
     v[6] = math.cos(abs(a1 - a2))
     v[7], v[8] = math.cos(a1), math.cos(a2)
     v[9] = -1.0 if mode == 1 else 1.0

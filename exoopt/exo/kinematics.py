@@ -82,7 +82,9 @@ def inverse_kinematics(design: Design, R_H: ArrayLike, mode: int) -> tuple[Array
     theta : ndarray, shape (..., 3)
         ``theta1, theta2, theta3`` in ``(-pi, pi]`` (rad); meaningless where not reachable.
     reachable : ndarray of bool, shape (...)
-        Eq. (5): ``|a1 - a2| < acos(z0 . z2) < a1 + a2``.
+        Eq. (5): ``|a1 - a2| < acos(z0 . z2) < min(a1 + a2, 2 pi - a1 - a2)`` (the
+        second upper bound matters only when ``a1 + a2 > pi``; see
+        :func:`exoopt.constraints.exo.reach_margin`).
     """
     if mode not in (1, 2):
         raise ValueError(f"mode {mode} must be 1 or 2")
@@ -93,7 +95,7 @@ def inverse_kinematics(design: Design, R_H: ArrayLike, mode: int) -> tuple[Array
     z2 = R @ np.array([np.cos(a3), 0.0, np.sin(a3)])
     c = np.clip(z2 @ z0, -1.0, 1.0)
     ang = np.arccos(c)
-    reachable = (abs(a1 - a2) < ang) & (ang < a1 + a2)
+    reachable = (abs(a1 - a2) < ang) & (ang < min(a1 + a2, 2.0 * np.pi - a1 - a2))
     cos_t2 = np.clip((np.cos(a1) * np.cos(a2) - c) / (np.sin(a1) * np.sin(a2)), -1.0, 1.0)
     t2 = np.arccos(cos_t2) * (1.0 if mode == 1 else -1.0)
     # z2 in frame 0 is Rz(t1) Rx(a1) w, with w = z2 in frame 1

@@ -1,0 +1,5 @@
+import sys
+
+from exoopt.cli import main
+
+sys.exit(main())

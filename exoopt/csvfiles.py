@@ -1,0 +1,81 @@
+"""Reading and writing the CSV files of the command line (degrees at the surface)."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.fileio import atomic_write
+
+Array = NDArray[np.float64]
+
+
+class InputError(ValueError):
+    """Bad user input; the message names the offending value."""
+
+
+def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) -> Array:
+    """Read the named numeric ``columns`` of a CSV file with a header.
+
+    Returns
+    -------
+    ndarray, shape (rows, len(columns))
+
+    Raises
+    ------
+    InputError
+        Unreadable or empty file, a missing column, a non-numeric, NaN or infinite cell.
+    """
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+        raise InputError(f"cannot read {what} file {str(path)!r}: {reason}") from None
+    rows = [r for r in rows if any(cell.strip() for cell in r)]
+    if not rows:
+        raise InputError(f"{what} file {str(path)!r} is empty")
+    header = [h.strip().lower() for h in rows[0]]
+    idx = []
+    for col in columns:
+        if col not in header:
+            raise InputError(f"{what} file {str(path)!r} has no column {col!r} (header: {','.join(header)}; need {','.join(columns)})")
+        idx.append(header.index(col))
+    body = rows[1:]
+    if not body:
+        raise InputError(f"{what} file {str(path)!r} has a header but no rows")
+    out = np.empty((len(body), len(columns)))
+    for r, row in enumerate(body):
+        line = r + 2
+        for j, (col, i) in enumerate(zip(columns, idx, strict=True)):
+            cell = row[i].strip() if i < len(row) else ""
+            try:
+                v = float(cell)
+            except ValueError:
+                raise InputError(f"{what} file {str(path)!r} line {line}: {col}={cell!r} is not a number") from None
+            if not math.isfinite(v):
+                raise InputError(f"{what} file {str(path)!r} line {line}: {col}={cell} is not finite")
+            out[r, j] = v
+    return out
+
+
+def read_quaternions(path: str | os.PathLike[str]) -> Array:
+    """Quaternions ``(n, 4)`` from a CSV with columns ``w,x,y,z`` (scalar first); zero rows rejected."""
+    q = read_table(path, ("w", "x", "y", "z"), "samples")
+    zero = np.flatnonzero(np.linalg.norm(q, axis=1) == 0.0)
+    if zero.size:
+        raise InputError(f"samples file {str(path)!r} line {zero[0] + 2}: zero quaternion (0,0,0,0) is not a rotation")
+    return q
+
+
+def write_csv(path: str | os.PathLike[str], header: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
+    """Write a CSV atomically (complete file or none)."""
+    with atomic_write(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)

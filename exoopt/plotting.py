@@ -1,0 +1,65 @@
+"""Pictures (top floor: nothing in the numerics imports this module)."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from exoopt.fileio import atomic_write
+
+#: Outcome colours of the ROM map.
+COLOURS = {0: ("#1a9850", "reached"), 1: ("#9e9e9e", "unreachable"), 2: ("#e66101", "colliding"), 3: ("#5e3c99", "singular")}
+
+
+def lambert_lateral(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lambert azimuthal equal-area projection centred on the lateral direction (+x).
+
+    ``e`` is ``(n, 3)`` unit elbow directions in the torso frame; returns plot
+    coordinates with anterior (+y) to the right and superior (+z) up. The disc
+    has radius 2; its rim is the medial direction (-x).
+    """
+    k = np.sqrt(2.0 / np.maximum(1.0 + e[:, 0], 1e-12))
+    return k * e[:, 1], k * e[:, 2]
+
+
+def plot_rom_map(samples, ps, result, path: str | os.PathLike[str]) -> None:
+    """Draw the elbow directions of the human-feasible task samples coloured by outcome."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    act = samples.active
+    e = -samples.R[act][:, :, 2]
+    x, y = lambert_lateral(e)
+    code = ps.code[act]
+    fig, ax = plt.subplots(figsize=(7.2, 7.2), dpi=110)
+    for c, (col, label) in COLOURS.items():
+        m = code == c
+        ax.scatter(x[m], y[m], s=5, c=col, alpha=0.6, linewidths=0, label=f"{label} ({int(m.sum())})")
+    t = np.linspace(0, 2 * np.pi, 361)
+    for ang in (30, 60, 90, 120, 150):
+        r = 2.0 * np.sin(np.radians(ang) / 2.0)
+        ax.plot(r * np.cos(t), r * np.sin(t), color="0.85", lw=0.6, zorder=0)
+        ax.text(r * np.cos(np.radians(60)), r * np.sin(np.radians(60)), f"{ang}°", color="0.6", fontsize=7)
+    ax.plot(2 * np.cos(t), 2 * np.sin(t), color="0.5", lw=0.8)
+    for lab, (px, py) in {"anterior": (1.45, 0), "posterior": (-1.45, 0), "superior": (0, 1.45), "inferior": (0, -1.45)}.items():
+        ax.annotate(lab, (px, py), color="0.4", fontsize=8, ha="center", va="center")
+    ax.set_aspect("equal")
+    ax.set_xlim(-2.1, 2.1)
+    ax.set_ylim(-2.1, 2.1)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    d = result.design_deg
+    ax.set_title(
+        f"ROM {result.rom_percent:.2f} %  (mode {result.mode}, ε {result.eps:g}, task {result.task})\n"
+        f"design a0x {d['a0x']:g}°, a0y {d['a0y']:g}°, a1 {d['a1']:g}°, a2 {d['a2']:g}°, a3 {d['a3']:g}°\n"
+        "elbow direction, equal-area projection centred laterally (rings: angle from lateral)",
+        fontsize=9,
+    )
+    ax.legend(loc="lower left", fontsize=8, markerscale=3, frameon=False)
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png")
+    plt.close(fig)

@@ -1,0 +1,9 @@
+import pytest
+
+from exoopt.evaluate import SampleSet
+
+
+@pytest.fixture(scope="session")
+def default_samples() -> SampleSet:
+    """The built-in 30,000-rotation repulsion set (cached on disk after the first build)."""
+    return SampleSet.default()

@@ -1,0 +1,96 @@
+import casadi as ca
+import numpy as np
+import pytest
+
+from exoopt.human import HumerusTorsoModel, ShoulderLimits, human_feasibility, humerus_angles, humerus_matrix, joint_limit_margins
+from exoopt.ops import CASADI
+from exoopt.rotations import matrix_from_quaternion, rot_y
+from exoopt.sampling import random_rotations
+
+D = np.radians
+
+
+def test_identity_is_feasible():
+    f = human_feasibility(np.eye(3)[None])
+    assert f.feasible.tolist() == [True]
+    s1, _ = humerus_angles(np.eye(3))
+    np.testing.assert_allclose(s1, 0.0, atol=1e-15)
+
+
+def test_abduction_by_hand():
+    # arm raised sideways by 90 deg: elbow points laterally (+x)
+    R = humerus_matrix(D(90), 0.0, 0.0)
+    np.testing.assert_allclose(-R[:, 2], [1, 0, 0], atol=1e-15)
+    assert human_feasibility(R[None]).feasible[0]
+    # 175 deg of abduction exceeds phi_AM = 170 deg; the second solution has phi_F = 180 deg,
+    # above phi_FM - phi_A/6
+    R = rot_y(D(-175))
+    s1, s2 = humerus_angles(R)
+    np.testing.assert_allclose(s1, [D(175), 0, 0], atol=1e-12)
+    assert s2[1] == pytest.approx(np.pi)
+    assert not human_feasibility(R[None]).feasible[0]
+
+
+def test_eq1_margins_by_hand():
+    # phi_A = 90, phi_F = 90 deg (radians inside): rotation bounds
+    a = f = np.pi / 2
+    g = joint_limit_margins(a, f, 0.0)
+    lo = D(-90) + 7 / 9 * a - f / 9 + 4 / (9 * np.pi) * a * f
+    hi = D(60) + 4 / 9 * a - 5 / 9 * f + 10 / (9 * np.pi) * a * f
+    np.testing.assert_allclose(g, [a - D(-10), D(170) - a, f - (D(-60) + a / 3), D(170) - a / 6 - f, -lo, hi])
+
+
+def test_ik_round_trip_both_solutions():
+    rng = np.random.default_rng(11)
+    n = 2000
+    ang = np.stack([rng.uniform(-np.pi, np.pi, n), rng.uniform(-np.pi / 2, np.pi / 2, n), rng.uniform(-np.pi, np.pi, n)])
+    R = humerus_matrix(*ang)
+    s1, s2 = humerus_angles(R)
+    np.testing.assert_allclose(s1, ang, atol=1e-9)
+    np.testing.assert_allclose(humerus_matrix(*s2), R, atol=1e-12)
+
+
+def test_margins_symbolic_equals_numeric():
+    rng = np.random.default_rng(12)
+    x = ca.SX.sym("x", 3)
+    lim = ShoulderLimits(-5, 150, -40, 160, -80, 70)
+    f = ca.Function("g", [x], [ca.vertcat(*joint_limit_margins(x[0], x[1], x[2], lim, CASADI))])
+    for _ in range(50):
+        v = rng.uniform(-3, 3, 3)
+        np.testing.assert_allclose(f(v).full().ravel(), joint_limit_margins(*v, lim), atol=1e-12)
+
+
+def test_uniform_share_near_published():
+    # design notes: 17.36 % of uniform rotations inside eq. (1); binomial sd here 0.12 points
+    R = matrix_from_quaternion(random_rotations(100_000, seed=21))
+    share = 100 * human_feasibility(R, torso=HumerusTorsoModel(enabled=False)).feasible.mean()
+    assert share == pytest.approx(17.36, abs=0.4)
+
+
+def test_default_set_psi_h(default_samples):
+    # paper: 5,227 of 30,000 (17.42 %); our set and model: within 2 % of it
+    assert default_samples.n_human == pytest.approx(5227, rel=0.02)
+    assert 0 < default_samples.human.n_torso_collision < 0.01 * default_samples.n_human
+
+
+def test_impaired_limits_shrink_rom():
+    R = matrix_from_quaternion(random_rotations(20_000, seed=2))
+    healthy = human_feasibility(R).feasible
+    impaired = human_feasibility(R, ShoulderLimits(phi_AM_deg=90.0, phi_FM_deg=90.0)).feasible
+    assert impaired.sum() < 0.8 * healthy.sum()
+    assert not np.any(impaired & ~healthy)
+
+
+def test_torso_check_switch_and_count():
+    R = humerus_matrix(D(-10), 0.0, 0.0)[None]  # 10 deg adduction at the side: elbow medial
+    on = human_feasibility(R)
+    off = human_feasibility(R, torso=HumerusTorsoModel(enabled=False))
+    assert on.within_limits[0] and off.feasible[0]
+    assert not on.feasible[0] and on.n_torso_collision == 1
+
+
+def test_bad_limits():
+    with pytest.raises(ValueError, match="phi_Am_deg=10"):
+        ShoulderLimits(phi_Am_deg=10, phi_AM_deg=5)
+    with pytest.raises(ValueError, match="not finite"):
+        ShoulderLimits(phi_Rm_deg=float("nan"))

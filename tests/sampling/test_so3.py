@@ -1,0 +1,82 @@
+import numpy as np
+import pytest
+
+from exoopt.sampling import (
+    covering_radius,
+    mean_nearest_neighbour_angle,
+    random_rotations,
+    repulsion_rotations,
+    rotation_set,
+    super_fibonacci_rotations,
+)
+from exoopt.sampling.so3 import _tree
+
+
+@pytest.mark.parametrize("fn", [lambda n: random_rotations(n, 5), super_fibonacci_rotations, lambda n: repulsion_rotations(n, 2, 20)])
+def test_sets_are_unit_hemisphere_quaternions(fn):
+    q = fn(600)
+    assert q.shape == (600, 4)
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
+    assert np.all(q[:, 0] >= 0)
+
+
+def _nn_angles(q):
+    d, _ = _tree(q).query(q, k=2)
+    return 4 * np.arcsin(d[:, 1] / 2)
+
+
+def test_repulsion_spreads_better_than_random():
+    q0 = random_rotations(2000, seed=7)
+    q1 = repulsion_rotations(2000, seed=7)
+    a0, a1 = _nn_angles(q0), _nn_angles(q1)
+    assert a1.min() > 3 * a0.min()
+    assert a1.std() / a1.mean() < 0.5 * a0.std() / a0.mean()
+    assert covering_radius(q1, 20000, 1) < covering_radius(q0, 20000, 1)
+
+
+def test_repulsion_treats_antipodes_as_one_rotation():
+    # no two rotations of the set may coincide, including q versus -p
+    q = repulsion_rotations(1000, seed=4)
+    assert _nn_angles(q).min() > np.radians(5.0)
+
+
+def test_nearest_neighbour_of_known_pair():
+    a = 0.3
+    q = np.array([[1.0, 0, 0, 0], [np.cos(a / 2), np.sin(a / 2), 0, 0], [0, 0, 0, 1.0]])
+    nn = mean_nearest_neighbour_angle(q)
+    # neighbours: 0.3, 0.3, and the third is pi from the first, pi - ... from the second
+    d13 = 2 * np.arccos(abs(q[1] @ q[2]))
+    assert nn == pytest.approx((0.3 + 0.3 + min(np.pi, d13)) / 3)
+
+
+def test_super_fibonacci_covers_better_than_random():
+    assert covering_radius(super_fibonacci_rotations(3000), 20000, 2) < covering_radius(random_rotations(3000, 1), 20000, 2)
+
+
+def test_cache_round_trip(tmp_path, monkeypatch):
+    monkeypatch.setenv("EXOOPT_CACHE_DIR", str(tmp_path))
+    a = rotation_set("repulsion", 300, seed=9)
+    files = list(tmp_path.glob("*.npy"))
+    assert len(files) == 1
+    b = rotation_set("repulsion", 300, seed=9)
+    np.testing.assert_array_equal(a.quaternions, b.quaternions)
+    c = rotation_set("repulsion", 300, seed=10)
+    assert len(list(tmp_path.glob("*.npy"))) == 2
+    assert not np.array_equal(a.quaternions, c.quaternions)
+
+
+def test_default_set_quality(default_samples):
+    q = default_samples.quaternions
+    assert q.shape == (30000, 4)
+    nn = np.degrees(mean_nearest_neighbour_angle(q))
+    cov = np.degrees(covering_radius(q, 50000))
+    # a set of 30,000 rotations cannot have a covering radius below about 5.5 deg
+    assert 6.0 < nn < 8.0
+    assert cov < 9.0
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="unknown sample method 'hopf'"):
+        rotation_set("hopf", 10)
+    with pytest.raises(ValueError, match="at least 2"):
+        rotation_set("random", 1)

@@ -1,0 +1,48 @@
+import numpy as np
+
+from exoopt.rotations import (
+    canonical_quaternions,
+    matrix_from_quaternion,
+    normalize_quaternions,
+    quaternion_from_matrix,
+    rot_x,
+    rot_y,
+    rot_z,
+    rotation_angle_between,
+)
+from exoopt.sampling import random_rotations
+
+
+def test_elementary_rotations_by_hand():
+    np.testing.assert_allclose(rot_x(np.pi / 2) @ [0, 1, 0], [0, 0, 1], atol=1e-15)
+    np.testing.assert_allclose(rot_y(np.pi / 2) @ [0, 0, 1], [1, 0, 0], atol=1e-15)
+    np.testing.assert_allclose(rot_z(np.pi / 2) @ [1, 0, 0], [0, 1, 0], atol=1e-15)
+
+
+def test_quaternion_matrix_round_trip():
+    rng = np.random.default_rng(1)
+    q = canonical_quaternions(rng.standard_normal((500, 4)))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    R = matrix_from_quaternion(q)
+    np.testing.assert_allclose(R @ np.swapaxes(R, 1, 2), np.broadcast_to(np.eye(3), R.shape), atol=1e-12)
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+    np.testing.assert_allclose(quaternion_from_matrix(R), q, atol=1e-9)
+
+
+def test_quaternion_of_x_rotation_is_scalar_first():
+    a = 0.7
+    q = np.array([np.cos(a / 2), np.sin(a / 2), 0, 0])
+    np.testing.assert_allclose(matrix_from_quaternion(q), rot_x(a), atol=1e-15)
+
+
+def test_normalise_reports_changes():
+    q, changed = normalize_quaternions([[2.0, 0, 0, 0], [1.0, 0, 0, 0]])
+    np.testing.assert_allclose(q, [[1, 0, 0, 0], [1, 0, 0, 0]])
+    assert changed.tolist() == [True, False]
+
+
+def test_rotation_angle_treats_antipodes_as_one():
+    q = random_rotations(10, seed=3)
+    np.testing.assert_allclose(rotation_angle_between(q, -q), 0.0, atol=1e-7)
+    q2 = np.array([np.cos(0.25), np.sin(0.25), 0, 0])
+    np.testing.assert_allclose(rotation_angle_between([1, 0, 0, 0], q2), 0.5)
