@@ -1,0 +1,125 @@
+"""The symbolic definitions, their numpy evaluation and the counting kernel agree."""
+
+import numpy as np
+import pytest
+
+from exoopt.constraints import Constraint, default_constraints, exo_geometry, margins_function, sigma_min_from_gram
+from exoopt.constraints.kernels import classify_design, count_design, design_vector
+from exoopt.exo import CollisionModel, Design, inverse_kinematics, jacobian
+from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
+from exoopt.exo.kinematics import joint_axes
+from exoopt.rotations import matrix_from_quaternion
+from exoopt.sampling import random_rotations
+
+
+def random_design(rng) -> Design:
+    return Design.from_degrees([rng.uniform(*BOUNDS_DEG[n]) for n in PARAMETER_NAMES])
+
+
+def random_collision(rng) -> CollisionModel:
+    a, b = rng.standard_normal((2, 3))
+    return CollisionModel(rng.uniform(20, 70), tuple(a), tuple(b), rng.uniform(5, 50))
+
+
+def cols(R):
+    return R[:, :, 0].T, R[:, :, 2].T
+
+
+def test_sigma_min_closed_form_against_svd():
+    rng = np.random.default_rng(1)
+    J = rng.standard_normal((5000, 3, 3))
+    J /= np.linalg.norm(J, axis=1, keepdims=True)
+    G = np.swapaxes(J, 1, 2) @ J
+    s = sigma_min_from_gram(G[:, 0, 1], G[:, 1, 2], G[:, 0, 2])
+    np.testing.assert_allclose(s, np.linalg.svd(J, compute_uv=False)[:, -1], atol=1e-7)
+    # orthonormal columns and rank-deficient by hand
+    assert sigma_min_from_gram(0.0, 0.0, 0.0) == pytest.approx(1.0)
+    assert sigma_min_from_gram(1.0, 1.0, 1.0) == pytest.approx(0.0, abs=1e-7)
+
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_geometry_matches_kinematics(mode):
+    rng = np.random.default_rng(10 + mode)
+    R = matrix_from_quaternion(random_rotations(2000, seed=mode))
+    for _ in range(10):
+        d = random_design(rng)
+        th, ok = inverse_kinematics(d, R, mode)
+        z0, z1, z2 = joint_axes(d, th)
+        g = exo_geometry(d.as_array(), *cols(R), mode, 0.0, CollisionModel())
+        np.testing.assert_allclose(g.z1.T[ok], z1[ok], atol=1e-9)
+        np.testing.assert_allclose(g.z2.T, R @ [np.cos(d.a3), 0, np.sin(d.a3)], atol=1e-14)
+        sig = np.linalg.svd(jacobian(d, th[ok]), compute_uv=False)[:, -1]
+        np.testing.assert_allclose(sigma_min_from_gram(np.cos(d.a1), np.cos(d.a2), g.c[ok]), sig, atol=1e-7)
+
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_symbolic_and_numeric_margins_agree(mode):
+    rng = np.random.default_rng(20 + mode)
+    R = matrix_from_quaternion(random_rotations(200, seed=40 + mode))
+    for _ in range(5):
+        d = random_design(rng)
+        cm = random_collision(rng)
+        eps = rng.uniform(0, 0.4)
+        cs = default_constraints()
+        f = margins_function(mode, eps, cm, cs)
+        sym = np.array([f(d.as_array(), R[i, :, 0], R[i, :, 2]).full().ravel() for i in range(len(R))])
+        m = cs.margins(exo_geometry(d.as_array(), *cols(R), mode, eps, cm))
+        num = np.stack([m[n] for n in cs.names], 1)
+        np.testing.assert_allclose(sym, num, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_kernel_classifies_like_the_definitions(mode):
+    rng = np.random.default_rng(30 + mode)
+    R = matrix_from_quaternion(random_rotations(4000, seed=50 + mode))
+    c1, c3 = cols(R)
+    packed = np.ascontiguousarray(np.vstack([c1, c3]))
+    seen = np.zeros(4, int)
+    for trial in range(40):
+        d = random_design(rng)
+        cm = random_collision(rng) if trial % 4 else CollisionModel(enabled=False)
+        eps = float(rng.choice([0.0, rng.uniform(0, 0.5)]))
+        cs = default_constraints(cm.enabled)
+        m = cs.margins(exo_geometry(d.as_array(), c1, c3, mode, eps, cm))
+        ok = cs.group_satisfied(m)
+        ref = np.where(~ok["reach"], 1, np.where(~ok.get("collision", np.ones(len(R), bool)), 2, np.where(~ok["singularity"], 3, 0)))
+        # compare away from the boundaries (margins within 1e-9 of zero); past an
+        # unreachable sample's reach margin the other margins are meaningless
+        others = np.all(np.abs(np.stack([v for k, v in m.items() if k != "reach"])) > 1e-9, axis=0)
+        clear = (np.abs(m["reach"]) > 1e-9) & ((m["reach"] < 0) | others)
+        got = classify_design(design_vector(d.as_array(), mode, eps, cm), packed)
+        np.testing.assert_array_equal(got[clear], ref[clear])
+        assert clear.mean() > 0.99
+        seen += np.bincount(got, minlength=4)
+        np.testing.assert_array_equal(count_design(design_vector(d.as_array(), mode, eps, cm), packed), np.bincount(got, minlength=4))
+    assert np.all(seen > 0)  # every outcome occurred
+
+
+def test_margin_signs_by_hand():
+    # z0 = +z, R_H = I: z2 = +x, elbow = -z. a1 = a2 = 90 deg, theta2 = 90 deg (mode 1): z1 = -y.
+    d = Design.from_degrees([0, 0, 90, 90, 0])
+    cm = CollisionModel(30.0, (0, 0, -1), (-1, 0, 0), 10.0)
+    g = exo_geometry(d.as_array(), np.array([[1.0], [0], [0]]), np.array([[0.0], [0], [1]]), 1, 0.5, cm)
+    m = default_constraints().margins(g)
+    assert float(m["reach"][0]) == pytest.approx(np.pi / 2)  # 90 deg from both bounds 0 and 180
+    # z1 = -y is 90 deg from the elbow (-z), 90 deg from the arc (-z .. -x)
+    assert float(m["arm_clearance_z1"][0]) == pytest.approx(np.radians(60))
+    assert float(m["torso_clearance_z1"][0]) == pytest.approx(np.radians(80))
+    # z0 = +z is 180 deg from the elbow; distance to the arc end -x (nearer end) is 90 deg
+    assert float(m["arm_clearance_z0"][0]) == pytest.approx(np.radians(150))
+    assert float(m["torso_clearance_z0"][0]) == pytest.approx(np.radians(80))
+    # J orthonormal: sigma_min = 1
+    assert float(m["singularity"][0]) == pytest.approx(0.5)
+
+
+def test_user_constraint_extends_the_set():
+    # a user keeps joint 2's axis out of the superior cap of 30 deg
+    def superior_clearance(g, ops):
+        return ops.acos(ops.comp(g.z1, 2)) - np.radians(30)
+
+    cs = default_constraints().with_constraint(Constraint("z1_below_cap", "user", superior_clearance))
+    assert cs.groups == ["reach", "collision", "singularity", "user"]
+    f = margins_function(2, 0.0, CollisionModel(), cs)
+    assert f.size1_out(0) == len(cs)
+    with pytest.raises(ValueError, match="duplicate"):
+        cs.with_constraint(Constraint("reach", "reach", superior_clearance))
