@@ -81,14 +81,18 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--azimuth", help="custom task: elbow azimuth range LO,HI (deg, from lateral towards anterior)")
     r.add_argument("--elevation", help="custom task: elbow elevation range LO,HI (deg)")
     r.add_argument("--task-file", help="custom task: CSV w,x,y,z of recorded orientations")
-    r.add_argument("--task-radius", default="10", help="with --task-file: radius around each recorded orientation (deg)")
+    r.add_argument(
+        "--task-radius", default="10", help="with --task-file: radius around each recorded orientation (deg)"
+    )
     r.add_argument("--samples", help="CSV w,x,y,z of R_H in the torso frame, replacing the built-in set")
     r.add_argument("--designs", help="CSV a0x,a0y,a1,a2,a3 (deg): evaluate every row")
     r.add_argument("--sampler", default="repulsion", help="built-in set: repulsion, super-fibonacci or random")
     r.add_argument("--n-samples", default="30000", help="size of the built-in set")
     r.add_argument("--seed", default="0", help="seed of the built-in set")
     r.add_argument("--no-collision", action="store_true", help="switch the exoskeleton-wearer collision check off")
-    r.add_argument("--no-human-torso", action="store_true", help="switch the humerus-torso check of the human model off")
+    r.add_argument(
+        "--no-human-torso", action="store_true", help="switch the humerus-torso check of the human model off"
+    )
     r.add_argument("--arm-radius", help="upper-arm cap radius (deg)")
     r.add_argument("--torso-a", help="torso arc end a, x,y,z in the torso frame")
     r.add_argument("--torso-b", help="torso arc end b, x,y,z in the torso frame")
@@ -228,8 +232,10 @@ def cmd_rom(a: argparse.Namespace) -> int:
             print("a0x,a0y,a1,a2,a3,rom_percent,n_reached,n_unreachable,n_collision,n_singular")
             for r in results:
                 d = r.design_deg
-                print(",".join(f"{d[k]:g}" for k in PARAMETER_NAMES) + f",{r.rom_percent:.2f},{r.n_reached},"
-                      f"{r.n_unreachable},{r.n_collision},{r.n_singular}")
+                print(
+                    ",".join(f"{d[k]:g}" for k in PARAMETER_NAMES) + f",{r.rom_percent:.2f},{r.n_reached},"
+                    f"{r.n_unreachable},{r.n_collision},{r.n_singular}"
+                )
         return 0
 
     res = evaluate(design, samples, mode, eps, collision, per_constraint=True)
@@ -253,8 +259,9 @@ def cmd_rom(a: argparse.Namespace) -> int:
     else:
         print(
             f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
-            f"task {res.task}); unreachable {res.n_unreachable}, colliding {res.n_collision}, singular {res.n_singular}; "
-            f"design {design.degrees()!r} deg, mode {mode}, eps {eps:g}"
+            f"task {res.task}); unreachable {res.n_unreachable}, colliding {res.n_collision}, "
+            f"singular {res.n_singular}; "
+            f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}"
         )
     return 0
 
@@ -285,7 +292,8 @@ def cmd_samples(a: argparse.Namespace) -> int:
         print(json.dumps(info))
     else:
         print(
-            f"{info['n']} rotations ({a.method}): mean nearest-neighbour angle {info['mean_nearest_neighbour_deg']:.2f} deg, "
+            f"{info['n']} rotations ({a.method}): "
+            f"mean nearest-neighbour angle {info['mean_nearest_neighbour_deg']:.2f} deg, "
             f"covering radius ~{info['covering_radius_deg']:.2f} deg; human-feasible {info['n_human']} "
             f"({100.0 * info['n_human'] / info['n']:.2f} %), humerus-torso removed {info['n_human_torso_collision']}"
         )

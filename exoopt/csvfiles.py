@@ -44,7 +44,10 @@ def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) 
     idx = []
     for col in columns:
         if col not in header:
-            raise InputError(f"{what} file {str(path)!r} has no column {col!r} (header: {','.join(header)}; need {','.join(columns)})")
+            raise InputError(
+                f"{what} file {str(path)!r} has no column {col!r} "
+                f"(header: {','.join(header)}; need {','.join(columns)})"
+            )
         idx.append(header.index(col))
     body = rows[1:]
     if not body:

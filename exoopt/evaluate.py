@@ -129,7 +129,9 @@ class RomResult:
         return d
 
 
-def _result(design: Design, mode: int, eps: float, counts: NDArray[np.int64], samples: SampleSet, collision: CollisionModel) -> RomResult:
+def _result(
+    design: Design, mode: int, eps: float, counts: NDArray[np.int64], samples: SampleSet, collision: CollisionModel
+) -> RomResult:
     n_h = samples.n_human
     reached = int(counts[REACHED])
     return RomResult(
@@ -276,7 +278,9 @@ def failures_by_constraint(
     return {c.name: int(np.count_nonzero(~c.satisfied(np.asarray(m[c.name])))) for c in cs}
 
 
-def classify(design: Design, samples: SampleSet, mode: int, eps: float, collision: CollisionModel = CollisionModel()) -> NDArray[np.int8]:
+def classify(
+    design: Design, samples: SampleSet, mode: int, eps: float, collision: CollisionModel = CollisionModel()
+) -> NDArray[np.int8]:
     """Kernel codes (0-3) of the active samples, in input order of the active ones."""
     _check(mode, eps)
     return classify_design(design_vector(design.as_array(), mode, eps, collision), samples.cols)

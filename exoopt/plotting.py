@@ -9,7 +9,12 @@ import numpy as np
 from exoopt.fileio import atomic_write
 
 #: Outcome colours of the ROM map.
-COLOURS = {0: ("#1a9850", "reached"), 1: ("#9e9e9e", "unreachable"), 2: ("#e66101", "colliding"), 3: ("#5e3c99", "singular")}
+COLOURS = {
+    0: ("#1a9850", "reached"),
+    1: ("#9e9e9e", "unreachable"),
+    2: ("#e66101", "colliding"),
+    3: ("#5e3c99", "singular"),
+}
 
 
 def lambert_lateral(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -44,7 +49,12 @@ def plot_rom_map(samples, ps, result, path: str | os.PathLike[str]) -> None:
         ax.plot(r * np.cos(t), r * np.sin(t), color="0.85", lw=0.6, zorder=0)
         ax.text(r * np.cos(np.radians(60)), r * np.sin(np.radians(60)), f"{ang}°", color="0.6", fontsize=7)
     ax.plot(2 * np.cos(t), 2 * np.sin(t), color="0.5", lw=0.8)
-    for lab, (px, py) in {"anterior": (1.45, 0), "posterior": (-1.45, 0), "superior": (0, 1.45), "inferior": (0, -1.45)}.items():
+    for lab, (px, py) in {
+        "anterior": (1.45, 0),
+        "posterior": (-1.45, 0),
+        "superior": (0, 1.45),
+        "inferior": (0, -1.45),
+    }.items():
         ax.annotate(lab, (px, py), color="0.4", fontsize=8, ha="center", va="center")
     ax.set_aspect("equal")
     ax.set_xlim(-2.1, 2.1)

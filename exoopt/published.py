@@ -23,12 +23,24 @@ def seed000_cases() -> list[dict[str, Any]]:
     out = []
     for row in p["table3"]:
         out.append(
-            {"label": f"T3 mode {row['mode']} eps {row['eps']:.1f}", "mode": row["mode"], "eps": row["eps"],
-             "task": "full", "design": row["design"], "rom": row["rom"]}
+            {
+                "label": f"T3 mode {row['mode']} eps {row['eps']:.1f}",
+                "mode": row["mode"],
+                "eps": row["eps"],
+                "task": "full",
+                "design": row["design"],
+                "rom": row["rom"],
+            }
         )
     for row in p["table4"]:
         out.append(
-            {"label": f"T4 task {row['task']}", "mode": 2, "eps": 0.3, "task": row["task"],
-             "design": row["design"], "rom": row["rom"]}
+            {
+                "label": f"T4 task {row['task']}",
+                "mode": 2,
+                "eps": 0.3,
+                "task": row["task"],
+                "design": row["design"],
+                "rom": row["rom"],
+            }
         )
     return out

@@ -44,7 +44,9 @@ def grid_designs(step_deg: float = 10.0) -> Array:
     return np.array(list(itertools.product(*axes)), float)
 
 
-def grid_best(collision: CollisionModel, mode: int = 2, eps: float = 0.0, step_deg: float = 10.0) -> tuple[float, Array]:
+def grid_best(
+    collision: CollisionModel, mode: int = 2, eps: float = 0.0, step_deg: float = 10.0
+) -> tuple[float, Array]:
     """Best ROM (percent) over the exhaustive grid and its design (degrees)."""
     G = grid_designs(step_deg)
     r = rom_of_designs(np.radians(G), task_samples("full"), mode, eps, collision)

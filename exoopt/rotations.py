@@ -77,7 +77,7 @@ def matrix_from_quaternion(q: ArrayLike) -> Array:
 def quaternion_from_matrix(R: ArrayLike) -> Array:
     """Unit quaternions ``(w, x, y, z)`` with ``w >= 0`` from rotation matrices ``(..., 3, 3)``."""
     R = np.asarray(R, float)
-    K = np.empty(R.shape[:-2] + (4, 4))
+    K = np.empty((*R.shape[:-2], 4, 4))
     # Bar-Itzhack: the quaternion is the dominant eigenvector of this symmetric matrix.
     K[..., 0, 0] = R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2]
     K[..., 1, 1] = R[..., 0, 0] - R[..., 1, 1] - R[..., 2, 2]

@@ -40,7 +40,10 @@ def arc_distance(p: Any, a: Any, b: Any, ops: Ops = NUMPY) -> Any:
     a = np.asarray(a, float)
     b = np.asarray(b, float)
     n, ta, tb = arc_frame(a, b)
-    va, vb, vn, vta, vtb = (ops.vec(*map(float, v)) if ops.name == "casadi" else v.reshape((3,) + (1,) * (np.ndim(p) - 1)) for v in (a, b, n, ta, tb))
+    va, vb, vn, vta, vtb = (
+        ops.vec(*map(float, v)) if ops.name == "casadi" else v.reshape((3,) + (1,) * (np.ndim(p) - 1))
+        for v in (a, b, n, ta, tb)
+    )
     inside = ops.minimum(ops.dot(p, vta), ops.dot(p, vtb)) >= 0.0
     d_plane = ops.asin(ops.fabs(ops.dot(p, vn)))
     d_end = ops.acos(ops.maximum(ops.dot(p, va), ops.dot(p, vb)))

@@ -97,11 +97,21 @@ def main() -> None:
     print(f"grid rivals: {len(grid_rivals)}; {time.time() - t0:.0f} s", file=sys.stderr)
 
     def cb(xk, convergence=0.0):
-        print(f"{time.time() - t0:7.0f} s  loss {loss(xk, rivals, grid_rivals):.3f}  {np.round(xk, 2)}", file=sys.stderr)
+        print(
+            f"{time.time() - t0:7.0f} s  loss {loss(xk, rivals, grid_rivals):.3f}  {np.round(xk, 2)}", file=sys.stderr
+        )
 
     r = differential_evolution(
-        loss, BOUNDS, args=(rivals, grid_rivals), maxiter=a.maxiter, popsize=a.popsize, seed=a.seed,
-        polish=False, callback=cb, tol=1e-6, init="sobol",
+        loss,
+        BOUNDS,
+        args=(rivals, grid_rivals),
+        maxiter=a.maxiter,
+        popsize=a.popsize,
+        seed=a.seed,
+        polish=False,
+        callback=cb,
+        tol=1e-6,
+        init="sobol",
     )
     e = evaluate_fit(r.x, rivals, grid_rivals)
     m = model_from_vector(r.x)

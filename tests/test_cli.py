@@ -39,7 +39,19 @@ def test_json_contract(capsys):
     rc, out, _ = run(["rom", "--design=71.5,32.3,63.8,71.1,-25.7", "--mode", "2", "--eps", "0", "--json"], capsys)
     assert rc == 0
     d = json.loads(out)
-    for k in ("rom_percent", "n_samples", "n_human", "n_reached", "n_unreachable", "n_collision", "n_singular", "design", "mode", "eps", "collision"):
+    for k in (
+        "rom_percent",
+        "n_samples",
+        "n_human",
+        "n_reached",
+        "n_unreachable",
+        "n_collision",
+        "n_singular",
+        "design",
+        "mode",
+        "eps",
+        "collision",
+    ):
         assert k in d
     assert d["n_samples"] == 30000
     assert set(d["collision"]) >= {"arm_radius_deg", "torso_a", "torso_b", "torso_radius_deg"}
@@ -133,7 +145,7 @@ def test_bad_input_one_line(args, needle, capsys):
 def test_bad_samples_file(tmp_path, text, needle, capsys):
     f = write(tmp_path / "bad.csv", text)
     per = tmp_path / "per.csv"
-    rc, out, err = run(["rom", "--samples", f, "--per-sample", str(per)], capsys)
+    rc, _out, err = run(["rom", "--samples", f, "--per-sample", str(per)], capsys)
     assert rc == 2 and needle in err and err.count("\n") == 1
     assert not per.exists() and not [p for p in os.listdir(tmp_path) if p.startswith(".per")]
 
@@ -148,10 +160,14 @@ def test_subprocess_exit_status_and_no_traceback(tmp_path):
     out = tmp_path / "per.csv"
     p = subprocess.run(
         [sys.executable, "-m", "exoopt", "rom", "--design=0,0,0,0,0", "--per-sample", str(out)],
-        capture_output=True, text=True, check=False,
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert p.returncode == 2
-    assert p.stderr.strip().startswith("exoopt: error:") and "a1=0" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert (
+        p.stderr.strip().startswith("exoopt: error:") and "a1=0" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    )
     assert not out.exists()
 
 

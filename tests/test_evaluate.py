@@ -36,8 +36,12 @@ def test_modes_differ_only_through_collisions_at_eps_zero(default_samples):
     off = CollisionModel(enabled=False)
     rng = np.random.default_rng(6)
     for _ in range(5):
-        d = Design.from_degrees([rng.uniform(-45, 90), rng.uniform(0, 45), rng.uniform(20, 160), rng.uniform(20, 160), rng.uniform(-60, 0)])
-        assert evaluate(d, default_samples, 1, 0.0, off).n_reached == evaluate(d, default_samples, 2, 0.0, off).n_reached
+        d = Design.from_degrees(
+            [rng.uniform(-45, 90), rng.uniform(0, 45), rng.uniform(20, 160), rng.uniform(20, 160), rng.uniform(-60, 0)]
+        )
+        assert (
+            evaluate(d, default_samples, 1, 0.0, off).n_reached == evaluate(d, default_samples, 2, 0.0, off).n_reached
+        )
 
 
 def test_singularity_monotone_in_eps(default_samples):
@@ -89,5 +93,5 @@ def test_non_unit_quaternions_are_normalised_and_counted():
 def test_bad_mode_and_eps(default_samples):
     with pytest.raises(ValueError, match="mode 3"):
         evaluate(BEST, default_samples, 3, 0.0)
-    with pytest.raises(ValueError, match="eps -0.1"):
+    with pytest.raises(ValueError, match=r"eps -0\.1"):
         evaluate(BEST, default_samples, 2, -0.1)

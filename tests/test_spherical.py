@@ -46,4 +46,4 @@ def test_arc_distance_symbolic():
 
 def test_degenerate_arc():
     with pytest.raises(ValueError, match="antipodal"):
-        arc_distance(np.zeros((3, 1)) + [[1], [0], [0]], [1, 0, 0], [-1, 0, 0])
+        arc_distance(np.array([[1.0], [0.0], [0.0]]), [1, 0, 0], [-1, 0, 0])

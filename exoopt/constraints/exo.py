@@ -158,9 +158,13 @@ def default_constraints(collision: bool = True) -> ConstraintSet:
     items = [Constraint("reach", "reach", reach_margin, "rad", strict=True, description="eq. (5)")]
     if collision:
         for p in CHECK_POINTS:
-            items.append(Constraint(f"arm_clearance_{p}", "collision", _arm_margin(p), "rad", description="eq. (6), upper arm"))
+            items.append(
+                Constraint(f"arm_clearance_{p}", "collision", _arm_margin(p), "rad", description="eq. (6), upper arm")
+            )
         for p in CHECK_POINTS:
-            items.append(Constraint(f"torso_clearance_{p}", "collision", _torso_margin(p), "rad", description="eq. (6), torso"))
+            items.append(
+                Constraint(f"torso_clearance_{p}", "collision", _torso_margin(p), "rad", description="eq. (6), torso")
+            )
     items.append(Constraint("singularity", "singularity", singularity_margin, "1", strict=True, description="eq. (8)"))
     return ConstraintSet(items)
 

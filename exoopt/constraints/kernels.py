@@ -32,7 +32,9 @@ N_PARAMS = 34
 REACHED, UNREACHABLE, COLLIDING, SINGULAR = 0, 1, 2, 3
 
 
-def design_vector(design_rad: NDArray[np.float64], mode: int, eps: float, collision: CollisionModel) -> NDArray[np.float64]:
+def design_vector(
+    design_rad: NDArray[np.float64], mode: int, eps: float, collision: CollisionModel
+) -> NDArray[np.float64]:
     """Precomputed per-design constants for the kernel, shape ``(N_PARAMS,)``."""
     a0x, a0y, a1, a2, a3 = (float(v) for v in design_rad)
     v = np.zeros(N_PARAMS)
@@ -158,4 +160,3 @@ def count_designs(V, cols):
     for j in numba.prange(m):
         out[j] = count_design(V[j], cols)
     return out
-

@@ -14,9 +14,9 @@ from exoopt.exo.kinematics import (
 __all__ = [
     "BOUNDS_DEG",
     "CLOSING",
+    "PARAMETER_NAMES",
     "CollisionModel",
     "Design",
-    "PARAMETER_NAMES",
     "base_rotation",
     "forward_kinematics",
     "inverse_kinematics",

@@ -59,7 +59,14 @@ class ShoulderLimits:
         """``(phi_Am, phi_AM, phi_Fm, phi_FM, phi_Rm, phi_RM)`` in radians."""
         return tuple(  # type: ignore[return-value]
             float(np.radians(v))
-            for v in (self.phi_Am_deg, self.phi_AM_deg, self.phi_Fm_deg, self.phi_FM_deg, self.phi_Rm_deg, self.phi_RM_deg)
+            for v in (
+                self.phi_Am_deg,
+                self.phi_AM_deg,
+                self.phi_Fm_deg,
+                self.phi_FM_deg,
+                self.phi_Rm_deg,
+                self.phi_RM_deg,
+            )
         )
 
 
@@ -131,9 +138,7 @@ class HumerusTorsoModel:
 
     def margin(self, elbow: Any, ops: Ops = NUMPY) -> Any:
         """Clearance (rad) of elbow directions (``(3, ...)``) from the torso region; >= 0 is free."""
-        return arc_distance(elbow, np.asarray(self.arc_a), np.asarray(self.arc_b), ops) - np.radians(
-            self.radius_deg
-        )
+        return arc_distance(elbow, np.asarray(self.arc_a), np.asarray(self.arc_b), ops) - np.radians(self.radius_deg)
 
 
 @dataclass

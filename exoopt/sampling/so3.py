@@ -69,9 +69,7 @@ def super_fibonacci_rotations(n: int) -> Array:
     return canonical_quaternions(q)
 
 
-def repulsion_rotations(
-    n: int, seed: int = 0, iterations: int = 60, neighbours: int = 16
-) -> Array:
+def repulsion_rotations(n: int, seed: int = 0, iterations: int = 60, neighbours: int = 16) -> Array:
     """Evenly spread rotations by mutual repulsion on the quaternion hemisphere.
 
     Seed 000 §2: random unit quaternions are repelled from each other while kept on
@@ -155,9 +153,7 @@ class RotationSet:
         return float(np.degrees(covering_radius(self.quaternions, n_probe)))
 
 
-def rotation_set(
-    method: str = "repulsion", n: int = 30_000, seed: int = 0, use_cache: bool = True
-) -> RotationSet:
+def rotation_set(method: str = "repulsion", n: int = 30_000, seed: int = 0, use_cache: bool = True) -> RotationSet:
     """Build (or load from the on-disk cache) a rotation set.
 
     Parameters

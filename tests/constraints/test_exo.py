@@ -44,7 +44,7 @@ def test_geometry_matches_kinematics(mode):
     for _ in range(10):
         d = random_design(rng)
         th, ok = inverse_kinematics(d, R, mode)
-        z0, z1, z2 = joint_axes(d, th)
+        _z0, z1, _z2 = joint_axes(d, th)
         g = exo_geometry(d.as_array(), *cols(R), mode, 0.0, CollisionModel())
         np.testing.assert_allclose(g.z1.T[ok], z1[ok], atol=1e-9)
         np.testing.assert_allclose(g.z2.T, R @ [np.cos(d.a3), 0, np.sin(d.a3)], atol=1e-14)
@@ -82,7 +82,11 @@ def test_kernel_classifies_like_the_definitions(mode):
         cs = default_constraints(cm.enabled)
         m = cs.margins(exo_geometry(d.as_array(), c1, c3, mode, eps, cm))
         ok = cs.group_satisfied(m)
-        ref = np.where(~ok["reach"], 1, np.where(~ok.get("collision", np.ones(len(R), bool)), 2, np.where(~ok["singularity"], 3, 0)))
+        ref = np.where(
+            ~ok["reach"],
+            1,
+            np.where(~ok.get("collision", np.ones(len(R), bool)), 2, np.where(~ok["singularity"], 3, 0)),
+        )
         # compare away from the boundaries (margins within 1e-9 of zero); past an
         # unreachable sample's reach margin the other margins are meaningless
         others = np.all(np.abs(np.stack([v for k, v in m.items() if k != "reach"])) > 1e-9, axis=0)
@@ -91,7 +95,9 @@ def test_kernel_classifies_like_the_definitions(mode):
         np.testing.assert_array_equal(got[clear], ref[clear])
         assert clear.mean() > 0.99
         seen += np.bincount(got, minlength=4)
-        np.testing.assert_array_equal(count_design(design_vector(d.as_array(), mode, eps, cm), packed), np.bincount(got, minlength=4))
+        np.testing.assert_array_equal(
+            count_design(design_vector(d.as_array(), mode, eps, cm), packed), np.bincount(got, minlength=4)
+        )
     assert np.all(seen > 0)  # every outcome occurred
 
 

@@ -2,7 +2,14 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from exoopt.human import HumerusTorsoModel, ShoulderLimits, human_feasibility, humerus_angles, humerus_matrix, joint_limit_margins
+from exoopt.human import (
+    HumerusTorsoModel,
+    ShoulderLimits,
+    human_feasibility,
+    humerus_angles,
+    humerus_matrix,
+    joint_limit_margins,
+)
 from exoopt.ops import CASADI
 from exoopt.rotations import matrix_from_quaternion, rot_y
 from exoopt.sampling import random_rotations
@@ -43,7 +50,9 @@ def test_eq1_margins_by_hand():
 def test_ik_round_trip_both_solutions():
     rng = np.random.default_rng(11)
     n = 2000
-    ang = np.stack([rng.uniform(-np.pi, np.pi, n), rng.uniform(-np.pi / 2, np.pi / 2, n), rng.uniform(-np.pi, np.pi, n)])
+    ang = np.stack(
+        [rng.uniform(-np.pi, np.pi, n), rng.uniform(-np.pi / 2, np.pi / 2, n), rng.uniform(-np.pi, np.pi, n)]
+    )
     R = humerus_matrix(*ang)
     s1, s2 = humerus_angles(R)
     np.testing.assert_allclose(s1, ang, atol=1e-9)

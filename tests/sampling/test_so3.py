@@ -12,7 +12,9 @@ from exoopt.sampling import (
 from exoopt.sampling.so3 import _tree
 
 
-@pytest.mark.parametrize("fn", [lambda n: random_rotations(n, 5), super_fibonacci_rotations, lambda n: repulsion_rotations(n, 2, 20)])
+@pytest.mark.parametrize(
+    "fn", [lambda n: random_rotations(n, 5), super_fibonacci_rotations, lambda n: repulsion_rotations(n, 2, 20)]
+)
 def test_sets_are_unit_hemisphere_quaternions(fn):
     q = fn(600)
     assert q.shape == (600, 4)
@@ -50,7 +52,9 @@ def test_nearest_neighbour_of_known_pair():
 
 
 def test_super_fibonacci_covers_better_than_random():
-    assert covering_radius(super_fibonacci_rotations(3000), 20000, 2) < covering_radius(random_rotations(3000, 1), 20000, 2)
+    assert covering_radius(super_fibonacci_rotations(3000), 20000, 2) < covering_radius(
+        random_rotations(3000, 1), 20000, 2
+    )
 
 
 def test_cache_round_trip(tmp_path, monkeypatch):
