@@ -1,0 +1,133 @@
+"""Cable layouts of the spherical shoulder rehabilitator (seed 001, design notes §4).
+
+A layout is a set of base attachment points (base frame, mm), platform
+attachment points (humerus frame, mm; the humerus frame coincides with the base
+frame at R = I) and cables as (base point, platform point) index pairs.
+Parametric layouts put the base ring of radius ``r1`` in the plane z = -d1 and
+the platform ring of radius ``r2`` in the plane z' = d2, angles on a ring running
+from +x towards +y.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+#: Design bounds of seed 001 (mm): name -> (lower, upper).
+DESIGN_BOUNDS_MM = {"r1": (200.0, 400.0), "r2": (100.0, 150.0), "d1": (0.0, 200.0), "d2": (50.0, 300.0)}
+LAYOUTS = ("3-3", "4-4", "5-5", "6-6")
+
+
+@dataclass(frozen=True)
+class CableLayout:
+    """Attachment points and cables.
+
+    Attributes
+    ----------
+    base : ndarray, shape (nb, 3)
+        Base points B_k in the base frame (mm).
+    platform : ndarray, shape (np, 3)
+        Platform points P_k in the humerus frame (mm).
+    cables : tuple of (int, int)
+        ``(base index, platform index)`` of each cable, in the order of t1 ... tm.
+    """
+
+    base: Array
+    platform: Array
+    cables: tuple[tuple[int, int], ...]
+    name: str = "user"
+
+    def __post_init__(self) -> None:
+        b = np.asarray(self.base, float)
+        p = np.asarray(self.platform, float)
+        if b.ndim != 2 or b.shape[1] != 3 or p.ndim != 2 or p.shape[1] != 3:
+            raise ValueError("base and platform points must be arrays of shape (k, 3)")
+        if not (np.all(np.isfinite(b)) and np.all(np.isfinite(p))):
+            raise ValueError("attachment points must be finite")
+        cables = tuple((int(i), int(j)) for i, j in self.cables)
+        if len(cables) < 4:
+            raise ValueError(
+                f"{len(cables)} cables cannot force-close the three rotational freedoms of the shoulder: "
+                "a spherical cable-driven mechanism needs at least four (n + 1) cables"
+            )
+        for i, j in cables:
+            if not (0 <= i < len(b) and 0 <= j < len(p)):
+                raise ValueError(f"cable ({i}, {j}) refers to a missing attachment point")
+        object.__setattr__(self, "base", b)
+        object.__setattr__(self, "platform", p)
+        object.__setattr__(self, "cables", cables)
+
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return len(self.cables)
+
+    def cable_base_points(self) -> Array:
+        """``(m, 3)`` base point of each cable (mm, base frame)."""
+        return self.base[[i for i, _ in self.cables]]
+
+    def cable_platform_points(self) -> Array:
+        """``(m, 3)`` platform point of each cable (mm, humerus frame)."""
+        return self.platform[[j for _, j in self.cables]]
+
+    def to_json(self) -> list[dict[str, list[float]]]:
+        """``[{"base": [x, y, z], "platform": [x, y, z]}, ...]`` in mm, cable order."""
+        return [
+            {"base": [float(v) for v in b], "platform": [float(v) for v in p]}
+            for b, p in zip(self.cable_base_points(), self.cable_platform_points(), strict=True)
+        ]
+
+
+def _ring(radius: float, z: float, angles_deg: Sequence[float]) -> Array:
+    a = np.radians(np.asarray(angles_deg, float))
+    return np.stack([radius * np.cos(a), radius * np.sin(a), np.full_like(a, z)], 1)
+
+
+def check_dimensions(r1: float, r2: float, d1: float, d2: float) -> None:
+    """Radii must be positive and all four finite (mm); raises ValueError naming the value."""
+    for name, v in (("r1", r1), ("r2", r2), ("d1", d1), ("d2", d2)):
+        if not math.isfinite(v):
+            raise ValueError(f"{name}={v} is not finite")
+    for name, v in (("r1", r1), ("r2", r2)):
+        if v <= 0.0:
+            raise ValueError(f"radius {name}={v:g} mm must be positive")
+
+
+def layout_3_3(r1: float, r2: float, d1: float, d2: float) -> CableLayout:
+    """Seed 001's 3-3 layout: base points at 0, 120, 240 deg, platform points at 60, 180,
+    300 deg, each base point joined to its two neighbouring platform points (six cables)."""
+    check_dimensions(r1, r2, d1, d2)
+    base = _ring(r1, -d1, [0.0, 120.0, 240.0])
+    plat = _ring(r2, d2, [60.0, 180.0, 300.0])
+    cables = ((0, 0), (0, 2), (1, 0), (1, 1), (2, 1), (2, 2))
+    return CableLayout(base, plat, cables, "3-3")
+
+
+def layout_n_n(n: int, r1: float, r2: float, d1: float, d2: float, twist_deg: float | None = None) -> CableLayout:
+    """n base points at ``360 k / n`` deg joined one-to-one to n platform points at
+    ``360 k / n + twist`` deg (default twist: half the spacing, ``180 / n``)."""
+    check_dimensions(r1, r2, d1, d2)
+    if n < 4:
+        raise ValueError(
+            f"an {n}-{n} layout has {n} cables; the three rotational freedoms need at least four to be force-closed"
+        )
+    twist = 180.0 / n if twist_deg is None else float(twist_deg)
+    if not math.isfinite(twist):
+        raise ValueError(f"twist {twist_deg} is not finite")
+    ang = 360.0 * np.arange(n) / n
+    return CableLayout(_ring(r1, -d1, ang), _ring(r2, d2, ang + twist), tuple((k, k) for k in range(n)), f"{n}-{n}")
+
+
+def build_layout(name: str, r1: float, r2: float, d1: float, d2: float, twist_deg: float | None = None) -> CableLayout:
+    """Layout by name: ``"3-3"``, ``"4-4"``, ``"5-5"`` or ``"6-6"``."""
+    if name == "3-3":
+        return layout_3_3(r1, r2, d1, d2)
+    if name in ("4-4", "5-5", "6-6"):
+        return layout_n_n(int(name[0]), r1, r2, d1, d2, twist_deg)
+    raise ValueError(f"unknown layout {name!r}; choose one of {', '.join(LAYOUTS)} or give points and cables")

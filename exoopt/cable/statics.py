@@ -1,0 +1,127 @@
+"""Statics of the cable-driven spherical mechanism (seed 001 eqs. (2)-(4)), one definition each.
+
+Cable i runs from platform point ``p_i = R P_i`` to base point ``B_i``; its unit
+vector is ``l_i = (B_i - p_i) / L_i`` and its column of the structure matrix is
+``a_i = p_i x l_i`` (moment about the shoulder per unit tension, in m when the
+points are given in mm and converted). Equilibrium: ``A T + w = 0`` for an
+external moment ``w``. Vectorised over poses: ``R`` is ``(..., 3, 3)``.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.cable.layout import CableLayout
+
+Array = NDArray[np.float64]
+MM = 1e-3  # metres per millimetre
+
+
+def structure_matrix(R: Array, layout: CableLayout) -> tuple[Array, Array]:
+    """Structure matrices and cable lengths.
+
+    Parameters
+    ----------
+    R : ndarray, shape (..., 3, 3)
+        Humerus orientations in the base frame.
+
+    Returns
+    -------
+    A : ndarray, shape (..., 3, m)
+        Columns ``a_i = p_i x l_i`` in metres (N m per N of tension).
+    L : ndarray, shape (..., m)
+        Cable lengths in mm.
+    """
+    R = np.asarray(R, float)
+    P = layout.cable_platform_points()  # (m, 3)
+    B = layout.cable_base_points()
+    p = np.einsum("...ij,mj->...mi", R, P)  # (..., m, 3)
+    d = B - p
+    L = np.linalg.norm(d, axis=-1)
+    ell = d / L[..., None]
+    a = np.cross(p * MM, ell)
+    return np.swapaxes(a, -1, -2), L
+
+
+def induced_vector_closure(A: Array, tol: float = 1e-12) -> NDArray[np.bool_]:
+    """Force closure by the induced-vector test (seed 001), strict form.
+
+    ``rank A = 3`` and, for every pair ``(i, j)`` with ``a_i x a_j != 0``, the other
+    columns lie strictly on both sides of the plane of ``a_i, a_j``:
+    ``(a_i x a_j) . a_k`` takes a positive and a negative value. Pairs whose cross
+    product vanishes (parallel columns) are skipped. ``tol`` is relative to the
+    column norms. ``A``: ``(..., 3, m)``; returns ``(...)``.
+    """
+    A = np.asarray(A, float)
+    m = A.shape[-1]
+    scale = np.max(np.linalg.norm(A, axis=-2), axis=-1)  # (...)
+    s3 = scale**3
+    ok = np.ones(A.shape[:-2], bool)
+    rank3 = np.zeros(A.shape[:-2], bool)
+    for i, j in combinations(range(m), 2):
+        c = np.cross(A[..., :, i], A[..., :, j])
+        cn = np.linalg.norm(c, axis=-1)
+        nonpar = cn > tol * scale**2
+        others = [k for k in range(m) if k not in (i, j)]
+        b = np.einsum("...i,...ik->...k", c, A[..., :, others])
+        pos = np.any(b > tol * s3[..., None], axis=-1)
+        neg = np.any(b < -tol * s3[..., None], axis=-1)
+        rank3 |= nonpar & np.any(np.abs(b) > tol * s3[..., None], axis=-1)
+        ok &= ~nonpar | (pos & neg)
+    return ok & rank3
+
+
+def stiffness_matrix(A: Array, L: Array, k_prime: float = 1.0) -> Array:
+    """Eq. (3): ``S = k' A diag(1/L) A^T``, ``(..., 3, 3)`` in N m per rad.
+
+    ``A`` in m, ``L`` in mm (converted to m), ``k'`` the cables' axial stiffness
+    (N per unit strain, i.e. E times cross-section area). SCI does not depend on ``k'``.
+    """
+    return k_prime * np.einsum("...im,...m,...jm->...ij", A, 1.0 / (np.asarray(L, float) * MM), A)
+
+
+def geometric_stiffness(R: Array, layout: CableLayout, T: Array) -> Array:
+    """Tension-induced stiffness term that eq. (3) drops, ``(..., 3, 3)`` in N m per rad.
+
+    With ``da_i/dw = [l_i]x [p_i]x + [p_i]x (I - l_i l_i^T) [p_i]x / L_i`` for a small
+    rotation ``w`` of the platform, the full stiffness is
+    ``K = A diag(k_i) A^T - sum_i T_i da_i/dw``, ``k_i = k'/L_i``. ``T`` is ``(..., m)`` in N.
+    """
+    R = np.asarray(R, float)
+    P = layout.cable_platform_points()
+    B = layout.cable_base_points()
+    p = np.einsum("...ij,mj->...mi", R, P) * MM
+    d = B * MM - p
+    L = np.linalg.norm(d, axis=-1)
+    ell = d / L[..., None]
+    px = _skew(p)
+    lx = _skew(ell)
+    proj = np.eye(3) - ell[..., :, None] * ell[..., None, :]
+    dadw = lx @ px + px @ proj @ px / L[..., None, None]
+    return -np.einsum("...m,...mij->...ij", np.asarray(T, float), dadw)
+
+
+def _skew(v: Array) -> Array:
+    z = np.zeros(v.shape[:-1])
+    x, y, w = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], -2)
+
+
+def stiffness_condition_index(S: Array) -> Array:
+    """SCI = sigma_min(S) / sigma_max(S) (``(...)``); 0 for a zero matrix."""
+    s = np.linalg.svd(np.asarray(S, float), compute_uv=False)
+    return np.where(s[..., 0] > 0, s[..., -1] / np.where(s[..., 0] > 0, s[..., 0], 1.0), 0.0)
+
+
+def arm_moment(R: Array, mass_kg: float, com_mm: float, g: float = 9.81) -> Array:
+    """Moment (N m, base frame) of the arm's weight about the shoulder, ``(..., 3)``.
+
+    The centre of mass lies ``com_mm`` along the humerus axis z' (shoulder to elbow);
+    gravity acts along -y of the base frame.
+    """
+    r = np.asarray(R, float)[..., :, 2] * com_mm * MM
+    F = np.array([0.0, -mass_kg * g, 0.0])
+    return np.cross(r, F)

@@ -1,0 +1,84 @@
+"""Force closure and minimal cable tensions as convex programs (cvxpy + clarabel).
+
+Each program is posed once with cvxpy ``Parameter`` objects and re-solved per
+pose with clarabel. They are the reference for the fast exact batch methods in
+:mod:`exoopt.cable.kernels`, which the workspace and the optimisers use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class TensionResult:
+    """Minimal tensions of one pose: ``feasible`` and ``T`` (N, NaN when infeasible)."""
+
+    feasible: bool
+    T: Array
+    status: str
+
+    @property
+    def total(self) -> float:
+        return float(np.sum(self.T)) if self.feasible else float("nan")
+
+
+class ForceClosureLP:
+    """Force closure as an LP: ``rank A = 3`` and some ``T >= 1`` with ``A T = 0``.
+
+    (``T >= 1`` instead of ``T > 0``: the cone is scale-invariant.)
+    """
+
+    def __init__(self, m: int):
+        self.A = cp.Parameter((3, m))
+        self.T = cp.Variable(m)
+        self.problem = cp.Problem(cp.Minimize(0), [self.A @ self.T == 0, self.T >= 1])
+
+    def __call__(self, A: Array) -> bool:
+        A = np.asarray(A, float)
+        if np.linalg.matrix_rank(A, tol=1e-9 * max(np.abs(A).max(), 1e-300)) < 3:
+            return False
+        scale = np.abs(A).max()
+        self.A.value = A / scale
+        self.problem.solve(solver=cp.CLARABEL)
+        return self.problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE)
+
+
+class MinimalTensions:
+    """Minimal tensions ``min sum T`` (norm 1, LP) or ``min |T|_2`` (norm 2, QP) subject to
+    ``A T + w = 0`` and ``t_min <= T <= t_max``; posed once, solved per pose by clarabel."""
+
+    def __init__(self, m: int, norm: int = 1):
+        if norm not in (1, 2):
+            raise ValueError(f"norm {norm} must be 1 or 2")
+        self.m, self.norm = m, norm
+        self.A = cp.Parameter((3, m))
+        self.w = cp.Parameter(3)
+        self.lo = cp.Parameter(m)
+        self.hi = cp.Parameter(m)
+        self.T = cp.Variable(m)
+        obj = cp.sum(self.T) if norm == 1 else cp.sum_squares(self.T)
+        cons = [self.A @ self.T + self.w == 0, self.T >= self.lo, self.T <= self.hi]
+        self.problem = cp.Problem(cp.Minimize(obj), cons)
+
+    def __call__(self, A: Array, w: Array, t_min: float, t_max: float) -> TensionResult:
+        if t_min > t_max:
+            raise ValueError(f"t_min={t_min:g} N exceeds t_max={t_max:g} N")
+        self.A.value = np.asarray(A, float)
+        self.w.value = np.asarray(w, float)
+        self.lo.value = np.full(self.m, float(t_min))
+        self.hi.value = np.full(self.m, float(t_max))
+        try:
+            self.problem.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError as exc:
+            return TensionResult(False, np.full(self.m, np.nan), f"solver error: {exc}")
+        st = self.problem.status
+        if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.T.value is not None:
+            return TensionResult(True, np.clip(np.asarray(self.T.value, float), t_min, t_max), st)
+        return TensionResult(False, np.full(self.m, np.nan), st)

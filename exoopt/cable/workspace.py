@@ -1,0 +1,155 @@
+"""Shoulder workspace of seed 001: equi-volumetric cylinder partition, WMI and GSCI.
+
+The cylinder has radius pi (tilt theta as polar radius), polar angle phi and
+height pi (torsion sigma, from -pi/2 to pi/2). Eq. (5): ``4 n^3`` elements with
+feature points ``h_i = (2i-1) pi/2n``, ``r_ij = (2j-1) pi/2n``,
+``gamma_ijk = (2k-1) pi / (4(2j-1))``, ``k = 1..4(2j-1)``; every element has the
+Cartesian volume ``pi^4 / 4n^3`` and the SO(3) volume weight ``sin theta / theta``
+(eq. 6).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.cable.kernels import fc_sci_batch, min_tensions_batch, tension_faces
+from exoopt.cable.layout import CableLayout
+from exoopt.cable.pose import tilt_torsion_matrix
+from exoopt.cable.statics import arm_moment, structure_matrix
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Partition:
+    """Feature points of the equi-volumetric partition (radians), each ``(4 n^3,)``."""
+
+    n: int
+    phi: Array
+    theta: Array
+    sigma: Array
+
+    @property
+    def weight(self) -> Array:
+        """Volume weight ``sin theta / theta`` of eq. (6)."""
+        return np.sin(self.theta) / self.theta
+
+    @property
+    def element_volume(self) -> float:
+        """Cartesian volume of one element, ``pi^4 / 4 n^3``."""
+        return np.pi**4 / (4 * self.n**3)
+
+
+def partition(n: int = 25) -> Partition:
+    """Eq. (5) feature points for resolution ``n`` (``4 n^3`` poses)."""
+    if n < 1:
+        raise ValueError(f"partition resolution n={n} must be at least 1")
+    phis, thetas = [], []
+    for j in range(1, n + 1):
+        k = np.arange(1, 4 * (2 * j - 1) + 1)
+        phis.append((2 * k - 1) * np.pi / (4 * (2 * j - 1)))
+        thetas.append(np.full(k.size, (2 * j - 1) * np.pi / (2 * n)))
+    phi_disc = np.concatenate(phis)
+    phi_disc = np.where(phi_disc > np.pi, phi_disc - 2 * np.pi, phi_disc)
+    theta_disc = np.concatenate(thetas)
+    h = (2 * np.arange(1, n + 1) - 1) * np.pi / (2 * n)
+    sigma = np.repeat(h - np.pi / 2, phi_disc.size)
+    return Partition(n, np.tile(phi_disc, n), np.tile(theta_disc, n), sigma)
+
+
+@dataclass(frozen=True)
+class WorkspaceLimits:
+    """The shoulder joint's workspace in tilt-and-torsion angles (degrees at the surface).
+
+    Seed 001's box: phi in [-180, 180], theta in [0, 140], sigma in [-90, 90]. An
+    irregular boundary is given by ``theta_max_profile``: ``(phi_deg, theta_max_deg)``
+    knots, interpolated periodically in phi.
+    """
+
+    theta_max_deg: float = 140.0
+    sigma_deg: tuple[float, float] = (-90.0, 90.0)
+    theta_max_profile: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+
+    def theta_max(self, phi: Array) -> Array:
+        """Largest tilt (rad) at tilt azimuth ``phi`` (rad)."""
+        if self.theta_max_profile is None:
+            return np.full(np.shape(phi), np.radians(self.theta_max_deg))
+        x, y = (np.asarray(v, float) for v in self.theta_max_profile)
+        return np.radians(np.interp(np.degrees(phi), x, y, period=360.0))
+
+    def contains(self, part: Partition) -> NDArray[np.bool_]:
+        lo, hi = np.radians(self.sigma_deg)
+        return (part.theta <= self.theta_max(part.phi)) & (part.sigma >= lo) & (part.sigma <= hi)
+
+
+@dataclass
+class WorkspaceResult:
+    """Per-pose force closure and SCI over the partition and the global indices."""
+
+    partition: Partition
+    in_workspace: NDArray[np.bool_]
+    force_closure: NDArray[np.bool_]
+    sci: Array
+    wmi: float
+    gsci: float
+    wrench_feasible: NDArray[np.bool_] | None = None
+    wfi: float | None = None
+
+
+def workspace_matching_index(achieved: NDArray[np.bool_], in_ws: NDArray[np.bool_], weight: Array) -> float:
+    """Eq. (7): volume-weighted share of the shoulder workspace that the mechanism achieves."""
+    den = np.sum(weight[in_ws])
+    return float(np.sum(weight[in_ws & achieved]) / den) if den > 0 else float("nan")
+
+
+def global_stiffness_conditioning_index(sci: Array, achieved: NDArray[np.bool_], weight: Array) -> float:
+    """Eq. (8): volume-weighted mean SCI over the achieved poses."""
+    den = np.sum(weight[achieved])
+    return float(np.sum(sci[achieved] * weight[achieved]) / den) if den > 0 else 0.0
+
+
+def evaluate_workspace(
+    layout: CableLayout,
+    n: int = 25,
+    limits: WorkspaceLimits = WorkspaceLimits(),
+    load: Callable[[Array], Array] | None = None,
+    t_min: float = 0.0,
+    t_max: float = np.inf,
+) -> WorkspaceResult:
+    """Force closure, SCI, WMI and GSCI over the partition of resolution ``n``.
+
+    With ``load`` (a function of rotation matrices ``(k, 3, 3)`` returning moments
+    ``(k, 3)`` in N m) the wrench-feasible workspace is also computed: poses inside
+    the shoulder workspace where tensions within ``[t_min, t_max]`` balance the load;
+    ``wfi`` is its volume-weighted share (the WMI of wrench feasibility).
+    """
+    part = partition(n)
+    ws = limits.contains(part)
+    P, B = layout.cable_platform_points(), layout.cable_base_points()
+    fc, sci = fc_sci_batch(part.phi, part.theta, part.sigma, P, B)
+    w = part.weight
+    ach = fc & ws
+    res = WorkspaceResult(
+        part, ws, fc, sci, workspace_matching_index(fc, ws, w), global_stiffness_conditioning_index(sci, ach, w)
+    )
+    if load is not None:
+        idx = np.flatnonzero(ws)
+        R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
+        A, _ = structure_matrix(R, layout)
+        feas, _ = min_tensions_batch(
+            A, np.asarray(load(R), float), float(t_min), float(t_max), tension_faces(layout.m, 1), 1
+        )
+        wf = np.zeros(part.phi.size, bool)
+        wf[idx] = feas
+        res.wrench_feasible = wf
+        res.wfi = workspace_matching_index(wf, ws, w)
+    return res
+
+
+def arm_load(mass_kg: float, com_mm: float) -> Callable[[Array], Array]:
+    """Load function for :func:`evaluate_workspace`: the arm's weight (see :func:`arm_moment`)."""
+    return lambda R: arm_moment(R, mass_kg, com_mm)
