@@ -11,10 +11,11 @@ import json
 import math
 import sys
 from collections.abc import Sequence
-from typing import NoReturn
 
 import numpy as np
 
+from exoopt.arguments import Parser, parse_floats, parse_int
+from exoopt.cli_cable import add_cable_parsers, cmd_cable, cmd_tensions
 from exoopt.csvfiles import InputError, read_quaternions, read_table, write_csv
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import PARAMETER_NAMES, Design
@@ -22,27 +23,6 @@ from exoopt.human.rom import HumerusTorsoModel, ShoulderLimits
 
 #: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
 DEFAULT_DESIGN = "71.5,32.3,63.8,71.1,-25.7"
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        raise InputError(message)
-
-
-def _floats(text: str, n: int | None, what: str) -> list[float]:
-    parts = [p.strip() for p in text.split(",")]
-    if n is not None and len(parts) != n:
-        raise InputError(f"{what} needs {n} comma-separated numbers, got {len(parts)}: {text!r}")
-    out = []
-    for p in parts:
-        try:
-            v = float(p)
-        except ValueError:
-            raise InputError(f"{what} value {p!r} is not a number") from None
-        if not math.isfinite(v):
-            raise InputError(f"{what} value {p!r} is not finite")
-        out.append(v)
-    return out
 
 
 def _design(text: str) -> Design:
@@ -70,8 +50,8 @@ def _eps(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="exoopt", description="Optimal design of wearable shoulder robots.")
-    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    p = Parser(prog="exoopt", description="Optimal design of wearable shoulder robots.")
+    sub = p.add_subparsers(dest="command", parser_class=Parser)
 
     r = sub.add_parser("rom", help="range of motion of a 3R exoskeleton design (seed 000)")
     r.add_argument("--design", default=DEFAULT_DESIGN, help="a0x,a0y,a1,a2,a3 in degrees (Table 2 order)")
@@ -108,30 +88,21 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", default="0")
     s.add_argument("--out", help="write the set as CSV w,x,y,z")
     s.add_argument("--json", action="store_true")
+    add_cable_parsers(sub)
     return p
-
-
-def _int(text: str, what: str, lo: int) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise InputError(f"{what} {text!r} is not an integer") from None
-    if v < lo:
-        raise InputError(f"{what} {v} must be at least {lo}")
-    return v
 
 
 def _collision(a: argparse.Namespace) -> CollisionModel:
     base = CollisionModel()
     kw: dict[str, object] = {}
     if a.arm_radius is not None:
-        kw["arm_radius_deg"] = _floats(a.arm_radius, 1, "--arm-radius")[0]
+        kw["arm_radius_deg"] = parse_floats(a.arm_radius, 1, "--arm-radius")[0]
     if a.torso_radius is not None:
-        kw["torso_radius_deg"] = _floats(a.torso_radius, 1, "--torso-radius")[0]
+        kw["torso_radius_deg"] = parse_floats(a.torso_radius, 1, "--torso-radius")[0]
     if a.torso_a is not None:
-        kw["torso_a"] = tuple(_floats(a.torso_a, 3, "--torso-a"))
+        kw["torso_a"] = tuple(parse_floats(a.torso_a, 3, "--torso-a"))
     if a.torso_b is not None:
-        kw["torso_b"] = tuple(_floats(a.torso_b, 3, "--torso-b"))
+        kw["torso_b"] = tuple(parse_floats(a.torso_b, 3, "--torso-b"))
     try:
         return CollisionModel(
             arm_radius_deg=kw.get("arm_radius_deg", base.arm_radius_deg),  # type: ignore[arg-type]
@@ -148,14 +119,14 @@ def _task(a: argparse.Namespace):
     from exoopt.tasks import TASKS, DirectionRegion, RecordedRegion
 
     if a.task_file is not None:
-        radius = _floats(a.task_radius, 1, "--task-radius")[0]
+        radius = parse_floats(a.task_radius, 1, "--task-radius")[0]
         if not 0.0 < radius <= 180.0:
             raise InputError(f"--task-radius {radius:g} must be in (0, 180] degrees")
         q = read_quaternions(a.task_file)
         return RecordedRegion("file", q / np.linalg.norm(q, axis=1, keepdims=True), radius)
     if a.azimuth is not None or a.elevation is not None:
-        az = tuple(_floats(a.azimuth, 2, "--azimuth")) if a.azimuth else (-180.0, 180.0)
-        el = tuple(_floats(a.elevation, 2, "--elevation")) if a.elevation else (-90.0, 90.0)
+        az = tuple(parse_floats(a.azimuth, 2, "--azimuth")) if a.azimuth else (-180.0, 180.0)
+        el = tuple(parse_floats(a.elevation, 2, "--elevation")) if a.elevation else (-90.0, 90.0)
         try:
             return DirectionRegion("custom", az, el)  # type: ignore[arg-type]
         except ValueError as exc:
@@ -168,7 +139,7 @@ def _task(a: argparse.Namespace):
 def _limits(a: argparse.Namespace) -> ShoulderLimits:
     if a.limits is None:
         return ShoulderLimits()
-    v = _floats(a.limits, 6, "--limits")
+    v = parse_floats(a.limits, 6, "--limits")
     try:
         return ShoulderLimits(*v)
     except ValueError as exc:
@@ -215,8 +186,8 @@ def cmd_rom(a: argparse.Namespace) -> int:
     else:
         if a.sampler not in METHODS:
             raise InputError(f"sampler {a.sampler!r} must be one of {', '.join(METHODS)}")
-        n = _int(a.n_samples, "--n-samples", 2)
-        seed = _int(a.seed, "--seed", 0)
+        n = parse_int(a.n_samples, "--n-samples", 2)
+        seed = parse_int(a.seed, "--seed", 0)
         samples = SampleSet.from_quaternions(rotation_set(a.sampler, n, seed).quaternions, task, limits, torso)
 
     if designs is not None:
@@ -272,8 +243,8 @@ def cmd_samples(a: argparse.Namespace) -> int:
 
     if a.method not in METHODS:
         raise InputError(f"method {a.method!r} must be one of {', '.join(METHODS)}")
-    n = _int(a.n, "--n", 2)
-    seed = _int(a.seed, "--seed", 0)
+    n = parse_int(a.n, "--n", 2)
+    seed = parse_int(a.seed, "--seed", 0)
     rs: RotationSet = rotation_set(a.method, n, seed)
     ss = SampleSet.from_quaternions(rs.quaternions)
     info = {
@@ -312,6 +283,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_rom(a)
         if a.command == "samples":
             return cmd_samples(a)
+        if a.command == "cable":
+            return cmd_cable(a)
+        if a.command == "tensions":
+            return cmd_tensions(a)
         parser.print_help()
         return 2
     except InputError as exc:

@@ -73,3 +73,70 @@ def plot_rom_map(samples, ps, result, path: str | os.PathLike[str]) -> None:
     with atomic_write(path, "wb") as fh:
         fig.savefig(fh, format="png")
     plt.close(fig)
+
+
+def plot_cable_workspace(result, path: str | os.PathLike[str], title: str = "") -> None:
+    """Cylindrical workspace plot (seed 001 Figs. 10 and 12).
+
+    Feature points ``(theta cos phi, theta sin phi, sigma)`` (degrees) of the
+    force-closed elements inside the shoulder workspace, coloured by SCI; right: the
+    cross-section of the disc nearest sigma = 0, with the workspace boundary.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    part = result.partition
+    ok = result.force_closure & result.in_workspace
+    th, ph, sg = np.degrees(part.theta), part.phi, np.degrees(part.sigma)
+    x, y = th * np.cos(ph), th * np.sin(ph)
+    fig = plt.figure(figsize=(12, 5.6), dpi=100)
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    sc = ax.scatter(
+        x[ok],
+        y[ok],
+        sg[ok],
+        c=result.sci[ok],
+        cmap="viridis",
+        vmin=0,
+        vmax=max(0.05, result.sci[ok].max(initial=0)),
+        s=2,
+        alpha=0.5,
+    )
+    ax.set_xlabel("θ cos φ (°)")
+    ax.set_ylabel("θ sin φ (°)")
+    ax.set_zlabel("σ (°)")
+    ax.set_title(f"{title}\nWMI {result.wmi:.3f}, GSCI {result.gsci:.3f}", fontsize=10)
+    fig.colorbar(sc, ax=ax, shrink=0.6, label="SCI")
+    ax2 = fig.add_subplot(1, 2, 2)
+    levels = np.unique(sg)
+    mid = levels[np.argmin(np.abs(levels))]
+    disc = sg == mid
+    ax2.scatter(x[disc & ~result.in_workspace], y[disc & ~result.in_workspace], s=6, c="0.9")
+    ax2.scatter(
+        x[disc & result.in_workspace & ~ok],
+        y[disc & result.in_workspace & ~ok],
+        s=6,
+        c="#d7301f",
+        label="not force-closed",
+    )
+    sc2 = ax2.scatter(
+        x[disc & ok],
+        y[disc & ok],
+        s=6,
+        c=result.sci[disc & ok],
+        cmap="viridis",
+        vmin=sc.get_clim()[0],
+        vmax=sc.get_clim()[1],
+    )
+    ax2.set_aspect("equal")
+    ax2.set_xlabel("θ cos φ (°)  (φ from anterior x towards superior y)")
+    ax2.set_ylabel("θ sin φ (°)")
+    ax2.set_title(f"disc σ = {mid:.1f}°; grey: outside the shoulder workspace", fontsize=10)
+    ax2.legend(loc="lower left", fontsize=8, frameon=False)
+    del sc2
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png")
+    plt.close(fig)

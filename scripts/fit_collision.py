@@ -85,40 +85,74 @@ def loss(p: np.ndarray, rivals, grid_rivals) -> float:
     return float(np.mean(np.abs(e["residuals"])) + lg + lr)
 
 
+def _top(R: np.ndarray, m: CollisionModel, mode: int, eps: float, k: int) -> np.ndarray:
+    """The ``k`` rivals with the highest ROM under model ``m``."""
+    if len(R) <= k:
+        return R
+    r = rom_of_designs(R, task_samples("full"), mode, eps, m)
+    return R[np.argsort(-r)[:k]]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--maxiter", type=int, default=40)
-    ap.add_argument("--popsize", type=int, default=10)
+    ap.add_argument("--maxiter", type=int, default=15)
+    ap.add_argument("--popsize", type=int, default=8)
+    ap.add_argument("--rounds", type=int, default=4)
+    ap.add_argument("--active", type=int, default=60, help="rivals per setting kept in each round")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--out", default=None, help="write the result as JSON here")
     a = ap.parse_args()
     t0 = time.time()
     rivals, grid_rivals = rival_sets()
     print(f"grid rivals: {len(grid_rivals)}; {time.time() - t0:.0f} s", file=sys.stderr)
+    # Cutting planes: optimise against a small active set of rivals, then add the
+    # strongest rivals of the full sets under the new optimum, and repeat.
+    x = np.array([50.0, 180.0, -60.0, 180.0, -10.0, 20.0])
+    m = model_from_vector(x)
+    act = {key: _top(R, m, key[0], key[1], a.active) for key, R in rivals.items()}
+    act_grid = _top(grid_rivals, m, 2, 0.0, 3 * a.active)
+    for rnd in range(a.rounds):
 
-    def cb(xk, convergence=0.0):
-        print(
-            f"{time.time() - t0:7.0f} s  loss {loss(xk, rivals, grid_rivals):.3f}  {np.round(xk, 2)}", file=sys.stderr
+        def cb(xk, convergence=0.0, rnd=rnd, act_grid=act_grid):
+            f = loss(xk, act, act_grid)
+            print(f"round {rnd} {time.time() - t0:7.0f} s  loss {f:.3f}  {np.round(xk, 2)}", file=sys.stderr)
+
+        r = differential_evolution(
+            loss,
+            BOUNDS,
+            args=(act, act_grid),
+            maxiter=a.maxiter,
+            popsize=a.popsize,
+            seed=a.seed + rnd,
+            polish=False,
+            callback=cb,
+            tol=1e-6,
+            init="sobol",
+            x0=x,
         )
-
-    r = differential_evolution(
-        loss,
-        BOUNDS,
-        args=(rivals, grid_rivals),
-        maxiter=a.maxiter,
-        popsize=a.popsize,
-        seed=a.seed,
-        polish=False,
-        callback=cb,
-        tol=1e-6,
-        init="sobol",
-    )
-    e = evaluate_fit(r.x, rivals, grid_rivals)
-    m = model_from_vector(r.x)
+        x = r.x
+        m = model_from_vector(x)
+        grown = 0
+        for key, R in rivals.items():
+            new = _top(R, m, key[0], key[1], a.active)
+            merged = np.unique(np.vstack([act[key], new]), axis=0)
+            grown += len(merged) - len(act[key])
+            act[key] = merged
+        merged = np.unique(np.vstack([act_grid, _top(grid_rivals, m, 2, 0.0, a.active)]), axis=0)
+        grown += len(merged) - len(act_grid)
+        act_grid = merged
+        print(
+            f"round {rnd}: loss {r.fun:.3f} on the active set, full-set loss "
+            f"{loss(x, rivals, grid_rivals):.3f}; {grown} rivals added",
+            file=sys.stderr,
+        )
+        if grown == 0:
+            break
+    e = evaluate_fit(x, rivals, grid_rivals)
     out = {
-        "vector_deg": [float(v) for v in r.x],
+        "vector_deg": [float(v) for v in x],
         "model": m.to_dict(),
-        "loss": float(r.fun),
+        "loss": loss(x, rivals, grid_rivals),
         "residuals": [float(v) for v in e["residuals"]],
         "grid_best_rivals": e["grid_best"],
         "rival_excess": e["rival_excess"],

@@ -1,0 +1,40 @@
+"""Parsing of command-line values: one-line errors that name the value."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import NoReturn
+
+from exoopt.csvfiles import InputError
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        raise InputError(message)
+
+
+def parse_floats(text: str, n: int | None, what: str) -> list[float]:
+    parts = [p.strip() for p in text.split(",")]
+    if n is not None and len(parts) != n:
+        raise InputError(f"{what} needs {n} comma-separated numbers, got {len(parts)}: {text!r}")
+    out = []
+    for p in parts:
+        try:
+            v = float(p)
+        except ValueError:
+            raise InputError(f"{what} value {p!r} is not a number") from None
+        if not math.isfinite(v):
+            raise InputError(f"{what} value {p!r} is not finite")
+        out.append(v)
+    return out
+
+
+def parse_int(text: str, what: str, lo: int) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise InputError(f"{what} {text!r} is not an integer") from None
+    if v < lo:
+        raise InputError(f"{what} {v} must be at least {lo}")
+    return v
