@@ -1,0 +1,67 @@
+import numpy as np
+import pytest
+
+from exoopt.cable.kernels import face_table, min_tensions_batch, tension_faces
+from exoopt.cable.layout import layout_3_3, layout_n_n
+from exoopt.cable.pose import tilt_torsion_matrix
+from exoopt.cable.statics import arm_moment, structure_matrix
+from exoopt.cable.tensions import MinimalTensions
+
+
+def test_face_table_counts():
+    assert len(tension_faces(6, 1)) == 20 * 8  # C(6,3) bases x 2^3 bound patterns
+    assert len(face_table(6)) == 20 * 8 + 15 * 4 + 6 * 2 + 1
+
+
+@pytest.mark.parametrize("norm", [1, 2])
+@pytest.mark.parametrize("m", [4, 6])
+def test_fast_equals_clarabel(norm, m):
+    rng = np.random.default_rng(10 * m + norm)
+    prob = MinimalTensions(m, norm)
+    faces = tension_faces(m, norm)
+    checked = 0
+    for _ in range(6 if m == 6 else 15):
+        r = rng.uniform([200, 100, 0, 50], [400, 150, 200, 300])
+        lay = layout_3_3(*r) if m == 6 else layout_n_n(4, *r)
+        n = 40
+        R = tilt_torsion_matrix(rng.uniform(-np.pi, np.pi, n), rng.uniform(0, 2.4, n), rng.uniform(-1.5, 1.5, n))
+        A, _ = structure_matrix(R, lay)
+        w = arm_moment(R, rng.uniform(0.5, 4), rng.uniform(50, 300))
+        t_min, t_max = rng.uniform(0, 20), rng.uniform(100, 400)
+        feas, T = min_tensions_batch(A, w, t_min, t_max, faces, norm)
+        for i in range(n):
+            ref = prob(A[i], w[i], t_min, t_max)
+            assert ref.feasible == feas[i]
+            if ref.feasible:
+                checked += 1
+                np.testing.assert_allclose(A[i] @ T[i] + w[i], 0, atol=1e-9)
+                assert np.all(T[i] >= t_min - 1e-9) and np.all(T[i] <= t_max + 1e-9)
+                f = np.sum if norm == 1 else (lambda t: np.sum(t**2))
+                assert f(T[i]) == pytest.approx(f(ref.T), rel=1e-6)
+                if norm == 2:  # unique optimum
+                    np.testing.assert_allclose(T[i], ref.T, rtol=1e-6, atol=1e-6 * t_max)
+    assert checked > (50 if m == 6 else 20)
+
+
+def test_infeasible_is_reported():
+    lay = layout_3_3(398, 103, 148, 96)
+    R = tilt_torsion_matrix(np.array([0.0]), np.array([1.5]), np.array([0.0]))
+    A, _ = structure_matrix(R, lay)
+    w = arm_moment(R, 3.0, 200.0)
+    # tensions capped at 1 N cannot hold a 3 kg arm
+    feas, T = min_tensions_batch(A, w, 0.0, 1.0, tension_faces(6, 1), 1)
+    assert not feas[0] and np.all(np.isnan(T[0]))
+    res = MinimalTensions(6, 1)(A[0], w[0], 0.0, 1.0)
+    assert not res.feasible and np.isnan(res.total)
+    with pytest.raises(ValueError, match="t_min=5 N exceeds t_max=1 N"):
+        MinimalTensions(6, 1)(A[0], w[0], 5.0, 1.0)
+
+
+def test_lp_by_hand():
+    # four cables with moment columns +x, +y, +z and -(x+y+z): with w = 0 and t_min = 1,
+    # A T = 0 forces T = (t, t, t, t); the minimum total is 4 N.
+    A = np.array([[[1.0, 0, 0, -1], [0, 1, 0, -1], [0, 0, 1, -1]]])
+    for norm in (1, 2):
+        feas, T = min_tensions_batch(A, np.zeros((1, 3)), 1.0, 10.0, tension_faces(4, norm), norm)
+        assert feas[0]
+        np.testing.assert_allclose(T[0], [1, 1, 1, 1], atol=1e-12)

@@ -1,0 +1,70 @@
+import numpy as np
+import pytest
+
+from exoopt.cable.layout import layout_3_3
+from exoopt.cable.workspace import (
+    WorkspaceLimits,
+    arm_load,
+    evaluate_workspace,
+    global_stiffness_conditioning_index,
+    partition,
+    workspace_matching_index,
+)
+from exoopt.published import published
+
+
+def test_partition_by_hand():
+    p = partition(1)
+    assert p.phi.size == 4
+    np.testing.assert_allclose(p.theta, np.pi / 2)
+    np.testing.assert_allclose(p.sigma, 0.0)
+    np.testing.assert_allclose(np.sort(p.phi), np.sort([np.pi / 4, 3 * np.pi / 4, -3 * np.pi / 4, -np.pi / 4]))
+    for n in (2, 5, 25):
+        assert partition(n).phi.size == 4 * n**3
+
+
+def test_partition_volume_converges_to_so3_half():
+    # sum of sin(theta)/theta * pi^4/4n^3 over theta in (0, pi), height pi: the Haar volume
+    # of the rotations with torsion in [-pi/2, pi/2] is 2 * 2 pi * pi = 4 pi^2
+    vols = [np.sum(partition(n).weight) * partition(n).element_volume for n in (10, 40)]
+    assert abs(vols[1] - 4 * np.pi**2) < abs(vols[0] - 4 * np.pi**2)
+    assert vols[1] == pytest.approx(4 * np.pi**2, rel=1e-3)
+
+
+def test_indices_by_hand():
+    w = np.array([1.0, 2.0, 3.0, 4.0])
+    ach = np.array([True, False, True, True])
+    ws = np.array([True, True, True, False])
+    assert workspace_matching_index(ach, ws, w) == pytest.approx(4 / 6)
+    assert global_stiffness_conditioning_index(np.array([0.5, 0.9, 0.1, 0.2]), ach, w) == pytest.approx(
+        (0.5 + 0.3 + 0.8) / 8
+    )
+
+
+def test_profile_limits():
+    lim = WorkspaceLimits(theta_max_profile=((-180, 0, 180), (100, 140, 100)))
+    np.testing.assert_allclose(np.degrees(lim.theta_max(np.radians([0, 90, 180, -90]))), [140, 120, 100, 120])
+
+
+@pytest.mark.parametrize("which", ["initial_3_3", "optimised_3_3"])
+def test_box_workspace_regression(which):
+    # design notes §4: an independent check of this geometry with the box workspace gives
+    # WMI 0.50 -> 0.81 and GSCI 0.12 -> 0.28 (paper: 0.361 -> 0.707, 0.111 -> 0.294; see docs/reproduction.md)
+    d = published()["seed001"][which]
+    r = evaluate_workspace(layout_3_3(d["r1"], d["r2"], d["d1"], d["d2"]), 25)
+    expect = {"initial_3_3": (0.50, 0.12), "optimised_3_3": (0.81, 0.28)}[which]
+    assert r.wmi == pytest.approx(expect[0], abs=0.01)
+    assert r.gsci == pytest.approx(expect[1], abs=0.01)
+    # the optimised design beats the initial one on both indices, as in the paper
+    if which == "optimised_3_3":
+        d0 = published()["seed001"]["initial_3_3"]
+        r0 = evaluate_workspace(layout_3_3(d0["r1"], d0["r2"], d0["d1"], d0["d2"]), 25)
+        assert r.wmi > r0.wmi and r.gsci > r0.gsci
+
+
+def test_wrench_feasible_within_force_closure_share():
+    r = evaluate_workspace(layout_3_3(398, 103, 148, 96), 10, load=arm_load(2.0, 150.0), t_min=1.0, t_max=200.0)
+    assert r.wfi is not None and 0 < r.wfi <= 1
+    # a zero load with t_min > 0 needs a strictly positive null vector: force closure
+    r0 = evaluate_workspace(layout_3_3(398, 103, 148, 96), 10, load=arm_load(0.0, 150.0), t_min=1.0, t_max=1e6)
+    assert r0.wfi == pytest.approx(r0.wmi, abs=1e-9)
