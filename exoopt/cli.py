@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Sequence
 
@@ -174,8 +175,6 @@ def cmd_rom(a: argparse.Namespace) -> int:
             raise InputError("--per-sample and --plot take one --design, not a --designs file")
     for out in (a.per_sample, a.plot):
         if out is not None:
-            import os
-
             d = os.path.dirname(os.path.abspath(out))
             if not os.path.isdir(d):
                 raise InputError(f"output directory {d!r} does not exist")

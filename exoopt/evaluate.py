@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.constraints.core import ConstraintSet
-from exoopt.constraints.exo import default_constraints, exo_geometry
+from exoopt.constraints.exo import default_constraints, exo_geometry, sigma_min_from_gram
 from exoopt.constraints.kernels import (
     COLLIDING,
     REACHED,
@@ -247,8 +247,6 @@ def per_sample(
     free = ok.get("collision", true)
     nons = ok.get("singularity", true)
     others = [v for k, v in ok.items() if k not in ("reach", "collision", "singularity")]
-    from exoopt.constraints.exo import sigma_min_from_gram
-
     sig = sigma_min_from_gram(np.cos(design.a1), np.cos(design.a2), geo.c)
     reached = samples.active & reach & free & nons
     for o in others:

@@ -15,6 +15,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from exoopt.rotations import quaternion_from_matrix
+
 Array = NDArray[np.float64]
 
 
@@ -63,8 +65,6 @@ class RecordedRegion:
     radius_deg: float = 10.0
 
     def contains(self, R: Array) -> NDArray[np.bool_]:
-        from exoopt.rotations import quaternion_from_matrix
-
         q = quaternion_from_matrix(R)
         rec = np.asarray(self.quaternions, float)
         tree = cKDTree(np.vstack([rec, -rec]))

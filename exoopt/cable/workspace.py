@@ -153,3 +153,34 @@ def evaluate_workspace(
 def arm_load(mass_kg: float, com_mm: float) -> Callable[[Array], Array]:
     """Load function for :func:`evaluate_workspace`: the arm's weight (see :func:`arm_moment`)."""
     return lambda R: arm_moment(R, mass_kg, com_mm)
+
+
+def human_theta_max_profile(
+    bin_deg: float = 10.0, n: int = 200_000, seed: int = 0
+) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """An irregular workspace boundary taken from seed 000's healthy shoulder model.
+
+    Uniform rotations are filtered by eq. (1) and the humerus-torso check; their
+    elbow directions are expressed in seed 001's base frame (:mod:`exoopt.frames`)
+    and, per ``bin_deg`` bin of tilt azimuth phi, the largest tilt theta reached is
+    the boundary ``theta_max(phi)``. Returns ``(phi_deg knots, theta_max_deg)`` for
+    :class:`WorkspaceLimits`.
+    """
+    from exoopt.frames import seed000_to_seed001
+    from exoopt.human.rom import human_feasibility
+    from exoopt.rotations import matrix_from_quaternion
+    from exoopt.sampling.so3 import random_rotations
+
+    R = matrix_from_quaternion(random_rotations(n, seed))
+    R = R[human_feasibility(R).feasible]
+    e = seed000_to_seed001(-R[:, :, 2])
+    theta = np.degrees(np.arccos(np.clip(e[:, 2], -1.0, 1.0)))
+    phi = np.degrees(np.arctan2(e[:, 1], e[:, 0]))
+    edges = np.arange(-180.0, 180.0 + 1e-9, bin_deg)
+    centres, tmax = [], []
+    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+        sel = (phi >= lo) & (phi < hi)
+        if np.any(sel):
+            centres.append(0.5 * (lo + hi))
+            tmax.append(float(np.max(theta[sel])))
+    return tuple(centres), tuple(tmax)
