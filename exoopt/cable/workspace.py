@@ -10,6 +10,7 @@ Cartesian volume ``pi^4 / 4n^3`` and the SO(3) volume weight ``sin theta / theta
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -178,7 +179,7 @@ def human_theta_max_profile(
     phi = np.degrees(np.arctan2(e[:, 1], e[:, 0]))
     edges = np.arange(-180.0, 180.0 + 1e-9, bin_deg)
     centres, tmax = [], []
-    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+    for lo, hi in itertools.pairwise(edges):
         sel = (phi >= lo) & (phi < hi)
         if np.any(sel):
             centres.append(0.5 * (lo + hi))
