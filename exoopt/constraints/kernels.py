@@ -66,89 +66,108 @@ def design_vector(
     return v
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _torso_hits(px, py, pz, v):
+    """1 when unit-direction ``p`` lies within the torso band, else 0."""
     pta = px * v[27] + py * v[28] + pz * v[29]
     ptb = px * v[30] + py * v[31] + pz * v[32]
-    if pta >= 0.0 and ptb >= 0.0:
-        return abs(px * v[24] + py * v[25] + pz * v[26]) < v[16]
+    dn = abs(px * v[24] + py * v[25] + pz * v[26])
     pa = px * v[18] + py * v[19] + pz * v[20]
     pb = px * v[21] + py * v[22] + pz * v[23]
-    return max(pa, pb) > v[17]
+    pm = pa if pa > pb else pb
+    inside = (pta >= 0.0) & (ptb >= 0.0)
+    return np.int64(dn < v[16]) if inside else np.int64(pm > v[17])
 
 
-@numba.njit(cache=True, error_model="numpy")
-def classify_sample(v, x1, y1, w1, x3, y3, w3):
-    """Code (0-3) of one sample with ``R_H`` columns ``(x1, y1, w1)``, ``(x3, y3, w3)``."""
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _sample_flags(v, x1, y1, w1, x3, y3, w3):
+    """``(reachable, colliding, singular)`` as 0/1 for one sample; branch-free so that the
+    loops over samples vectorise. ``colliding`` and ``singular`` are meaningful only
+    where ``reachable``."""
     z0x, z0y, z0z = v[0], v[1], v[2]
     z2x = v[3] * x1 + v[4] * x3
     z2y = v[3] * y1 + v[4] * y3
     z2z = v[3] * w1 + v[4] * w3
     c = z0x * z2x + z0y * z2y + z0z * z2z
-    if not (c > v[5] and c < v[6]):
-        return UNREACHABLE
-    if v[14] != 0.0:
-        one = max(1.0 - c * c, 1e-300)
-        a = (v[7] - c * v[8]) / one
-        b = (v[8] - c * v[7]) / one
-        kk = 1.0 - a * a - b * b - 2.0 * a * b * c
-        k = v[9] * math.sqrt(max(kk, 0.0) / one)
-        wx = z0y * z2z - z0z * z2y
-        wy = z0z * z2x - z0x * z2z
-        wz = z0x * z2y - z0y * z2x
-        z1x = a * z0x + b * z2x + k * wx
-        z1y = a * z0y + b * z2y + k * wy
-        z1z = a * z0z + b * z2z + k * wz
-        ex, ey, ez = -x3, -y3, -w3
-        ca = v[15]
-        if z0x * ex + z0y * ey + z0z * ez > ca:
-            return COLLIDING
-        if z1x * ex + z1y * ey + z1z * ez > ca:
-            return COLLIDING
-        if z2x * ex + z2y * ey + z2z * ez > ca:
-            return COLLIDING
-        m1x, m1y, m1z = (z0x + z1x) * v[10], (z0y + z1y) * v[10], (z0z + z1z) * v[10]
-        if m1x * ex + m1y * ey + m1z * ez > ca:
-            return COLLIDING
-        m2x, m2y, m2z = (z1x + z2x) * v[11], (z1y + z2y) * v[11], (z1z + z2z) * v[11]
-        if m2x * ex + m2y * ey + m2z * ez > ca:
-            return COLLIDING
-        if v[33] != 0.0:  # z0 inside the torso region: a per-design constant
-            return COLLIDING
-        if _torso_hits(z1x, z1y, z1z, v) or _torso_hits(z2x, z2y, z2z, v):
-            return COLLIDING
-        if _torso_hits(m1x, m1y, m1z, v) or _torso_hits(m2x, m2y, m2z, v):
-            return COLLIDING
-    if v[13] == 0.0:
-        return SINGULAR
-    e = v[12]
+    reach = np.int64(c > v[5]) * np.int64(c < v[6])
     p, q = v[7], v[8]
+    inv = 1.0 / max(1.0 - c * c, 1e-300)
+    a = (p - c * q) * inv
+    b = (q - c * p) * inv
+    k = v[9] * math.sqrt(max(1.0 - a * a - b * b - 2.0 * a * b * c, 0.0) * inv)
+    wx = z0y * z2z - z0z * z2y
+    wy = z0z * z2x - z0x * z2z
+    wz = z0x * z2y - z0y * z2x
+    z1x = a * z0x + b * z2x + k * wx
+    z1y = a * z0y + b * z2y + k * wy
+    z1z = a * z0z + b * z2z + k * wz
+    m1x, m1y, m1z = (z0x + z1x) * v[10], (z0y + z1y) * v[10], (z0z + z1z) * v[10]
+    m2x, m2y, m2z = (z1x + z2x) * v[11], (z1y + z2y) * v[11], (z1z + z2z) * v[11]
+    # arm: largest cosine to the elbow direction e = -col3
+    d0 = -(z0x * x3 + z0y * y3 + z0z * w3)
+    d1 = -(z1x * x3 + z1y * y3 + z1z * w3)
+    d2 = -(z2x * x3 + z2y * y3 + z2z * w3)
+    d3 = -(m1x * x3 + m1y * y3 + m1z * w3)
+    d4 = -(m2x * x3 + m2y * y3 + m2z * w3)
+    dmax = max(max(max(d0, d1), max(d2, d3)), d4)
+    arm = np.int64(dmax > v[15])
+    torso = (
+        np.int64(v[33] != 0.0)
+        + _torso_hits(z1x, z1y, z1z, v)
+        + _torso_hits(z2x, z2y, z2z, v)
+        + _torso_hits(m1x, m1y, m1z, v)
+        + _torso_hits(m2x, m2y, m2z, v)
+    )
+    coll = np.int64(v[14] != 0.0) * np.int64(arm + torso > 0)
+    e = v[12]
     det = e * e * e + 2.0 * p * q * c - e * (p * p + q * q + c * c)
-    if not det > 0.0:
-        return SINGULAR
-    return REACHED
+    sing = 1 - np.int64(v[13] != 0.0) * np.int64(det > 0.0)
+    return reach, coll, sing
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
+def _as_tuple(v):
+    """The design vector as a tuple, so that its constants stay in registers in the sample loop."""
+    return (
+        v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11], v[12], v[13], v[14], v[15],
+        v[16], v[17], v[18], v[19], v[20], v[21], v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29], v[30],
+        v[31], v[32], v[33],
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy")
 def count_design(v, cols):
     """Exclusive counts ``[reached, unreachable, colliding, singular]`` of one design.
 
     ``cols`` is ``(6, n)``: rows ``x1, y1, w1, x3, y3, w3`` of ``R_H``'s columns 1 and 3.
     """
-    out = np.zeros(4, np.int64)
     n = cols.shape[1]
+    t = _as_tuple(v)
+    nu = 0
+    nc = 0
+    ns = 0
     for i in range(n):
-        out[classify_sample(v, cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i])] += 1
+        r, c, s = _sample_flags(t, cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i])
+        nu += 1 - r
+        nc += r * c
+        ns += r * (1 - c) * s
+    out = np.empty(4, np.int64)
+    out[0] = n - nu - nc - ns
+    out[1] = nu
+    out[2] = nc
+    out[3] = ns
     return out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def classify_design(v, cols):
-    """Per-sample codes (0-3) of one design, shape ``(n,)``."""
+    """Per-sample codes (0 reached, 1 unreachable, 2 colliding, 3 singular), shape ``(n,)``."""
     n = cols.shape[1]
     out = np.empty(n, np.int8)
+    t = _as_tuple(v)
     for i in range(n):
-        out[i] = classify_sample(v, cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i])
+        r, c, s = _sample_flags(t, cols[0, i], cols[1, i], cols[2, i], cols[3, i], cols[4, i], cols[5, i])
+        out[i] = (1 - r) * UNREACHABLE + r * (c * COLLIDING + (1 - c) * s * SINGULAR)
     return out
 
 
