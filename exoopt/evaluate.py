@@ -24,6 +24,7 @@ from exoopt.constraints.kernels import (
     count_design,
     count_designs,
     design_vector,
+    design_vectors,
 )
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import Design
@@ -192,7 +193,7 @@ def evaluate_many(
     _check(mode, eps)
     if not designs:
         return []
-    V = np.stack([design_vector(d.as_array(), mode, eps, collision) for d in designs])
+    V = design_vectors(np.stack([d.as_array() for d in designs]), mode, eps, collision)
     counts = count_designs(V, samples.cols)
     return [_result(d, mode, eps, c, samples, collision) for d, c in zip(designs, counts, strict=True)]
 
@@ -202,7 +203,7 @@ def rom_of_designs(
 ) -> Array:
     """ROM (percent) of designs given as an ``(m, 5)`` radian array; the optimisers' fast path."""
     _check(mode, eps)
-    V = np.stack([design_vector(d, mode, eps, collision) for d in np.atleast_2d(designs_rad)])
+    V = design_vectors(np.atleast_2d(designs_rad), mode, eps, collision)
     counts = count_designs(V, samples.cols)
     n_h = max(samples.n_human, 1)
     return 100.0 * counts[:, REACHED] / n_h

@@ -32,38 +32,59 @@ N_PARAMS = 34
 REACHED, UNREACHABLE, COLLIDING, SINGULAR = 0, 1, 2, 3
 
 
+def design_vectors(
+    designs_rad: NDArray[np.float64], mode: int, eps: float, collision: CollisionModel
+) -> NDArray[np.float64]:
+    """Precomputed per-design constants for the kernel, shape ``(m, N_PARAMS)``.
+
+    ``designs_rad`` is ``(m, 5)``: ``a0x, a0y, a1, a2, a3`` in radians.
+    """
+    D = np.atleast_2d(np.asarray(designs_rad, float))
+    a0x, a0y, a1, a2, a3 = D.T
+    V = np.zeros((D.shape[0], N_PARAMS))
+    V[:, 0] = np.sin(a0y)
+    V[:, 1] = -np.sin(a0x) * np.cos(a0y)
+    V[:, 2] = np.cos(a0x) * np.cos(a0y)
+    V[:, 3], V[:, 4] = np.cos(a3), np.sin(a3)
+    V[:, 5] = np.cos(a1 + a2)
+    V[:, 6] = np.cos(np.abs(a1 - a2))
+    V[:, 7], V[:, 8] = np.cos(a1), np.cos(a2)
+    V[:, 9] = -1.0 if mode == 1 else 1.0
+    V[:, 10] = 1.0 / np.sqrt(2.0 + 2.0 * np.cos(a1))
+    V[:, 11] = 1.0 / np.sqrt(2.0 + 2.0 * np.cos(a2))
+    e = 1.0 - eps * eps
+    V[:, 12] = e
+    # design-constant leading minors of J^T J - eps^2 I
+    V[:, 13] = ((e > 0.0) & (e * e - V[:, 7] ** 2 > 0.0)).astype(float)
+    if collision.enabled:
+        V[:, 14] = 1.0
+        V[:, 15] = np.cos(collision.arm_radius)
+        V[:, 16] = np.sin(collision.torso_radius)
+        V[:, 17] = np.cos(collision.torso_radius)
+        n, ta, tb = arc_frame(collision.torso_a, collision.torso_b)
+        V[:, 18:21] = collision.torso_a
+        V[:, 21:24] = collision.torso_b
+        V[:, 24:27] = n
+        V[:, 27:30] = ta
+        V[:, 30:33] = tb
+        V[:, 33] = _torso_flags(V)
+    return V
+
+
 def design_vector(
     design_rad: NDArray[np.float64], mode: int, eps: float, collision: CollisionModel
 ) -> NDArray[np.float64]:
-    """Precomputed per-design constants for the kernel, shape ``(N_PARAMS,)``."""
-    a0x, a0y, a1, a2, a3 = (float(v) for v in design_rad)
-    v = np.zeros(N_PARAMS)
-    z0 = np.array([math.sin(a0y), -math.sin(a0x) * math.cos(a0y), math.cos(a0x) * math.cos(a0y)])
-    v[0:3] = z0
-    v[3], v[4] = math.cos(a3), math.sin(a3)
-    v[5] = math.cos(a1 + a2)
-    v[6] = math.cos(abs(a1 - a2))
-    v[7], v[8] = math.cos(a1), math.cos(a2)
-    v[9] = -1.0 if mode == 1 else 1.0
-    v[10] = 1.0 / math.sqrt(2.0 + 2.0 * math.cos(a1))
-    v[11] = 1.0 / math.sqrt(2.0 + 2.0 * math.cos(a2))
-    e = 1.0 - eps * eps
-    v[12] = e
-    # design-constant leading minors of J^T J - eps^2 I
-    v[13] = 1.0 if (e > 0.0 and e * e - v[7] * v[7] > 0.0) else 0.0
-    if collision.enabled:
-        v[14] = 1.0
-        v[15] = math.cos(collision.arm_radius)
-        v[16] = math.sin(collision.torso_radius)
-        v[17] = math.cos(collision.torso_radius)
-        n, ta, tb = arc_frame(collision.torso_a, collision.torso_b)
-        v[18:21] = collision.torso_a
-        v[21:24] = collision.torso_b
-        v[24:27] = n
-        v[27:30] = ta
-        v[30:33] = tb
-        v[33] = 1.0 if _torso_hits(v[0], v[1], v[2], v) else 0.0
-    return v
+    """Precomputed constants of one design for the kernel, shape ``(N_PARAMS,)``."""
+    return design_vectors(np.asarray(design_rad, float)[None, :], mode, eps, collision)[0]
+
+
+@numba.njit(cache=True)
+def _torso_flags(V):
+    """Per design, 1 when joint 1's axis z0 (a design constant) lies in the torso band."""
+    out = np.empty(V.shape[0])
+    for j in range(V.shape[0]):
+        out[j] = _torso_hits(V[j, 0], V[j, 1], V[j, 2], V[j])
+    return out
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
