@@ -37,6 +37,10 @@ def add_cable_parsers(sub: Any) -> None:
             c.add_argument("--theta-max", default="140", help="workspace limit on tilt theta (deg)")
             c.add_argument("--profile", help="CSV phi,theta_max (deg): irregular workspace boundary")
             c.add_argument("--plot", help="draw the cylindrical workspace plot to this PNG")
+            c.add_argument("--arm-mass", help="also report the wrench-feasible workspace under the arm's weight (kg)")
+            c.add_argument("--arm-com", default="150", help="with --arm-mass: centre of mass along the humerus (mm)")
+            c.add_argument("--tmin", default="0", help="with --arm-mass: lower tension bound (N)")
+            c.add_argument("--tmax", default="1000", help="with --arm-mass: upper tension bound (N)")
         else:
             c.add_argument("--moment", help="external moment MX,MY,MZ about the shoulder (N m, base frame)")
             c.add_argument("--arm-mass", help="arm mass (kg); gravity along -y of the base frame")
@@ -114,7 +118,22 @@ def cmd_cable(a: argparse.Namespace) -> int:
         raise InputError(f"--plot {a.plot!r} must name a .png file")
     poses = _poses(a.poses) if a.poses is not None else None
     limits = WorkspaceLimits(theta_max_deg=tmax, theta_max_profile=profile)
-    res = evaluate_workspace(layout, n, limits)
+    load_kw: dict[str, Any] = {}
+    if a.arm_mass is not None:
+        from exoopt.cable.workspace import arm_load
+
+        mass = parse_floats(a.arm_mass, 1, "--arm-mass")[0]
+        com = parse_floats(a.arm_com, 1, "--arm-com")[0]
+        lo = parse_floats(a.tmin, 1, "--tmin")[0]
+        hi = parse_floats(a.tmax, 1, "--tmax")[0]
+        if mass < 0:
+            raise InputError(f"--arm-mass {mass:g} kg must not be negative")
+        if com < 0:
+            raise InputError(f"--arm-com {com:g} mm must not be negative")
+        if lo > hi:
+            raise InputError(f"--tmin {lo:g} N exceeds --tmax {hi:g} N")
+        load_kw = {"load": arm_load(mass, com), "t_min": lo, "t_max": hi}
+    res = evaluate_workspace(layout, n, limits, **load_kw)
     if poses is not None:
         P, B = layout.cable_platform_points(), layout.cable_base_points()
         fc, sci = fc_sci_batch(*(np.ascontiguousarray(poses[:, i]) for i in range(3)), P, B)
@@ -143,6 +162,8 @@ def cmd_cable(a: argparse.Namespace) -> int:
         "layout": layout.name,
         "cables": layout.to_json(),
     }
+    if res.wfi is not None:
+        out["wfi"] = res.wfi
     if a.json:
         print(json.dumps(out))
     else:

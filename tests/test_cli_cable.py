@@ -37,6 +37,15 @@ def test_cable_json_contract(capsys):
     assert 0 < d["n_force_closure"] <= d["n_poses"]
 
 
+def test_cable_wrench_feasible(capsys):
+    base = ["cable", "--r1", "398", "--r2", "103", "--d1", "148", "--d2", "96", "--n", "8", "--json"]
+    rc, out, _ = run([*base, "--arm-mass", "2", "--arm-com", "150", "--tmin", "1", "--tmax", "300"], capsys)
+    d = json.loads(out)
+    assert rc == 0 and 0 < d["wfi"] <= 1
+    rc, _, err = run([*base, "--arm-mass", "2", "--tmin", "5", "--tmax", "1"], capsys)
+    assert rc == 2 and "--tmin 5 N exceeds --tmax 1 N" in err
+
+
 def test_cable_per_pose_and_plot(tmp_path, poses_csv, capsys):
     per = tmp_path / "pp.csv"
     png = tmp_path / "ws.png"
