@@ -82,6 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--per-sample", help="write one CSV row per input sample here")
     r.add_argument("--plot", help="draw the ROM map to this PNG")
     r.add_argument("--json", action="store_true", help="print JSON")
+    r.add_argument("--problem", help="TOML problem file giving defaults for these options (see problems/)")
 
     s = sub.add_parser("samples", help="build a rotation set and report its quality")
     s.add_argument("--method", default="repulsion", help="repulsion, super-fibonacci or random")
@@ -270,6 +271,43 @@ def cmd_samples(a: argparse.Namespace) -> int:
     return 0
 
 
+def apply_problem(parser: argparse.ArgumentParser, args_list: list[str], path: str) -> argparse.Namespace:
+    """Re-parse ``args_list`` with the options of a TOML problem file as defaults.
+
+    Keys are option names with ``-`` or ``_`` (``design``, ``mode``, ``eps``, ``task``,
+    ``no-collision``, ``arm-radius``, ...); lists become comma-separated values. Options
+    given on the command line win over the file.
+    """
+    import tomllib
+
+    try:
+        with open(path, "rb") as fh:
+            spec = tomllib.load(fh)
+    except OSError as exc:
+        raise InputError(f"cannot read problem file {path!r}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"problem file {path!r} is not valid TOML: {exc}") from None
+    command = args_list[0]
+    sub = next(a for a in parser._subparsers._group_actions if isinstance(a, argparse._SubParsersAction))  # type: ignore[union-attr]
+    subparser = sub.choices[command]
+    known = {act.dest for act in subparser._actions}
+    defaults: dict[str, object] = {}
+    for key, value in spec.items():
+        if key == "description":
+            continue
+        dest = key.replace("-", "_")
+        if dest not in known or dest == "problem":
+            raise InputError(f"problem file {path!r}: unknown option {key!r} for exoopt {command}")
+        if isinstance(value, bool):
+            defaults[dest] = value
+        elif isinstance(value, list):
+            defaults[dest] = ",".join(str(v) for v in value)
+        else:
+            defaults[dest] = str(value)
+    subparser.set_defaults(**defaults)
+    return parser.parse_args(args_list)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status (2 on bad input)."""
     parser = build_parser()
@@ -278,6 +316,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not args_list:
             args_list = ["rom"]
         a = parser.parse_args(args_list)
+        if getattr(a, "problem", None):
+            a = apply_problem(parser, args_list, a.problem)
         if a.command == "rom":
             return cmd_rom(a)
         if a.command == "samples":

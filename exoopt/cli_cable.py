@@ -32,6 +32,7 @@ def add_cable_parsers(sub: Any) -> None:
         c.add_argument("--poses", help="CSV phi,theta,sigma (deg, tilt-and-torsion)")
         c.add_argument("--per-pose", help="write one CSV row per pose here")
         c.add_argument("--json", action="store_true", help="print JSON")
+        c.add_argument("--problem", help="TOML problem file giving defaults for these options (see problems/)")
         if name == "cable":
             c.add_argument("--n", default="25", help="partition resolution (4 n^3 elements)")
             c.add_argument("--theta-max", default="140", help="workspace limit on tilt theta (deg)")
