@@ -148,6 +148,10 @@ def _limits(a: argparse.Namespace) -> ShoulderLimits:
         raise InputError(str(exc)) from None
 
 
+def _note(message: str) -> None:
+    print(f"exoopt: {message}", file=sys.stderr, flush=True)
+
+
 def _progress(done: int, total: int) -> None:
     print(f"exoopt: evaluated {done}/{total} designs", file=sys.stderr, flush=True)
 
@@ -188,7 +192,8 @@ def cmd_rom(a: argparse.Namespace) -> int:
             raise InputError(f"sampler {a.sampler!r} must be one of {', '.join(METHODS)}")
         n = parse_int(a.n_samples, "--n-samples", 2)
         seed = parse_int(a.seed, "--seed", 0)
-        samples = SampleSet.from_quaternions(rotation_set(a.sampler, n, seed).quaternions, task, limits, torso)
+        q = rotation_set(a.sampler, n, seed, progress=_note).quaternions
+        samples = SampleSet.from_quaternions(q, task, limits, torso)
 
     if designs is not None:
         results = []
@@ -245,7 +250,7 @@ def cmd_samples(a: argparse.Namespace) -> int:
         raise InputError(f"method {a.method!r} must be one of {', '.join(METHODS)}")
     n = parse_int(a.n, "--n", 2)
     seed = parse_int(a.seed, "--seed", 0)
-    rs: RotationSet = rotation_set(a.method, n, seed)
+    rs: RotationSet = rotation_set(a.method, n, seed, progress=_note)
     ss = SampleSet.from_quaternions(rs.quaternions)
     info = {
         "method": a.method,

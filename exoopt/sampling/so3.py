@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -153,7 +154,13 @@ class RotationSet:
         return float(np.degrees(covering_radius(self.quaternions, n_probe)))
 
 
-def rotation_set(method: str = "repulsion", n: int = 30_000, seed: int = 0, use_cache: bool = True) -> RotationSet:
+def rotation_set(
+    method: str = "repulsion",
+    n: int = 30_000,
+    seed: int = 0,
+    use_cache: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> RotationSet:
     """Build (or load from the on-disk cache) a rotation set.
 
     Parameters
@@ -165,6 +172,8 @@ def rotation_set(method: str = "repulsion", n: int = 30_000, seed: int = 0, use_
         Seed of the random start (ignored by ``"super-fibonacci"``).
     use_cache : bool
         Cache slow sets (repulsion) under :func:`cache_dir`, keyed by their parameters.
+    progress : callable, optional
+        Called with a message before a slow set is built.
     """
     if method not in METHODS:
         raise ValueError(f"unknown sample method {method!r}; choose one of {', '.join(METHODS)}")
@@ -183,6 +192,8 @@ def rotation_set(method: str = "repulsion", n: int = 30_000, seed: int = 0, use_
                 return RotationSet(q, method, seed)
         except (OSError, ValueError):
             pass
+    if progress is not None:
+        progress(f"building the {n:,}-rotation repulsion set (seed {seed}); cached afterwards in {path.parent}")
     q = repulsion_rotations(n, seed)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
