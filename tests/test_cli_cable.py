@@ -76,17 +76,11 @@ def test_tensions(tmp_path, poses_csv, capsys):
         "--poses",
         poses_csv,
     ]
+    load = ["--arm-mass", "2", "--arm-com", "150", "--tmin", "5", "--tmax", "300"]
     rc, out, _ = run(
         [
             *args,
-            "--arm-mass",
-            "2",
-            "--arm-com",
-            "150",
-            "--tmin",
-            "5",
-            "--tmax",
-            "300",
+            *load,
             "--per-pose",
             str(per),
             "--json",
@@ -104,14 +98,7 @@ def test_tensions(tmp_path, poses_csv, capsys):
     rc, out2, _ = run(
         [
             *args,
-            "--arm-mass",
-            "2",
-            "--arm-com",
-            "150",
-            "--tmin",
-            "5",
-            "--tmax",
-            "300",
+            *load,
             "--solver",
             "clarabel",
             "--json",
