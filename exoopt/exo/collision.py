@@ -35,12 +35,14 @@ def direction_from_angles(azimuth_deg: float, elevation_deg: float) -> tuple[flo
     return (math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el))
 
 
-#: Fitted default parameters (scripts/fit_collision.py); see docs/reproduction.md.
+#: Fitted default parameters (``scripts/fit_collision.py``, result in docs/collision-fit.json;
+#: see docs/reproduction.md): an upper-arm cap of 50 deg and a torso band of 44.6 deg half-width
+#: about the arc from medial (azimuth 191 deg, elevation 5.7 deg) down to the inferior direction.
 FITTED = {
-    "arm_radius_deg": 50.0,
-    "torso_a": direction_from_angles(180.0, -45.0),
-    "torso_b": direction_from_angles(180.0, 0.0),
-    "torso_radius_deg": 30.0,
+    "arm_radius_deg": 49.9737,
+    "torso_a": direction_from_angles(190.9750, 5.7148),
+    "torso_b": direction_from_angles(190.2744, -89.6705),
+    "torso_radius_deg": 44.6070,
 }
 
 
