@@ -137,7 +137,8 @@ def cmd_cable(a: argparse.Namespace) -> int:
     res = evaluate_workspace(layout, n, limits, **load_kw)
     if poses is not None:
         P, B = layout.cable_platform_points(), layout.cable_base_points()
-        fc, sci = fc_sci_batch(*(np.ascontiguousarray(poses[:, i]) for i in range(3)), P, B)
+        phi, theta, sigma = (np.ascontiguousarray(poses[:, i]) for i in range(3))
+        fc, sci = fc_sci_batch(phi, theta, sigma, P, B)
         table = np.degrees(poses)
     else:
         ws = res.in_workspace

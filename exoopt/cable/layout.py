@@ -84,7 +84,7 @@ class CableLayout:
         ]
 
 
-def _ring(radius: float, z: float, angles_deg: Sequence[float]) -> Array:
+def _ring(radius: float, z: float, angles_deg: Sequence[float] | Array) -> Array:
     a = np.radians(np.asarray(angles_deg, float))
     return np.stack([radius * np.cos(a), radius * np.sin(a), np.full_like(a, z)], 1)
 

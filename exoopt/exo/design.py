@@ -35,8 +35,8 @@ class Design:
     a3: float
 
     @classmethod
-    def from_degrees(cls, values: Sequence[float], check_bounds: bool = True) -> Design:
-        """Design from five angles in degrees, Table 2's order.
+    def from_degrees(cls, values: Sequence[float | str], check_bounds: bool = True) -> Design:
+        """Design from five angles in degrees, Table 2's order (numbers or numeric strings).
 
         Raises
         ------
