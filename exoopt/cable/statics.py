@@ -1,5 +1,10 @@
 """Statics of the cable-driven spherical mechanism (seed 001 eqs. (2)-(4)), one definition each.
 
+:func:`cable_column` is the single definition of a cable's moment arm and length; the
+numerical batch form (:func:`structure_matrix`), the symbolic CasADi form
+(:func:`structure_matrix_function`) are evaluations of it, and the numba kernel in
+:mod:`exoopt.cable.kernels` is tested against it.
+
 Cable i runs from platform point ``p_i = R P_i`` to base point ``B_i``; its unit
 vector is ``l_i = (B_i - p_i) / L_i`` and its column of the structure matrix is
 ``a_i = p_i x l_i`` (moment about the shoulder per unit tension, in m when the
@@ -10,18 +15,39 @@ external moment ``w``. Vectorised over poses: ``R`` is ``(..., 3, 3)``.
 from __future__ import annotations
 
 from itertools import combinations
+from typing import Any
 
+import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.cable.layout import CableLayout
+from exoopt.ops import CASADI, NUMPY, Ops
 
 Array = NDArray[np.float64]
 MM = 1e-3  # metres per millimetre
 
 
+def cable_column(p: Any, b: Any, ops: Ops = NUMPY) -> tuple[Any, Any]:
+    """The one definition of a cable's column of the structure matrix and its length.
+
+    Parameters
+    ----------
+    p : platform attachment point in the base frame (mm): ``(3, ...)`` array or ``3x1`` symbol.
+    b : base attachment point (mm), same shapes (broadcasting).
+
+    Returns
+    -------
+    a : ``p x l`` with ``l = (b - p)/|b - p|``, in m (N m per N of tension).
+    L : ``|b - p|`` in mm.
+    """
+    d = b - p
+    L = ops.sqrt(ops.dot(d, d))
+    return ops.cross(p * MM, d / L), L
+
+
 def structure_matrix(R: Array, layout: CableLayout) -> tuple[Array, Array]:
-    """Structure matrices and cable lengths.
+    """Structure matrices and cable lengths (numerical, vectorised over poses).
 
     Parameters
     ----------
@@ -38,12 +64,37 @@ def structure_matrix(R: Array, layout: CableLayout) -> tuple[Array, Array]:
     R = np.asarray(R, float)
     P = layout.cable_platform_points()  # (m, 3)
     B = layout.cable_base_points()
-    p = np.einsum("...ij,mj->...mi", R, P)  # (..., m, 3)
-    d = B - p
-    L = np.linalg.norm(d, axis=-1)
-    ell = d / L[..., None]
-    a = np.cross(p * MM, ell)
-    return np.swapaxes(a, -1, -2), L
+    p = np.moveaxis(np.einsum("...ij,mj->...mi", R, P), -1, 0)  # (3, ..., m)
+    b = B.T.reshape((3,) + (1,) * (p.ndim - 2) + (B.shape[0],))
+    a, L = cable_column(p, b, NUMPY)
+    return np.moveaxis(a, 0, -2), L
+
+
+def structure_matrix_function(layout: CableLayout) -> ca.Function:
+    """CasADi function ``(phi, theta, sigma) -> (A[3 x m], L[m])`` of :func:`cable_column` (rad, m, mm)."""
+    phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")
+
+    def rz(t: Any) -> Any:
+        return ca.vertcat(
+            ca.horzcat(ca.cos(t), -ca.sin(t), 0), ca.horzcat(ca.sin(t), ca.cos(t), 0), ca.horzcat(0, 0, 1)
+        )
+
+    ry = ca.vertcat(
+        ca.horzcat(ca.cos(theta), 0, ca.sin(theta)), ca.horzcat(0, 1, 0), ca.horzcat(-ca.sin(theta), 0, ca.cos(theta))
+    )
+    R = rz(phi) @ ry @ rz(sigma - phi)
+    cols, lens = [], []
+    for P, B in zip(layout.cable_platform_points(), layout.cable_base_points(), strict=True):
+        a, L = cable_column(R @ ca.DM(P), ca.DM(B), CASADI)
+        cols.append(a)
+        lens.append(L)
+    return ca.Function(
+        "structure_matrix",
+        [phi, theta, sigma],
+        [ca.horzcat(*cols), ca.vertcat(*lens)],
+        ["phi", "theta", "sigma"],
+        ["A", "L"],
+    )
 
 
 def induced_vector_closure(A: Array, tol: float = 1e-12) -> NDArray[np.bool_]:

@@ -11,6 +11,7 @@ from exoopt.cable.statics import (
     stiffness_condition_index,
     stiffness_matrix,
     structure_matrix,
+    structure_matrix_function,
 )
 from exoopt.cable.tensions import ForceClosureLP
 from exoopt.rotations import rot_x, rot_y, rot_z
@@ -55,6 +56,18 @@ def test_rotation_moves_platform_points():
     d = lay.cable_base_points() - p
     np.testing.assert_allclose(L, np.linalg.norm(d, axis=1))
     np.testing.assert_allclose(A.T, np.cross(p * 1e-3, d / L[:, None]))
+
+
+def test_symbolic_structure_matrix_agrees():
+    rng = np.random.default_rng(5)
+    lay = random_layout(rng)
+    f = structure_matrix_function(lay)
+    phi, th, sg = random_poses(rng, 50)
+    A, L = structure_matrix(tilt_torsion_matrix(phi, th, sg), lay)
+    for i in range(50):
+        As, Ls = f(phi[i], th[i], sg[i])
+        np.testing.assert_allclose(As.full(), A[i], atol=1e-12)
+        np.testing.assert_allclose(Ls.full().ravel(), L[i], rtol=1e-12)
 
 
 def test_induced_vectors_agree_with_lp_on_10000_poses():
