@@ -4,12 +4,20 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import NoReturn
+import re
+from typing import Any, NoReturn
 
 from exoopt.csvfiles import InputError
 
 
 class Parser(argparse.ArgumentParser):
+    """Argument parser whose errors are :class:`InputError` (one line, exit status 2), and
+    which reads values such as ``-45,0,90,90,0`` or ``-1,0,0`` as values, not options."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
+
     def error(self, message: str) -> NoReturn:
         raise InputError(message)
 

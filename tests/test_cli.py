@@ -179,3 +179,54 @@ def test_per_sample_order_matches_input(tmp_path, capsys):
     rows = list(csv.DictReader(per.open()))
     assert rc == 0 and [r["human_feasible"] for r in rows] == ["1", "0"]
     assert np.isfinite(float(rows[0]["sigma_min"]))
+
+
+def test_custom_task_and_model_options(tmp_path, capsys):
+    _, full, _ = run(["rom", "--json"], capsys)
+    full = json.loads(full)
+    _, up, _ = run(["rom", "--json", "--elevation", "0,90"], capsys)
+    up = json.loads(up)
+    assert up["task"] == "custom" and 0 < up["n_human"] < full["n_human"]
+    rec = tmp_path / "rec.csv"
+    rec.write_text("w,x,y,z\n1,0,0,0\n")
+    _, r, _ = run(["rom", "--json", "--task-file", str(rec), "--task-radius", "40"], capsys)
+    r = json.loads(r)
+    assert r["task"] == "file" and 0 < r["n_human"] < full["n_human"]
+    _, c, _ = run(
+        ["rom", "--json", "--arm-radius", "30", "--torso-a", "-1,0,0", "--torso-b", "0,0,-1", "--torso-radius", "20"],
+        capsys,
+    )
+    c = json.loads(c)
+    assert c["collision"]["arm_radius_deg"] == 30 and c["collision"]["torso_a"] == [-1.0, 0.0, 0.0]
+    _, lim, _ = run(["rom", "--json", "--limits", "-10,90,-60,90,-90,60"], capsys)
+    assert json.loads(lim)["n_human"] < full["n_human"]
+    _, nt, _ = run(["rom", "--json", "--no-human-torso"], capsys)
+    nt = json.loads(nt)
+    assert nt["n_human"] == full["n_human"] + full["n_human_torso_collision"] and nt["n_human_torso_collision"] == 0
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--torso-a", "0,0,0"], "zero vector"),
+        (["--torso-a", "1,0,0", "--torso-b=-1,0,0"], "antipodal"),
+        (["--arm-radius", "95"], "arm_radius_deg=95"),
+        (["--limits", "10,5,-60,170,-90,60"], "phi_Am_deg=10"),
+        (["--azimuth", "50,10"], "azimuth range"),
+        (["--sampler", "hopf"], "sampler 'hopf'"),
+        (["--n-samples", "1"], "--n-samples 1"),
+    ],
+)
+def test_bad_model_options(args, needle, capsys):
+    rc, _, err = run(["rom", *args], capsys)
+    assert rc == 2 and needle in err and err.count("\n") == 1
+
+
+def test_samples_out(tmp_path, capsys):
+    out = tmp_path / "set.csv"
+    rc, _, _ = run(["samples", "--method", "random", "--n", "50", "--seed", "3", "--out", str(out)], capsys)
+    rows = list(csv.DictReader(out.open()))
+    assert rc == 0 and len(rows) == 50 and list(rows[0]) == ["w", "x", "y", "z"]
+    q = np.array([[float(r[k]) for k in "wxyz"] for r in rows])
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
+    np.testing.assert_allclose(q, random_rotations(50, seed=3), atol=1e-15)
