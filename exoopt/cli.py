@@ -7,7 +7,6 @@ naming the value, exit status 2, and no output file written.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -20,6 +19,7 @@ from exoopt.cli_cable import add_cable_parsers, cmd_cable, cmd_tensions
 from exoopt.csvfiles import InputError, read_quaternions, read_table, write_csv
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import PARAMETER_NAMES, Design
+from exoopt.fileio import dumps_json
 from exoopt.human.rom import HumerusTorsoModel, ShoulderLimits
 
 #: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
@@ -203,7 +203,7 @@ def cmd_rom(a: argparse.Namespace) -> int:
             if len(designs) > chunk:
                 _progress(min(i + chunk, len(designs)), len(designs))
         if a.json:
-            print(json.dumps([r.to_dict() for r in results]))
+            print(dumps_json([r.to_dict() for r in results]))
         else:
             print("a0x,a0y,a1,a2,a3,rom_percent,n_reached,n_unreachable,n_collision,n_singular")
             for r in results:
@@ -231,7 +231,7 @@ def cmd_rom(a: argparse.Namespace) -> int:
 
             plot_rom_map(samples, ps, res, a.plot)
     if a.json:
-        print(json.dumps(res.to_dict()))
+        print(dumps_json(res.to_dict()))
     else:
         print(
             f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
@@ -265,7 +265,7 @@ def cmd_samples(a: argparse.Namespace) -> int:
     if a.out:
         write_csv(a.out, ["w", "x", "y", "z"], [[f"{v:.17g}" for v in q] for q in rs.quaternions])
     if a.json:
-        print(json.dumps(info))
+        print(dumps_json(info))
     else:
         print(
             f"{info['n']} rotations ({a.method}): "

@@ -14,6 +14,7 @@ import numpy as np
 
 from exoopt.arguments import parse_floats, parse_int
 from exoopt.csvfiles import InputError, read_table, write_csv
+from exoopt.fileio import dumps_json
 
 
 def add_cable_parsers(sub: Any) -> None:
@@ -167,7 +168,7 @@ def cmd_cable(a: argparse.Namespace) -> int:
     if res.wfi is not None:
         out["wfi"] = res.wfi
     if a.json:
-        print(json.dumps(out))
+        print(dumps_json(out))
     else:
         print(
             f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f} ({layout.name}, {layout.m} cables, n = {n}); "
@@ -237,7 +238,7 @@ def cmd_tensions(a: argparse.Namespace) -> int:
         "cables": layout.to_json(),
     }
     if a.json:
-        print(json.dumps(out))
+        print(dumps_json(out))
     else:
         tot = np.sum(T[feas], axis=1)
         extra = f"; total tension {tot.min():.1f}-{tot.max():.1f} N" if tot.size else ""

@@ -230,3 +230,11 @@ def test_samples_out(tmp_path, capsys):
     q = np.array([[float(r[k]) for k in "wxyz"] for r in rows])
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
     np.testing.assert_allclose(q, random_rotations(50, seed=3), atol=1e-15)
+
+
+def test_no_feasible_sample_gives_null_rom(tmp_path, capsys):
+    f = tmp_path / "s.csv"
+    f.write_text("w,x,y,z\n0,1,0,0\n")  # 180 deg about x: the elbow points up and back, not human-feasible
+    rc, out, _ = run(["rom", "--samples", str(f), "--json"], capsys)
+    d = json.loads(out)
+    assert rc == 0 and d["n_human"] == 0 and d["rom_percent"] is None
