@@ -141,3 +141,18 @@ def test_bad_poses_file(tmp_path, text, needle, capsys):
     per = tmp_path / "out.csv"
     rc, _, err = run(["tensions", "--poses", str(f), "--moment", "0,0,0", "--per-pose", str(per)], capsys)
     assert rc == 2 and needle in err and not per.exists()
+
+
+def test_user_layout_file(tmp_path, capsys):
+    base = [[300 * np.cos(a), 300 * np.sin(a), -100] for a in np.radians([0, 90, 180, 270])]
+    plat = [[100 * np.cos(a), 100 * np.sin(a), 150] for a in np.radians([45, 135, 225, 315])]
+    f = tmp_path / "lay.json"
+    f.write_text(json.dumps({"base": base, "platform": plat, "cables": [[0, 0], [1, 1], [2, 2], [3, 3]]}))
+    rc, out, _ = run(["cable", "--layout", str(f), "--n", "6", "--json"], capsys)
+    d = json.loads(out)
+    assert rc == 0 and len(d["cables"]) == 4 and d["cables"][1]["platform"][2] == 150
+    f.write_text(json.dumps({"base": base, "platform": plat, "cables": [[0, 0], [1, 1], [2, 2]]}))
+    rc, _, err = run(["cable", "--layout", str(f)], capsys)
+    assert rc == 2 and "3 cables cannot force-close" in err
+    rc, _, err = run(["cable", "--layout", str(tmp_path / "missing.json")], capsys)
+    assert rc == 2 and "cannot read layout file" in err
