@@ -90,6 +90,24 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--seed", default="0")
     s.add_argument("--out", help="write the set as CSV w,x,y,z")
     s.add_argument("--json", action="store_true")
+    g = sub.add_parser("grid", help="exhaustive search over a grid of designs (seed 000 §4.1)")
+    g.add_argument("--step", default="10", help="grid step (deg); each parameter from its lower bound up to its upper")
+    g.add_argument("--mode", default="2")
+    g.add_argument("--eps", default="0")
+    g.add_argument("--task", default="full", help="full, A, B or custom with --azimuth/--elevation")
+    g.add_argument("--azimuth", help="custom task: elbow azimuth range LO,HI (deg)")
+    g.add_argument("--elevation", help="custom task: elbow elevation range LO,HI (deg)")
+    g.add_argument("--task-file", help="custom task: CSV w,x,y,z of recorded orientations")
+    g.add_argument("--task-radius", default="10")
+    g.add_argument("--no-collision", action="store_true")
+    g.add_argument("--arm-radius")
+    g.add_argument("--torso-a")
+    g.add_argument("--torso-b")
+    g.add_argument("--torso-radius")
+    g.add_argument("--top", default="10", help="how many of the best designs to report")
+    g.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent")
+    g.add_argument("--json", action="store_true")
+    g.add_argument("--problem", help="TOML problem file giving defaults for these options")
     add_cable_parsers(sub)
     return p
 
@@ -242,6 +260,67 @@ def cmd_rom(a: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_grid(a: argparse.Namespace) -> int:
+    import time
+
+    from exoopt.evaluate import SampleSet, rom_of_designs
+    from exoopt.exo.design import design_grid
+
+    mode = _mode(a.mode)
+    eps = _eps(a.eps)
+    step = parse_floats(a.step, 1, "--step")[0]
+    if not 1.0 <= step <= 180.0:
+        raise InputError(f"--step {step:g} must be between 1 and 180 degrees")
+    top = parse_int(a.top, "--top", 1)
+    collision = _collision(a)
+    task = _task(a)
+    if a.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(a.out))):
+        raise InputError(f"output directory {os.path.dirname(os.path.abspath(a.out))!r} does not exist")
+    samples = SampleSet.from_quaternions(rotation_set_for_cli(), task)
+    G = design_grid(step)
+    rom = np.empty(len(G))
+    chunk = 20_000
+    t0 = time.time()
+    for i in range(0, len(G), chunk):
+        rom[i : i + chunk] = rom_of_designs(np.radians(G[i : i + chunk]), samples, mode, eps, collision)
+        _note(f"grid: {min(i + chunk, len(G)):,}/{len(G):,} designs, {time.time() - t0:.0f} s")
+    order = np.argsort(-rom, kind="stable")[:top]
+    if a.out is not None:
+        write_csv(
+            a.out,
+            [*PARAMETER_NAMES, "rom_percent"],
+            [[*(f"{v:g}" for v in d), f"{r:.4f}"] for d, r in zip(G, rom, strict=True)],
+        )
+    best = [
+        {"design": dict(zip(PARAMETER_NAMES, map(float, G[i]), strict=True)), "rom_percent": float(rom[i])}
+        for i in order
+    ]
+    out = {
+        "n_designs": len(G),
+        "step_deg": step,
+        "mode": mode,
+        "eps": eps,
+        "task": task.name,
+        "n_human": samples.n_human,
+        "best": best,
+        "collision": collision.to_dict(),
+    }
+    if a.json:
+        print(dumps_json(out))
+    else:
+        print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:")
+        for i in order:
+            print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
+    return 0
+
+
+def rotation_set_for_cli() -> np.ndarray:
+    """The built-in 30,000-rotation set, announcing a first build on stderr."""
+    from exoopt.sampling.so3 import rotation_set
+
+    return rotation_set(progress=_note).quaternions
+
+
 def cmd_samples(a: argparse.Namespace) -> int:
     from exoopt.evaluate import SampleSet
     from exoopt.sampling.so3 import METHODS, RotationSet, rotation_set
@@ -327,6 +406,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cmd_rom(a)
         if a.command == "samples":
             return cmd_samples(a)
+        if a.command == "grid":
+            return cmd_grid(a)
         if a.command == "cable":
             return cmd_cable(a)
         if a.command == "tensions":

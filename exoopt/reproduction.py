@@ -7,7 +7,6 @@ tests compute the same numbers.
 
 from __future__ import annotations
 
-import itertools
 from functools import cache
 
 import numpy as np
@@ -15,7 +14,7 @@ from numpy.typing import NDArray
 
 from exoopt.evaluate import SampleSet, rom_of_designs
 from exoopt.exo.collision import CollisionModel, direction_from_angles
-from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
+from exoopt.exo.design import design_grid as grid_designs
 from exoopt.published import published, seed000_cases
 from exoopt.tasks import TASKS
 
@@ -35,13 +34,6 @@ def case_roms(collision: CollisionModel) -> Array:
         d = np.radians(np.asarray(c["design"], float))
         out.append(rom_of_designs(d, task_samples(c["task"]), c["mode"], c["eps"], collision)[0])
     return np.array(out)
-
-
-def grid_designs(step_deg: float = 10.0) -> Array:
-    """The exhaustive grid of §4.1: each parameter from its lower bound in ``step_deg`` steps
-    up to its upper bound, shape ``(m, 5)`` in degrees (110,250 designs at 10 deg)."""
-    axes = [np.arange(BOUNDS_DEG[n][0], BOUNDS_DEG[n][1] + 1e-9, step_deg) for n in PARAMETER_NAMES]
-    return np.array(list(itertools.product(*axes)), float)
 
 
 def grid_best(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -71,3 +72,12 @@ class Design:
 
     def as_dict_deg(self) -> dict[str, float]:
         return dict(zip(PARAMETER_NAMES, (round(v, 10) for v in self.degrees()), strict=True))
+
+
+def design_grid(step_deg: float = 10.0) -> NDArray[np.float64]:
+    """The exhaustive grid of seed 000 §4.1: each parameter from its lower bound in ``step_deg``
+    steps up to its upper bound; shape ``(m, 5)`` in degrees (110,250 designs at 10 deg)."""
+    if not (math.isfinite(step_deg) and step_deg > 0):
+        raise ValueError(f"grid step {step_deg} must be a positive number of degrees")
+    axes = [np.arange(BOUNDS_DEG[n][0], BOUNDS_DEG[n][1] + 1e-9, step_deg) for n in PARAMETER_NAMES]
+    return np.array(list(itertools.product(*axes)), float)
