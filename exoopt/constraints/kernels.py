@@ -18,6 +18,7 @@ Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -32,43 +33,66 @@ N_PARAMS = 34
 REACHED, UNREACHABLE, COLLIDING, SINGULAR = 0, 1, 2, 3
 
 
+@functools.lru_cache(maxsize=64)
+def _model_template(mode: int, eps: float, collision: CollisionModel) -> NDArray[np.float64]:
+    """The design-independent slots of the kernel's constant vector."""
+    v = np.zeros(N_PARAMS)
+    v[9] = -1.0 if mode == 1 else 1.0
+    v[12] = 1.0 - eps * eps
+    if collision.enabled:
+        v[14] = 1.0
+        v[15] = math.cos(collision.arm_radius)
+        v[16] = math.sin(collision.torso_radius)
+        v[17] = math.cos(collision.torso_radius)
+        n, ta, tb = arc_frame(collision.torso_a, collision.torso_b)
+        v[18:21] = collision.torso_a
+        v[21:24] = collision.torso_b
+        v[24:27] = n
+        v[27:30] = ta
+        v[30:33] = tb
+    v.setflags(write=False)
+    return v
+
+
+@numba.njit(cache=True)
+def _fill_designs(D, template):
+    """Per-design slots of the constant vectors (see :func:`design_vectors`)."""
+    m = D.shape[0]
+    V = np.empty((m, N_PARAMS))
+    e = template[12]
+    for j in range(m):
+        a0x, a0y, a1, a2, a3 = D[j, 0], D[j, 1], D[j, 2], D[j, 3], D[j, 4]
+        V[j, :] = template
+        V[j, 0] = math.sin(a0y)
+        V[j, 1] = -math.sin(a0x) * math.cos(a0y)
+        V[j, 2] = math.cos(a0x) * math.cos(a0y)
+        V[j, 3] = math.cos(a3)
+        V[j, 4] = math.sin(a3)
+        V[j, 5] = math.cos(a1 + a2)
+        V[j, 6] = math.cos(abs(a1 - a2))
+        V[j, 7] = math.cos(a1)
+        V[j, 8] = math.cos(a2)
+        V[j, 10] = 1.0 / math.sqrt(2.0 + 2.0 * math.cos(a1))
+        V[j, 11] = 1.0 / math.sqrt(2.0 + 2.0 * math.cos(a2))
+        # design-constant leading minors of J^T J - eps^2 I
+        V[j, 13] = 1.0 if (e > 0.0 and e * e - V[j, 7] ** 2 > 0.0) else 0.0
+        V[j, 33] = float(_torso_hits(V[j, 0], V[j, 1], V[j, 2], V[j])) if template[14] != 0.0 else 0.0
+    return V
+
+
 def design_vectors(
     designs_rad: NDArray[np.float64], mode: int, eps: float, collision: CollisionModel
 ) -> NDArray[np.float64]:
     """Precomputed per-design constants for the kernel, shape ``(m, N_PARAMS)``.
 
-    ``designs_rad`` is ``(m, 5)``: ``a0x, a0y, a1, a2, a3`` in radians.
+    ``designs_rad`` is ``(m, 5)``: ``a0x, a0y, a1, a2, a3`` in radians. Slots: 0-2 z0;
+    3-4 cos/sin a3; 5-6 the reach cosines; 7-8 cos a1, cos a2; 9 the mode's sign of z1;
+    10-11 inverse mid-point norms; 12 ``1 - eps^2``; 13 design-constant Sylvester minors;
+    14 collision on; 15 cos(arm radius); 16-17 sin/cos(torso radius); 18-32 the torso arc's
+    ends, normal and wedge normals; 33 z0 inside the torso band.
     """
-    D = np.atleast_2d(np.asarray(designs_rad, float))
-    a0x, a0y, a1, a2, a3 = D.T
-    V = np.zeros((D.shape[0], N_PARAMS))
-    V[:, 0] = np.sin(a0y)
-    V[:, 1] = -np.sin(a0x) * np.cos(a0y)
-    V[:, 2] = np.cos(a0x) * np.cos(a0y)
-    V[:, 3], V[:, 4] = np.cos(a3), np.sin(a3)
-    V[:, 5] = np.cos(a1 + a2)
-    V[:, 6] = np.cos(np.abs(a1 - a2))
-    V[:, 7], V[:, 8] = np.cos(a1), np.cos(a2)
-    V[:, 9] = -1.0 if mode == 1 else 1.0
-    V[:, 10] = 1.0 / np.sqrt(2.0 + 2.0 * np.cos(a1))
-    V[:, 11] = 1.0 / np.sqrt(2.0 + 2.0 * np.cos(a2))
-    e = 1.0 - eps * eps
-    V[:, 12] = e
-    # design-constant leading minors of J^T J - eps^2 I
-    V[:, 13] = ((e > 0.0) & (e * e - V[:, 7] ** 2 > 0.0)).astype(float)
-    if collision.enabled:
-        V[:, 14] = 1.0
-        V[:, 15] = np.cos(collision.arm_radius)
-        V[:, 16] = np.sin(collision.torso_radius)
-        V[:, 17] = np.cos(collision.torso_radius)
-        n, ta, tb = arc_frame(collision.torso_a, collision.torso_b)
-        V[:, 18:21] = collision.torso_a
-        V[:, 21:24] = collision.torso_b
-        V[:, 24:27] = n
-        V[:, 27:30] = ta
-        V[:, 30:33] = tb
-        V[:, 33] = _torso_flags(V)
-    return V
+    D = np.ascontiguousarray(np.atleast_2d(np.asarray(designs_rad, float)))
+    return _fill_designs(D, _model_template(int(mode), float(eps), collision))
 
 
 def design_vector(
@@ -76,15 +100,6 @@ def design_vector(
 ) -> NDArray[np.float64]:
     """Precomputed constants of one design for the kernel, shape ``(N_PARAMS,)``."""
     return design_vectors(np.asarray(design_rad, float)[None, :], mode, eps, collision)[0]
-
-
-@numba.njit(cache=True)
-def _torso_flags(V):
-    """Per design, 1 when joint 1's axis z0 (a design constant) lies in the torso band."""
-    out = np.empty(V.shape[0])
-    for j in range(V.shape[0]):
-        out[j] = _torso_hits(V[j, 0], V[j, 1], V[j, 2], V[j])
-    return out
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")

@@ -31,7 +31,7 @@ def test_sigma_min_closed_form_against_svd():
     J /= np.linalg.norm(J, axis=1, keepdims=True)
     G = np.swapaxes(J, 1, 2) @ J
     s = sigma_min_from_gram(G[:, 0, 1], G[:, 1, 2], G[:, 0, 2])
-    np.testing.assert_allclose(s, np.linalg.svd(J, compute_uv=False)[:, -1], atol=1e-7)
+    np.testing.assert_allclose(s, np.linalg.svd(J, compute_uv=False)[:, -1], atol=1e-10)
     # orthonormal columns and rank-deficient by hand
     assert sigma_min_from_gram(0.0, 0.0, 0.0) == pytest.approx(1.0)
     assert sigma_min_from_gram(1.0, 1.0, 1.0) == pytest.approx(0.0, abs=1e-7)
