@@ -16,7 +16,7 @@ import numpy as np
 
 from exoopt.constraints.exo import default_constraints, exo_geometry
 from exoopt.constraints.kernels import count_design, count_designs, design_vector
-from exoopt.evaluate import SampleSet
+from exoopt.evaluate import SampleSet, evaluate
 from exoopt.exo import CollisionModel, Design, inverse_kinematics, jacobian
 from exoopt.exo.kinematics import joint_axes
 from exoopt.spherical import arc_distance
@@ -62,6 +62,8 @@ def main() -> None:
     count_designs(V[:2], samples.cols)
     t_batch = best_of(lambda: count_designs(V, samples.cols), 5, 2) / len(V)
     t_vector = best_of(lambda: design_vector(d.as_array(), 2, 0.0, cm), 5, 200)
+    evaluate(d, samples, 2, 0.0, cm)
+    t_evaluate = best_of(lambda: evaluate(d, samples, 2, 0.0, cm), 5, 200)
     cs = default_constraints()
     Rh = samples.R[samples.active]
     t_margins = best_of(lambda: cs.margins(exo_geometry(d.as_array(), Rh[:, :, 0].T, Rh[:, :, 2].T, 2, 0.0, cm)), 3, 5)
@@ -72,6 +74,7 @@ def main() -> None:
         "kernel_sample_checks_per_s": n / t_kernel,
         "batch_ms_per_design_1_thread": 1e3 * t_batch,
         "design_setup_ms": 1e3 * t_vector,
+        "evaluate_call_ms": 1e3 * t_evaluate,
         "numpy_margins_ms_per_design": 1e3 * t_margins,
         "naive_numpy_svd_ms_per_design": 1e3 * t_naive,
         "speedup_vs_naive": t_naive / t_kernel,
