@@ -50,7 +50,9 @@ def add_cable_parsers(sub: Any) -> None:
             c.add_argument("--tmin", default="0", help="lower tension bound (N)")
             c.add_argument("--tmax", default="1000", help="upper tension bound (N)")
             c.add_argument("--norm", default="1", help="1: minimise sum T (LP); 2: minimise |T|_2 (QP)")
-            c.add_argument("--solver", default="fast", help="fast (exact enumeration) or clarabel")
+            c.add_argument(
+                "--solver", default="fast", help="fast (exact enumeration; clarabel beyond 10 cables) or clarabel"
+            )
 
 
 def _layout(a: argparse.Namespace):
@@ -178,10 +180,9 @@ def cmd_cable(a: argparse.Namespace) -> int:
 
 
 def cmd_tensions(a: argparse.Namespace) -> int:
-    from exoopt.cable.kernels import min_tensions_batch, tension_faces
     from exoopt.cable.pose import tilt_torsion_matrix
     from exoopt.cable.statics import arm_moment, structure_matrix
-    from exoopt.cable.tensions import MinimalTensions
+    from exoopt.cable.tensions import minimal_tensions
 
     layout = _layout(a)
     if a.poses is None:
@@ -213,15 +214,7 @@ def cmd_tensions(a: argparse.Namespace) -> int:
             raise InputError(f"--arm-com {com:g} mm must not be negative")
         w = arm_moment(R, mass, com)
     A, _ = structure_matrix(R, layout)
-    if a.solver == "fast":
-        feas, T = min_tensions_batch(
-            np.ascontiguousarray(A), np.ascontiguousarray(w), t_min, t_max, tension_faces(layout.m, norm), norm
-        )
-    else:
-        prob = MinimalTensions(layout.m, norm)
-        sols = [prob(A[i], w[i], t_min, t_max) for i in range(len(R))]
-        feas = np.array([s.feasible for s in sols])
-        T = np.array([s.T for s in sols])
+    feas, T = minimal_tensions(A, w, t_min, t_max, norm, "auto" if a.solver == "fast" else "clarabel")
     if a.per_pose is not None:
         header = ["feasible", "total"] + [f"t{i + 1}" for i in range(layout.m)]
         rows = []

@@ -82,3 +82,38 @@ class MinimalTensions:
         if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.T.value is not None:
             return TensionResult(True, np.clip(np.asarray(self.T.value, float), t_min, t_max), st)
         return TensionResult(False, np.full(self.m, np.nan), st)
+
+
+#: Largest cable count for which the exact enumeration is used by :func:`minimal_tensions`.
+MAX_ENUMERATED_CABLES = 10
+
+
+def minimal_tensions(
+    A: Array, w: Array, t_min: float, t_max: float, norm: int = 1, method: str = "auto"
+) -> tuple[NDArray[np.bool_], Array]:
+    """Minimal tensions for many poses: ``A`` ``(n, 3, m)``, ``w`` ``(n, 3)``.
+
+    ``method``: ``"fast"`` (exact enumeration, :func:`exoopt.cable.kernels.min_tensions_batch`),
+    ``"clarabel"`` (one cvxpy solve per pose) or ``"auto"`` (fast up to
+    :data:`MAX_ENUMERATED_CABLES` cables, whose enumeration grows as ``C(m,3) 2^(m-3)``).
+
+    Returns ``feasible`` ``(n,)`` and ``T`` ``(n, m)`` in N (NaN where infeasible).
+    """
+    from exoopt.cable.kernels import min_tensions_batch, tension_faces
+
+    if t_min > t_max:
+        raise ValueError(f"t_min={t_min:g} N exceeds t_max={t_max:g} N")
+    if norm not in (1, 2):
+        raise ValueError(f"norm {norm} must be 1 or 2")
+    A = np.ascontiguousarray(np.asarray(A, float))
+    w = np.ascontiguousarray(np.asarray(w, float))
+    m = A.shape[-1]
+    if method == "auto":
+        method = "fast" if m <= MAX_ENUMERATED_CABLES else "clarabel"
+    if method == "fast":
+        return min_tensions_batch(A, w, float(t_min), float(t_max), tension_faces(m, norm), norm)
+    if method != "clarabel":
+        raise ValueError(f"method {method!r} must be auto, fast or clarabel")
+    prob = MinimalTensions(m, norm)
+    sols = [prob(A[i], w[i], t_min, t_max) for i in range(A.shape[0])]
+    return np.array([s.feasible for s in sols], bool), np.array([s.T for s in sols]).reshape(A.shape[0], m)

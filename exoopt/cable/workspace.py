@@ -17,10 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.cable.kernels import fc_sci_batch, min_tensions_batch, tension_faces
+from exoopt.cable.kernels import fc_sci_batch
 from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
+from exoopt.cable.tensions import minimal_tensions
 
 Array = NDArray[np.float64]
 
@@ -141,9 +142,7 @@ def evaluate_workspace(
         idx = np.flatnonzero(ws)
         R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
         A, _ = structure_matrix(R, layout)
-        feas, _ = min_tensions_batch(
-            A, np.asarray(load(R), float), float(t_min), float(t_max), tension_faces(layout.m, 1), 1
-        )
+        feas, _ = minimal_tensions(A, np.asarray(load(R), float), float(t_min), float(t_max), 1)
         wf = np.zeros(part.phi.size, bool)
         wf[idx] = feas
         res.wrench_feasible = wf

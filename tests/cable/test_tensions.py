@@ -5,7 +5,7 @@ from exoopt.cable.kernels import face_table, min_tensions_batch, tension_faces
 from exoopt.cable.layout import layout_3_3, layout_n_n
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
-from exoopt.cable.tensions import MinimalTensions
+from exoopt.cable.tensions import MinimalTensions, minimal_tensions
 
 
 def test_face_table_counts():
@@ -65,3 +65,17 @@ def test_lp_by_hand():
         feas, T = min_tensions_batch(A, np.zeros((1, 3)), 1.0, 10.0, tension_faces(4, norm), norm)
         assert feas[0]
         np.testing.assert_allclose(T[0], [1, 1, 1, 1], atol=1e-12)
+
+
+def test_minimal_tensions_methods_agree():
+    rng = np.random.default_rng(3)
+    lay = layout_n_n(6, 320, 120, 100, 150)
+    R = tilt_torsion_matrix(rng.uniform(-np.pi, np.pi, 30), rng.uniform(0, 2.2, 30), rng.uniform(-1.5, 1.5, 30))
+    A, _ = structure_matrix(R, lay)
+    w = arm_moment(R, 1.5, 150.0)
+    f1, T1 = minimal_tensions(A, w, 2.0, 400.0, 2, "fast")
+    f2, T2 = minimal_tensions(A, w, 2.0, 400.0, 2, "clarabel")
+    np.testing.assert_array_equal(f1, f2)
+    np.testing.assert_allclose(T1[f1], T2[f2], rtol=1e-6, atol=1e-4)
+    with pytest.raises(ValueError, match="method 'simplex'"):
+        minimal_tensions(A, w, 2.0, 400.0, 1, "simplex")
