@@ -1,4 +1,4 @@
-"""Command line: ``exoopt rom`` and ``exoopt samples``.
+"""Command line: ``exoopt rom``, ``exoopt grid`` and ``exoopt samples`` (cable commands: :mod:`exoopt.cli_cable`).
 
 Degrees at the surface, radians inside. Bad input ends with one line on stderr
 naming the value, exit status 2, and no output file written.
