@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 from typing import Any, NoReturn
 
@@ -46,3 +47,16 @@ def parse_int(text: str, what: str, lo: int) -> int:
     if v < lo:
         raise InputError(f"{what} {v} must be at least {lo}")
     return v
+
+
+def check_output_path(path: str | None, option: str) -> None:
+    """An output file must be a file name in an existing directory (checked before any work)."""
+    if path is None:
+        return
+    if os.path.isdir(path):
+        raise InputError(f"{option} {path!r} is a directory, not a file name")
+    d = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(d):
+        raise InputError(f"{option} {path!r}: directory {d!r} does not exist")
+    if not os.access(d, os.W_OK):
+        raise InputError(f"{option} {path!r}: directory {d!r} is not writable")

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 from collections.abc import Sequence
 
 import numpy as np
 
-from exoopt.arguments import Parser, parse_floats, parse_int
+from exoopt.arguments import Parser, check_output_path, parse_floats, parse_int
 from exoopt.cli_cable import add_cable_parsers, cmd_cable, cmd_tensions
 from exoopt.csvfiles import InputError, read_quaternions, read_table, write_csv
 from exoopt.exo.collision import CollisionModel
@@ -196,11 +195,8 @@ def cmd_rom(a: argparse.Namespace) -> int:
                 raise InputError(f"designs file {a.designs!r} line {i + 2}: {exc}") from None
         if a.per_sample or a.plot:
             raise InputError("--per-sample and --plot take one --design, not a --designs file")
-    for out in (a.per_sample, a.plot):
-        if out is not None:
-            d = os.path.dirname(os.path.abspath(out))
-            if not os.path.isdir(d):
-                raise InputError(f"output directory {d!r} does not exist")
+    check_output_path(a.per_sample, "--per-sample")
+    check_output_path(a.plot, "--plot")
     if a.plot is not None and not a.plot.lower().endswith(".png"):
         raise InputError(f"--plot {a.plot!r} must name a .png file")
     if a.samples is not None:
@@ -274,8 +270,7 @@ def cmd_grid(a: argparse.Namespace) -> int:
     top = parse_int(a.top, "--top", 1)
     collision = _collision(a)
     task = _task(a)
-    if a.out is not None and not os.path.isdir(os.path.dirname(os.path.abspath(a.out))):
-        raise InputError(f"output directory {os.path.dirname(os.path.abspath(a.out))!r} does not exist")
+    check_output_path(a.out, "--out")
     samples = SampleSet.from_quaternions(rotation_set_for_cli(), task)
     G = design_grid(step)
     rom = np.empty(len(G))
@@ -329,6 +324,7 @@ def cmd_samples(a: argparse.Namespace) -> int:
         raise InputError(f"method {a.method!r} must be one of {', '.join(METHODS)}")
     n = parse_int(a.n, "--n", 2)
     seed = parse_int(a.seed, "--seed", 0)
+    check_output_path(a.out, "--out")
     rs: RotationSet = rotation_set(a.method, n, seed, progress=_note)
     ss = SampleSet.from_quaternions(rs.quaternions)
     info = {
@@ -417,8 +413,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as exc:
         print(f"exoopt: error: {exc}", file=sys.stderr)
         return 2
-    except BrokenPipeError:
-        return 1
+    except OSError as exc:
+        if isinstance(exc, BrokenPipeError):
+            return 1
+        where = f" {exc.filename!r}" if exc.filename else ""
+        print(f"exoopt: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

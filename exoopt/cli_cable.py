@@ -7,12 +7,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from typing import Any
 
 import numpy as np
 
-from exoopt.arguments import parse_floats, parse_int
+from exoopt.arguments import check_output_path, parse_floats, parse_int
 from exoopt.csvfiles import InputError, read_table, write_csv
 from exoopt.fileio import dumps_json
 
@@ -94,13 +93,6 @@ def _poses(path: str) -> np.ndarray:
     return np.radians(read_table(path, ("phi", "theta", "sigma"), "poses"))
 
 
-def _check_out(path: str | None) -> None:
-    if path is not None:
-        d = os.path.dirname(os.path.abspath(path))
-        if not os.path.isdir(d):
-            raise InputError(f"output directory {d!r} does not exist")
-
-
 def cmd_cable(a: argparse.Namespace) -> int:
     from exoopt.cable.kernels import fc_sci_batch
     from exoopt.cable.workspace import WorkspaceLimits, evaluate_workspace
@@ -116,8 +108,8 @@ def cmd_cable(a: argparse.Namespace) -> int:
     if a.profile is not None:
         prof = read_table(a.profile, ("phi", "theta_max"), "profile")
         profile = (tuple(prof[:, 0]), tuple(prof[:, 1]))
-    _check_out(a.per_pose)
-    _check_out(a.plot)
+    check_output_path(a.per_pose, "--per-pose")
+    check_output_path(a.plot, "--plot")
     if a.plot is not None and not a.plot.lower().endswith(".png"):
         raise InputError(f"--plot {a.plot!r} must name a .png file")
     poses = _poses(a.poses) if a.poses is not None else None
@@ -200,7 +192,7 @@ def cmd_tensions(a: argparse.Namespace) -> int:
         raise InputError("give either --moment or --arm-mass with --arm-com, not both")
     if a.moment is None and (a.arm_mass is None or a.arm_com is None):
         raise InputError("give --moment MX,MY,MZ or both --arm-mass KG and --arm-com MM")
-    _check_out(a.per_pose)
+    check_output_path(a.per_pose, "--per-pose")
     poses = _poses(a.poses)
     R = tilt_torsion_matrix(poses[:, 0], poses[:, 1], poses[:, 2])
     if a.moment is not None:

@@ -254,3 +254,11 @@ def test_grid_command(tmp_path, capsys):
     assert json.loads(single)["rom_percent"] == pytest.approx(d["best"][0]["rom_percent"])
     rc, _, err = run(["grid", "--step", "0.5"], capsys)
     assert rc == 2 and "--step 0.5" in err
+
+
+@pytest.mark.parametrize("option", ["--per-sample", "--plot"])
+def test_output_path_checked_before_work(tmp_path, option, capsys):
+    rc, _, err = run(["rom", option, str(tmp_path)], capsys)
+    assert rc == 2 and "is a directory" in err
+    rc, _, err = run(["rom", option, str(tmp_path / "missing" / "f.png")], capsys)
+    assert rc == 2 and "does not exist" in err
