@@ -95,11 +95,11 @@ def _top(R: np.ndarray, m: CollisionModel, mode: int, eps: float, k: int) -> np.
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--maxiter", type=int, default=15)
-    ap.add_argument("--popsize", type=int, default=8)
-    ap.add_argument("--rounds", type=int, default=4)
+    ap.add_argument("--maxiter", type=int, default=40)
+    ap.add_argument("--popsize", type=int, default=20)
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--active", type=int, default=60, help="rivals per setting kept in each round")
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=11)
     ap.add_argument("--out", default=None, help="write the result as JSON here")
     a = ap.parse_args()
     t0 = time.time()

@@ -2,7 +2,7 @@
 
 The fitted four-parameter collision model cannot match both kinds of published evidence exactly:
 (i) the ten (design, ROM) pairs and (ii) the published optima. The bounds below are those of the
-fit (mean |residual| 0.78, largest 1.95 points, grid best +0.71 points) with a margin of about half
+fit (mean |residual| 0.67, largest 1.41 points, grid best +0.78 points) with a margin of about half
 a point for the sample set, which differs from the paper's (its 30,000 rotations are not published).
 """
 

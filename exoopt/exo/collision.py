@@ -36,13 +36,13 @@ def direction_from_angles(azimuth_deg: float, elevation_deg: float) -> tuple[flo
 
 
 #: Fitted default parameters (``scripts/fit_collision.py``, result in docs/collision-fit.json;
-#: see docs/reproduction.md): an upper-arm cap of 50 deg and a torso band of 44.6 deg half-width
-#: about the arc from medial (azimuth 191 deg, elevation 5.7 deg) down to the inferior direction.
+#: see docs/reproduction.md): an upper-arm cap of 50.1 deg and a torso band of 44.3 deg half-width
+#: about the arc from medial (azimuth 192 deg, elevation 4.2 deg) down to the inferior direction.
 FITTED = {
-    "arm_radius_deg": 49.9737,
-    "torso_a": direction_from_angles(190.9750, 5.7148),
-    "torso_b": direction_from_angles(190.2744, -89.6705),
-    "torso_radius_deg": 44.6070,
+    "arm_radius_deg": 50.0887,
+    "torso_a": direction_from_angles(192.1968, 4.2494),
+    "torso_b": direction_from_angles(206.0549, -86.8293),
+    "torso_radius_deg": 44.3068,
 }
 
 
