@@ -42,6 +42,14 @@ def add_cable_parsers(sub: Any) -> None:
             c.add_argument("--arm-com", default="150", help="with --arm-mass: centre of mass along the humerus (mm)")
             c.add_argument("--tmin", default="0", help="with --arm-mass: lower tension bound (N)")
             c.add_argument("--tmax", default="1000", help="with --arm-mass: upper tension bound (N)")
+            c.add_argument(
+                "--tension-stiffness",
+                action="store_true",
+                help="SCI with the tension-induced term that eq. (3) drops (tensions within --tmin/--tmax)",
+            )
+            c.add_argument(
+                "--k-prime", default="10000", help="cables' axial stiffness k' (N), with --tension-stiffness"
+            )
         else:
             c.add_argument("--moment", help="external moment MX,MY,MZ about the shoulder (N m, base frame)")
             c.add_argument("--arm-mass", help="arm mass (kg); gravity along -y of the base frame")
@@ -115,25 +123,44 @@ def cmd_cable(a: argparse.Namespace) -> int:
     poses = _poses(a.poses) if a.poses is not None else None
     limits = WorkspaceLimits(theta_max_deg=tmax, theta_max_profile=profile)
     load_kw: dict[str, Any] = {}
+    if a.arm_mass is not None or a.tension_stiffness:
+        lo = parse_floats(a.tmin, 1, "--tmin")[0]
+        hi = parse_floats(a.tmax, 1, "--tmax")[0]
+        if lo > hi:
+            raise InputError(f"--tmin {lo:g} N exceeds --tmax {hi:g} N")
+        load_kw.update(t_min=lo, t_max=hi)
+    if a.tension_stiffness:
+        kp = parse_floats(a.k_prime, 1, "--k-prime")[0]
+        if kp <= 0:
+            raise InputError(f"--k-prime {kp:g} N must be positive")
+        if load_kw["t_max"] <= 0:
+            raise InputError(f"--tmax {load_kw['t_max']:g} N must be positive with --tension-stiffness")
+        load_kw.update(tension_stiffness=True, k_prime=kp)
     if a.arm_mass is not None:
         from exoopt.cable.workspace import arm_load
 
         mass = parse_floats(a.arm_mass, 1, "--arm-mass")[0]
         com = parse_floats(a.arm_com, 1, "--arm-com")[0]
-        lo = parse_floats(a.tmin, 1, "--tmin")[0]
-        hi = parse_floats(a.tmax, 1, "--tmax")[0]
         if mass < 0:
             raise InputError(f"--arm-mass {mass:g} kg must not be negative")
         if com < 0:
             raise InputError(f"--arm-com {com:g} mm must not be negative")
-        if lo > hi:
-            raise InputError(f"--tmin {lo:g} N exceeds --tmax {hi:g} N")
-        load_kw = {"load": arm_load(mass, com), "t_min": lo, "t_max": hi}
+        load_kw["load"] = arm_load(mass, com)
     res = evaluate_workspace(layout, n, limits, **load_kw)
     if poses is not None:
         P, B = layout.cable_platform_points(), layout.cable_base_points()
         phi, theta, sigma = (np.ascontiguousarray(poses[:, i]) for i in range(3))
         fc, sci = fc_sci_batch(phi, theta, sigma, P, B)
+        if a.tension_stiffness and np.any(fc):
+            from exoopt.cable.pose import tilt_torsion_matrix
+            from exoopt.cable.workspace import tension_sci
+
+            i = np.flatnonzero(fc)
+            Rp = tilt_torsion_matrix(phi[i], theta[i], sigma[i])
+            full, ok = tension_sci(
+                Rp, layout, load_kw.get("load"), load_kw["t_min"], load_kw["t_max"], load_kw["k_prime"]
+            )
+            sci[i[ok]] = full[ok]
         table = np.degrees(poses)
     else:
         ws = res.in_workspace

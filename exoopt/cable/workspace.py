@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 from exoopt.cable.kernels import fc_sci_batch
 from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
-from exoopt.cable.statics import arm_moment, structure_matrix
+from exoopt.cable.statics import arm_moment, geometric_stiffness, stiffness_matrix, structure_matrix
 from exoopt.cable.tensions import minimal_tensions
 
 Array = NDArray[np.float64]
@@ -100,6 +100,7 @@ class WorkspaceResult:
     gsci: float
     wrench_feasible: NDArray[np.bool_] | None = None
     wfi: float | None = None
+    n_sci_eq3_fallback: int = 0
 
 
 def workspace_matching_index(achieved: NDArray[np.bool_], in_ws: NDArray[np.bool_], weight: Array) -> float:
@@ -121,6 +122,8 @@ def evaluate_workspace(
     load: Callable[[Array], Array] | None = None,
     t_min: float = 0.0,
     t_max: float = np.inf,
+    tension_stiffness: bool = False,
+    k_prime: float = 1e4,
 ) -> WorkspaceResult:
     """Force closure, SCI, WMI and GSCI over the partition of resolution ``n``.
 
@@ -128,6 +131,13 @@ def evaluate_workspace(
     ``(k, 3)`` in N m) the wrench-feasible workspace is also computed: poses inside
     the shoulder workspace where tensions within ``[t_min, t_max]`` balance the load;
     ``wfi`` is its volume-weighted share (the WMI of wrench feasibility).
+
+    With ``tension_stiffness`` the SCI of the force-closed poses includes the
+    tension-induced term that eq. (3) drops (:func:`~exoopt.cable.statics.geometric_stiffness`):
+    ``K = k' A diag(1/L) A^T + K_g(T)`` with the minimal tensions ``T`` (sum) that hold
+    ``load`` (zero when not given) within ``[t_min, t_max]``, and ``k'`` the cables' axial
+    stiffness (N); the SCI is that of K's symmetric part. Poses without such tensions keep
+    the eq. (3) value (counted in ``n_sci_eq3_fallback``).
     """
     part = partition(n)
     ws = limits.contains(part)
@@ -147,7 +157,43 @@ def evaluate_workspace(
         wf[idx] = feas
         res.wrench_feasible = wf
         res.wfi = workspace_matching_index(wf, ws, w)
+    if tension_stiffness:
+        idx = np.flatnonzero(ach)
+        R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
+        full, ok = tension_sci(R, layout, load, t_min, t_max, k_prime)
+        sci2 = res.sci.copy()
+        sci2[idx[ok]] = full[ok]
+        res.sci = sci2
+        res.gsci = global_stiffness_conditioning_index(sci2, ach, w)
+        res.n_sci_eq3_fallback = int(np.count_nonzero(~ok))
     return res
+
+
+def tension_sci(
+    R: Array,
+    layout: CableLayout,
+    load: Callable[[Array], Array] | None,
+    t_min: float,
+    t_max: float,
+    k_prime: float,
+) -> tuple[Array, NDArray[np.bool_]]:
+    """SCI of the full stiffness ``K = k' A diag(1/L) A^T + K_g(T)`` at orientations ``R``.
+
+    ``T`` are the minimal tensions (sum) holding ``load`` (zero when None) within
+    ``[t_min, t_max]``; ``ok`` is False where none exist (SCI then NaN). The SCI is that of
+    K's symmetric part. Returns ``(sci, ok)``, each ``(k,)``.
+    """
+    if not (np.isfinite(k_prime) and k_prime > 0.0 and t_max > 0.0):
+        raise ValueError(f"tension stiffness needs k_prime > 0 (got {k_prime}) and t_max > 0 (got {t_max})")
+    A, L = structure_matrix(R, layout)
+    wl = np.asarray(load(R), float) if load is not None else np.zeros((len(R), 3))
+    ok, T = minimal_tensions(A, wl, float(t_min), float(min(t_max, 1e12)), 1)
+    K = stiffness_matrix(A, L, k_prime)
+    K[ok] += geometric_stiffness(R[ok], layout, T[ok])
+    ev = np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, -1, -2)))
+    top = np.where(ev[:, -1] > 0, ev[:, -1], 1.0)
+    sci = np.where(ev[:, -1] > 0, np.clip(ev[:, 0], 0.0, None) / top, 0.0)
+    return np.where(ok, sci, np.nan), ok
 
 
 def arm_load(mass_kg: float, com_mm: float) -> Callable[[Array], Array]:

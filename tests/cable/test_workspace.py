@@ -68,3 +68,18 @@ def test_wrench_feasible_within_force_closure_share():
     # a zero load with t_min > 0 needs a strictly positive null vector: force closure
     r0 = evaluate_workspace(layout_3_3(398, 103, 148, 96), 10, load=arm_load(0.0, 150.0), t_min=1.0, t_max=1e6)
     assert r0.wfi == pytest.approx(r0.wmi, abs=1e-9)
+
+
+def test_tension_stiffness_option():
+    lay = layout_3_3(398, 103, 148, 96)
+    base = evaluate_workspace(lay, 8)
+    # with very stiff cables the tension-induced term is negligible: eq. (3)'s GSCI
+    stiff = evaluate_workspace(lay, 8, t_min=5.0, t_max=300.0, tension_stiffness=True, k_prime=1e12)
+    assert stiff.gsci == pytest.approx(base.gsci, rel=1e-6)
+    soft = evaluate_workspace(
+        lay, 8, load=arm_load(2.0, 150.0), t_min=5.0, t_max=300.0, tension_stiffness=True, k_prime=1e3
+    )
+    assert soft.gsci != pytest.approx(base.gsci, rel=1e-3)
+    assert 0.0 <= soft.gsci <= 1.0 and soft.n_sci_eq3_fallback >= 0
+    with pytest.raises(ValueError, match="k_prime > 0"):
+        evaluate_workspace(lay, 4, tension_stiffness=True, k_prime=-1.0, t_max=10.0)
