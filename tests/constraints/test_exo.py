@@ -129,3 +129,40 @@ def test_user_constraint_extends_the_set():
     assert f.size1_out(0) == len(cs)
     with pytest.raises(ValueError, match="duplicate"):
         cs.with_constraint(Constraint("reach", "reach", superior_clearance))
+
+
+def test_symbolic_gradients_match_finite_differences():
+    # the CasADi form is the one IPOPT will differentiate: its Jacobian with respect to the
+    # design must match central differences of the numeric evaluation of the same definitions
+    import casadi as ca
+
+    rng = np.random.default_rng(60)
+    R = matrix_from_quaternion(random_rotations(40, seed=61))
+    cm = CollisionModel()
+    cs = default_constraints()
+    f = margins_function(2, 0.1, cm, cs)
+    d = ca.SX.sym("d", 5)
+    c1, c3 = ca.SX.sym("c1", 3), ca.SX.sym("c3", 3)
+    jac = ca.Function("J", [d, c1, c3], [ca.jacobian(f(d, c1, c3), d)])
+    checked = agree = rows = 0
+    for _ in range(10):
+        x = random_design(rng).as_array()
+        for i in range(len(R)):
+            m0 = cs.margins(exo_geometry(x, R[i, :, 0:1], R[i, :, 2:3], 2, 0.1, cm))
+            if float(m0["reach"][0]) < 0.05:
+                continue  # outside the reachable set the geometry is clamped, not smooth
+            J = jac(x, R[i, :, 0], R[i, :, 2]).full()
+            h = 1e-6
+            fd = np.zeros_like(J)
+            for k in range(5):
+                e = np.zeros(5)
+                e[k] = h
+                mp = cs.margins(exo_geometry(x + e, R[i, :, 0:1], R[i, :, 2:3], 2, 0.1, cm))
+                mm = cs.margins(exo_geometry(x - e, R[i, :, 0:1], R[i, :, 2:3], 2, 0.1, cm))
+                fd[:, k] = [(float(mp[n][0]) - float(mm[n][0])) / (2 * h) for n in cs.names]
+            agree += int(np.count_nonzero(np.all(np.abs(J - fd) < 1e-5 * (1 + np.abs(fd)), axis=1)))
+            rows += J.shape[0]
+            checked += 1
+    assert checked > 100
+    # a row may sit at a kink (the torso distance switching between the arc and an end point)
+    assert agree / rows > 0.99, (agree, rows)
