@@ -54,10 +54,14 @@ def normalize_quaternions(q: ArrayLike) -> tuple[Array, NDArray[np.bool_]]:
         True where the input norm differed from 1 by more than 1e-9.
     """
     q = np.asarray(q, float)
-    n = np.linalg.norm(q, axis=-1)
-    if np.any(n == 0.0):
+    if not np.all(np.isfinite(q)):
+        raise ValueError("quaternion with a NaN or infinite component")
+    big = np.max(np.abs(q), axis=-1, keepdims=True)
+    if np.any(big == 0.0):
         raise ValueError("zero quaternion")
-    return q / n[..., None], np.abs(n - 1.0) > 1e-9
+    scaled = q / big  # no overflow or underflow in the norm
+    n = np.linalg.norm(scaled, axis=-1) * big[..., 0]
+    return scaled / np.linalg.norm(scaled, axis=-1, keepdims=True), np.abs(n - 1.0) > 1e-9
 
 
 def matrix_from_quaternion(q: ArrayLike) -> Array:

@@ -39,6 +39,9 @@ def test_normalise_reports_changes():
     q, changed = normalize_quaternions([[2.0, 0, 0, 0], [1.0, 0, 0, 0]])
     np.testing.assert_allclose(q, [[1, 0, 0, 0], [1, 0, 0, 0]])
     assert changed.tolist() == [True, False]
+    q, changed = normalize_quaternions([[1e300, 1e300, 0, 0], [1e-300, 0, 0, 0]])
+    np.testing.assert_allclose(q, [[2**-0.5, 2**-0.5, 0, 0], [1, 0, 0, 0]])
+    assert changed.all()
 
 
 def test_rotation_angle_treats_antipodes_as_one():
