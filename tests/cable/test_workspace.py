@@ -83,3 +83,15 @@ def test_tension_stiffness_option():
     assert 0.0 <= soft.gsci <= 1.0 and soft.n_sci_eq3_fallback >= 0
     with pytest.raises(ValueError, match="k_prime > 0"):
         evaluate_workspace(lay, 4, tension_stiffness=True, k_prime=-1.0, t_max=10.0)
+
+
+def test_human_profile_by_hand():
+    # seed 000's healthy limits seen in seed 001's base frame (x anterior, y superior, z lateral):
+    # the hanging arm (elbow along -y: phi = -90, theta = 90 deg) is inside; overhead, abduction
+    # stops at 170 deg, i.e. 10 deg short of vertical: theta_max(phi = 90 deg) is about 80 deg
+    from exoopt.cable.workspace import human_theta_max_profile
+
+    phi, tmax = (np.array(v) for v in human_theta_max_profile(n=100_000))
+    assert np.all((tmax > 0) & (tmax <= 180))
+    assert np.interp(-90, phi, tmax) >= 90
+    assert 75 <= np.interp(90, phi, tmax) < 90
