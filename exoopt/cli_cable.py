@@ -97,6 +97,17 @@ def _layout(a: argparse.Namespace):
         raise InputError(str(exc)) from None
 
 
+def _arm(a: argparse.Namespace) -> tuple[float, float]:
+    """``(mass_kg, com_mm)`` from ``--arm-mass`` and ``--arm-com``, both non-negative."""
+    mass = parse_floats(a.arm_mass, 1, "--arm-mass")[0]
+    com = parse_floats(a.arm_com, 1, "--arm-com")[0]
+    if mass < 0:
+        raise InputError(f"--arm-mass {mass:g} kg must not be negative")
+    if com < 0:
+        raise InputError(f"--arm-com {com:g} mm must not be negative")
+    return mass, com
+
+
 def _poses(path: str) -> np.ndarray:
     return np.radians(read_table(path, ("phi", "theta", "sigma"), "poses"))
 
@@ -139,13 +150,7 @@ def cmd_cable(a: argparse.Namespace) -> int:
     if a.arm_mass is not None:
         from exoopt.cable.workspace import arm_load
 
-        mass = parse_floats(a.arm_mass, 1, "--arm-mass")[0]
-        com = parse_floats(a.arm_com, 1, "--arm-com")[0]
-        if mass < 0:
-            raise InputError(f"--arm-mass {mass:g} kg must not be negative")
-        if com < 0:
-            raise InputError(f"--arm-com {com:g} mm must not be negative")
-        load_kw["load"] = arm_load(mass, com)
+        load_kw["load"] = arm_load(*_arm(a))
     res = evaluate_workspace(layout, n, limits, **load_kw)
     if poses is not None:
         P, B = layout.cable_platform_points(), layout.cable_base_points()
@@ -225,13 +230,7 @@ def cmd_tensions(a: argparse.Namespace) -> int:
     if a.moment is not None:
         w = np.broadcast_to(np.array(parse_floats(a.moment, 3, "--moment")), (len(R), 3)).copy()
     else:
-        mass = parse_floats(a.arm_mass, 1, "--arm-mass")[0]
-        com = parse_floats(a.arm_com, 1, "--arm-com")[0]
-        if mass < 0:
-            raise InputError(f"--arm-mass {mass:g} kg must not be negative")
-        if com < 0:
-            raise InputError(f"--arm-com {com:g} mm must not be negative")
-        w = arm_moment(R, mass, com)
+        w = arm_moment(R, *_arm(a))
     A, _ = structure_matrix(R, layout)
     feas, T = minimal_tensions(A, w, t_min, t_max, norm, "auto" if a.solver == "fast" else "clarabel")
     if a.per_pose is not None:
