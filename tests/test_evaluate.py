@@ -95,3 +95,33 @@ def test_bad_mode_and_eps(default_samples):
         evaluate(BEST, default_samples, 3, 0.0)
     with pytest.raises(ValueError, match=r"eps -0\.1"):
         evaluate(BEST, default_samples, 2, -0.1)
+
+
+def _naive_reached(design, samples, mode, eps, cm):
+    """Straightforward evaluation: IK, joint axes by forward kinematics, angles by arccos, SVD."""
+    from exoopt.exo.kinematics import inverse_kinematics, jacobian, joint_axes
+    from exoopt.spherical import arc_distance
+
+    R = samples.R[samples.active]
+    th, ok = inverse_kinematics(design, R, mode)
+    z0, z1, z2 = joint_axes(design, th)
+    e = -R[:, :, 2]
+    free = np.ones(len(R), bool)
+    for p in (z0, z1, z2, z0 + z1, z1 + z2):
+        p = p / np.linalg.norm(p, axis=-1, keepdims=True)
+        free &= np.degrees(np.arccos(np.clip(np.sum(p * e, -1), -1, 1))) >= cm.arm_radius_deg
+        free &= np.degrees(arc_distance(p.T, cm.torso_a, cm.torso_b)) >= cm.torso_radius_deg
+    sig = np.linalg.svd(jacobian(design, th), compute_uv=False)[:, -1]
+    return int(np.count_nonzero(ok & free & (sig > eps)))
+
+
+def test_kernel_counts_equal_a_naive_evaluation(default_samples):
+    rng = np.random.default_rng(77)
+    for _ in range(12):
+        d = Design.from_degrees(
+            [rng.uniform(-45, 90), rng.uniform(0, 45), rng.uniform(20, 160), rng.uniform(20, 160), rng.uniform(-60, 0)]
+        )
+        mode = int(rng.integers(1, 3))
+        eps = float(rng.choice([0.0, 0.1, 0.3]))
+        r = evaluate(d, default_samples, mode, eps)
+        assert abs(r.n_reached - _naive_reached(d, default_samples, mode, eps, CollisionModel())) <= 1
