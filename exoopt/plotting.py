@@ -42,12 +42,22 @@ def plot_rom_map(samples, ps, result, path: str | os.PathLike[str]) -> None:
     fig, ax = plt.subplots(figsize=(7.2, 7.2), dpi=110)
     for c, (col, label) in COLOURS.items():
         m = code == c
-        ax.scatter(x[m], y[m], s=5, c=col, alpha=0.6, linewidths=0, label=f"{label} ({int(m.sum())})")
+        big = c != 0  # failures drawn larger, on top of the reached samples
+        ax.scatter(
+            x[m],
+            y[m],
+            s=10 if big else 4,
+            c=col,
+            alpha=0.9 if big else 0.5,
+            linewidths=0,
+            label=f"{label} ({int(m.sum())})",
+            zorder=2 if big else 1,
+        )
     t = np.linspace(0, 2 * np.pi, 361)
     for ang in (30, 60, 90, 120, 150):
         r = 2.0 * np.sin(np.radians(ang) / 2.0)
         ax.plot(r * np.cos(t), r * np.sin(t), color="0.85", lw=0.6, zorder=0)
-        ax.text(r * np.cos(np.radians(60)), r * np.sin(np.radians(60)), f"{ang}°", color="0.6", fontsize=7)
+        ax.text(r * np.cos(np.radians(-45)), r * np.sin(np.radians(-45)), f"{ang}°", color="0.55", fontsize=7)
     ax.plot(2 * np.cos(t), 2 * np.sin(t), color="0.5", lw=0.8)
     for lab, (px, py) in {
         "anterior": (1.45, 0),
