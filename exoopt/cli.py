@@ -141,7 +141,7 @@ def _task(a: argparse.Namespace):
         radius = parse_floats(a.task_radius, 1, "--task-radius")[0]
         if not 0.0 < radius <= 180.0:
             raise InputError(f"--task-radius {radius:g} must be in (0, 180] degrees")
-        q = read_quaternions(a.task_file)
+        q = read_quaternions(a.task_file, "task")
         return RecordedRegion("file", q / np.linalg.norm(q, axis=1, keepdims=True), radius)
     if a.azimuth is not None or a.elevation is not None:
         az = tuple(parse_floats(a.azimuth, 2, "--azimuth")) if a.azimuth else (-180.0, 180.0)

@@ -67,12 +67,12 @@ def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) 
     return out
 
 
-def read_quaternions(path: str | os.PathLike[str]) -> Array:
+def read_quaternions(path: str | os.PathLike[str], what: str = "samples") -> Array:
     """Quaternions ``(n, 4)`` from a CSV with columns ``w,x,y,z`` (scalar first); zero rows rejected."""
-    q = read_table(path, ("w", "x", "y", "z"), "samples")
+    q = read_table(path, ("w", "x", "y", "z"), what)
     zero = np.flatnonzero(np.linalg.norm(q, axis=1) == 0.0)
     if zero.size:
-        raise InputError(f"samples file {str(path)!r} line {zero[0] + 2}: zero quaternion (0,0,0,0) is not a rotation")
+        raise InputError(f"{what} file {str(path)!r} line {zero[0] + 2}: zero quaternion (0,0,0,0) is not a rotation")
     return q
 
 
