@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import re
 from typing import Any, NoReturn
 
-from exoopt.csvfiles import InputError
+from exoopt.csvfiles import InputError, parse_number
 
 
 class Parser(argparse.ArgumentParser):
@@ -27,16 +26,7 @@ def parse_floats(text: str, n: int | None, what: str) -> list[float]:
     parts = [p.strip() for p in text.split(",")]
     if n is not None and len(parts) != n:
         raise InputError(f"{what} needs {n} comma-separated numbers, got {len(parts)}: {text!r}")
-    out = []
-    for p in parts:
-        try:
-            v = float(p)
-        except ValueError:
-            raise InputError(f"{what} value {p!r} is not a number") from None
-        if not math.isfinite(v):
-            raise InputError(f"{what} value {p!r} is not finite")
-        out.append(v)
-    return out
+    return [parse_number(p, what) for p in parts]
 
 
 def parse_int(text: str, what: str, lo: int) -> int:

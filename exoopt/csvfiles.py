@@ -19,6 +19,17 @@ class InputError(ValueError):
     """Bad user input; the message names the offending value."""
 
 
+def parse_number(text: str, label: str) -> float:
+    """A finite float from ``text``; else :class:`InputError` ``"{label}={text!r} is not ..."``."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise InputError(f"{label}={text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise InputError(f"{label}={text} is not finite")
+    return v
+
+
 def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) -> Array:
     """Read the named numeric ``columns`` of a CSV file with a header.
 
@@ -57,13 +68,7 @@ def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) 
         line = r + 2
         for j, (col, i) in enumerate(zip(columns, idx, strict=True)):
             cell = row[i].strip() if i < len(row) else ""
-            try:
-                v = float(cell)
-            except ValueError:
-                raise InputError(f"{what} file {str(path)!r} line {line}: {col}={cell!r} is not a number") from None
-            if not math.isfinite(v):
-                raise InputError(f"{what} file {str(path)!r} line {line}: {col}={cell} is not finite")
-            out[r, j] = v
+            out[r, j] = parse_number(cell, f"{what} file {str(path)!r} line {line}: {col}")
     return out
 
 
