@@ -125,3 +125,12 @@ def test_kernel_counts_equal_a_naive_evaluation(default_samples):
         eps = float(rng.choice([0.0, 0.1, 0.3]))
         r = evaluate(d, default_samples, mode, eps)
         assert abs(r.n_reached - _naive_reached(d, default_samples, mode, eps, CollisionModel())) <= 1
+
+
+def test_kernel_codes_equal_definition_codes_per_sample(default_samples):
+    from exoopt.evaluate import classify
+
+    for mode, eps in ((1, 0.1), (2, 0.3)):
+        kernel = classify(BEST, default_samples, mode, eps)
+        ps = per_sample(BEST, default_samples, mode, eps)
+        np.testing.assert_array_equal(kernel, ps.code[default_samples.active])
