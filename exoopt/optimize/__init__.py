@@ -1,0 +1,1 @@
+"""Design optimisation: problems, global searches, refinement, Pareto fronts."""

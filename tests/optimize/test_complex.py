@@ -1,0 +1,113 @@
+import numpy as np
+import pytest
+
+from exoopt.optimize.complex import complex_search, lex_less, lex_order
+
+
+def rosenbrock(x: np.ndarray) -> np.ndarray:
+    return (1 - x[:, 0]) ** 2 + 100 * (x[:, 1] - x[:, 0] ** 2) ** 2
+
+
+def test_rosenbrock_minimised_within_bounds():
+    rng = np.random.default_rng(11)
+    for seed in rng.integers(0, 2**31, 3):
+        r = complex_search(rosenbrock, [-2, -1], [2, 3], seed=int(seed), max_iter=5000, x_tol=1e-8, f_tol=1e-16)
+        np.testing.assert_allclose(r.x_best, [1.0, 1.0], atol=1e-4)
+        assert r.f_best[0] < 1e-8
+        assert r.status in ("converged-x", "converged-f")
+
+
+def test_shifted_quadratic_and_bounds_respected():
+    rng = np.random.default_rng(5)
+    target = rng.uniform(-2, 2, 4)
+    seen = []
+
+    def f(x):
+        seen.append(x.copy())
+        return np.sum((x - target) ** 2, axis=1)
+
+    r = complex_search(f, [-3] * 4, [3] * 4, seed=3, max_iter=5000, x_tol=1e-9, f_tol=1e-16)
+    np.testing.assert_allclose(r.x_best, target, atol=1e-5)
+    allx = np.concatenate(seen)
+    assert allx.shape[0] == r.n_evaluations
+    # optimum outside the box: lands on the bound, never leaves it
+    r2 = complex_search(f, [-3, -3, -3, -3], [3, 3, 3, target[3] - 1.0], seed=4, max_iter=5000, x_tol=1e-9)
+    allx = np.concatenate(seen)
+    assert np.all(allx >= -3) and np.all(allx[:, :3] <= 3) and np.all(allx[:, 3] <= max(3, target[3]))
+    assert abs(r2.x_best[3] - (target[3] - 1.0)) < 1e-5
+    np.testing.assert_allclose(r2.x_best[:3], target[:3], atol=1e-4)
+
+
+def test_feasibility_constraint_active_at_optimum():
+    # minimise (x-2)^2 + (y-2)^2 subject to x + y <= 2: optimum (1, 1) on the boundary
+    rng = np.random.default_rng(8)
+    evaluated = []
+
+    def f(x):
+        evaluated.append(x.copy())
+        return (x[:, 0] - 2) ** 2 + (x[:, 1] - 2) ** 2
+
+    def feasible(x):
+        return x[:, 0] + x[:, 1] <= 2.0
+
+    r = complex_search(f, [-3, -3], [3, 3], seed=int(rng.integers(1000)), feasible=feasible, max_iter=5000, x_tol=1e-9)
+    np.testing.assert_allclose(r.x_best, [1.0, 1.0], atol=1e-3)
+    assert np.all(feasible(np.concatenate(evaluated)))  # infeasible points are never evaluated
+    assert feasible(r.points).all()
+
+
+def test_lexicographic_ties_broken_by_second_key():
+    # first key is a plateau (rounded), the second key decides inside it
+    def f(x):
+        k1 = np.floor(np.abs(x[:, 0]) * 2)  # 0 for |x0| < 0.5
+        k2 = (x[:, 1] - 0.7) ** 2 + x[:, 0] ** 2
+        return np.stack([k1, k2], 1)
+
+    r = complex_search(f, [-2, -2], [2, 2], seed=2, max_iter=3000, x_tol=1e-8, f_tol=0.0)
+    assert r.f_best[0] == 0.0
+    np.testing.assert_allclose(r.x_best, [0.0, 0.7], atol=1e-3)
+    assert lex_less(np.array([0.0, 5.0]), np.array([1.0, 0.0]))
+    assert not lex_less(np.array([1.0, 0.0]), np.array([1.0, 0.0]))
+    keys = np.array([[1.0, 0.0], [0.0, 2.0], [0.0, 1.0], [1.0, -1.0]])
+    assert list(lex_order(keys)) == [2, 1, 3, 0]
+
+
+def test_same_seed_same_result_and_history():
+    def f(x):
+        return rosenbrock(x) + 0.1 * np.sin(5 * x[:, 0])
+
+    a = complex_search(f, [-2, -1], [2, 3], seed=42, max_iter=200)
+    b = complex_search(f, [-2, -1], [2, 3], seed=42, max_iter=200)
+    c = complex_search(f, [-2, -1], [2, 3], seed=43, max_iter=200)
+    np.testing.assert_array_equal(a.x_best, b.x_best)
+    assert a.history == b.history and a.n_evaluations == b.n_evaluations and a.status == b.status
+    assert not np.array_equal(a.points, c.points)
+    # history: one entry per iteration plus the initial complex; evaluations increase
+    assert len(a.history) == a.n_iterations + 1
+    ev = [h.n_evaluations for h in a.history]
+    assert ev[0] == 4 and all(e1 >= e0 for e0, e1 in zip(ev, ev[1:], strict=False))
+    best = [h.f_best for h in a.history]
+    assert all(b1 <= b0 for b0, b1 in zip(best, best[1:], strict=False))  # the best never worsens
+
+
+def test_batch_gives_same_path_as_sequential():
+    a = complex_search(rosenbrock, [-2, -1], [2, 3], seed=9, max_iter=300)
+    b = complex_search(rosenbrock, [-2, -1], [2, 3], seed=9, max_iter=300, batch=4)
+    np.testing.assert_array_equal(a.points, b.points)
+    assert b.n_evaluations >= a.n_evaluations
+
+
+def test_callback_stops_and_max_iter():
+    r = complex_search(rosenbrock, [-2, -1], [2, 3], seed=1, max_iter=1000, callback=lambda i, p, k: i >= 7)
+    assert r.status == "callback" and r.n_iterations == 7
+    r = complex_search(rosenbrock, [-2, -1], [2, 3], seed=1, max_iter=5, x_tol=0.0, f_tol=0.0)
+    assert r.status == "max-iter" and r.n_iterations == 5
+
+
+def test_bad_arguments():
+    with pytest.raises(ValueError, match="lower < upper"):
+        complex_search(rosenbrock, [0, 0], [0, 1], seed=0)
+    with pytest.raises(ValueError, match="N \\+ 1"):
+        complex_search(rosenbrock, [0, 0], [1, 1], seed=0, n_points=2)
+    with pytest.raises(RuntimeError, match="feasible"):
+        complex_search(rosenbrock, [0, 0], [1, 1], seed=0, feasible=lambda x: np.zeros(len(x), bool))
