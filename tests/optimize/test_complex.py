@@ -1,3 +1,5 @@
+import itertools
+
 import numpy as np
 import pytest
 
@@ -85,9 +87,9 @@ def test_same_seed_same_result_and_history():
     # history: one entry per iteration plus the initial complex; evaluations increase
     assert len(a.history) == a.n_iterations + 1
     ev = [h.n_evaluations for h in a.history]
-    assert ev[0] == 4 and all(e1 >= e0 for e0, e1 in zip(ev, ev[1:], strict=False))
+    assert ev[0] == 4 and all(e1 >= e0 for e0, e1 in itertools.pairwise(ev))
     best = [h.f_best for h in a.history]
-    assert all(b1 <= b0 for b0, b1 in zip(best, best[1:], strict=False))  # the best never worsens
+    assert all(b1 <= b0 for b0, b1 in itertools.pairwise(best))  # the best never worsens
 
 
 def test_batch_gives_same_path_as_sequential():
