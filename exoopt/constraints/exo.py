@@ -32,7 +32,12 @@ CHECK_POINTS = ("z0", "z1", "z2", "m01", "m12")
 
 @dataclass
 class ExoGeometry:
-    """Per-sample geometry of one design (vectors ``(3, ...)`` numpy or ``3x1`` CasADi)."""
+    """Per-sample geometry of one design (vectors ``(3, ...)`` numpy or ``3x1`` CasADi).
+
+    ``eps`` is the singularity threshold on ``sigma_min(J)`` (unitless) and
+    ``clearance`` (rad) the angle every collision margin must keep beyond the
+    arm and torso radii.
+    """
 
     a1: Any
     a2: Any
@@ -45,6 +50,7 @@ class ExoGeometry:
     c: Any
     eps: float
     collision: CollisionModel
+    clearance: float = 0.0
 
     def point(self, name: str) -> Any:
         return getattr(self, name)
@@ -58,6 +64,7 @@ def exo_geometry(
     eps: float,
     collision: CollisionModel,
     ops: Ops = NUMPY,
+    clearance: float = 0.0,
 ) -> ExoGeometry:
     """Geometry of design ``design`` at humerus orientations with columns ``col1``, ``col3``.
 
@@ -70,6 +77,11 @@ def exo_geometry(
     mode : {1, 2}
     eps : float
         Singularity threshold on ``sigma_min(J)``.
+    collision : CollisionModel
+    ops : Ops
+        ``NUMPY`` or ``CASADI``.
+    clearance : float
+        Extra angle (rad) added to both collision radii, >= 0.
     """
     if mode not in (1, 2):
         raise ValueError(f"mode {mode} must be 1 or 2")
@@ -99,6 +111,7 @@ def exo_geometry(
         c=c,
         eps=eps,
         collision=collision,
+        clearance=clearance,
     )
 
 
@@ -138,35 +151,45 @@ def singularity_margin(g: ExoGeometry, ops: Ops) -> Any:
 
 def _arm_margin(point: str):
     def margin(g: ExoGeometry, ops: Ops) -> Any:
-        return angle_between(g.point(point), g.elbow, ops) - g.collision.arm_radius
+        return angle_between(g.point(point), g.elbow, ops) - g.collision.radii(g.clearance)[0]
 
-    margin.__doc__ = f"Angle (rad) from {point} to the elbow direction, less the arm radius."
+    margin.__doc__ = f"Angle (rad) from {point} to the elbow direction, less the arm radius and clearance."
     return margin
 
 
 def _torso_margin(point: str):
     def margin(g: ExoGeometry, ops: Ops) -> Any:
         m = g.collision
-        return arc_distance(g.point(point), m.torso_a, m.torso_b, ops) - m.torso_radius
+        return arc_distance(g.point(point), m.torso_a, m.torso_b, ops) - m.radii(g.clearance)[1]
 
-    margin.__doc__ = f"Angular distance (rad) from {point} to the torso arc, less the torso radius."
+    margin.__doc__ = f"Angular distance (rad) from {point} to the torso arc, less the torso radius and clearance."
     return margin
+
+
+#: The built-in constraints, each one object so that a set can be matched against them.
+REACH = Constraint("reach", "reach", reach_margin, "rad", strict=True, description="eq. (5)")
+ARM_CLEARANCE = tuple(
+    Constraint(f"arm_clearance_{p}", "collision", _arm_margin(p), "rad", description="eq. (6), upper arm")
+    for p in CHECK_POINTS
+)
+TORSO_CLEARANCE = tuple(
+    Constraint(f"torso_clearance_{p}", "collision", _torso_margin(p), "rad", description="eq. (6), torso")
+    for p in CHECK_POINTS
+)
+SINGULARITY = Constraint("singularity", "singularity", singularity_margin, "1", strict=True, description="eq. (8)")
+
+#: Per built-in group, the constraints the counting kernel has a form for; it uses its form
+#: of a group only when a set holds all of them.
+KERNEL_GROUPS: dict[str, tuple[Constraint, ...]] = {
+    "reach": (REACH,),
+    "collision": ARM_CLEARANCE + TORSO_CLEARANCE,
+    "singularity": (SINGULARITY,),
+}
 
 
 def default_constraints(collision: bool = True) -> ConstraintSet:
     """Seed 000's checks in the order of exclusive counting: reach, collision, singularity."""
-    items = [Constraint("reach", "reach", reach_margin, "rad", strict=True, description="eq. (5)")]
-    if collision:
-        for p in CHECK_POINTS:
-            items.append(
-                Constraint(f"arm_clearance_{p}", "collision", _arm_margin(p), "rad", description="eq. (6), upper arm")
-            )
-        for p in CHECK_POINTS:
-            items.append(
-                Constraint(f"torso_clearance_{p}", "collision", _torso_margin(p), "rad", description="eq. (6), torso")
-            )
-    items.append(Constraint("singularity", "singularity", singularity_margin, "1", strict=True, description="eq. (8)"))
-    return ConstraintSet(items)
+    return ConstraintSet([REACH, *(ARM_CLEARANCE + TORSO_CLEARANCE if collision else ()), SINGULARITY])
 
 
 def margins_function(
@@ -174,15 +197,17 @@ def margins_function(
     eps: float,
     collision: CollisionModel = CollisionModel(),
     constraints: ConstraintSet | None = None,
+    clearance: float = 0.0,
 ) -> ca.Function:
     """CasADi function ``(design[5], col1[3], col3[3]) -> margins[m]`` of the symbolic definitions.
 
-    The outputs follow ``constraints.names``; design angles in radians.
+    The outputs follow ``constraints.names``; design angles and ``clearance`` in radians,
+    ``col1``, ``col3`` the first and third columns of ``R_H``.
     """
     cs = constraints if constraints is not None else default_constraints(collision.enabled)
     d = ca.SX.sym("design", 5)
     c1 = ca.SX.sym("col1", 3)
     c3 = ca.SX.sym("col3", 3)
-    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI)
+    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance)
     out = ca.vertcat(*[c.evaluate(geo, CASADI) for c in cs])
     return ca.Function("exo_margins", [d, c1, c3], [out], ["design", "col1", "col3"], ["margins"])

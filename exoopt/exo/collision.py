@@ -81,6 +81,28 @@ class CollisionModel:
         """Torso band half-width (rad)."""
         return math.radians(self.torso_radius_deg)
 
+    def check_clearance(self, clearance_deg: float) -> None:
+        """Raise ValueError unless ``clearance_deg`` is finite, >= 0 and keeps both regions below 90 deg.
+
+        The kernel's cosine tests of the enlarged regions (:mod:`exoopt.constraints.kernels`)
+        hold only for radii below a right angle.
+        """
+        if not (math.isfinite(clearance_deg) and clearance_deg >= 0.0):
+            raise ValueError(f"clearance_deg {clearance_deg} must be a finite number >= 0")
+        for name in ("arm_radius_deg", "torso_radius_deg"):
+            r = getattr(self, name)
+            if not r + clearance_deg < 90.0:
+                raise ValueError(f"clearance_deg {clearance_deg} plus collision {name}={r} must stay below 90 degrees")
+
+    def radii(self, clearance: float = 0.0) -> tuple[float, float]:
+        """Upper-arm and torso radii (rad) enlarged by ``clearance`` (rad).
+
+        The one place a clearance enters: the collision margins
+        (:mod:`exoopt.constraints.exo`) subtract these angles and the counting kernel
+        (:mod:`exoopt.constraints.kernels`) compares with their cosines and sines.
+        """
+        return self.arm_radius + clearance, self.torso_radius + clearance
+
     def to_dict(self) -> dict[str, object]:
         return {
             "enabled": self.enabled,
