@@ -1,0 +1,196 @@
+"""Batch evaluation of cable designs for optimisers (seed 001, design notes §4 and §7).
+
+A *design* is the four dimensions ``(r1, r2, d1, d2)`` in mm of a layout family
+(``"3-3"``, ``"N-N"`` such as ``"4-4"``, or any
+:class:`~exoopt.cable.configurations.Configuration`). :class:`CableDesignProblem`
+fixes the family, the partition resolution, the workspace limits, an optional arm
+load and which dimensions are free; it computes the partition, the workspace mask,
+the poses' rotation matrices and the load moments once and then scores ``(k, n_free)``
+arrays of designs: WMI (eq. 7), GSCI (eq. 8) and, with a load, the wrench-feasible
+share ``wfi``. The numbers equal :func:`~exoopt.cable.workspace.evaluate_workspace`
+design by design (tested); only the partition's elements inside the shoulder
+workspace are evaluated, since WMI and GSCI count no others.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from exoopt.cable.configurations import Configuration, configuration
+from exoopt.cable.kernels import fc_sci_batch
+from exoopt.cable.layout import DESIGN_BOUNDS_MM, CableLayout, build_layout, layout_n_n
+from exoopt.cable.pose import tilt_torsion_matrix
+from exoopt.cable.statics import arm_moment, structure_matrix
+from exoopt.cable.tensions import minimal_tensions
+from exoopt.cable.workspace import (
+    WorkspaceLimits,
+    global_stiffness_conditioning_index,
+    partition,
+    workspace_matching_index,
+)
+
+Array = NDArray[np.float64]
+DIMENSIONS = ("r1", "r2", "d1", "d2")
+LayoutFamily = str | Configuration | Callable[[float, float, float, float], CableLayout]
+
+
+@dataclass(frozen=True)
+class ArmLoad:
+    """The arm's weight and the admissible cable tensions.
+
+    ``mass_kg`` at ``com_mm`` along the humerus axis (gravity along -y of the base
+    frame, :func:`~exoopt.cable.statics.arm_moment`); tensions within
+    ``[t_min, t_max]`` N.
+    """
+
+    mass_kg: float
+    com_mm: float
+    t_min: float = 0.0
+    t_max: float = np.inf
+
+
+@dataclass
+class DesignScores:
+    """Scores of ``k`` designs: ``wmi``, ``gsci`` and (with a load) ``wfi``, each ``(k,)``."""
+
+    designs_mm: Array
+    wmi: Array
+    gsci: Array
+    wfi: Array | None = None
+
+    def keys(self) -> Array:
+        """``(k, 2)`` keys to minimise lexicographically: ``(-wmi, -gsci)``."""
+        return np.stack([-self.wmi, -self.gsci], axis=1)
+
+
+def layout_builder(family: LayoutFamily) -> Callable[[float, float, float, float], CableLayout]:
+    """A function ``(r1, r2, d1, d2) -> CableLayout`` (mm) for a family name or configuration.
+
+    Names: ``"3-3"``, any ``"N-N"`` (one cable per point pair, twist ``180/N``), or the
+    name of a 4-6 cable configuration of :mod:`exoopt.cable.configurations` (``"2-4"`` ...).
+    """
+    if isinstance(family, Configuration):
+        return family.build
+    if callable(family):
+        return family
+    name = str(family)
+    if name in ("3-3", "4-4", "5-5", "6-6"):
+        return lambda r1, r2, d1, d2: build_layout(name, r1, r2, d1, d2)
+    parts = name.split("-")
+    if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit():
+        k = int(parts[0])
+        return lambda r1, r2, d1, d2: layout_n_n(k, r1, r2, d1, d2)
+    return configuration(name).build
+
+
+class CableDesignProblem:
+    """Score designs of one layout family over one workspace partition.
+
+    Parameters
+    ----------
+    family : str, Configuration or callable
+        See :func:`layout_builder`.
+    n : int
+        Partition resolution (``4 n^3`` elements; seed 001's n = 25).
+    limits : WorkspaceLimits, optional
+        The shoulder workspace (default: seed 001's box).
+    free : sequence of str
+        Free dimensions, in the column order of the design arrays (default all four).
+    fixed : mapping, optional
+        Values (mm) of the dimensions that are not free.
+    load : ArmLoad, optional
+        With a load, ``wfi`` is computed too (minimal tensions per pose; much slower).
+    bounds : mapping, optional
+        ``name -> (lower, upper)`` mm, default :data:`~exoopt.cable.layout.DESIGN_BOUNDS_MM`.
+    """
+
+    def __init__(
+        self,
+        family: LayoutFamily,
+        n: int = 25,
+        limits: WorkspaceLimits | None = None,
+        free: Sequence[str] = DIMENSIONS,
+        fixed: Mapping[str, float] | None = None,
+        load: ArmLoad | None = None,
+        bounds: Mapping[str, tuple[float, float]] | None = None,
+    ):
+        self.build = layout_builder(family)
+        self.family = family
+        self.free = tuple(free)
+        self.fixed = dict(fixed or {})
+        bad = [d for d in (*self.free, *self.fixed) if d not in DIMENSIONS]
+        if bad or len(set(self.free)) != len(self.free):
+            raise ValueError(f"free dimensions {self.free} must be distinct names among {DIMENSIONS}")
+        missing = [d for d in DIMENSIONS if d not in self.free and d not in self.fixed]
+        if missing or any(d in self.fixed for d in self.free):
+            raise ValueError(f"each of {DIMENSIONS} must be either free or fixed (missing {missing})")
+        b = dict(DESIGN_BOUNDS_MM if bounds is None else bounds)
+        self.lower = np.array([b[d][0] for d in self.free], float)
+        self.upper = np.array([b[d][1] for d in self.free], float)
+        limits = WorkspaceLimits() if limits is None else limits
+        self.n, self.limits, self.load = n, limits, load
+        part = partition(n)
+        ws = limits.contains(part)
+        self.n_poses = int(np.count_nonzero(ws))
+        self.phi = np.ascontiguousarray(part.phi[ws])
+        self.theta = np.ascontiguousarray(part.theta[ws])
+        self.sigma = np.ascontiguousarray(part.sigma[ws])
+        self.weight = part.weight[ws]
+        self._all = np.ones(self.n_poses, bool)
+        self.n_evaluations = 0
+        if load is not None:
+            self.R = tilt_torsion_matrix(self.phi, self.theta, self.sigma)
+            self.w = np.asarray(arm_moment(self.R, load.mass_kg, load.com_mm), float)
+
+    def full(self, x: ArrayLike) -> Array:
+        """``(k, 4)`` designs ``(r1, r2, d1, d2)`` mm from ``(k, n_free)`` free values."""
+        x = np.atleast_2d(np.asarray(x, float))
+        if x.shape[1] != len(self.free):
+            raise ValueError(f"designs have {x.shape[1]} columns, expected {len(self.free)} ({self.free})")
+        out = np.empty((x.shape[0], 4))
+        for c, d in enumerate(DIMENSIONS):
+            out[:, c] = x[:, self.free.index(d)] if d in self.free else self.fixed[d]
+        return out
+
+    def layout(self, x: ArrayLike) -> CableLayout:
+        """Layout of one design (free values, mm)."""
+        r1, r2, d1, d2 = self.full(x)[0]
+        return self.build(r1, r2, d1, d2)
+
+    def evaluate(self, x: ArrayLike) -> DesignScores:
+        """WMI, GSCI (and wfi with a load) of ``(k, n_free)`` designs (mm)."""
+        full = self.full(x)
+        k = full.shape[0]
+        wmi, gsci = np.empty(k), np.empty(k)
+        wfi = np.empty(k) if self.load is not None else None
+        for i, (r1, r2, d1, d2) in enumerate(full):
+            lay = self.build(r1, r2, d1, d2)
+            P, B = lay.cable_platform_points(), lay.cable_base_points()
+            fc, sci = fc_sci_batch(self.phi, self.theta, self.sigma, P, B)
+            wmi[i] = workspace_matching_index(fc, self._all, self.weight)
+            gsci[i] = global_stiffness_conditioning_index(sci, fc, self.weight)
+            if wfi is not None and self.load is not None:
+                A, _ = structure_matrix(self.R, lay)
+                feas, _ = minimal_tensions(A, self.w, float(self.load.t_min), float(self.load.t_max), 1)
+                wfi[i] = workspace_matching_index(feas, self._all, self.weight)
+        self.n_evaluations += k
+        return DesignScores(full, wmi, gsci, wfi)
+
+    def __call__(self, x: ArrayLike) -> Array:
+        """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for :func:`~exoopt.optimize.complex.complex_search`."""
+        return self.evaluate(x).keys()
+
+
+def evaluate_designs(
+    family: LayoutFamily,
+    designs_mm: ArrayLike,
+    n: int = 25,
+    limits: WorkspaceLimits | None = None,
+    load: ArmLoad | None = None,
+) -> DesignScores:
+    """Scores of ``(k, 4)`` designs ``(r1, r2, d1, d2)`` mm of one family (one partition)."""
+    return CableDesignProblem(family, n, limits, load=load).evaluate(designs_mm)
