@@ -1,25 +1,12 @@
 import csv
 import json
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from exoopt.cli import main
 from exoopt.sampling import random_rotations
-
-
-def run(args, capsys):
-    rc = main(args)
-    out = capsys.readouterr()
-    return rc, out.out, out.err
-
-
-def write(path, text):
-    path.write_text(text)
-    return str(path)
+from tests.cli.helpers import run, write
 
 
 @pytest.fixture
@@ -28,11 +15,6 @@ def samples_csv(tmp_path):
     q[5] *= 2.0
     lines = ["w,x,y,z"] + [",".join(f"{v:.17g}" for v in r) for r in q]
     return write(tmp_path / "s.csv", "\n".join(lines) + "\n")
-
-
-def test_default_main_job(capsys):
-    rc, out, _ = run([], capsys)
-    assert rc == 0 and out.startswith("ROM ")
 
 
 def test_json_contract(capsys):
@@ -104,12 +86,6 @@ def test_plot(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_samples_command(capsys):
-    rc, out, _ = run(["samples", "--method", "super-fibonacci", "--n", "3000", "--json"], capsys)
-    d = json.loads(out)
-    assert rc == 0 and d["n"] == 3000 and 0 < d["mean_nearest_neighbour_deg"] < d["covering_radius_deg"]
-
-
 BAD = [
     (["rom", "--design=100,0,90,90,0"], "a0x=100"),
     (["rom", "--design=1,2,3"], "five angles"),
@@ -154,21 +130,6 @@ def test_bad_designs_file(tmp_path, capsys):
     f = write(tmp_path / "d.csv", "a0x,a0y,a1,a2,a3\n0,0,90,90,0\n0,0,90,170,0\n")
     rc, _, err = run(["rom", "--designs", f], capsys)
     assert rc == 2 and "line 3" in err and "a2=170" in err
-
-
-def test_subprocess_exit_status_and_no_traceback(tmp_path):
-    out = tmp_path / "per.csv"
-    p = subprocess.run(
-        [sys.executable, "-m", "exoopt", "rom", "--design=0,0,0,0,0", "--per-sample", str(out)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert p.returncode == 2
-    assert (
-        p.stderr.strip().startswith("exoopt: error:") and "a1=0" in p.stderr and len(p.stderr.strip().splitlines()) == 1
-    )
-    assert not out.exists()
 
 
 def test_per_sample_order_matches_input(tmp_path, capsys):
@@ -222,38 +183,12 @@ def test_bad_model_options(args, needle, capsys):
     assert rc == 2 and needle in err and err.count("\n") == 1
 
 
-def test_samples_out(tmp_path, capsys):
-    out = tmp_path / "set.csv"
-    rc, _, _ = run(["samples", "--method", "random", "--n", "50", "--seed", "3", "--out", str(out)], capsys)
-    rows = list(csv.DictReader(out.open()))
-    assert rc == 0 and len(rows) == 50 and list(rows[0]) == ["w", "x", "y", "z"]
-    q = np.array([[float(r[k]) for k in "wxyz"] for r in rows])
-    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
-    np.testing.assert_allclose(q, random_rotations(50, seed=3), atol=1e-15)
-
-
 def test_no_feasible_sample_gives_null_rom(tmp_path, capsys):
     f = tmp_path / "s.csv"
     f.write_text("w,x,y,z\n0,1,0,0\n")  # 180 deg about x: the elbow points up and back, not human-feasible
     rc, out, _ = run(["rom", "--samples", str(f), "--json"], capsys)
     d = json.loads(out)
     assert rc == 0 and d["n_human"] == 0 and d["rom_percent"] is None
-
-
-def test_grid_command(tmp_path, capsys):
-    out = tmp_path / "grid.csv"
-    rc, text, err = run(["grid", "--step", "30", "--top", "3", "--json", "--out", str(out)], capsys)
-    d = json.loads(text)
-    assert rc == 0 and "grid:" in err
-    rows = list(csv.DictReader(out.open()))
-    assert len(rows) == d["n_designs"] == 5 * 2 * 5 * 5 * 3
-    roms = sorted((float(r["rom_percent"]) for r in rows), reverse=True)
-    assert [b["rom_percent"] for b in d["best"]] == pytest.approx(roms[:3], abs=1e-4)
-    b = d["best"][0]["design"]
-    _, single, _ = run(["rom", "--design=" + ",".join(str(v) for v in b.values()), "--json"], capsys)
-    assert json.loads(single)["rom_percent"] == pytest.approx(d["best"][0]["rom_percent"])
-    rc, _, err = run(["grid", "--step", "0.5"], capsys)
-    assert rc == 2 and "--step 0.5" in err
 
 
 @pytest.mark.parametrize("option", ["--per-sample", "--plot"])

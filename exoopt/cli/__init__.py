@@ -1,0 +1,109 @@
+"""Command line: ``exoopt <command> [options]``.
+
+Degrees at the surface, radians inside. Bad input ends with one line ``exoopt: error: …`` on
+stderr naming the value, exit status 2, and no output file written; a closed stdout
+(``exoopt rom | head``) ends with status 1.
+
+Package layout
+--------------
+- :mod:`exoopt.cli.options` -- options shared by several commands (``add_model_options``,
+  ``add_task_options``, ``add_collision_options``, ``add_sample_options``,
+  ``add_layout_options``, ...) and the converters from their text to model objects
+  (``design_from_text``, ``task_from_args``, ``collision_from_args``, ``layout_from_args``, ...);
+- :mod:`exoopt.cli.problem` -- ``--problem`` TOML files giving option defaults;
+- one module per command: :mod:`~exoopt.cli.rom`, :mod:`~exoopt.cli.samples`,
+  :mod:`~exoopt.cli.grid`, :mod:`~exoopt.cli.cable`, :mod:`~exoopt.cli.tensions`.
+
+Adding a command
+----------------
+Write ``exoopt/cli/<name>.py`` defining
+
+- ``NAME = "<name>"``;
+- ``add_parser(subparsers) -> ArgumentParser``: ``p = subparsers.add_parser(NAME, help=…)``,
+  then the shared option groups from :mod:`exoopt.cli.options` and the command's own options
+  (give every option a help text: its default is shown after it), and ``return p``;
+- ``run(args) -> int``: check every value first (raise :class:`~exoopt.csvfiles.InputError`),
+  then work, print the result on stdout and return the exit status;
+
+then import the module below and add it to :data:`COMMANDS`. That is all: parsing,
+``--problem`` files, error messages and exit statuses are handled here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import Any, Protocol
+
+from exoopt import __version__
+from exoopt.cli import cable, grid, rom, samples, tensions
+from exoopt.cli.options import Parser
+from exoopt.cli.problem import apply_problem
+from exoopt.csvfiles import InputError
+
+
+class Command(Protocol):
+    """What a command module provides (see the package docstring)."""
+
+    NAME: str
+
+    def add_parser(self, subparsers: Any) -> argparse.ArgumentParser: ...
+
+    def run(self, args: argparse.Namespace) -> int: ...
+
+
+#: The commands, in the order ``exoopt --help`` lists them. A new command is one module and one entry here.
+COMMANDS: tuple[Command, ...] = (rom, samples, grid, cable, tensions)
+
+#: The command run by a bare ``exoopt``.
+DEFAULT_COMMAND = "rom"
+
+
+def _build() -> tuple[Parser, dict[str, argparse.ArgumentParser]]:
+    p = Parser(prog="exoopt", description="Optimal design of wearable shoulder robots.")
+    p.add_argument("--version", action="version", version=f"exoopt {__version__}")
+    sub = p.add_subparsers(dest="command", parser_class=Parser)
+    return p, {c.NAME: c.add_parser(sub) for c in COMMANDS}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``exoopt`` argument parser with every command of :data:`COMMANDS`."""
+    return _build()[0]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``exoopt``; returns the exit status (2 on bad input, 1 on a closed stdout).
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name; ``sys.argv[1:]`` by default, and
+        ``[DEFAULT_COMMAND]`` when empty. ``--help`` and ``--version`` print and raise
+        :class:`SystemExit` (status 0), as argparse does.
+    """
+    parser, subparsers = _build()
+    runs = {c.NAME: c.run for c in COMMANDS}
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    try:
+        if not args_list:
+            args_list = [DEFAULT_COMMAND]
+        a = parser.parse_args(args_list)
+        if getattr(a, "problem", None):
+            a = apply_problem(parser, subparsers[a.command], args_list, a.problem)
+        if a.command in runs:
+            return runs[a.command](a)
+        parser.print_help()
+        return 2
+    except InputError as exc:
+        print(f"exoopt: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        if isinstance(exc, BrokenPipeError):
+            return 1
+        where = f" {exc.filename!r}" if exc.filename else ""
+        print(f"exoopt: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+
+
+__all__ = ["COMMANDS", "Command", "build_parser", "main"]

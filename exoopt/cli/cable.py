@@ -1,0 +1,143 @@
+"""``exoopt cable``: force closure, stiffness, WMI and GSCI of a cable-driven shoulder mechanism (seed 001).
+
+Lengths in mm, angles in degrees, moments in N m, tensions in N at the surface.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from exoopt.cli.options import (
+    add_json_option,
+    add_layout_options,
+    add_poses_options,
+    add_problem_option,
+    arm_from_args,
+    check_output_path,
+    check_png_path,
+    layout_from_args,
+    parse_floats,
+    parse_int,
+    poses_from_file,
+    tension_bounds_from_args,
+)
+from exoopt.csvfiles import InputError, read_table, write_csv
+from exoopt.fileio import dumps_json
+
+NAME = "cable"
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``exoopt cable`` to ``subparsers`` and return its parser."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        NAME, help="force closure, stiffness, WMI and GSCI of a cable-driven shoulder mechanism (seed 001)"
+    )
+    add_layout_options(p)
+    add_poses_options(p)
+    add_json_option(p)
+    add_problem_option(p)
+    p.add_argument("--n", default="25", help="partition resolution (4 n^3 elements)")
+    p.add_argument("--theta-max", default="140", help="workspace limit on tilt theta (deg)")
+    p.add_argument("--profile", help="CSV phi,theta_max (deg): irregular workspace boundary")
+    p.add_argument("--plot", help="draw the cylindrical workspace plot to this PNG")
+    p.add_argument("--arm-mass", help="also report the wrench-feasible workspace under the arm's weight (kg)")
+    p.add_argument("--arm-com", default="150", help="with --arm-mass: centre of mass along the humerus (mm)")
+    p.add_argument("--tmin", default="0", help="with --arm-mass: lower tension bound (N)")
+    p.add_argument("--tmax", default="1000", help="with --arm-mass: upper tension bound (N)")
+    p.add_argument(
+        "--tension-stiffness",
+        action="store_true",
+        help="SCI with the tension-induced term that eq. (3) drops (tensions within --tmin/--tmax)",
+    )
+    p.add_argument("--k-prime", default="10000", help="cables' axial stiffness k' (N), with --tension-stiffness")
+    return p
+
+
+def run(a: argparse.Namespace) -> int:
+    """Evaluate the layout over the shoulder workspace and print its indices; returns the exit status."""
+    from exoopt.cable.kernels import fc_sci_batch
+    from exoopt.cable.workspace import WorkspaceLimits, evaluate_workspace
+
+    layout = layout_from_args(a)
+    n = parse_int(a.n, "--n", 1)
+    if n > 80:
+        raise InputError(f"--n {n} is too fine (4 n^3 = {4 * n**3} poses); use at most 80")
+    tmax = parse_floats(a.theta_max, 1, "--theta-max")[0]
+    if not 0.0 < tmax <= 180.0:
+        raise InputError(f"--theta-max {tmax:g} must be in (0, 180] degrees")
+    profile = None
+    if a.profile is not None:
+        prof = read_table(a.profile, ("phi", "theta_max"), "profile")
+        profile = (tuple(prof[:, 0]), tuple(prof[:, 1]))
+    check_output_path(a.per_pose, "--per-pose")
+    check_png_path(a.plot, "--plot")
+    poses = poses_from_file(a.poses) if a.poses is not None else None
+    limits = WorkspaceLimits(theta_max_deg=tmax, theta_max_profile=profile)
+    load_kw: dict[str, Any] = {}
+    if a.arm_mass is not None or a.tension_stiffness:
+        lo, hi = tension_bounds_from_args(a)
+        load_kw.update(t_min=lo, t_max=hi)
+    if a.tension_stiffness:
+        kp = parse_floats(a.k_prime, 1, "--k-prime")[0]
+        if kp <= 0:
+            raise InputError(f"--k-prime {kp:g} N must be positive")
+        if load_kw["t_max"] <= 0:
+            raise InputError(f"--tmax {load_kw['t_max']:g} N must be positive with --tension-stiffness")
+        load_kw.update(tension_stiffness=True, k_prime=kp)
+    if a.arm_mass is not None:
+        from exoopt.cable.workspace import arm_load
+
+        load_kw["load"] = arm_load(*arm_from_args(a))
+    res = evaluate_workspace(layout, n, limits, **load_kw)
+    if poses is not None:
+        P, B = layout.cable_platform_points(), layout.cable_base_points()
+        phi, theta, sigma = (np.ascontiguousarray(poses[:, i]) for i in range(3))
+        fc, sci = fc_sci_batch(phi, theta, sigma, P, B)
+        if a.tension_stiffness and np.any(fc):
+            from exoopt.cable.pose import tilt_torsion_matrix
+            from exoopt.cable.workspace import tension_sci
+
+            i = np.flatnonzero(fc)
+            Rp = tilt_torsion_matrix(phi[i], theta[i], sigma[i])
+            full, ok = tension_sci(
+                Rp, layout, load_kw.get("load"), load_kw["t_min"], load_kw["t_max"], load_kw["k_prime"]
+            )
+            sci[i[ok]] = full[ok]
+        table = np.degrees(poses)
+    else:
+        ws = res.in_workspace
+        fc, sci = res.force_closure[ws], res.sci[ws]
+        part = res.partition
+        table = np.degrees(np.stack([part.phi[ws], part.theta[ws], part.sigma[ws]], 1))
+    if a.per_pose is not None:
+        rows = [
+            [f"{r[0]:.10g}", f"{r[1]:.10g}", f"{r[2]:.10g}", int(f), f"{s:.10g}"]
+            for r, f, s in zip(table, fc, sci, strict=True)
+        ]
+        write_csv(a.per_pose, ["phi", "theta", "sigma", "force_closure", "sci"], rows)
+    if a.plot is not None:
+        from exoopt.plotting import plot_cable_workspace
+
+        plot_cable_workspace(res, a.plot, title=f"{layout.name} layout")
+    out = {
+        "wmi": res.wmi,
+        "gsci": res.gsci,
+        "n": n,
+        "n_poses": len(fc),
+        "n_force_closure": int(np.count_nonzero(fc)),
+        "layout": layout.name,
+        "cables": layout.to_json(),
+    }
+    if res.wfi is not None:
+        out["wfi"] = res.wfi
+    if a.json:
+        print(dumps_json(out))
+    else:
+        print(
+            f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f} ({layout.name}, {layout.m} cables, n = {n}); "
+            f"force closure at {out['n_force_closure']} of {out['n_poses']} poses"
+        )
+    return 0

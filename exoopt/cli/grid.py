@@ -1,0 +1,99 @@
+"""``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1)."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+import numpy as np
+
+from exoopt.cli.options import (
+    add_collision_options,
+    add_json_option,
+    add_model_options,
+    add_problem_option,
+    add_task_options,
+    check_output_path,
+    collision_from_args,
+    eps_from_args,
+    mode_from_args,
+    note,
+    parse_floats,
+    parse_int,
+    task_from_args,
+)
+from exoopt.csvfiles import InputError, write_csv
+from exoopt.exo.design import PARAMETER_NAMES
+from exoopt.fileio import dumps_json
+
+NAME = "grid"
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``exoopt grid`` to ``subparsers`` and return its parser."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        NAME, help="exhaustive search over a grid of designs (seed 000 §4.1)"
+    )
+    p.add_argument("--step", default="10", help="grid step (deg); each parameter from its lower bound up to its upper")
+    add_model_options(p)
+    add_task_options(p)
+    add_collision_options(p)
+    p.add_argument("--top", default="10", help="how many of the best designs to report")
+    p.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent")
+    add_json_option(p)
+    add_problem_option(p)
+    return p
+
+
+def run(a: argparse.Namespace) -> int:
+    """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
+    from exoopt.evaluate import SampleSet, rom_of_designs
+    from exoopt.exo.design import design_grid
+    from exoopt.sampling.so3 import rotation_set
+
+    mode = mode_from_args(a)
+    eps = eps_from_args(a)
+    step = parse_floats(a.step, 1, "--step")[0]
+    if not 1.0 <= step <= 180.0:
+        raise InputError(f"--step {step:g} must be between 1 and 180 degrees")
+    top = parse_int(a.top, "--top", 1)
+    collision = collision_from_args(a)
+    task = task_from_args(a)
+    check_output_path(a.out, "--out")
+    samples = SampleSet.from_quaternions(rotation_set(progress=note).quaternions, task)
+    G = design_grid(step)
+    rom = np.empty(len(G))
+    chunk = 20_000
+    t0 = time.time()
+    for i in range(0, len(G), chunk):
+        rom[i : i + chunk] = rom_of_designs(np.radians(G[i : i + chunk]), samples, mode, eps, collision)
+        note(f"grid: {min(i + chunk, len(G)):,}/{len(G):,} designs, {time.time() - t0:.0f} s")
+    order = np.argsort(-rom, kind="stable")[:top]
+    if a.out is not None:
+        write_csv(
+            a.out,
+            [*PARAMETER_NAMES, "rom_percent"],
+            [[*(f"{v:g}" for v in d), f"{r:.4f}"] for d, r in zip(G, rom, strict=True)],
+        )
+    best = [
+        {"design": dict(zip(PARAMETER_NAMES, map(float, G[i]), strict=True)), "rom_percent": float(rom[i])}
+        for i in order
+    ]
+    out = {
+        "n_designs": len(G),
+        "step_deg": step,
+        "mode": mode,
+        "eps": eps,
+        "task": task.name,
+        "n_human": samples.n_human,
+        "best": best,
+        "collision": collision.to_dict(),
+    }
+    if a.json:
+        print(dumps_json(out))
+    else:
+        print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:")
+        for i in order:
+            print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
+    return 0

@@ -1,0 +1,107 @@
+"""Problem files: TOML files whose keys give defaults for a command's options.
+
+Keys are option names with ``-`` or ``_`` (``design``, ``mode``, ``eps``, ``task``,
+``no-collision``, ``arm-radius``, ``layout``, ``r1``, ...); lists become comma-separated
+values; ``description`` is free text. The tables and keys of :data:`OPTIMISATION_KEYS`
+describe an optimisation problem; commands that take no such option skip them, so one file
+serves both evaluation and optimisation. Any other unknown key is an error naming the file
+and the key.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tomllib
+from collections.abc import Sequence
+from typing import Any
+
+from exoopt.csvfiles import InputError
+
+#: Keys used only by optimisation: skipped by commands that do not declare them as options.
+OPTIMISATION_KEYS = frozenset({"bounds", "objective", "require", "optimizer", "constraints"})
+
+#: Free-text keys, never options.
+TEXT_KEYS = frozenset({"description"})
+
+
+def read_problem(path: str) -> dict[str, Any]:
+    """The parsed TOML of a problem file.
+
+    Raises
+    ------
+    InputError
+        The file cannot be read or is not valid TOML.
+    """
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except OSError as exc:
+        raise InputError(f"cannot read problem file {path!r}: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"problem file {path!r} is not valid TOML: {exc}") from None
+
+
+def option_defaults(spec: dict[str, Any], known: set[str], path: str, command: str) -> dict[str, object]:
+    """Map a problem file's keys to option defaults ``{dest: value}``.
+
+    Parameters
+    ----------
+    spec : dict
+        The parsed problem file.
+    known : set of str
+        Destinations of the command's options.
+    path, command : str
+        For the error message.
+
+    Returns
+    -------
+    dict
+        Booleans as they are, lists joined with commas, everything else as text.
+
+    Raises
+    ------
+    InputError
+        A key that is neither an option of ``command``, free text, nor an optimisation key.
+    """
+    defaults: dict[str, object] = {}
+    for key, value in spec.items():
+        dest = key.replace("-", "_")
+        if dest in known and dest != "problem":
+            if isinstance(value, bool):
+                defaults[dest] = value
+            elif isinstance(value, list):
+                defaults[dest] = ",".join(str(v) for v in value)
+            else:
+                defaults[dest] = str(value)
+        elif key in TEXT_KEYS or key in OPTIMISATION_KEYS:
+            continue
+        else:
+            raise InputError(f"problem file {path!r}: unknown option {key!r} for exoopt {command}")
+    return defaults
+
+
+def apply_problem(
+    parser: argparse.ArgumentParser, subparser: argparse.ArgumentParser, args_list: Sequence[str], path: str
+) -> argparse.Namespace:
+    """Re-parse ``args_list`` with the options of the problem file ``path`` as defaults.
+
+    Parameters
+    ----------
+    parser : ArgumentParser
+        The top-level parser.
+    subparser : ArgumentParser
+        The parser of the command named by ``args_list[0]``; its defaults are updated.
+    args_list : sequence of str
+        The command line, command first.
+    path : str
+        The problem file.
+
+    Returns
+    -------
+    Namespace
+        Options given on the command line win over the file.
+    """
+    spec = read_problem(path)
+    known = set(vars(subparser.parse_args([])))
+    subparser.set_defaults(**option_defaults(spec, known, path, args_list[0]))
+    return parser.parse_args(list(args_list))

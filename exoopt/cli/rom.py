@@ -1,0 +1,127 @@
+"""``exoopt rom``: range of motion of a 3R exoskeleton design, or of every row of a designs file (seed 000)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from exoopt.cli.options import (
+    DEFAULT_DESIGN,
+    add_collision_options,
+    add_human_options,
+    add_json_option,
+    add_model_options,
+    add_problem_option,
+    add_sample_options,
+    add_task_options,
+    check_output_path,
+    check_png_path,
+    collision_from_args,
+    design_from_text,
+    eps_from_args,
+    limits_from_args,
+    mode_from_args,
+    progress,
+    quaternions_from_args,
+    task_from_args,
+)
+from exoopt.csvfiles import InputError, read_table, write_csv
+from exoopt.exo.design import PARAMETER_NAMES, Design
+from exoopt.fileio import dumps_json
+from exoopt.human.rom import HumerusTorsoModel
+
+NAME = "rom"
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``exoopt rom`` to ``subparsers`` and return its parser."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        NAME, help="range of motion of a 3R exoskeleton design (seed 000)"
+    )
+    p.add_argument("--design", default=DEFAULT_DESIGN, help="a0x,a0y,a1,a2,a3 in degrees (Table 2 order)")
+    p.add_argument("--designs", help="CSV a0x,a0y,a1,a2,a3 (deg): evaluate every row")
+    add_model_options(p)
+    add_task_options(p)
+    add_sample_options(p)
+    add_collision_options(p)
+    add_human_options(p)
+    p.add_argument("--per-sample", help="write one CSV row per input sample here")
+    p.add_argument("--plot", help="draw the ROM map to this PNG")
+    add_json_option(p)
+    add_problem_option(p)
+    return p
+
+
+def run(a: argparse.Namespace) -> int:
+    """Evaluate the design(s) and print the ROM; returns the exit status."""
+    from exoopt.evaluate import SampleSet, evaluate, evaluate_many, per_sample
+
+    mode = mode_from_args(a)
+    eps = eps_from_args(a)
+    design = design_from_text(a.design)
+    collision = collision_from_args(a)
+    limits = limits_from_args(a)
+    task = task_from_args(a)
+    torso = HumerusTorsoModel(enabled=not a.no_human_torso)
+    designs = None
+    if a.designs is not None:
+        rows = read_table(a.designs, PARAMETER_NAMES, "designs")
+        designs = []
+        for i, row in enumerate(rows):
+            try:
+                designs.append(Design.from_degrees(row))
+            except ValueError as exc:
+                raise InputError(f"designs file {a.designs!r} line {i + 2}: {exc}") from None
+        if a.per_sample or a.plot:
+            raise InputError("--per-sample and --plot take one --design, not a --designs file")
+    check_output_path(a.per_sample, "--per-sample")
+    check_png_path(a.plot, "--plot")
+    samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, torso)
+
+    if designs is not None:
+        results = []
+        chunk = 5000
+        for i in range(0, len(designs), chunk):
+            results += evaluate_many(designs[i : i + chunk], samples, mode, eps, collision)
+            if len(designs) > chunk:
+                progress(min(i + chunk, len(designs)), len(designs))
+        if a.json:
+            print(dumps_json([r.to_dict() for r in results]))
+        else:
+            print("a0x,a0y,a1,a2,a3,rom_percent,n_reached,n_unreachable,n_collision,n_singular")
+            for r in results:
+                d = r.design_deg
+                print(
+                    ",".join(f"{d[k]:g}" for k in PARAMETER_NAMES) + f",{r.rom_percent:.2f},{r.n_reached},"
+                    f"{r.n_unreachable},{r.n_collision},{r.n_singular}"
+                )
+        return 0
+
+    res = evaluate(design, samples, mode, eps, collision, per_constraint=True)
+    if a.per_sample is not None or a.plot is not None:
+        ps = per_sample(design, samples, mode, eps, collision)
+        if a.per_sample is not None:
+            header = ["human_feasible", "reachable", "collision_free", "nonsingular", "reached", "sigma_min"]
+            cols = [ps.human_feasible, ps.reachable, ps.collision_free, ps.nonsingular, ps.reached]
+            if task.name != "full":
+                header.append("in_task")
+                cols.append(ps.in_task)
+            ints = np.stack(cols, 1).astype(int)
+            rows = [[*map(int, r[:5]), f"{s:.12g}", *map(int, r[5:])] for r, s in zip(ints, ps.sigma_min, strict=True)]
+            write_csv(a.per_sample, header, rows)
+        if a.plot is not None:
+            from exoopt.plotting import plot_rom_map
+
+            plot_rom_map(samples, ps, res, a.plot)
+    if a.json:
+        print(dumps_json(res.to_dict()))
+    else:
+        print(
+            f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
+            f"task {res.task}); unreachable {res.n_unreachable}, colliding {res.n_collision}, "
+            f"singular {res.n_singular}; "
+            f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}"
+        )
+    return 0

@@ -1,0 +1,24 @@
+"""``exoopt grid``."""
+
+import csv
+import json
+
+import pytest
+
+from tests.cli.helpers import run
+
+
+def test_grid_command(tmp_path, capsys):
+    out = tmp_path / "grid.csv"
+    rc, text, err = run(["grid", "--step", "30", "--top", "3", "--json", "--out", str(out)], capsys)
+    d = json.loads(text)
+    assert rc == 0 and "grid:" in err
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == d["n_designs"] == 5 * 2 * 5 * 5 * 3
+    roms = sorted((float(r["rom_percent"]) for r in rows), reverse=True)
+    assert [b["rom_percent"] for b in d["best"]] == pytest.approx(roms[:3], abs=1e-4)
+    b = d["best"][0]["design"]
+    _, single, _ = run(["rom", "--design=" + ",".join(str(v) for v in b.values()), "--json"], capsys)
+    assert json.loads(single)["rom_percent"] == pytest.approx(d["best"][0]["rom_percent"])
+    rc, _, err = run(["grid", "--step", "0.5"], capsys)
+    assert rc == 2 and "--step 0.5" in err

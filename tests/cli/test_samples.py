@@ -1,0 +1,25 @@
+"""``exoopt samples``."""
+
+import csv
+import json
+
+import numpy as np
+
+from exoopt.sampling import random_rotations
+from tests.cli.helpers import run
+
+
+def test_samples_command(capsys):
+    rc, out, _ = run(["samples", "--method", "super-fibonacci", "--n", "3000", "--json"], capsys)
+    d = json.loads(out)
+    assert rc == 0 and d["n"] == 3000 and 0 < d["mean_nearest_neighbour_deg"] < d["covering_radius_deg"]
+
+
+def test_samples_out(tmp_path, capsys):
+    out = tmp_path / "set.csv"
+    rc, _, _ = run(["samples", "--method", "random", "--n", "50", "--seed", "3", "--out", str(out)], capsys)
+    rows = list(csv.DictReader(out.open()))
+    assert rc == 0 and len(rows) == 50 and list(rows[0]) == ["w", "x", "y", "z"]
+    q = np.array([[float(r[k]) for k in "wxyz"] for r in rows])
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
+    np.testing.assert_allclose(q, random_rotations(50, seed=3), atol=1e-15)
