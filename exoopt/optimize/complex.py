@@ -78,6 +78,8 @@ class ComplexResult:
         The final complex.
     keys : ndarray, shape (P, p)
         Its objective keys.
+    x_initial_best, f_initial_best : ndarray, shapes (N,) and (p,)
+        Best point of the initial complex and its keys (the search never returns worse).
     """
 
     x_best: Array
@@ -88,6 +90,8 @@ class ComplexResult:
     status: str = "max-iter"
     points: Array = field(default_factory=lambda: np.zeros((0, 0)))
     keys: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    x_initial_best: Array = field(default_factory=lambda: np.zeros(0))
+    f_initial_best: Array = field(default_factory=lambda: np.zeros(0))
 
 
 def lex_less(a: Array, b: Array) -> bool:
@@ -247,6 +251,8 @@ def complex_search(
         return ComplexIteration(it, float(keys[b, 0]), float(np.mean(keys[:, 0])), ev.count)
 
     history = [record(0)]
+    b0 = lex_order(keys)[0]
+    x_initial_best, f_initial_best = pts[b0].copy(), keys[b0].copy()
 
     def converged() -> str | None:
         if np.max((pts.max(axis=0) - pts.min(axis=0)) / width) <= x_tol:
@@ -303,4 +309,6 @@ def complex_search(
         status=status,
         points=pts.copy(),
         keys=keys.copy(),
+        x_initial_best=x_initial_best,
+        f_initial_best=f_initial_best,
     )
