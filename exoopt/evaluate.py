@@ -1,34 +1,57 @@
 """Exoskeleton range of motion (seed 000 eqs. (9)-(11)) for one design or many.
 
-Counts are exclusive, in this order, among the human-feasible samples of the
-task: unreachable (eq. 5 fails), then colliding (eq. 6), then singular (eq. 8).
+:class:`RomModel` holds everything an evaluation depends on (samples, IK mode,
+``eps``, clearance, collision model, constraint set), validated once. Counts are
+exclusive, in this order, among the human-feasible samples of the task:
+unreachable (reach group fails, eq. 5), then colliding (collision group, eq. 6),
+then singular (singularity group, eq. 8), then other (a user group fails).
 ``ROM = 100 % * n_reached / n_human`` (eq. 10).
+
+Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular, 4 other
+(fails only user-group constraints); :func:`per_sample` gives -1 to samples
+that are not human-feasible or lie outside the task.
+
+The counting kernel (:mod:`exoopt.constraints.kernels`) evaluates the built-in
+groups a set holds in full; every other constraint is evaluated by its numpy
+definition, per design and vectorised over samples, and combined with the
+kernel's codes, so every path counts the same constraint set the same way.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+import casadi as ca
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from exoopt.constraints.core import ConstraintSet
-from exoopt.constraints.exo import default_constraints, exo_geometry, sigma_min_from_gram
+from exoopt.constraints.core import Constraint, ConstraintSet
+from exoopt.constraints.exo import (
+    KERNEL_GROUPS,
+    default_constraints,
+    exo_geometry,
+    sigma_min_from_gram,
+)
+from exoopt.constraints.exo import margins_function as _margins_function
 from exoopt.constraints.kernels import (
     COLLIDING,
+    OTHER,
     REACHED,
     SINGULAR,
     UNREACHABLE,
     classify_design,
     count_design,
     count_designs,
-    design_vector,
     design_vectors,
 )
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import Design
 from exoopt.human.rom import HumanFeasibility, HumerusTorsoModel, ShoulderLimits, human_feasibility
+from exoopt.ops import NUMPY
 from exoopt.rotations import matrix_from_quaternion, normalize_quaternions
 from exoopt.sampling.so3 import rotation_set
 from exoopt.tasks import FULL, Region
@@ -72,7 +95,7 @@ class SampleSet:
     @property
     def n_human(self) -> int:
         """Human-feasible samples inside the task (the denominator of eq. 10)."""
-        return int(np.count_nonzero(self.active))
+        return int(self.cols.shape[1])
 
     @classmethod
     def from_quaternions(
@@ -103,7 +126,11 @@ class SampleSet:
 
 @dataclass
 class RomResult:
-    """ROM of one design over a sample set."""
+    """ROM of one design over a sample set.
+
+    ``n_reached + n_unreachable + n_collision + n_singular + n_other == n_human``;
+    ``n_other`` counts samples that fail only user-group constraints.
+    """
 
     design_deg: dict[str, float]
     mode: int
@@ -121,6 +148,8 @@ class RomResult:
     n_human_outside_limits: int = 0
     n_human_torso_collision: int = 0
     failures_by_constraint: dict[str, int] | None = None
+    n_other: int = 0
+    clearance_deg: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -130,88 +159,17 @@ class RomResult:
         return d
 
 
-def _result(
-    design: Design, mode: int, eps: float, counts: NDArray[np.int64], samples: SampleSet, collision: CollisionModel
-) -> RomResult:
-    n_h = samples.n_human
-    reached = int(counts[REACHED])
-    return RomResult(
-        design_deg=design.as_dict_deg(),
-        mode=mode,
-        eps=eps,
-        rom_percent=100.0 * reached / n_h if n_h else float("nan"),
-        n_samples=samples.n_samples,
-        n_human=n_h,
-        n_reached=reached,
-        n_unreachable=int(counts[UNREACHABLE]),
-        n_collision=int(counts[COLLIDING]),
-        n_singular=int(counts[SINGULAR]),
-        task=samples.task_name,
-        collision=collision.to_dict(),
-        n_normalised=samples.n_normalised,
-        n_human_outside_limits=samples.human.n_outside_limits,
-        n_human_torso_collision=samples.human.n_torso_collision,
-    )
-
-
-def _check(mode: int, eps: float) -> None:
-    if mode not in (1, 2):
-        raise ValueError(f"mode {mode} must be 1 or 2")
-    if not (np.isfinite(eps) and eps >= 0.0):
-        raise ValueError(f"eps {eps} must be a finite number >= 0")
-
-
-def evaluate(
-    design: Design,
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float = 0.0,
-    collision: CollisionModel = CollisionModel(),
-    per_constraint: bool = False,
-) -> RomResult:
-    """ROM and exclusive failure counts of one design (fast kernel).
-
-    With ``per_constraint`` the result also holds, for every named constraint,
-    how many human-feasible task samples violate it (not exclusive).
-    """
-    _check(mode, eps)
-    v = design_vector(design.as_array(), mode, eps, collision)
-    res = _result(design, mode, eps, count_design(v, samples.cols), samples, collision)
-    if per_constraint:
-        res.failures_by_constraint = failures_by_constraint(design, samples, mode, eps, collision)
-    return res
-
-
-def evaluate_many(
-    designs: list[Design],
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float = 0.0,
-    collision: CollisionModel = CollisionModel(),
-) -> list[RomResult]:
-    """ROM of many designs in one parallel kernel call."""
-    _check(mode, eps)
-    if not designs:
-        return []
-    V = design_vectors(np.stack([d.as_array() for d in designs]), mode, eps, collision)
-    counts = count_designs(V, samples.cols)
-    return [_result(d, mode, eps, c, samples, collision) for d, c in zip(designs, counts, strict=True)]
-
-
-def rom_of_designs(
-    designs_rad: Array, samples: SampleSet, mode: int, eps: float, collision: CollisionModel = CollisionModel()
-) -> Array:
-    """ROM (percent) of designs given as an ``(m, 5)`` radian array; the optimisers' fast path."""
-    _check(mode, eps)
-    V = design_vectors(np.atleast_2d(designs_rad), mode, eps, collision)
-    counts = count_designs(V, samples.cols)
-    n_h = max(samples.n_human, 1)
-    return 100.0 * counts[:, REACHED] / n_h
-
-
 @dataclass
 class PerSample:
-    """Per-sample outcome in input order (all ``(n,)``)."""
+    """Per-sample outcome in input order (all ``(n,)``).
+
+    ``reachable``, ``collision_free``, ``nonsingular`` and ``other_ok`` say whether the
+    sample satisfies every constraint of the reach, collision, singularity and user
+    groups; ``sigma_min`` is the smallest singular value of ``J`` (0 where no ``J``
+    exists, i.e. unreachable samples); ``code`` the exclusive outcome (0 reached,
+    1 unreachable, 2 colliding, 3 singular, 4 other, -1 not human-feasible or outside
+    the task).
+    """
 
     human_feasible: NDArray[np.bool_]
     in_task: NDArray[np.bool_]
@@ -221,6 +179,383 @@ class PerSample:
     reached: NDArray[np.bool_]
     sigma_min: Array
     code: NDArray[np.int8]
+    other_ok: NDArray[np.bool_] | None = None
+
+
+#: Exclusive failure code of each built-in group; any other group counts as OTHER.
+_GROUP_CODE = {"reach": UNREACHABLE, "collision": COLLIDING, "singularity": SINGULAR}
+_PASS = np.int8(127)  # a code above every failure code, for taking the first failure
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """How a constraint set is evaluated: kernel groups plus numpy-defined extras."""
+
+    constraints: ConstraintSet
+    reach: bool
+    singularity: bool
+    kernel_collision: CollisionModel
+    extra: tuple[tuple[Constraint, int], ...]
+
+
+@functools.lru_cache(maxsize=64)
+def _plan(constraints: ConstraintSet | None, collision: CollisionModel) -> _Plan:
+    cs = constraints if constraints is not None else default_constraints(collision.enabled)
+    if not collision.enabled:  # the switch removes the built-in collision checks from any set
+        builtin = set(KERNEL_GROUPS["collision"])
+        cs = ConstraintSet([c for c in cs if c not in builtin])
+    present = set(cs)
+    on = {g: all(c in present for c in items) for g, items in KERNEL_GROUPS.items()}
+    known = {c for g, items in KERNEL_GROUPS.items() if on[g] for c in items}
+    extra = tuple((c, _GROUP_CODE.get(c.group, OTHER)) for c in cs if c not in known)
+    kernel_collision = collision if on["collision"] else dataclasses.replace(collision, enabled=False)
+    return _Plan(cs, on["reach"], on["singularity"], kernel_collision, extra)
+
+
+def _check(mode: int, eps: float) -> None:
+    if mode not in (1, 2):
+        raise ValueError(f"mode {mode} must be 1 or 2")
+    _check_eps(eps)
+
+
+def _check_eps(eps: float) -> None:
+    if not (np.isfinite(eps) and 0.0 <= eps <= 1.0):
+        raise ValueError(f"eps {eps} must be a finite number in [0, 1] (sigma_min of unit columns is <= 1)")
+
+
+def _design_array(designs_rad: ArrayLike) -> Array:
+    D = np.atleast_2d(np.asarray(designs_rad, float))
+    if D.ndim != 2 or D.shape[1] != 5:
+        raise ValueError(f"designs have shape {np.shape(designs_rad)}, expected (m, 5) radians")
+    return D
+
+
+@dataclass(frozen=True, eq=False)
+class RomModel:
+    """Everything the ROM of a design depends on, validated once.
+
+    Attributes
+    ----------
+    samples : SampleSet
+        Must hold at least one human-feasible sample in its task.
+    mode : {1, 2}
+        IK mode (sign of ``theta2``).
+    eps : float
+        Singularity threshold on ``sigma_min(J)``, finite, in ``[0, 1]``.
+    clearance_deg : float
+        Degrees every collision margin must keep beyond the arm and torso radii; finite,
+        >= 0, and each radius plus it below 90 deg.
+    collision : CollisionModel
+        ``enabled=False`` removes the built-in collision constraints from any set.
+    constraints : ConstraintSet or None
+        The constraint set; None means ``default_constraints(collision.enabled)``.
+
+    Raises
+    ------
+    ValueError
+        With a one-line message naming the offending value.
+    """
+
+    samples: SampleSet
+    mode: int = 2
+    eps: float = 0.0
+    clearance_deg: float = 0.0
+    collision: CollisionModel = CollisionModel()
+    constraints: ConstraintSet | None = None
+    _plan: _Plan = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        _check(self.mode, self.eps)
+        object.__setattr__(self, "mode", int(self.mode))
+        object.__setattr__(self, "eps", float(self.eps))
+        if not isinstance(self.collision, CollisionModel):
+            raise ValueError(f"collision {self.collision!r} is not a CollisionModel")
+        self.collision.check_clearance(self.clearance_deg)
+        object.__setattr__(self, "clearance_deg", float(self.clearance_deg))
+        if self.constraints is not None and not isinstance(self.constraints, ConstraintSet):
+            raise ValueError(f"constraints {self.constraints!r} is not a ConstraintSet")
+        if self.samples.n_human == 0:
+            raise ValueError(f"no human-feasible samples in task {self.samples.task_name}")
+        object.__setattr__(self, "_plan", _plan(self.constraints, self.collision))
+
+    # --- properties -----------------------------------------------------------------
+
+    @property
+    def n_human(self) -> int:
+        """Human-feasible samples inside the task (the denominator of eq. 10)."""
+        return self.samples.n_human
+
+    @property
+    def clearance(self) -> float:
+        """The clearance in radians."""
+        return math.radians(self.clearance_deg)
+
+    @property
+    def constraint_set(self) -> ConstraintSet:
+        """The constraint set evaluated (defaults resolved, collision removed when disabled)."""
+        return self._plan.constraints
+
+    def replace(self, **changes: Any) -> RomModel:
+        """A copy with some fields changed, validated again."""
+        return dataclasses.replace(self, **changes)
+
+    # --- internals --------------------------------------------------------------------
+
+    def _eps(self, eps: float | ArrayLike | None, m: int) -> float | Array:
+        if eps is None:
+            return self.eps
+        e = np.asarray(eps, float)
+        if e.ndim == 0:
+            _check_eps(float(e))
+            return float(e)
+        if e.shape != (m,):
+            raise ValueError(f"eps has shape {e.shape}, expected a number or ({m},) for {m} designs")
+        bad = ~(np.isfinite(e) & (e >= 0.0) & (e <= 1.0))
+        if bad.any():
+            _check_eps(float(e[bad][0]))
+        return e
+
+    def _vectors(self, D: Array, eps: float | Array) -> Array:
+        p = self._plan
+        return design_vectors(
+            D, self.mode, eps, p.kernel_collision, self.clearance, reach=p.reach, singularity=p.singularity
+        )
+
+    def _geometry_active(self, design_rad: Array, eps: float) -> Any:
+        cols = self.samples.cols
+        return exo_geometry(design_rad, cols[:3], cols[3:], self.mode, eps, self.collision, NUMPY, self.clearance)
+
+    def _codes(self, design_rad: Array, v: Array, eps: float) -> NDArray[np.int8]:
+        """Exclusive codes (0-4) of the active samples: kernel codes combined with the extras."""
+        code = classify_design(v, self.samples.cols)
+        extra = self._plan.extra
+        if not extra:
+            return code
+        geo = self._geometry_active(design_rad, eps)
+        k = np.where(code == REACHED, _PASS, code)
+        for c, cls in extra:
+            fail = ~c.satisfied(np.asarray(c.evaluate(geo, NUMPY), float))
+            k = np.where(fail, np.minimum(k, np.int8(cls)), k)
+        return np.where(k == _PASS, np.int8(REACHED), k).astype(np.int8)
+
+    def _result(self, design: Design, counts: NDArray[np.int64]) -> RomResult:
+        s = self.samples
+        reached = int(counts[REACHED])
+        return RomResult(
+            design_deg=design.as_dict_deg(),
+            mode=self.mode,
+            eps=self.eps,
+            rom_percent=100.0 * reached / s.n_human,
+            n_samples=s.n_samples,
+            n_human=s.n_human,
+            n_reached=reached,
+            n_unreachable=int(counts[UNREACHABLE]),
+            n_collision=int(counts[COLLIDING]),
+            n_singular=int(counts[SINGULAR]),
+            task=s.task_name,
+            collision=self.collision.to_dict(),
+            n_normalised=s.n_normalised,
+            n_human_outside_limits=s.human.n_outside_limits,
+            n_human_torso_collision=s.human.n_torso_collision,
+            n_other=int(counts[OTHER]),
+            clearance_deg=self.clearance_deg,
+        )
+
+    # --- evaluation ----------------------------------------------------------------------
+
+    def counts(self, designs_rad: ArrayLike, eps: float | ArrayLike | None = None) -> NDArray[np.int64]:
+        """Exclusive counts of designs over the active samples.
+
+        Parameters
+        ----------
+        designs_rad : array_like, shape (m, 5) or (5,)
+            ``a0x, a0y, a1, a2, a3`` in radians.
+        eps : float or array_like of shape (m,), optional
+            Singularity threshold, one for all designs or one per design; None means
+            the model's ``eps``.
+
+        Returns
+        -------
+        ndarray of int64, shape (m, 5)
+            ``[reached, unreachable, colliding, singular, other]`` per design; each row
+            sums to ``n_human``.
+        """
+        D = _design_array(designs_rad)
+        m = D.shape[0]
+        e = self._eps(eps, m)
+        V = self._vectors(D, e)
+        cols = self.samples.cols
+        out = np.zeros((m, 5), np.int64)
+        if not self._plan.extra:
+            out[:, :4] = count_design(V[0], cols)[None] if m == 1 else count_designs(V, cols)
+            return out
+        E = np.broadcast_to(np.asarray(e, float), (m,))
+        for j in range(m):
+            out[j] = np.bincount(self._codes(D[j], V[j], float(E[j])), minlength=5)
+        return out
+
+    def rom_of_designs(self, designs_rad: ArrayLike, eps: float | ArrayLike | None = None) -> Array:
+        """ROM (percent), shape ``(m,)``, of ``(m, 5)`` radian designs; the optimisers' fast path.
+
+        ``eps`` as in :meth:`counts`.
+        """
+        return 100.0 * self.counts(designs_rad, eps)[:, REACHED] / self.samples.n_human
+
+    def evaluate(self, design: Design, per_constraint: bool = True) -> RomResult:
+        """ROM and exclusive failure counts of one design; with ``per_constraint`` (default)
+        also :meth:`failures_by_constraint`."""
+        res = self._result(design, self.counts(design.as_array())[0])
+        if per_constraint:
+            res.failures_by_constraint = self.failures_by_constraint(design)
+        return res
+
+    def evaluate_many(self, designs: list[Design]) -> list[RomResult]:
+        """ROM of many designs in one (parallel, when the kernel covers the set) call."""
+        if not designs:
+            return []
+        C = self.counts(np.stack([d.as_array() for d in designs]))
+        return [self._result(d, c) for d, c in zip(designs, C, strict=True)]
+
+    def classify(self, design: Design) -> NDArray[np.int8]:
+        """Exclusive codes (0-4, see the module) of the active samples, shape ``(n_human,)``,
+        in input order of the active ones."""
+        d = design.as_array()
+        return self._codes(d, self._vectors(d[None, :], self.eps)[0], self.eps)
+
+    def margins(self, design_rad: ArrayLike, eps: float | None = None) -> dict[str, Array]:
+        """Every constraint's numeric margin on the active samples.
+
+        Parameters
+        ----------
+        design_rad : array_like, shape (5,)
+            Radians.
+        eps : float, optional
+            None means the model's ``eps``.
+
+        Returns
+        -------
+        dict of name -> ndarray, shape (n_human,)
+            Margins in each constraint's unit (rad or 1), clearance and ``eps`` already
+            subtracted, from the numpy definitions; satisfied when ``>= 0`` (``> 0`` strict).
+        """
+        e = self.eps if eps is None else float(self._eps(eps, 1))
+        geo = self._geometry_active(np.asarray(design_rad, float), e)
+        n = self.samples.n_human
+        return {k: np.broadcast_to(np.asarray(v, float), (n,)) for k, v in self._plan.constraints.margins(geo).items()}
+
+    def margins_function(self) -> ca.Function:
+        """CasADi ``(design[5], col1[3], col3[3]) -> margins[m]`` of the constraint set, with
+        ``eps`` and the clearance baked in; outputs follow ``constraint_set.names``."""
+        p = self._plan
+        return _margins_function(self.mode, self.eps, self.collision, p.constraints, self.clearance)
+
+    def failures_by_constraint(self, design: Design) -> dict[str, int]:
+        """Per named constraint, how many active samples violate it (not exclusive).
+
+        A reach-group constraint is counted over all active samples; every other
+        constraint only over the samples that pass the reach group, since beyond reach
+        the geometry (and so the other margins) is undefined.
+        """
+        m = self.margins(design.as_array())
+        cs = self._plan.constraints
+        reach_ok = np.ones(self.samples.n_human, bool)
+        for c in cs:
+            if c.group == "reach":
+                reach_ok &= c.satisfied(m[c.name])
+        out = {}
+        for c in cs:
+            fail = ~c.satisfied(m[c.name])
+            if c.group != "reach":
+                fail &= reach_ok
+            out[c.name] = int(np.count_nonzero(fail))
+        return out
+
+    def per_sample(self, design: Design) -> PerSample:
+        """Every check on every input sample, from the numpy margin definitions.
+
+        ``reached`` is ``human_feasible & in_task`` and every group satisfied; ``code``
+        the exclusive outcome (see :class:`PerSample`).
+        """
+        s = self.samples
+        cs = self._plan.constraints
+        R = s.R
+        geo = exo_geometry(
+            design.as_array(), R[:, :, 0].T, R[:, :, 2].T, self.mode, self.eps, self.collision, NUMPY, self.clearance
+        )
+        ok = cs.group_satisfied(cs.margins(geo))
+        n = s.n_samples
+        true = np.ones(n, bool)
+        reach = np.broadcast_to(ok.get("reach", true), (n,))
+        free = np.broadcast_to(ok.get("collision", true), (n,))
+        nons = np.broadcast_to(ok.get("singularity", true), (n,))
+        other = true.copy()
+        for k, v in ok.items():
+            if k not in _GROUP_CODE:
+                other &= v
+        sig = sigma_min_from_gram(np.cos(design.a1), np.cos(design.a2), geo.c)
+        act = s.active
+        reached = act & reach & free & nons & other
+        code = np.full(n, -1, np.int8)
+        code[act & ~reach] = UNREACHABLE
+        code[act & reach & ~free] = COLLIDING
+        code[act & reach & free & ~nons] = SINGULAR
+        code[act & reach & free & nons & ~other] = OTHER
+        code[reached] = REACHED
+        return PerSample(s.human.feasible, s.in_task, reach, free, nons, reached, np.asarray(sig), code, other)
+
+
+# --- module-level wrappers (one RomModel per call) -------------------------------------
+
+
+def evaluate(
+    design: Design,
+    samples: SampleSet,
+    mode: int = 2,
+    eps: float = 0.0,
+    collision: CollisionModel = CollisionModel(),
+    per_constraint: bool = False,
+    *,
+    constraints: ConstraintSet | None = None,
+    clearance_deg: float = 0.0,
+) -> RomResult:
+    """ROM and exclusive failure counts of one design; see :meth:`RomModel.evaluate`.
+
+    With ``per_constraint`` the result also holds, for every named constraint, how
+    many samples violate it (:meth:`RomModel.failures_by_constraint`).
+    """
+    model = RomModel(samples, mode, eps, clearance_deg, collision, constraints)
+    return model.evaluate(design, per_constraint)
+
+
+def evaluate_many(
+    designs: list[Design],
+    samples: SampleSet,
+    mode: int = 2,
+    eps: float = 0.0,
+    collision: CollisionModel = CollisionModel(),
+    *,
+    constraints: ConstraintSet | None = None,
+    clearance_deg: float = 0.0,
+) -> list[RomResult]:
+    """ROM of many designs; see :meth:`RomModel.evaluate_many`."""
+    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).evaluate_many(designs)
+
+
+def rom_of_designs(
+    designs_rad: ArrayLike,
+    samples: SampleSet,
+    mode: int,
+    eps: float | ArrayLike,
+    collision: CollisionModel = CollisionModel(),
+    *,
+    constraints: ConstraintSet | None = None,
+    clearance_deg: float = 0.0,
+) -> Array:
+    """ROM (percent) of ``(m, 5)`` radian designs, ``eps`` a number or ``(m,)``; see
+    :meth:`RomModel.rom_of_designs`."""
+    scalar = np.ndim(eps) == 0
+    model = RomModel(samples, mode, float(eps) if scalar else 0.0, clearance_deg, collision, constraints)  # type: ignore[arg-type]
+    return model.rom_of_designs(designs_rad, None if scalar else eps)
 
 
 def per_sample(
@@ -230,35 +565,11 @@ def per_sample(
     eps: float = 0.0,
     collision: CollisionModel = CollisionModel(),
     constraints: ConstraintSet | None = None,
+    *,
+    clearance_deg: float = 0.0,
 ) -> PerSample:
-    """Evaluate every check on every input sample from the margin definitions.
-
-    ``reached`` is ``human_feasible & in_task & reachable & collision_free & nonsingular``;
-    ``code`` is the exclusive outcome (0 reached, 1 unreachable, 2 colliding,
-    3 singular, -1 not human-feasible or outside the task).
-    """
-    _check(mode, eps)
-    cs = constraints if constraints is not None else default_constraints(collision.enabled)
-    R = samples.R
-    geo = exo_geometry(design.as_array(), R[:, :, 0].T, R[:, :, 2].T, mode, eps, collision)
-    ok = cs.group_satisfied(cs.margins(geo))
-    n = samples.n_samples
-    true = np.ones(n, bool)
-    reach = ok.get("reach", true)
-    free = ok.get("collision", true)
-    nons = ok.get("singularity", true)
-    others = [v for k, v in ok.items() if k not in ("reach", "collision", "singularity")]
-    sig = sigma_min_from_gram(np.cos(design.a1), np.cos(design.a2), geo.c)
-    reached = samples.active & reach & free & nons
-    for o in others:
-        reached &= o
-    code = np.full(n, -1, np.int8)
-    act = samples.active
-    code[act & ~reach] = UNREACHABLE
-    code[act & reach & ~free] = COLLIDING
-    code[act & reach & free & ~nons] = SINGULAR
-    code[reached] = REACHED
-    return PerSample(samples.human.feasible, samples.in_task, reach, free, nons, reached, np.asarray(sig), code)
+    """Every check on every input sample; see :meth:`RomModel.per_sample`."""
+    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).per_sample(design)
 
 
 def failures_by_constraint(
@@ -268,18 +579,23 @@ def failures_by_constraint(
     eps: float,
     collision: CollisionModel = CollisionModel(),
     constraints: ConstraintSet | None = None,
+    *,
+    clearance_deg: float = 0.0,
 ) -> dict[str, int]:
-    """Per named constraint, how many active samples violate it (not exclusive)."""
-    cs = constraints if constraints is not None else default_constraints(collision.enabled)
-    R = samples.R[samples.active]
-    geo = exo_geometry(design.as_array(), R[:, :, 0].T, R[:, :, 2].T, mode, eps, collision)
-    m = cs.margins(geo)
-    return {c.name: int(np.count_nonzero(~c.satisfied(np.asarray(m[c.name])))) for c in cs}
+    """Per named constraint, its violations (reach over all active samples, every other
+    constraint over those that pass reach); see :meth:`RomModel.failures_by_constraint`."""
+    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).failures_by_constraint(design)
 
 
 def classify(
-    design: Design, samples: SampleSet, mode: int, eps: float, collision: CollisionModel = CollisionModel()
+    design: Design,
+    samples: SampleSet,
+    mode: int,
+    eps: float,
+    collision: CollisionModel = CollisionModel(),
+    *,
+    constraints: ConstraintSet | None = None,
+    clearance_deg: float = 0.0,
 ) -> NDArray[np.int8]:
-    """Kernel codes (0-3) of the active samples, in input order of the active ones."""
-    _check(mode, eps)
-    return classify_design(design_vector(design.as_array(), mode, eps, collision), samples.cols)
+    """Exclusive codes (0-4) of the active samples; see :meth:`RomModel.classify`."""
+    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).classify(design)

@@ -142,13 +142,16 @@ def design_vectors(
     The slots are the ``S_*`` constants of this module.
     """
     D = np.ascontiguousarray(np.atleast_2d(np.asarray(designs_rad, float)))
-    e = np.asarray(eps, float)
-    if e.ndim and e.shape != (D.shape[0],):
-        raise ValueError(f"eps has shape {e.shape}, expected ({D.shape[0]},) or a scalar")
-    if singularity:
-        diag = np.ascontiguousarray(np.broadcast_to(1.0 - e * e, (D.shape[0],)))
+    m = D.shape[0]
+    if not singularity:
+        diag = np.full(m, _NO_SINGULARITY_DIAG)
+    elif np.ndim(eps) == 0:
+        diag = np.full(m, 1.0 - float(eps) ** 2)  # type: ignore[arg-type]
     else:
-        diag = np.full(D.shape[0], _NO_SINGULARITY_DIAG)
+        e = np.asarray(eps, float)
+        if e.shape != (m,):
+            raise ValueError(f"eps has shape {e.shape}, expected ({m},) or a number")
+        diag = np.ascontiguousarray(1.0 - e * e)
     return _fill_designs(D, _model_template(int(mode), collision, float(clearance)), diag, bool(reach))
 
 
