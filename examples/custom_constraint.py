@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from exoopt.constraints import Constraint, default_constraints, margins_function
-from exoopt.evaluate import SampleSet, per_sample
+from exoopt.constraints import Constraint, default_constraints
+from exoopt.evaluate import RomModel, SampleSet
 from exoopt.exo import Design
 
 
@@ -15,10 +15,22 @@ def joint2_below_cap(g, ops):
 constraints = default_constraints().with_constraint(Constraint("z1_below_cap", "user", joint2_below_cap))
 design = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])
 samples = SampleSet.default()
-base = per_sample(design, samples, mode=2, eps=0.0)
-extra = per_sample(design, samples, mode=2, eps=0.0, constraints=constraints)
-print(f"reached {base.reached.sum()} -> {extra.reached.sum()} of {samples.n_human} with the extra constraint")
+base = RomModel(samples, mode=2, eps=0.0)
+model = base.replace(constraints=constraints)
+
+# every path counts the same constraint set the same way
+r = model.evaluate(design)
+(many,) = model.evaluate_many([design])
+counts = model.counts(design.as_array())[0]
+codes = np.bincount(model.per_sample(design).code + 1, minlength=6)[1:]  # drop -1, not human-feasible
+rom = model.rom_of_designs(design.as_array())[0]
+assert r.n_reached == many.n_reached == counts[0] == codes[0] == round(rom * samples.n_human / 100)
+print(f"reached {base.evaluate(design).n_reached} -> {r.n_reached} of {model.n_human} with the extra constraint")
+print(
+    f"exclusive counts [reached, unreachable, colliding, singular, other]: {counts.tolist()}; "
+    f"per sample {codes.tolist()}; ROM {rom:.2f} %"
+)
 
 # the same definition, symbolic: a CasADi function for gradients and IPOPT
-f = margins_function(mode=2, eps=0.0, constraints=constraints)
-print(f"symbolic margins: {f.size1_out(0)} outputs, last is {constraints.names[-1]}")
+f = model.margins_function()
+print(f"symbolic margins: {f.size1_out(0)} outputs, last is {model.constraint_set.names[-1]}")

@@ -206,6 +206,8 @@ def _plan(constraints: ConstraintSet | None, collision: CollisionModel) -> _Plan
         cs = ConstraintSet([c for c in cs if c not in builtin])
     present = set(cs)
     on = {g: all(c in present for c in items) for g, items in KERNEL_GROUPS.items()}
+    if not on["reach"]:  # the kernel's collision and singularity forms hold only where reachable
+        on["collision"] = on["singularity"] = False
     known = {c for g, items in KERNEL_GROUPS.items() if on[g] for c in items}
     extra = tuple((c, _GROUP_CODE.get(c.group, OTHER)) for c in cs if c not in known)
     kernel_collision = collision if on["collision"] else dataclasses.replace(collision, enabled=False)

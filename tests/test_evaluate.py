@@ -134,3 +134,192 @@ def test_kernel_codes_equal_definition_codes_per_sample(default_samples):
         kernel = classify(BEST, default_samples, mode, eps)
         ps = per_sample(BEST, default_samples, mode, eps)
         np.testing.assert_array_equal(kernel, ps.code[default_samples.active])
+
+
+# --- RomModel ------------------------------------------------------------------------------
+
+
+def _z1_below_cap(g, ops):
+    return ops.acos(ops.comp(g.z1, 2)) - np.radians(30.0)
+
+
+def _user_set():
+    from exoopt.constraints import Constraint, default_constraints
+
+    return default_constraints().with_constraint(Constraint("z1_below_cap", "user", _z1_below_cap))
+
+
+def _random_designs(rng, m):
+    lo = np.array([-45, 0, 20, 20, -60])
+    hi = np.array([90, 45, 160, 160, 0])
+    return [Design.from_degrees(lo + (hi - lo) * rng.random(5)) for _ in range(m)]
+
+
+def _codes(ps):
+    return np.bincount(ps.code[ps.code >= 0], minlength=5)
+
+
+def test_custom_constraint_counted_alike_by_every_path(default_samples):
+    from exoopt.evaluate import RomModel, classify
+
+    cs = _user_set()
+    model = RomModel(default_samples, constraints=cs)
+    expected = [2710, 129, 640, 0, 1728]  # examples/custom_constraint.py
+    assert model.counts(BEST.as_array()).tolist() == [expected]
+    r = model.evaluate(BEST)
+    assert [r.n_reached, r.n_unreachable, r.n_collision, r.n_singular, r.n_other] == expected
+    assert r.failures_by_constraint["z1_below_cap"] >= r.n_other
+    assert model.evaluate_many([BEST, BEST])[1].to_dict() == model.evaluate(BEST, per_constraint=False).to_dict()
+    assert model.rom_of_designs(BEST.as_array())[0] == pytest.approx(100 * 2710 / default_samples.n_human)
+    assert _codes(model.per_sample(BEST)).tolist() == expected
+    assert np.bincount(model.classify(BEST), minlength=5).tolist() == expected
+    # the module-level functions take the same set
+    assert evaluate(BEST, default_samples, constraints=cs).n_reached == 2710
+    assert evaluate_many([BEST], default_samples, constraints=cs)[0].n_other == 1728
+    assert rom_of_designs(BEST.as_array()[None], default_samples, 2, 0.0, constraints=cs)[0] == r.rom_percent
+    assert _codes(per_sample(BEST, default_samples, constraints=cs)).tolist() == expected
+    assert np.bincount(classify(BEST, default_samples, 2, 0.0, constraints=cs), minlength=5).tolist() == expected
+    # without the user constraint the samples it removed are reached
+    assert RomModel(default_samples).counts(BEST.as_array())[0, 0] == 2710 + 1728
+
+
+def test_custom_sets_kernel_and_definitions_agree(default_samples):
+    from exoopt.constraints import default_constraints
+    from exoopt.evaluate import RomModel
+
+    rng = np.random.default_rng(11)
+    full = default_constraints()
+    sets = {
+        "user": _user_set(),
+        "no reach": full.without_group("reach"),
+        "no singularity": full.without_group("singularity"),
+        "partial collision": ConstraintSetOf([c for c in full if c.name != "arm_clearance_z0"]),
+    }
+    for name, cs in sets.items():
+        model = RomModel(default_samples, mode=2, eps=0.2, constraints=cs)
+        for d in _random_designs(rng, 3):
+            got = model.counts(d.as_array())[0]
+            ref = _codes(model.per_sample(d))
+            assert np.abs(got - ref).max() <= 1, (name, got, ref)
+            assert got.sum() == default_samples.n_human
+
+
+def ConstraintSetOf(items):
+    from exoopt.constraints import ConstraintSet
+
+    return ConstraintSet(items)
+
+
+def test_set_without_collision_equals_collision_disabled(default_samples):
+    from exoopt.constraints import default_constraints
+    from exoopt.evaluate import RomModel
+
+    rng = np.random.default_rng(12)
+    D = np.stack([d.as_array() for d in _random_designs(rng, 20)])
+    off = RomModel(default_samples, eps=0.1, collision=CollisionModel(enabled=False))
+    without = RomModel(default_samples, eps=0.1, constraints=default_constraints().without_group("collision"))
+    np.testing.assert_array_equal(off.counts(D), without.counts(D))
+    # the switch also removes the built-in collision checks from an explicit set
+    explicit = off.replace(constraints=default_constraints(True))
+    np.testing.assert_array_equal(explicit.counts(D), off.counts(D))
+    assert "arm_clearance_z0" not in explicit.margins(D[0])
+
+
+def test_per_design_eps(default_samples):
+    from exoopt.evaluate import RomModel
+
+    rng = np.random.default_rng(13)
+    D = np.stack([d.as_array() for d in _random_designs(rng, 8)])
+    eps = rng.uniform(0, 0.5, len(D))
+    for cs in (None, _user_set()):
+        model = RomModel(default_samples, constraints=cs)
+        each = np.stack([model.replace(eps=float(e)).counts(d)[0] for d, e in zip(D, eps, strict=True)])
+        np.testing.assert_array_equal(model.counts(D, eps), each)
+        np.testing.assert_allclose(model.rom_of_designs(D, eps), 100 * each[:, 0] / model.n_human)
+    np.testing.assert_allclose(
+        rom_of_designs(D, default_samples, 2, eps), RomModel(default_samples).rom_of_designs(D, eps)
+    )
+    with pytest.raises(ValueError, match="shape"):
+        RomModel(default_samples).counts(D, eps[:3])
+    with pytest.raises(ValueError, match=r"eps 1\.5"):
+        RomModel(default_samples).counts(D, np.full(len(D), 1.5))
+
+
+def test_rom_model_validation(default_samples):
+    from exoopt.evaluate import RomModel
+
+    for kwargs, needle in (
+        ({"mode": 0}, "mode 0"),
+        ({"eps": 1.01}, r"eps 1\.01"),
+        ({"eps": float("nan")}, "eps nan"),
+        ({"clearance_deg": -1.0}, "clearance_deg -1.0"),
+        ({"clearance_deg": float("inf")}, "clearance_deg inf"),
+        ({"clearance_deg": 40.0}, "clearance_deg 40.0 plus collision arm_radius_deg"),
+        ({"constraints": [1, 2]}, "constraints"),
+    ):
+        with pytest.raises(ValueError, match=needle):
+            RomModel(default_samples, **kwargs)
+    model = RomModel(default_samples, eps=1.0)
+    assert model.counts(BEST.as_array())[0, 0] == 0  # sigma_min of unit columns is <= 1
+    with pytest.raises(ValueError, match="mode 3"):
+        model.replace(mode=3)
+
+
+def test_empty_sample_set_raises_everywhere():
+    from exoopt.evaluate import RomModel
+
+    s = SampleSet.from_quaternions(np.array([[0.0, 1.0, 0.0, 0.0]]))  # elbow up and back: not feasible
+    assert s.n_human == 0
+    with pytest.raises(ValueError, match="no human-feasible samples in task full"):
+        RomModel(s)
+    for call in (
+        lambda: evaluate(BEST, s),
+        lambda: evaluate_many([BEST], s),
+        lambda: rom_of_designs(BEST.as_array()[None], s, 2, 0.0),
+        lambda: per_sample(BEST, s),
+    ):
+        with pytest.raises(ValueError, match="no human-feasible samples"):
+            call()
+
+
+def test_failures_by_constraint_only_past_reach(default_samples):
+    from exoopt.evaluate import RomModel
+
+    rng = np.random.default_rng(14)
+    off = CollisionModel(enabled=False)
+    for d in [BEST, *_random_designs(rng, 6)]:
+        model = RomModel(default_samples, eps=0.2, collision=off)
+        r = model.evaluate(d)
+        f = r.failures_by_constraint
+        assert f["reach"] == r.n_unreachable
+        assert f["singularity"] == r.n_singular  # no collision group: singular = past reach and singular
+    r = evaluate(BEST, default_samples, 2, 0.0, per_constraint=True)
+    assert r.failures_by_constraint["singularity"] == r.n_singular == 0
+
+
+def test_margins_and_margins_function(default_samples):
+    from exoopt.evaluate import RomModel
+
+    rng = np.random.default_rng(15)
+    model = RomModel(default_samples, mode=1, eps=0.15, clearance_deg=5.0, constraints=_user_set())
+    d = _random_designs(rng, 1)[0].as_array()
+    m = model.margins(d)
+    assert list(m) == model.constraint_set.names
+    assert all(v.shape == (model.n_human,) for v in m.values())
+    f = model.margins_function()
+    cols = default_samples.cols
+    for i in rng.choice(model.n_human, 20, replace=False):
+        sym = f(d, cols[:3, i], cols[3:, i]).full().ravel()
+        np.testing.assert_allclose(sym, [m[n][i] for n in m], atol=1e-12)
+    # the margins' signs give the model's counts
+    ok = np.ones(model.n_human, bool)
+    for c in model.constraint_set:
+        ok &= c.satisfied(m[c.name])
+    assert abs(int(ok.sum()) - int(model.counts(d)[0, 0])) <= 1
+    # eps enters the singularity margin once
+    np.testing.assert_allclose(model.margins(d, eps=0.0)["singularity"] - m["singularity"], 0.15)
+
+
+def test_unreachable_samples_have_zero_sigma_min(default_samples):
+    ps = per_sample(BEST, default_samples, 2, 0.0)
+    assert np.all(ps.sigma_min[ps.code == 1] == 0.0)
