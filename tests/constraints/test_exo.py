@@ -79,8 +79,11 @@ def test_kernel_classifies_like_the_definitions(mode):
         d = random_design(rng)
         cm = random_collision(rng) if trial % 4 else CollisionModel(enabled=False)
         eps = float(rng.choice([0.0, rng.uniform(0, 0.5)]))
+        # a clearance keeping both radii below 90 deg, or none
+        clr = 0.0 if trial % 3 == 0 else rng.uniform(0, min(20.0, 89.0 - max(cm.arm_radius_deg, cm.torso_radius_deg)))
+        clr = np.radians(clr)
         cs = default_constraints(cm.enabled)
-        m = cs.margins(exo_geometry(d.as_array(), c1, c3, mode, eps, cm))
+        m = cs.margins(exo_geometry(d.as_array(), c1, c3, mode, eps, cm, clearance=clr))
         ok = cs.group_satisfied(m)
         ref = np.where(
             ~ok["reach"],
@@ -91,12 +94,12 @@ def test_kernel_classifies_like_the_definitions(mode):
         # unreachable sample's reach margin the other margins are meaningless
         others = np.all(np.abs(np.stack([v for k, v in m.items() if k != "reach"])) > 1e-9, axis=0)
         clear = (np.abs(m["reach"]) > 1e-9) & ((m["reach"] < 0) | others)
-        got = classify_design(design_vector(d.as_array(), mode, eps, cm), packed)
+        got = classify_design(design_vector(d.as_array(), mode, eps, cm, clr), packed)
         np.testing.assert_array_equal(got[clear], ref[clear])
         assert clear.mean() > 0.99
         seen += np.bincount(got, minlength=4)
         np.testing.assert_array_equal(
-            count_design(design_vector(d.as_array(), mode, eps, cm), packed), np.bincount(got, minlength=4)
+            count_design(design_vector(d.as_array(), mode, eps, cm, clr), packed), np.bincount(got, minlength=4)
         )
     assert np.all(seen > 0)  # every outcome occurred
 
@@ -166,3 +169,26 @@ def test_symbolic_gradients_match_finite_differences():
     assert checked > 100
     # a row may sit at a kink (the torso distance switching between the arc and an end point)
     assert agree / rows > 0.99, (agree, rows)
+
+
+def test_clearance_zero_changes_nothing_and_more_never_reaches_more():
+    from exoopt.evaluate import RomModel, SampleSet
+
+    rng = np.random.default_rng(70)
+    samples = SampleSet.from_quaternions(random_rotations(6000, seed=71))
+    D = np.stack([random_design(rng).as_array() for _ in range(30)])
+    base = RomModel(samples, eps=0.1)
+    np.testing.assert_array_equal(base.replace(clearance_deg=0.0).counts(D), base.counts(D))
+    cm = CollisionModel()
+    np.testing.assert_array_equal(
+        design_vector(D[0], 2, 0.1, cm, 0.0), design_vector(D[0], 2, 0.1, cm)
+    )  # the default is no clearance
+    reached = np.stack([base.replace(clearance_deg=c).counts(D)[:, 0] for c in (0.0, 1.0, 3.0, 8.0, 20.0, 39.0)])
+    assert np.all(np.diff(reached, axis=0) <= 0)
+    assert reached[-1].sum() < reached[0].sum()
+    # a clearance shifts every collision margin by exactly its angle
+    m0 = base.margins(D[0])
+    m5 = base.replace(clearance_deg=5.0).margins(D[0])
+    for name in m0:
+        shift = np.radians(5.0) if "clearance" in name else 0.0
+        np.testing.assert_allclose(m0[name] - m5[name], shift, atol=1e-12)
