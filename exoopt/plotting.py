@@ -150,3 +150,69 @@ def plot_cable_workspace(result, path: str | os.PathLike[str], title: str = "") 
     with atomic_write(path, "wb") as fh:
         fig.savefig(fh, format="png")
     plt.close(fig)
+
+
+def plot_convergence(history, path: str | os.PathLike[str], objective: str = "objective", title: str = "") -> None:
+    """Best and mean objective per generation of each stage (like seed 000's Fig. 6).
+
+    ``history`` is a list of dicts with ``stage, generation, n_evaluations, best, mean``
+    (the rows of ``history.csv``); the x axis counts evaluations so that stages line up.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.5), dpi=110)
+    stages: list[str] = []
+    for h in history:
+        if h["stage"] not in stages:
+            stages.append(h["stage"])
+    offset = 0
+    colours = plt.get_cmap("tab10")
+    for k, st in enumerate(stages):
+        rows = [h for h in history if h["stage"] == st]
+        n = np.array([h["n_evaluations"] for h in rows], float) + offset
+        best = np.array([h["best"] for h in rows], float)
+        mean = np.array([h["mean"] for h in rows], float)
+        ax.plot(n, best, color=colours(k), lw=1.8, label=f"{st}: best")
+        if np.any(np.isfinite(mean)) and st not in ("pattern",):
+            ax.plot(n, mean, color=colours(k), lw=1.0, ls="--", label=f"{st}: mean")
+        offset = int(n[-1]) if n.size else offset
+    ax.set_xlabel("designs evaluated")
+    ax.set_ylabel(objective)
+    ax.grid(True, color="0.9")
+    ax.legend(fontsize=8, frameon=False, loc="lower right")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png")
+    plt.close(fig)
+
+
+def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None, title: str = "") -> None:
+    """A Pareto front: ``y`` against ``x`` from ``rows`` (dicts), with optional reference
+    ``points`` (``[(x, y, label), ...]``, e.g. seed 000's Table 3 designs under the same model)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5), dpi=110)
+    xs = np.array([r[x] for r in rows], float)
+    ys = np.array([r[y] for r in rows], float)
+    o = np.argsort(xs)
+    ax.step(xs[o], ys[o], where="post", color="#1a9850", lw=1.2)
+    ax.plot(xs[o], ys[o], "o", color="#1a9850", ms=3, label=f"front ({len(rows)} designs)")
+    for px, py, lab in points or []:
+        ax.plot([px], [py], "s", color="#5e3c99", ms=6)
+        ax.annotate(lab, (px, py), textcoords="offset points", xytext=(5, -10), fontsize=7, color="#5e3c99")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.grid(True, color="0.9")
+    ax.legend(fontsize=8, frameon=False)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png")
+    plt.close(fig)

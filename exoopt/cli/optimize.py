@@ -1,0 +1,138 @@
+"""``exoopt optimize PROBLEM.toml``: find the best design of a problem file.
+
+Writes ``result.json``, ``history.csv``, ``convergence.png`` and the best design's ROM map
+(exoskeleton) or workspace plot (cable) into ``--out``; ``pareto.csv``/``pareto.png`` for a
+Pareto objective. Exit status 0 when a design meets every requirement, 1 when none was
+found (the least-violating design is reported, with what it violates), 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from typing import Any
+
+from exoopt.cli.options import parse_int
+from exoopt.csvfiles import InputError
+from exoopt.fileio import dumps_json
+
+NAME = "optimize"
+
+
+def add_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add ``exoopt optimize`` to ``subparsers`` and return its parser."""
+    p: argparse.ArgumentParser = subparsers.add_parser(
+        NAME, help="find the best design of a problem file (GA, multistart, complex method, IPOPT refinement)"
+    )
+    p.add_argument(
+        "problem_file", metavar="PROBLEM.toml", help="the problem file (see problems/ and docs/optimisation.md)"
+    )
+    p.add_argument("--seed", help="seed of the search (overrides [optimizer] seed; default: the file's, else 0)")
+    p.add_argument("--out", default="exoopt-result", help="folder for result.json, history.csv and the pictures")
+    p.add_argument("--json", action="store_true", help="print result.json on stdout and nothing else")
+    p.add_argument("--method", help="ga, multistart, complex, grid or nsga2 (overrides [optimizer] method)")
+    p.add_argument("--population", help="GA/NSGA-II population (overrides [optimizer])")
+    p.add_argument("--generations", help="GA/NSGA-II generations (overrides [optimizer])")
+    p.add_argument("--starts", help="multistart starts / complex restarts (overrides [optimizer])")
+    p.add_argument(
+        "--refine",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="IPOPT refinement on or off (overrides [optimizer] refine)",
+    )
+    p.add_argument("--no-plots", action="store_true", help="write result.json and history.csv only")
+    return p
+
+
+class _Progress:
+    """One updating line on stderr: stage, generation, best so far, designs per second."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.last = 0.0
+
+    def __call__(self, stage: str, generation: int, best: float, rate: float) -> None:
+        if not self.enabled:
+            return
+        now = time.monotonic()
+        if now - self.last < 0.2:
+            return
+        self.last = now
+        sys.stderr.write(f"\rexoopt: {stage} {generation}: best {best:.4g}, {rate:,.0f} designs/s   ")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _check_out(path: str) -> None:
+    if os.path.exists(path) and not os.path.isdir(path):
+        raise InputError(f"--out {path!r} exists and is not a folder")
+    parent = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(parent):
+        raise InputError(f"--out {path!r}: folder {parent!r} does not exist")
+    target = path if os.path.isdir(path) else parent
+    if not os.access(target, os.W_OK):
+        raise InputError(f"--out {path!r}: {target!r} is not writable")
+
+
+def run(a: argparse.Namespace) -> int:
+    """Optimise the problem file; returns 0 (requirements met), 1 (none met) or 2 (bad input)."""
+    from exoopt.optimize import Problem, ProblemError, optimize
+    from exoopt.results import write_result_dir
+
+    over: dict[str, Any] = {
+        "seed": parse_int(a.seed, "--seed", 0) if a.seed is not None else None,
+        "population": parse_int(a.population, "--population", 4) if a.population is not None else None,
+        "generations": parse_int(a.generations, "--generations", 1) if a.generations is not None else None,
+        "starts": parse_int(a.starts, "--starts", 1) if a.starts is not None else None,
+        "method": a.method,
+        "refine": a.refine,
+    }
+    _check_out(a.out)
+    try:
+        problem = Problem.from_toml(a.problem_file)
+        progress = _Progress(not a.json and sys.stderr.isatty())
+        try:
+            result = optimize(problem, **over, progress=progress)
+        finally:
+            progress.close()
+    except (ProblemError, ValueError) as exc:
+        raise InputError(str(exc).splitlines()[0]) from None
+    write_result_dir(result, a.out, plots=not a.no_plots)
+    d = result.to_dict()
+    if a.json:
+        print(dumps_json(d))
+    else:
+        print(summary(d, a.out))
+    return result.exit_status
+
+
+def summary(d: dict[str, Any], out: str) -> str:
+    """The text report of a result (one paragraph)."""
+    design = ", ".join(f"{k} {v:g}" for k, v in d["design"].items())
+    lines = [f"{d['status']}: {d['objective_name']} = {d['objective']:.6g}; design {design}"]
+    ref = d["reference"]
+    if "rom_percent" in d:
+        v = d.get("validation_rom_percent")
+        lines.append(
+            f"ROM {d['rom_percent']:.2f} %"
+            + (f" (independent sample set: {v:.2f} %)" if v is not None else "")
+            + f"; reference design {ref['rom_percent']:.2f} %"
+        )
+    else:
+        extra = f", wfi {d['wfi']:.3f}" if "wfi" in d else ""
+        lines.append(
+            f"WMI {d['wmi']:.3f}, GSCI {d['gsci']:.3f}{extra}; reference WMI {ref['wmi']:.3f}, GSCI {ref['gsci']:.3f}"
+        )
+    if d.get("published"):
+        pub = ", ".join(f"{k} {v:g}" for k, v in d["published"].items())
+        lines.append(f"published for the reference design: {pub} (why they differ: docs/reproduction.md)")
+    if d.get("violations"):
+        lines.append(f"violates: {dumps_json(d['violations'])}")
+    lines.append(f"{d['n_evaluations']:,} evaluations in {d['seconds']:.1f} s; files in {out}/")
+    return "\n".join(lines)

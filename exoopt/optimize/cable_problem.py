@@ -1,0 +1,148 @@
+"""Cable rehabilitator problems: the four ring dimensions (mm) of a layout family, scored by WMI,
+GSCI and (under the arm's weight) the wrench-feasible share ``wfi``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.optimize.expression import Expression, parse_expression
+from exoopt.optimize.problem import CABLE_DEFAULT_DESIGN, Evaluation, Problem
+from exoopt.optimize.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
+
+Array = NDArray[np.float64]
+DIMENSIONS = tuple(CABLE_VARIABLES)
+
+
+@dataclass
+class CableProblem(Problem):
+    """A cable-driven rehabilitator problem over ``r1, r2, d1, d2`` (mm)."""
+
+    family: Any = None
+    n: int = 25
+    limits: Any = None
+    load: Any = None
+    expression: Expression | None = None
+
+    mechanism = "cable"
+
+    @classmethod
+    def build(cls, spec: ProblemSpec) -> CableProblem:
+        from exoopt.cable.design_eval import ArmLoad, layout_builder
+        from exoopt.cable.layout import layout_n_n
+        from exoopt.cable.workspace import WorkspaceLimits
+        from exoopt.csvfiles import read_table
+
+        o = spec.options
+        where = f"problem file {str(spec.path)!r}" if spec.path else "problem"
+        for k in ("tension_stiffness", "k_prime"):
+            if k in o:
+                raise ProblemError(
+                    f"{where}: {k} is an evaluation option of exoopt cable; optimisation scores "
+                    "eq. (3)'s stiffness (remove it)"
+                )
+        name = o.get("layout", "3-3")
+        if name.lower().endswith(".json"):
+            raise ProblemError(
+                f"{where}: layout = {name!r}: optimisation varies a parametric layout "
+                "(3-3, N-N or a configuration name), not a file of points"
+            )
+        try:
+            if "twist" in o:
+                parts = name.split("-")
+                if not (len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit() and name != "3-3"):
+                    raise ProblemError(f"{where}: twist applies to N-N layouts, not {name!r}")
+                nk, tw = int(parts[0]), float(o["twist"])
+                family: Any = lambda r1, r2, d1, d2: layout_n_n(nk, r1, r2, d1, d2, tw)  # noqa: E731
+            else:
+                family = name
+                layout_builder(name)(*(CABLE_DEFAULT_DESIGN[d] for d in DIMENSIONS))
+        except ValueError as exc:
+            raise ProblemError(f"{where}: layout = {name!r}: {exc}") from None
+        profile = None
+        if "profile" in o:
+            prof = read_table(spec.resolve(o["profile"]), ("phi", "theta_max"), "profile")
+            profile = (tuple(prof[:, 0]), tuple(prof[:, 1]))
+        tmax = o.get("theta_max", 140.0)
+        if not 0.0 < tmax <= 180.0:
+            raise ProblemError(f"{where}: theta_max = {tmax:g} must be in (0, 180] degrees")
+        limits = WorkspaceLimits(theta_max_deg=tmax, theta_max_profile=profile)
+        load = None
+        if "arm_mass" in o:
+            if o["arm_mass"] < 0 or o.get("arm_com", 150.0) < 0:
+                raise ProblemError(f"{where}: arm_mass and arm_com must not be negative")
+            load = ArmLoad(o["arm_mass"], o.get("arm_com", 150.0), o.get("tmin", 0.0), o.get("tmax", 1000.0))
+        if not spec.objective:
+            spec.objective = {"sense": "maximize", "terms": ["wmi"]}
+        if "wfi" in spec.objective.get("terms", []) or "wfi" in spec.require:
+            if load is None:
+                raise ProblemError(f"{where}: wfi needs the arm's load (arm_mass, arm_com, tmin, tmax)")
+        ref = {d: float(o.get(d, CABLE_DEFAULT_DESIGN[d])) for d in DIMENSIONS}
+        free = tuple(d for d in DIMENSIONS if d in spec.bounds)
+        if not free:
+            raise ProblemError(f"{where}: [bounds] names no variable, so there is nothing to optimise")
+        expr = (
+            parse_expression(spec.objective["terms"], list(DIMENSIONS))
+            if spec.objective["sense"] == "minimize"
+            else None
+        )
+        return cls(
+            spec,
+            DIMENSIONS,
+            free,
+            np.array([spec.bounds[d][0] for d in free]),
+            np.array([spec.bounds[d][1] for d in free]),
+            ref,
+            family=family,
+            n=int(o.get("n", 25)),
+            limits=limits,
+            load=load,
+            expression=expr,
+        )
+
+    def scores(self, X: Array) -> Any:
+        from exoopt.cable.design_eval import evaluate_designs
+
+        v = self.full(X)
+        D = np.stack([v[d] for d in DIMENSIONS], axis=1)
+        return evaluate_designs(self.family, D, self.n, self.limits, self.load)
+
+    def evaluate(self, X: Array) -> Evaluation:
+        X = np.atleast_2d(np.asarray(X, float))
+        s = self.scores(X)
+        metrics = {"wmi": np.asarray(s.wmi, float), "gsci": np.asarray(s.gsci, float)}
+        if s.wfi is not None:
+            metrics["wfi"] = np.asarray(s.wfi, float)
+        viol = np.zeros(len(X))
+        for k, v in self.spec.require.items():
+            viol = viol + np.maximum(0.0, v - metrics[k])
+        t = self.terms
+        if self.expression is not None:
+            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(X))
+            return Evaluation(np.stack([val, -metrics["wmi"]], 1), viol, val, metrics)
+        if self.is_pareto:
+            return Evaluation(np.stack([-metrics[t[0]], -metrics[t[1]]], 1), viol, metrics[t[0]], metrics)
+        first = metrics[t[0]]
+        # WMI first, GSCI only between equal WMI (seed 001); wfi then WMI then GSCI
+        keys = [-first] + ([-metrics["wmi"]] if t[0] != "wmi" else []) + [-metrics["gsci"]]
+        return Evaluation(np.stack(keys, 1), viol, first, metrics)
+
+    def model_dict(self) -> dict[str, Any]:
+        return {
+            "mechanism": "cable",
+            "layout": self.spec.options.get("layout", "3-3"),
+            "n": self.n,
+            "theta_max_deg": self.limits.theta_max_deg,
+            "profile": self.spec.options.get("profile"),
+            "load": None
+            if self.load is None
+            else {
+                "arm_mass_kg": self.load.mass_kg,
+                "arm_com_mm": self.load.com_mm,
+                "t_min": self.load.t_min,
+                "t_max": self.load.t_max,
+            },
+        }

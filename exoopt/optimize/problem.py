@@ -1,0 +1,355 @@
+"""The problem object every optimiser takes: variables, bounds, objective, requirements and model.
+
+A :class:`Problem` is built once from a validated :class:`~exoopt.optimize.schema.ProblemSpec`
+(``Problem.from_toml(path)``). It holds the evaluation model (an
+:class:`~exoopt.evaluate.RomModel` for the exoskeleton, a cable design evaluator for the
+rehabilitator), the free variables with their bounds in surface units (degrees, mm; ``eps``
+unitless) and the reference design, and evaluates a whole population at once
+(:meth:`Problem.evaluate`): every optimiser minimises the lexicographic keys it returns,
+subject to ``violation <= 0``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.optimize.expression import Expression, parse_expression
+from exoopt.optimize.schema import CABLE_VARIABLES, EXO_VARIABLES, ProblemError, ProblemSpec, load_problem
+
+Array = NDArray[np.float64]
+
+#: Default reference designs when a file gives none (seed 000 Table 3 mode 2 eps 0; seed 001's optimum).
+EXO_DEFAULT_DESIGN = (71.5, 32.3, 63.8, 71.1, -25.7)
+CABLE_DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
+
+
+@dataclass
+class Evaluation:
+    """Objective and requirement figures of a population.
+
+    Attributes
+    ----------
+    keys : ndarray, shape (k, p)
+        Lexicographic keys to minimise (column 0 the primary objective).
+    violation : ndarray, shape (k,)
+        How far each design is from meeting every requirement (0 = meets them), in the
+        requirement's units (percentage points of ROM, or index units).
+    objective : ndarray, shape (k,)
+        The objective in the user's sense and units (ROM %, WMI, or the expression's value).
+    metrics : dict of str to ndarray (k,)
+        ``rom_percent`` (exoskeleton) or ``wmi``, ``gsci`` and ``wfi`` (cable).
+    """
+
+    keys: Array
+    violation: Array
+    objective: Array
+    metrics: dict[str, Array] = field(default_factory=dict)
+
+    @property
+    def f(self) -> Array:
+        return self.keys[:, 0]
+
+
+@dataclass
+class Problem:
+    """Base of the exoskeleton and cable problems (see the module docstring).
+
+    Attributes
+    ----------
+    spec : ProblemSpec
+    names : tuple of str
+        Every variable of the design vector, in order (design variables, then ``eps``
+        for the exoskeleton).
+    free : tuple of str
+        The variables searched (those with bounds), in ``names`` order.
+    lower, upper : ndarray, shape (len(free),)
+        Bounds of the free variables, surface units.
+    reference : dict of str to float
+        The file's design (held values for the variables not searched).
+    """
+
+    spec: ProblemSpec
+    names: tuple[str, ...]
+    free: tuple[str, ...]
+    lower: Array
+    upper: Array
+    reference: dict[str, float]
+
+    mechanism = "base"
+
+    # -- construction ---------------------------------------------------------------------------
+    @staticmethod
+    def from_toml(path: str | Path) -> Problem:
+        """Read, validate and build a problem file."""
+        return Problem.from_spec(load_problem(path))
+
+    @staticmethod
+    def from_spec(spec: ProblemSpec) -> Problem:
+        if spec.mechanism == "exo":
+            return ExoProblem.build(spec)
+        from exoopt.optimize.cable_problem import CableProblem
+
+        return CableProblem.build(spec)
+
+    # -- variables -----------------------------------------------------------------------------
+    @property
+    def n_free(self) -> int:
+        return len(self.free)
+
+    @property
+    def sense(self) -> str:
+        return str(self.spec.objective["sense"])
+
+    @property
+    def terms(self) -> Any:
+        return self.spec.objective["terms"]
+
+    @property
+    def is_pareto(self) -> bool:
+        return self.sense == "maximize" and len(self.terms) == 2
+
+    def full(self, X: Array) -> dict[str, Array]:
+        """Every variable's value per design: free columns from ``X`` ``(k, n_free)``, the rest held."""
+        X = np.atleast_2d(np.asarray(X, float))
+        k = X.shape[0]
+        out = {n: np.full(k, self.reference[n]) for n in self.names}
+        for j, n in enumerate(self.free):
+            out[n] = X[:, j]
+        return out
+
+    def reference_x(self) -> Array:
+        """The reference design's free variables, clipped into the bounds, shape ``(n_free,)``."""
+        x = np.array([self.reference[n] for n in self.free], float)
+        return np.clip(x, self.lower, self.upper)
+
+    def reference_in_bounds(self) -> bool:
+        x = np.array([self.reference[n] for n in self.free], float)
+        return bool(np.all((x >= self.lower) & (x <= self.upper)))
+
+    def design_dict(self, x: Array) -> dict[str, float]:
+        """Name -> value (surface units) of one design given by its free variables."""
+        v = self.full(np.asarray(x, float)[None, :])
+        return {n: float(v[n][0]) for n in self.names}
+
+    # -- evaluation (subclasses) -----------------------------------------------------------------
+    def evaluate(self, X: Array) -> Evaluation:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        return self.spec.description or (str(self.spec.path) if self.spec.path else "problem")
+
+
+def load_user_constraints(spec: ProblemSpec) -> list[Any]:
+    """The ``constraints = ["module:function"]`` of a problem, resolved from the file's folder.
+
+    A referenced object that is a :class:`~exoopt.constraints.core.Constraint` is used as it
+    is; a function ``margin(geometry, ops)`` becomes a constraint of group ``"user"`` named
+    after the function.
+    """
+    from exoopt.constraints.core import Constraint
+
+    out = []
+    for ref in spec.constraints:
+        mod_name, attr = (s.strip() for s in ref.split(":"))
+        file = spec.folder / (mod_name.replace(".", "/") + ".py")
+        if not file.is_file():
+            raise ProblemError(f"problem file {str(spec.path)!r}: constraints entry {ref!r}: no module {str(file)!r}")
+        key = f"exoopt_user_constraints.{mod_name}"
+        module = sys.modules.get(key)
+        if module is None or getattr(module, "__file__", None) != str(file):
+            s = importlib.util.spec_from_file_location(key, file)
+            assert s is not None and s.loader is not None
+            module = importlib.util.module_from_spec(s)
+            try:
+                s.loader.exec_module(module)
+            except Exception as exc:  # a user's module: report, do not trace back
+                raise ProblemError(
+                    f"problem file {str(spec.path)!r}: constraints entry {ref!r}: importing failed: {exc}"
+                ) from None
+            sys.modules[key] = module
+        obj = getattr(module, attr, None)
+        if obj is None:
+            raise ProblemError(
+                f"problem file {str(spec.path)!r}: constraints entry {ref!r}: no {attr!r} in {file.name}"
+            )
+        if isinstance(obj, Constraint):
+            out.append(obj)
+        elif callable(obj):
+            out.append(Constraint(attr, "user", obj, "rad", description=(obj.__doc__ or "").strip()))
+        else:
+            raise ProblemError(f"problem file {str(spec.path)!r}: constraints entry {ref!r} is not a constraint")
+    return out
+
+
+def build_rom_model(spec: ProblemSpec, validation: bool = False) -> Any:
+    """The :class:`~exoopt.evaluate.RomModel` a problem file describes.
+
+    With ``validation`` the sample set is an independent one of the same size and method
+    (the next seed), for the optimiser's optimism; ``None`` when the samples come from a file.
+    """
+    from exoopt.constraints.exo import default_constraints
+    from exoopt.csvfiles import read_quaternions
+    from exoopt.evaluate import RomModel, SampleSet
+    from exoopt.exo.collision import CollisionModel
+    from exoopt.human.rom import HumerusTorsoModel, ShoulderLimits
+    from exoopt.sampling.so3 import METHODS, rotation_set
+    from exoopt.tasks import TASKS, DirectionRegion, RecordedRegion
+
+    o = spec.options
+    where = f"problem file {str(spec.path)!r}" if spec.path else "problem"
+
+    def fail(msg: str) -> ProblemError:
+        return ProblemError(f"{where}: {msg}")
+
+    try:
+        if "task_file" in o:
+            q = read_quaternions(spec.resolve(o["task_file"]), "task")
+            radius = o.get("task_radius", 10.0)
+            if not 0.0 < radius <= 180.0:
+                raise fail(f"task_radius = {radius:g} must be in (0, 180] degrees")
+            task: Any = RecordedRegion("file", q / np.linalg.norm(q, axis=1, keepdims=True), radius)
+        elif "azimuth" in o or "elevation" in o:
+            task = DirectionRegion(
+                "custom", tuple(o.get("azimuth", (-180.0, 180.0))), tuple(o.get("elevation", (-90.0, 90.0)))
+            )
+        else:
+            task = TASKS[o.get("task", "full")]
+        limits = ShoulderLimits(*o["limits"]) if "limits" in o else ShoulderLimits()
+        torso = HumerusTorsoModel(enabled=not o.get("no_human_torso", False))
+        base = CollisionModel()
+        collision = CollisionModel(
+            arm_radius_deg=o.get("arm_radius", base.arm_radius_deg),
+            torso_a=tuple(o.get("torso_a", base.torso_a)),  # type: ignore[arg-type]
+            torso_b=tuple(o.get("torso_b", base.torso_b)),  # type: ignore[arg-type]
+            torso_radius_deg=o.get("torso_radius", base.torso_radius_deg),
+            enabled=not o.get("no_collision", False),
+        )
+        if "samples" in o:
+            if validation:
+                return None
+            q = read_quaternions(spec.resolve(o["samples"]))
+        else:
+            method = o.get("sampler", "repulsion")
+            if method not in METHODS:
+                raise fail(f"sampler = {method!r} must be one of {', '.join(METHODS)}")
+            seed = int(o.get("seed", 0)) + (1 if validation else 0)
+            if method == "super-fibonacci" and validation:
+                method, seed = "random", seed + 10_000  # the deterministic grid has no second seed
+            q = rotation_set(method, int(o.get("n_samples", 30_000)), seed).quaternions
+        samples = SampleSet.from_quaternions(q, task, limits, torso)
+        cs = default_constraints(collision.enabled)
+        for c in load_user_constraints(spec):
+            cs = cs.with_constraint(c)
+        return RomModel(
+            samples,
+            mode=int(o.get("mode", 2)),
+            eps=float(o.get("eps", 0.0)),
+            clearance_deg=float(o.get("clearance", 0.0)),
+            collision=collision,
+            constraints=cs,
+        )
+    except ProblemError:
+        raise
+    except ValueError as exc:
+        raise fail(str(exc).splitlines()[0]) from None
+
+
+@dataclass
+class ExoProblem(Problem):
+    """A 3R exoskeleton problem over the five design angles (degrees) and optionally ``eps``."""
+
+    model: Any = None
+    expression: Expression | None = None
+    _validation: Any = None
+
+    mechanism = "exo"
+
+    @classmethod
+    def build(cls, spec: ProblemSpec) -> ExoProblem:
+        o = spec.options
+        names: tuple[str, ...] = (*EXO_VARIABLES, "eps")
+        ref = dict(zip(EXO_VARIABLES, o.get("design", EXO_DEFAULT_DESIGN), strict=True))
+        ref["eps"] = float(o.get("eps", 0.0))
+        bounds = dict(spec.bounds)
+        if not spec.objective:
+            spec.objective = {"sense": "maximize", "terms": ["rom"]}
+        free = tuple(n for n in names if n in bounds)
+        if not free:
+            raise ProblemError(
+                f"problem file {str(spec.path)!r}: [bounds] names no variable, so there is nothing to optimise"
+            )
+        expr = None
+        if spec.objective["sense"] == "minimize":
+            expr = parse_expression(spec.objective["terms"], list(EXO_VARIABLES))
+        model = build_rom_model(spec)
+        return cls(
+            spec,
+            names,
+            free,
+            np.array([bounds[n][0] for n in free]),
+            np.array([bounds[n][1] for n in free]),
+            ref,
+            model=model,
+            expression=expr,
+        )
+
+    @property
+    def required_percent(self) -> float | None:
+        return self.spec.require.get("reached_percent")
+
+    def validation_model(self) -> Any:
+        """The model over an independent sample set (built on first use; None for file samples)."""
+        if self._validation is None:
+            self._validation = build_rom_model(self.spec, validation=True) or False
+        return self._validation or None
+
+    def designs_rad(self, X: Array) -> tuple[Array, Array]:
+        """``(designs (k, 5) rad, eps (k,))`` of a population of free variables."""
+        v = self.full(X)
+        D = np.radians(np.stack([v[n] for n in EXO_VARIABLES], axis=1))
+        return D, v["eps"]
+
+    def rom(self, X: Array, model: Any = None) -> Array:
+        """ROM (percent) of each design, shape ``(k,)``."""
+        D, eps = self.designs_rad(X)
+        m = model if model is not None else self.model
+        return np.asarray(m.rom_of_designs(D, eps=eps if "eps" in self.free else None), float)
+
+    def evaluate(self, X: Array) -> Evaluation:
+        X = np.atleast_2d(np.asarray(X, float))
+        rom = self.rom(X)
+        req = self.required_percent
+        viol = np.maximum(0.0, req - rom) if req is not None else np.zeros(len(rom))
+        metrics = {"rom_percent": rom}
+        if self.is_pareto:
+            eps = self.full(X)["eps"]
+            return Evaluation(np.stack([-rom, -eps], 1), viol, rom, {**metrics, "eps": eps})
+        if self.expression is not None:
+            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(rom))
+            # ties (equal cost) go to the larger ROM
+            return Evaluation(np.stack([val, -rom], 1), viol, val, metrics)
+        return Evaluation(-rom[:, None], viol, rom, metrics)
+
+    def objective_casadi(self) -> Callable[[Any], Any] | None:
+        """The minimised expression as a function of the five design angles in radians (CasADi)."""
+        if self.expression is None:
+            return None
+        expr = self.expression
+
+        def f(d: Any) -> Any:
+            values = {n: d[i] * (180.0 / math.pi) for i, n in enumerate(EXO_VARIABLES)}
+            return expr.casadi(values)
+
+        return f
+
+
+__all__ = ["CABLE_VARIABLES", "Evaluation", "ExoProblem", "Problem", "build_rom_model", "load_user_constraints"]
