@@ -24,9 +24,9 @@ samples are far too slow and not needed with five variables.
 Undefined margins: where the gate margin (``reach``, the first output of the built-in
 and extended constraint sets) fails, the middle axis ``z1`` does not exist and the
 derivatives of the margins that depend on it are NaN. Inside the NLP each margin of
-such a sample is replaced by the gate's own margin (a branch that masks the NaN
-derivative); with a positive gate floor this leaves the feasible set unchanged, since
-the sample is infeasible either way.
+such a sample is replaced by the gate's own margin (see :func:`_slack_function`); with
+a positive gate floor this leaves the feasible set unchanged, since the sample is
+infeasible either way.
 """
 
 from __future__ import annotations
@@ -50,6 +50,8 @@ CountFn = Callable[[Array], NDArray[np.int64]]
 DEFAULT_FLOOR = 1e-6
 #: IPOPT return statuses that count as a converged solve.
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+#: Link angles (rad) at which margins are evaluated, and then discarded, where the gate fails.
+SAFE_A12 = math.pi / 2
 
 
 @dataclass
@@ -228,16 +230,28 @@ def _floors(floors: ArrayLike | None, m: int) -> Array:
     return f
 
 
-def _normalised_slacks(G: Any, scales: Array, floors: Array, gate: int | None) -> Any:
-    """``(g_ij - floor_i) / s_i`` as an ``(m, n)`` expression, gated on margin ``gate`` (see module doc)."""
+def _slack_function(margins: ca.Function, scales: Array, floors: Array, gate: int | None) -> ca.Function:
+    """Per-sample ``(design[5], col1[3], col3[3]) -> u[m]``, ``u_i = (g_i - floor_i) / s_i``.
+
+    With a ``gate``, a sample whose gate margin is ``<= 0`` gets ``u_i = u_gate`` for every
+    ``i``. Masking alone is not enough: the masked margins' partial derivatives are
+    infinite there (``sqrt`` at a clamped zero), and zero adjoints times infinity give NaN
+    gradients. So the masked branch is evaluated at :data:`SAFE_A12` (``a1 = a2 = 90 deg``,
+    where every orientation with ``|z0 . z2| < 1`` is reachable and the geometry is
+    smooth), which gives finite values and derivatives that the mask then discards.
+    """
     m = scales.shape[0]
-    U = (G - ca.repmat(ca.DM(floors), 1, G.shape[1])) / ca.repmat(ca.DM(scales), 1, G.shape[1])
+    d, c1, c3 = ca.SX.sym("design", 5), ca.SX.sym("col1", 3), ca.SX.sym("col3", 3)
+    g = margins(d, c1, c3)
     if gate is None:
-        return U
-    ok = G[gate, :] > 0
-    u0 = U[gate, :]
-    rows = [U[i, :] if i == gate else ca.if_else(ok, U[i, :], u0) for i in range(m)]
-    return ca.vertcat(*rows)
+        u = (g - ca.DM(floors)) / ca.DM(scales)
+    else:
+        ok = g[gate] > 0
+        d_safe = ca.vertcat(d[0], d[1], ca.if_else(ok, d[2], SAFE_A12), ca.if_else(ok, d[3], SAFE_A12), d[4])
+        u_ok = (margins(d_safe, c1, c3) - ca.DM(floors)) / ca.DM(scales)
+        u_gate = (g[gate] - floors[gate]) / scales[gate]
+        u = ca.if_else(ok, u_ok, ca.repmat(u_gate, m, 1))
+    return ca.Function("slacks", [d, c1, c3], [u])
 
 
 def _solve(solver: ca.Function, args: dict[str, Any]) -> tuple[Array, float, str, int, float]:
@@ -350,8 +364,7 @@ def refine_rom(
     x = ca.MX.sym("x", 5)
     P = ca.MX.sym("cols", 6, ns)
     T = ca.MX.sym("T")
-    G = margins.map(ns)(x, P[:3, :], P[3:, :])
-    U = _normalised_slacks(G, s, f, gate)
+    U = _slack_function(margins, s, f, gate).map(ns)(x, P[:3, :], P[3:, :])
     # Smooth minimum by log-sum-exp rather than a product of per-margin sigmoids: the
     # exact count depends on each sample's smallest margin only, and the soft minimum
     # follows it with a bounded error (min - T log m <= h <= min, so it errs on the safe
@@ -529,12 +542,13 @@ def refine_hard(
         return ~np.all(U >= -tol, axis=0)
 
     solvers: dict[int, ca.Function] = {}
+    slack_fn = _slack_function(margins, s, f, gate)
 
     def solver_for(k: int) -> ca.Function:
         if k not in solvers:
             x = ca.MX.sym("x", 5)
             P = ca.MX.sym("cols", 6, k)
-            U = _normalised_slacks(margins.map(k)(x, P[:3, :], P[3:, :]), s, f, gate)
+            U = slack_fn.map(k)(x, P[:3, :], P[3:, :])
             nlp = {"x": x, "p": ca.vec(P), "f": fobj(x), "g": ca.vec(U)}
             solvers[k] = ca.nlpsol(f"refine_hard_{k}", "ipopt", nlp, _ipopt_options(max_iter, tol))
         return solvers[k]
