@@ -42,17 +42,26 @@ class Parser(argparse.ArgumentParser):
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self._option_defaults: dict[str, Any] = {}
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
-        """:meth:`argparse.ArgumentParser.add_argument`, with the default shown in the help text."""
+        """:meth:`argparse.ArgumentParser.add_argument`, with the default shown in the help text and recorded."""
         default = kwargs.get("default")
         help_ = kwargs.get("help")
         shown = default is not None and default is not False and default is not argparse.SUPPRESS
         if shown and help_ is not None and "%(default)" not in help_:
             kwargs["help"] = f"{help_} (default: %(default)s)"
-        return super().add_argument(*args, **kwargs)
+        action = super().add_argument(*args, **kwargs)
+        if action.default is not argparse.SUPPRESS:
+            self._option_defaults[action.dest] = action.default
+        return action
+
+    @property
+    def option_defaults(self) -> dict[str, Any]:
+        """``{destination: default}`` of every argument added (``--help`` and ``--version`` aside)."""
+        return dict(self._option_defaults)
 
     def error(self, message: str) -> NoReturn:
         raise InputError(message)

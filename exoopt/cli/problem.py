@@ -15,6 +15,7 @@ import tomllib
 from collections.abc import Sequence
 from typing import Any
 
+from exoopt.cli.options import Parser
 from exoopt.csvfiles import InputError
 
 #: Keys used only by optimisation: skipped by commands that do not declare them as options.
@@ -89,8 +90,9 @@ def apply_problem(
     ----------
     parser : ArgumentParser
         The top-level parser.
-    subparser : ArgumentParser
-        The parser of the command named by ``args_list[0]``; its defaults are updated.
+    subparser : Parser
+        The parser of the command named by ``args_list[0]``; the destinations it recorded
+        are the keys accepted, and its defaults are updated.
     args_list : sequence of str
         The command line, command first.
     path : str
@@ -101,7 +103,9 @@ def apply_problem(
     Namespace
         Options given on the command line win over the file.
     """
+    if not isinstance(subparser, Parser):
+        raise TypeError(f"{subparser.prog}: a command's parser must be made by subparsers.add_parser")
     spec = read_problem(path)
-    known = set(vars(subparser.parse_args([])))
+    known = set(subparser.option_defaults)
     subparser.set_defaults(**option_defaults(spec, known, path, args_list[0]))
     return parser.parse_args(list(args_list))

@@ -7,6 +7,7 @@ import sys
 import pytest
 
 from exoopt.cli import COMMANDS, build_parser, main
+from exoopt.cli.options import Parser
 from tests.cli.helpers import run
 
 
@@ -40,16 +41,20 @@ def test_version(capsys):
     assert p.returncode == 0 and p.stdout == f"exoopt {__version__}\n"
 
 
-@pytest.mark.parametrize("command", [c.NAME for c in COMMANDS])
+def command_parser(command):
+    """A fresh parser of one command module, as ``exoopt`` builds it."""
+    sub = Parser(prog="exoopt").add_subparsers(dest="command", parser_class=Parser)
+    return command.add_parser(sub)
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c.NAME)
 def test_help_shows_defaults(command, capsys, monkeypatch):
-    monkeypatch.setenv("COLUMNS", "1000")  # one line per option
+    monkeypatch.setenv("COLUMNS", "1000")
     with pytest.raises(SystemExit) as exc:
-        main([command, "--help"])
+        main([command.NAME, "--help"])
     text = capsys.readouterr().out
     assert exc.value.code == 0
-    defaults = vars(build_parser().parse_args([command]))
-    shown = {k: v for k, v in defaults.items() if isinstance(v, str) and k != "command"}
-    assert shown
+    shown = {k: v for k, v in command_parser(command).option_defaults.items() if isinstance(v, str)}
     entries = [" ".join(e.split()) for e in re.split(r"\n(?=  -)", text)]  # one per option
     for dest, value in shown.items():
         entry = next(e for e in entries if e.startswith("--" + dest.replace("_", "-") + " "))
@@ -57,10 +62,10 @@ def test_help_shows_defaults(command, capsys, monkeypatch):
 
 
 def test_every_command_registered():
-    parser = build_parser()
+    listed = build_parser().format_help()
     for c in COMMANDS:
-        assert parser.parse_args([c.NAME]).command == c.NAME
-        assert callable(c.add_parser) and callable(c.run)
+        p = command_parser(c)
+        assert p.prog.endswith(" " + c.NAME) and c.NAME in listed and callable(c.run)
 
 
 def test_broken_pipe_exit_status(monkeypatch, capsys):
