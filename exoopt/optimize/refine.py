@@ -533,6 +533,7 @@ def refine_hard(
     if nr:
         slacks_all = _numeric_slacks(margins, Creq, s, f)
     else:
+
         def slacks_all(x: Array) -> Array:
             return np.zeros((m, 0))
 

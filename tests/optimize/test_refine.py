@@ -77,8 +77,17 @@ def test_refine_rom_never_worse_and_improves_a_poor_start(samples, model):
     )
     c0 = count(x0s)
     res = refine_rom(
-        margins, scales, samples.cols, LOWER, UPPER, x0s, count, temperatures=(0.1, 0.03), max_iter=30,
-        max_samples=1500, seed=0,
+        margins,
+        scales,
+        samples.cols,
+        LOWER,
+        UPPER,
+        x0s,
+        count,
+        temperatures=(0.1, 0.03),
+        max_iter=30,
+        max_samples=1500,
+        seed=0,
     )
     assert isinstance(res, RefineResult)
     assert res.n_reached == count(res.x[None, :])[0]
@@ -87,9 +96,11 @@ def test_refine_rom_never_worse_and_improves_a_poor_start(samples, model):
     for st, c in zip(res.starts, c0, strict=True):
         assert st.n_reached0 == c
         assert st.n_reached >= c
+    # measured (of 5207 samples): START 4305 -> 4427, perturbed 3790 -> 4434, random 791 -> 4436;
+    # the best start's count rises by 131 samples (82.7 % -> 85.2 %)
     gains = np.array([st.n_reached - st.n_reached0 for st in res.starts])
-    # measured: START 4305 -> 4448, perturbed 3311 -> 4435, random 0 -> 4317 (of 5207 samples)
-    assert gains[1:].max() >= 500
+    assert gains[2] >= 2000
+    assert res.n_reached >= c0.max() + 50
     assert res.n_solves == 3 * 2 == len(res.solves)
     assert all(isinstance(r.status, str) and r.iterations >= 0 for r in res.solves)
 
@@ -112,7 +123,7 @@ def test_refine_hard_feasible_start(samples, model):
     res = refine_hard(margins, scales, samples.cols, req, LOWER, UPPER, START[None, :], objective)
     assert res.feasible and res.n_violated == 0 and res.n_reached == 150
     assert res.objective <= START[2] + START[3]
-    assert res.objective < START[2] + START[3] - np.radians(1.0)  # measured: 85.6 -> 82.4 deg
+    assert res.objective < START[2] + START[3] - np.radians(1.0)  # measured: a1 + a2 85.6 -> 82.4 deg
     assert numpy_violations(res.x, samples.cols[:, req]) == 0
     assert all(r.status == "Solve_Succeeded" for r in res.solves)
 
@@ -125,7 +136,8 @@ def test_refine_hard_exchange_adds_violated_samples(samples, model):
     st = res.starts[0]
     assert st.rounds > 1
     assert st.active_sizes[0] == 10 and st.active_sizes[-1] > 10
-    assert res.solves[0].n_violated > 0  # the first solution moved into omitted samples
+    # measured: active sets 10, 100, 104, 105; the 10-sample optimum violated 90 omitted samples
+    assert res.solves[0].n_violated > 0
     assert res.feasible and res.n_violated == 0
     assert numpy_violations(res.x, samples.cols[:, req]) == 0
     assert res.objective <= START[2] + START[3]
@@ -149,7 +161,9 @@ def test_refine_hard_infeasible_problem_reports_statuses(samples, model):
     req = required_set(samples, 150, seed=3)
     floors = np.ones(scales.size)
     floors[0] = floors[-1] = 1e-6
-    res = refine_hard(margins, scales, samples.cols, req, LOWER, UPPER, START[None, :], objective, floors=floors)
+    res = refine_hard(
+        margins, scales, samples.cols, req, LOWER, UPPER, START[None, :], objective, floors=floors, max_iter=100
+    )
     assert not res.feasible and res.n_violated > 0
     assert res.n_solves >= 1 and all(isinstance(s, str) and s for s in res.statuses)
     assert not any(r.accepted for r in res.solves if not r.success)
