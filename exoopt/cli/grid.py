@@ -35,7 +35,18 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p: argparse.ArgumentParser = subparsers.add_parser(
         NAME, help="exhaustive search over a grid of designs (seed 000 §4.1)"
     )
-    p.add_argument("--step", default="10", help="grid step (deg); each parameter from its lower bound up to its upper")
+    p.add_argument(
+        "problem_file",
+        nargs="?",
+        metavar="PROBLEM.toml",
+        help="search this problem's [bounds] exhaustively (its model and objective) instead of Table 2's",
+    )
+    p.add_argument(
+        "--step",
+        default=None,
+        help="grid step (deg, or mm for cable problems); each variable from its lower bound up to its upper "
+        "(default 10, or a problem's [optimizer] step)",
+    )
     add_model_options(p)
     add_task_options(p)
     add_collision_options(p)
@@ -52,9 +63,11 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.exo.design import design_grid
     from exoopt.sampling.so3 import rotation_set
 
+    if a.problem_file is not None:
+        return run_problem(a)
     mode = mode_from_args(a)
     eps = eps_from_args(a)
-    step = parse_floats(a.step, 1, "--step")[0]
+    step = parse_floats(a.step or "10", 1, "--step")[0]
     if not 1.0 <= step <= 180.0:
         raise InputError(f"--step {step:g} must be between 1 and 180 degrees")
     top = parse_int(a.top, "--top", 1)
@@ -96,4 +109,62 @@ def run(a: argparse.Namespace) -> int:
         print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:")
         for i in order:
             print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
+    return 0
+
+
+def run_problem(a: argparse.Namespace) -> int:
+    """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
+    from exoopt.optimize import Problem, ProblemError
+    from exoopt.optimize.stages import grid_points, rank_order, run_sample
+
+    top = parse_int(a.top, "--top", 1)
+    check_output_path(a.out, "--out")
+    try:
+        problem = Problem.from_toml(a.problem_file)
+    except (ProblemError, ValueError) as exc:
+        raise InputError(str(exc).splitlines()[0]) from None
+    step = (
+        parse_floats(a.step, 1, "--step")[0]
+        if a.step is not None
+        else float(problem.spec.optimizer.get("step", 10.0 if problem.mechanism == "exo" else 25.0))
+    )
+    if not step > 0:
+        raise InputError(f"--step {step:g} must be positive")
+    G = grid_points(problem, step)
+    if len(G) > 5_000_000:
+        raise InputError(f"--step {step:g} gives {len(G):,} designs; use a larger step (at most 5,000,000 designs)")
+    note(f"grid: {len(G):,} designs over {', '.join(problem.free)}")
+    res = run_sample(problem, G, "grid", n_elite=top, progress=lambda s, g, b, r: note(f"grid: best {b:.4g}"))
+    ev = problem.evaluate(res.elite)
+    order = rank_order(ev)
+    best = []
+    for i in order:
+        row = {"design": problem.design_dict(res.elite[i]), "objective": float(ev.objective[i])}
+        row.update({k: float(v[i]) for k, v in ev.metrics.items()})
+        row["meets_requirements"] = bool(ev.violation[i] <= 0)
+        best.append(row)
+    if a.out is not None:
+        full = problem.evaluate(G)
+        cols = list(problem.free) + ["objective", *full.metrics]
+        rows = [
+            [*(f"{v:g}" for v in G[i]), f"{full.objective[i]:.6g}", *(f"{m[i]:.6g}" for m in full.metrics.values())]
+            for i in range(len(G))
+        ]
+        write_csv(a.out, cols, rows)
+    out: dict[str, Any] = {
+        "problem": a.problem_file,
+        "n_evaluated": int(res.n_evaluations),
+        "step": step,
+        "variables": list(problem.free),
+        "objective": f"{problem.sense} {problem.terms if isinstance(problem.terms, str) else ', '.join(problem.terms)}",
+        "best": best,
+        "seconds": round(res.seconds, 3),
+    }
+    if a.json:
+        print(dumps_json(out))
+    else:
+        print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:")
+        for b in best:
+            d = ",".join(f"{b['design'][n]:g}" for n in problem.free)
+            print(f"  {d}  {out['objective']}: {b['objective']:.6g}")
     return 0

@@ -158,6 +158,9 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     """``--mode`` and ``--eps``: the IK branch and the singularity threshold."""
     p.add_argument("--mode", default="2", help="IK mode: 1 (theta2 in (0,180)) or 2 (theta2 in (-180,0))")
     p.add_argument("--eps", default="0", help="singularity threshold on sigma_min(J)")
+    p.add_argument(
+        "--clearance", default="0", help="required room (deg) on every collision margin for a sample to count as reached"
+    )
 
 
 def mode_from_args(a: argparse.Namespace) -> int:
@@ -165,6 +168,14 @@ def mode_from_args(a: argparse.Namespace) -> int:
     if a.mode.strip() not in ("1", "2"):
         raise InputError(f"mode {a.mode!r} must be 1 or 2")
     return int(a.mode)
+
+
+def clearance_from_args(a: argparse.Namespace) -> float:
+    """The collision clearance (deg) from ``--clearance``: finite, in [0, 90)."""
+    v = parse_floats(a.clearance, 1, "--clearance")[0]
+    if not 0.0 <= v < 90.0:
+        raise InputError(f"--clearance {v:g} must be in [0, 90) degrees")
+    return v
 
 
 def eps_from_args(a: argparse.Namespace) -> float:

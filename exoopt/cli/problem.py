@@ -11,7 +11,9 @@ and the key.
 from __future__ import annotations
 
 import argparse
+import os
 import tomllib
+from pathlib import Path
 from collections.abc import Sequence
 from typing import Any
 
@@ -22,7 +24,10 @@ from exoopt.csvfiles import InputError
 OPTIMISATION_KEYS = frozenset({"bounds", "objective", "require", "optimizer", "constraints"})
 
 #: Free-text keys, never options.
-TEXT_KEYS = frozenset({"description"})
+TEXT_KEYS = frozenset({"description", "published", "mechanism"})
+
+#: Keys naming files: relative paths are read from the problem file's folder.
+PATH_KEYS = frozenset({"samples", "task_file", "profile", "designs", "poses"})
 
 
 def read_problem(path: str) -> dict[str, Any]:
@@ -106,6 +111,16 @@ def apply_problem(
     if not isinstance(subparser, Parser):
         raise TypeError(f"{subparser.prog}: a command's parser must be made by subparsers.add_parser")
     spec = read_problem(path)
+    from exoopt.optimize.schema import ProblemError, validate
+
+    try:
+        validate(dict(spec), Path(path))
+    except ProblemError as exc:
+        raise InputError(str(exc)) from None
+    folder = Path(path).parent
+    for key in list(spec):
+        if key.replace("-", "_") in PATH_KEYS and isinstance(spec[key], str) and not os.path.isabs(spec[key]):
+            spec[key] = str(folder / spec[key])
     known = set(subparser.option_defaults)
     subparser.set_defaults(**option_defaults(spec, known, path, args_list[0]))
     return parser.parse_args(list(args_list))

@@ -13,6 +13,7 @@ from exoopt.cli.options import (
     add_human_options,
     add_json_option,
     add_model_options,
+    clearance_from_args,
     add_problem_option,
     add_sample_options,
     add_task_options,
@@ -56,10 +57,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(a: argparse.Namespace) -> int:
     """Evaluate the design(s) and print the ROM; returns the exit status."""
-    from exoopt.evaluate import SampleSet, evaluate, evaluate_many, per_sample
+    from exoopt.evaluate import RomModel, SampleSet
 
     mode = mode_from_args(a)
     eps = eps_from_args(a)
+    clearance = clearance_from_args(a)
     design = design_from_text(a.design)
     collision = collision_from_args(a)
     limits = limits_from_args(a)
@@ -79,12 +81,16 @@ def run(a: argparse.Namespace) -> int:
     check_output_path(a.per_sample, "--per-sample")
     check_png_path(a.plot, "--plot")
     samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, torso)
+    try:
+        model = RomModel(samples, mode, eps, clearance, collision)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
 
     if designs is not None:
         results = []
         chunk = 5000
         for i in range(0, len(designs), chunk):
-            results += evaluate_many(designs[i : i + chunk], samples, mode, eps, collision)
+            results += model.evaluate_many(designs[i : i + chunk])
             if len(designs) > chunk:
                 progress(min(i + chunk, len(designs)), len(designs))
         if a.json:
@@ -99,9 +105,9 @@ def run(a: argparse.Namespace) -> int:
                 )
         return 0
 
-    res = evaluate(design, samples, mode, eps, collision, per_constraint=True)
+    res = model.evaluate(design)
     if a.per_sample is not None or a.plot is not None:
-        ps = per_sample(design, samples, mode, eps, collision)
+        ps = model.per_sample(design)
         if a.per_sample is not None:
             header = ["human_feasible", "reachable", "collision_free", "nonsingular", "reached", "sigma_min"]
             cols = [ps.human_feasible, ps.reachable, ps.collision_free, ps.nonsingular, ps.reached]

@@ -183,12 +183,11 @@ def test_bad_model_options(args, needle, capsys):
     assert rc == 2 and needle in err and err.count("\n") == 1
 
 
-def test_no_feasible_sample_gives_null_rom(tmp_path, capsys):
+def test_no_feasible_sample_is_an_error(tmp_path, capsys):
     f = tmp_path / "s.csv"
     f.write_text("w,x,y,z\n0,1,0,0\n")  # 180 deg about x: the elbow points up and back, not human-feasible
-    rc, out, _ = run(["rom", "--samples", str(f), "--json"], capsys)
-    d = json.loads(out)
-    assert rc == 0 and d["n_human"] == 0 and d["rom_percent"] is None
+    rc, out, err = run(["rom", "--samples", str(f), "--json"], capsys)
+    assert rc == 2 and out == "" and "no human-feasible samples" in err and len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize("option", ["--per-sample", "--plot"])

@@ -1,0 +1,87 @@
+"""The problem-file schema: every kind of bad input is one line naming the file and the key."""
+
+from pathlib import Path
+
+import pytest
+
+from exoopt.optimize.schema import ProblemError, load_problem
+
+PROBLEMS = Path(__file__).parent.parent.parent / "problems"
+
+GOOD = """
+design = [71.5, 32.3, 63.8, 71.1, -25.7]
+mode = 2
+[bounds]
+a1 = [20, 160]
+[objective]
+maximize = "rom"
+"""
+
+
+def write(tmp_path, text):
+    f = tmp_path / "p.toml"
+    f.write_text(text)
+    return f
+
+
+def test_good_file(tmp_path):
+    spec = load_problem(write(tmp_path, GOOD))
+    assert spec.mechanism == "exo"
+    assert spec.bounds == {"a1": (20.0, 160.0)}
+    assert spec.objective == {"sense": "maximize", "terms": ["rom"]}
+
+
+@pytest.mark.parametrize(
+    "text, needle",
+    [
+        ("colour = 1\n", "unknown key 'colour'"),
+        ("[colours]\nred = 1\n", "unknown key 'colours'"),
+        ("mode = '2'\n", "mode = '2' must be an integer"),
+        ("mode = 3\n", "mode = 3 must be 1 or 2"),
+        ("eps = 1.5\n", "eps = 1.5 must be in [0, 1]"),
+        ("design = [1, 2]\n", "design = [1, 2] must be a list of 5 numbers"),
+        ("[bounds]\na1 = [100, 50]\n", "bounds.a1: lower bound 100 is above the upper bound 50"),
+        ("[bounds]\na1 = [10, 190]\n", "bounds.a1 = [10, 190] is outside the valid range [0, 180]"),
+        ("[bounds]\nr1 = [200, 300]\n", "bounds.r1: unknown variable 'r1'"),
+        ("[bounds]\na1 = 'x'\n", "bounds.a1 = 'x' must be a list of 2 numbers"),
+        ("[objective]\nmaximize = 'speed'\n", "objective.maximize = 'speed' is not one of rom"),
+        ("[objective]\nminimize = 'a1 + b7'\n", "unknown variable 'b7'"),
+        ("[objective]\nminimize = '__import__(1)'\n", "only sin, cos, sqrt, abs may be called"),
+        ("[objective]\nmaximize = ['rom', 'eps']\n", "needs eps in [bounds]"),
+        ("[objective]\nmaximize = 'rom'\nminimize = 'a1'\n", "exactly one of maximize or minimize"),
+        ("[require]\nreach = 100\n", "require.reach: unknown requirement"),
+        ("[require]\nreached_percent = 120\n", "require.reached_percent = 120 must be in (0, 100]"),
+        ("[optimizer]\nmethod = 'annealing'\n", "optimizer.method = 'annealing' is not one of"),
+        ("[optimizer]\npopulation = 2\n", "optimizer.population = 2 must be at least 4"),
+        ("[optimizer]\nrefine = 1\n", "optimizer.refine = 1 must be true or false"),
+        ("[optimizer]\ncolour = 1\n", "optimizer.colour: unknown key"),
+        ("constraints = ['nocolon']\n", "constraints entry 'nocolon' must read"),
+        ("layout = '3-3'\nmode = 2\n", "unknown key 'mode' (a exoskeleton option)"),
+    ],
+)
+def test_bad_files(tmp_path, text, needle):
+    f = write(tmp_path, text)
+    with pytest.raises(ProblemError) as e:
+        load_problem(f)
+    msg = str(e.value)
+    assert needle in msg
+    assert str(f) in msg and "\n" not in msg
+
+
+def test_not_toml_and_missing(tmp_path):
+    with pytest.raises(ProblemError, match="not valid TOML"):
+        load_problem(write(tmp_path, "design = [1, 2\n"))
+    with pytest.raises(ProblemError, match="cannot read problem file"):
+        load_problem(tmp_path / "nope.toml")
+
+
+def test_cable_file_and_keys_with_dashes(tmp_path):
+    spec = load_problem(
+        write(tmp_path, "layout = '3-3'\narm-mass = 2.0\n[bounds]\nr1 = [200, 400]\n[objective]\nmaximize = 'wfi'\n")
+    )
+    assert spec.mechanism == "cable" and spec.options["arm_mass"] == 2.0
+
+
+@pytest.mark.parametrize("path", sorted(PROBLEMS.glob("*.toml")), ids=lambda p: p.name)
+def test_shipped_files_validate(path):
+    load_problem(path)
