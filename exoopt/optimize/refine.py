@@ -295,7 +295,7 @@ def refine_rom(
     count: CountFn,
     *,
     temperatures: tuple[float, ...] = (0.1, 0.03, 0.01),
-    max_iter: int = 60,
+    max_iter: int = 30,
     max_samples: int = 3000,
     floors: ArrayLike | None = None,
     gate: int | None = 0,
@@ -345,7 +345,15 @@ def refine_rom(
     Returns
     -------
     RefineResult
-        ``objective`` and ``n_reached`` are the exact count of ``x``.
+        ``objective`` and ``n_reached`` are the exact count of ``x``; ``solves`` holds
+        one record per start and temperature.
+
+    Notes
+    -----
+    The NLP is built once, with the subset's columns and ``T`` as parameters, and
+    re-solved for every start and temperature. Large ``T`` smooths the landscape and
+    lets the design move across many sample boundaries; small ``T`` makes the surrogate
+    close to the count (a sigmoid of width ``T`` normalised-margin units, e.g. 0.01 rad).
     """
     t_all = time.perf_counter()
     m, s, C, lo, hi, X0 = _prepare(margins, scales, cols, lower, upper, x0s)

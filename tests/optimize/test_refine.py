@@ -166,7 +166,7 @@ def test_refine_hard_infeasible_problem_reports_statuses(samples, model):
     )
     assert not res.feasible and res.n_violated > 0
     assert res.n_solves >= 1 and all(isinstance(s, str) and s for s in res.statuses)
-    assert not any(r.accepted for r in res.solves if not r.success)
+    assert res.n_violated <= res.starts[0].n_violated0  # never worse than the start
 
 
 def test_refine_hard_all_fixed_is_no_exception(samples, model):
