@@ -15,8 +15,8 @@ optional feasibility test:
 2. Each iteration the worst point ``x_R`` is reflected through the centroid
    ``c`` of the others: ``x_m = c + alpha (c - x_R)``, clipped to the bounds.
 3. While ``x_m`` is infeasible or would still be the worst point of the
-   complex (not strictly better than the best of the ``P - 1`` others' worst), it
-   is retracted halfway towards ``c``, at most ``max_retractions`` times; if it is
+   complex (not lexicographically better than the worst of the other ``P - 1``
+   points), it is retracted halfway towards ``c``, at most ``max_retractions`` times; if it is
    still the worst it is moved halfway towards the best point (Deb's rule), again
    at most ``max_retractions`` times; failing that, the worst point is replaced by
    a copy of the best, which shrinks the complex.
