@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -10,7 +11,7 @@ from exoopt.constraints.kernels import REACHED, classify_design, count_designs, 
 from exoopt.evaluate import SampleSet
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
-from exoopt.optimize.refine import RefineResult, refine_hard, refine_rom
+from exoopt.optimize.refine import RefineResult, _slack_function, refine_hard, refine_rom
 
 MODE, EPS = 2, 0.0
 CM = CollisionModel()
@@ -59,6 +60,30 @@ def required_set(samples: SampleSet, n: int, seed: int) -> np.ndarray:
 
 def objective(x):
     return x[2] + x[3]
+
+
+def kernel_violations(x: np.ndarray, cols: np.ndarray) -> int:
+    """Samples of ``cols`` the fast counting kernel does not count as reached."""
+    return int(cols.shape[1] - count_designs(design_vectors(x[None, :], MODE, EPS, CM), cols)[0, REACHED])
+
+
+def test_slacks_are_the_margins_and_have_finite_gradients(samples, model):
+    """The NLP's slacks are (g - floor) / s where reach holds, the reach slack elsewhere,
+    and their derivatives are finite on every sample (also the unreachable ones)."""
+    margins, scales = model
+    n = samples.cols.shape[1]
+    floors = np.full(scales.size, 1e-6)
+    fmap = _slack_function(margins, scales, floors, 0).map(n)
+    x = ca.MX.sym("x", 5)
+    U = fmap(x, samples.cols[:3], samples.cols[3:])
+    F = ca.Function("F", [x], [U, ca.jacobian(ca.vec(U), x), ca.gradient(ca.sum2(ca.sum1(U)), x)])
+    u, J, grad = (np.asarray(v) for v in F(START))
+    G = np.asarray(margins.map(n)(START, samples.cols[:3], samples.cols[3:]))
+    ok = G[0] > 0
+    assert 0 < ok.sum() < n
+    np.testing.assert_allclose(u[:, ok], (G[:, ok] - floors[:, None]) / scales[:, None], atol=1e-14)
+    np.testing.assert_allclose(u[:, ~ok], np.broadcast_to(G[0, ~ok] - 1e-6, (scales.size, (~ok).sum())))
+    assert np.all(np.isfinite(J)) and np.all(np.isfinite(grad))
 
 
 # ----------------------------------------------------------------------------- refine_rom
@@ -125,6 +150,7 @@ def test_refine_hard_feasible_start(samples, model):
     assert res.objective <= START[2] + START[3]
     assert res.objective < START[2] + START[3] - np.radians(1.0)  # measured: a1 + a2 85.6 -> 82.4 deg
     assert numpy_violations(res.x, samples.cols[:, req]) == 0
+    assert kernel_violations(res.x, samples.cols[:, req]) == 0
     assert all(r.status == "Solve_Succeeded" for r in res.solves)
 
 
@@ -140,6 +166,7 @@ def test_refine_hard_exchange_adds_violated_samples(samples, model):
     assert res.solves[0].n_violated > 0
     assert res.feasible and res.n_violated == 0
     assert numpy_violations(res.x, samples.cols[:, req]) == 0
+    assert kernel_violations(res.x, samples.cols[:, req]) == 0
     assert res.objective <= START[2] + START[3]
 
 
