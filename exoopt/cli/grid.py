@@ -137,9 +137,9 @@ def run_problem(a: argparse.Namespace) -> int:
     res = run_sample(problem, G, "grid", n_elite=top, progress=lambda s, g, b, r: note(f"grid: best {b:.4g}"))
     ev = problem.evaluate(res.elite)
     order = rank_order(ev)
-    best = []
+    best: list[dict[str, Any]] = []
     for i in order:
-        row = {"design": problem.design_dict(res.elite[i]), "objective": float(ev.objective[i])}
+        row: dict[str, Any] = {"design": problem.design_dict(res.elite[i]), "objective": float(ev.objective[i])}
         row.update({k: float(v[i]) for k, v in ev.metrics.items()})
         row["meets_requirements"] = bool(ev.violation[i] <= 0)
         best.append(row)

@@ -159,7 +159,9 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--mode", default="2", help="IK mode: 1 (theta2 in (0,180)) or 2 (theta2 in (-180,0))")
     p.add_argument("--eps", default="0", help="singularity threshold on sigma_min(J)")
     p.add_argument(
-        "--clearance", default="0", help="required room (deg) on every collision margin for a sample to count as reached"
+        "--clearance",
+        default="0",
+        help="required room (deg) on every collision margin for a sample to count as reached",
     )
 
 

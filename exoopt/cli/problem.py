@@ -13,8 +13,8 @@ from __future__ import annotations
 import argparse
 import os
 import tomllib
-from pathlib import Path
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from exoopt.cli.options import Parser

@@ -2,7 +2,7 @@
 
 Both objectives are maximised; requirements act as the inequality constraint
 ``violation <= 0``. The front reported is the non-dominated set of every design
-evaluated during the run (not only the last population), sorted by the second objective.
+evaluated during the run (not only the last population), sorted by the second objective, smallest first.
 """
 
 from __future__ import annotations
@@ -113,7 +113,7 @@ def run_nsga2(
     if not np.any(feas):
         feas = V <= V.min()
     Xf, Ff = X[feas], F[feas]
-    idx = nondominated(Ff)
+    idx = nondominated(Ff)[::-1]  # by the second objective, smallest first
     names = [t for t in problem.terms]
     rows = []
     full = problem.full(Xf[idx])

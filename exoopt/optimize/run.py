@@ -46,6 +46,10 @@ from exoopt.optimize.stages import (
 Array = NDArray[np.float64]
 
 
+#: Evaluations of the final compass search (a cable design costs ~500 times an exoskeleton design).
+POLISH_BUDGET = {"exo": 4000, "cable": 160}
+
+
 def default_settings(problem: Problem) -> dict[str, Any]:
     """The ``[optimizer]`` defaults for a problem's objective."""
     if problem.is_pareto:
@@ -312,7 +316,7 @@ def optimize(
             stages.append(st)
             if better(st.evaluation, ev):
                 x, ev = st.x, st.evaluation
-    polish = pattern_search(problem, x, method="pattern")
+    polish = pattern_search(problem, x, method="pattern", max_evaluations=POLISH_BUDGET[problem.mechanism])
     stages.append(polish)
     if better(polish.evaluation, ev):
         x, ev = polish.x, polish.evaluation

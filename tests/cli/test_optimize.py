@@ -1,0 +1,129 @@
+"""exoopt optimize and exoopt grid PROBLEM: files, JSON, exit statuses, every shipped problem at a small budget."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from tests.cli.helpers import run
+
+PROBLEMS = Path(__file__).parent.parent.parent / "problems"
+SHIPPED = sorted(p for p in PROBLEMS.glob("*.toml") if "[bounds]" in p.read_text())
+SMALL = ["--population", "8", "--generations", "2", "--starts", "1", "--no-refine", "--no-plots"]
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_every_shipped_problem_runs(path, tmp_path, capsys):
+    rc, out, _ = run(["optimize", str(path), "--out", str(tmp_path / "r"), "--json", *SMALL], capsys)
+    d = json.loads(out)
+    assert rc == (0 if d["status"] != "infeasible" else 1)
+    assert json.loads((tmp_path / "r" / "result.json").read_text()) == d
+    for key in (
+        "status",
+        "design",
+        "objective",
+        "reference",
+        "stages",
+        "model",
+        "n_evaluations",
+        "seconds",
+        "seed",
+        "versions",
+    ):
+        assert key in d
+    assert ("rom_percent" in d) if d["model"]["mechanism"] == "exo" else ("wmi" in d and "gsci" in d)
+    assert (tmp_path / "r" / "history.csv").read_text().startswith("stage,generation,n_evaluations,best,mean")
+
+
+def test_result_folder_and_text(tmp_path, capsys):
+    out_dir = tmp_path / "res"
+    rc, out, _err = run(
+        [
+            "optimize",
+            str(PROBLEMS / "seed000_task_A.toml"),
+            "--out",
+            str(out_dir),
+            "--seed",
+            "2",
+            "--population",
+            "20",
+            "--generations",
+            "3",
+            "--no-refine",
+        ],
+        capsys,
+    )
+    assert rc == 0
+    assert {"result.json", "history.csv", "convergence.png", "rom-map.png"} <= {p.name for p in out_dir.iterdir()}
+    assert "ROM" in out and "reference design" in out and "published for the reference design: rom_percent 93.57" in out
+    d = json.loads((out_dir / "result.json").read_text())
+    assert d["seed"] == 2 and d["optimizer"]["population"] == 20 and d["model"]["task"] == "A"
+    assert d["published"] == {"rom_percent": 93.57}
+
+
+def test_json_prints_only_json(tmp_path, capsys):
+    rc, out, err = run(
+        ["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", str(tmp_path), "--json", *SMALL], capsys
+    )
+    assert rc == 0 and json.loads(out)["status"] in ("feasible", "optimal") and err == ""
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--population", "2"], "--population 2 must be at least 4"),
+        (["--seed", "x"], "--seed 'x' is not an integer"),
+        (["--method", "annealing"], "method 'annealing' is not one of"),
+        (["--method", "nsga2"], "a Pareto objective takes nsga2"),
+    ],
+)
+def test_bad_options(args, needle, tmp_path, capsys):
+    rc, out, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", str(tmp_path / "o"), *args], capsys)
+    assert rc == 2 and needle in err and err.count("\n") == 1 and out == ""
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_problem_and_out(tmp_path, capsys):
+    f = tmp_path / "p.toml"
+    f.write_text("[bounds]\na1 = [100, 50]\n")
+    rc, _, err = run(["optimize", str(f), "--out", str(tmp_path / "o")], capsys)
+    assert rc == 2 and "bounds.a1: lower bound 100 is above the upper bound 50" in err and str(f) in err
+    g = tmp_path / "file"
+    g.write_text("x")
+    rc, _, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", str(g)], capsys)
+    assert rc == 2 and "is not a folder" in err
+
+
+def test_infeasible_exit_status(tmp_path, capsys):
+    text = (PROBLEMS / "seed000_hard_margin_reaching.toml").read_text()
+    text = text.replace("a1 = [20.0, 160.0]", "a1 = [20.0, 21.0]").replace("a2 = [20.0, 160.0]", "a2 = [20.0, 21.0]")
+    text = text.replace("recorded_reaching.csv", str(PROBLEMS / "recorded_reaching.csv"))
+    f = tmp_path / "p.toml"
+    f.write_text(text)
+    rc, out, _ = run(["optimize", str(f), "--out", str(tmp_path / "o"), "--json", *SMALL], capsys)
+    d = json.loads(out)
+    assert rc == 1 and d["status"] == "infeasible" and d["violations"]["reached_percent"]["achieved"] < 100
+
+
+def test_grid_problem(tmp_path, capsys):
+    rc, out, _ = run(
+        [
+            "grid",
+            str(PROBLEMS / "seed000_table3_mode2_eps0.toml"),
+            "--step",
+            "30",
+            "--top",
+            "3",
+            "--json",
+            "--out",
+            str(tmp_path / "g.csv"),
+        ],
+        capsys,
+    )
+    d = json.loads(out)
+    assert rc == 0 and d["n_evaluated"] == 5 * 2 * 5 * 5 * 3 and len(d["best"]) == 3
+    roms = [b["rom_percent"] for b in d["best"]]
+    assert roms == sorted(roms, reverse=True)
+    lines = (tmp_path / "g.csv").read_text().splitlines()
+    assert lines[0].startswith("a0x,a0y,a1,a2,a3,objective,rom_percent") and len(lines) == 1 + d["n_evaluated"]
+    assert max(float(r.split(",")[6]) for r in lines[1:]) == pytest.approx(roms[0], abs=1e-4)

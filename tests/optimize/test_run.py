@@ -1,0 +1,129 @@
+"""optimize(): stages never make the answer worse, same seed same result, hard margins verified independently."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from exoopt.constraints.exo import default_constraints, exo_geometry
+from exoopt.optimize import Problem, ProblemError, optimize
+from exoopt.optimize.schema import validate
+from exoopt.results import write_result_dir
+
+ROOT = Path(__file__).parent.parent.parent
+PROBLEMS = ROOT / "problems"
+
+
+def test_rom_problem_stages_and_reference():
+    p = Problem.from_toml(PROBLEMS / "seed000_table3_mode1_eps0.1.toml")
+    r = optimize(p, seed=3, population=40, generations=6)
+    ga, *_rest = r.stages
+    assert ga.method == "ga" and ga.n_evaluations == 40 * 6
+    # the answer is never worse than any stage's best
+    assert r.objective >= max(s.objective for s in r.stages) - 1e-12
+    assert r.objective == pytest.approx(r.metrics()["rom_percent"])
+    # the reported ROM is the kernel's count of the reported design
+    d = r.design
+    rom = p.model.rom_of_designs(np.radians([[d[n] for n in ("a0x", "a0y", "a1", "a2", "a3")]]))[0]
+    assert rom == pytest.approx(r.objective, abs=1e-9)
+    assert 0 < r.validation_rom_percent <= 100
+    assert r.reference["design"]["a0x"] == 27.2 and r.reference["in_bounds"]
+    assert r.status in ("feasible", "optimal") and r.exit_status == 0
+
+
+def test_same_seed_same_result_and_history():
+    p = Problem.from_toml(PROBLEMS / "seed000_task_B.toml")
+    a = optimize(p, seed=5, population=30, generations=4, refine=False)
+    b = optimize(p, seed=5, population=30, generations=4, refine=False)
+    assert a.design == b.design and a.objective == b.objective
+    assert a.history == b.history
+    c = optimize(p, seed=6, population=30, generations=4, refine=False)
+    assert c.history != a.history
+
+
+def test_hard_margins_hold_on_every_required_sample():
+    p = Problem.from_toml(PROBLEMS / "seed000_hard_margin_reaching.toml")
+    r = optimize(p, seed=0, population=60, generations=10, starts=2)
+    assert r.status in ("optimal", "feasible")
+    assert r.objective <= p.reference["a1"] + p.reference["a2"]
+    # independent check with the numpy definitions: every margin, clearance and eps included
+    m = p.model
+    d = np.radians([r.design[n] for n in ("a0x", "a0y", "a1", "a2", "a3")])
+    R = m.samples.R[m.samples.active]
+    geo = exo_geometry(d, R[:, :, 0].T, R[:, :, 2].T, m.mode, 0.2, m.collision)
+    g = default_constraints().margins(geo)
+    clear = np.radians(5.0)
+    for name, v in g.items():
+        v = np.asarray(v)
+        if "clearance" in name:
+            assert v.min() >= clear - 1e-7, name
+        else:
+            assert v.min() > -1e-9, name
+    assert all(v >= -1e-6 for v in r.min_margins.values())
+
+
+def test_unreachable_requirement_is_infeasible_with_a_report(tmp_path):
+    f = tmp_path / "p.toml"
+    f.write_text(
+        (PROBLEMS / "seed000_hard_margin_reaching.toml")
+        .read_text()
+        .replace("a1 = [20.0, 160.0]", "a1 = [20.0, 21.0]")
+        .replace("a2 = [20.0, 160.0]", "a2 = [20.0, 21.0]")
+        .replace("recorded_reaching.csv", str(PROBLEMS / "recorded_reaching.csv"))
+    )
+    p = Problem.from_toml(f)
+    r = optimize(p, seed=0, population=20, generations=3, starts=1)
+    assert r.status == "infeasible" and r.exit_status == 1
+    v = r.violations["reached_percent"]
+    assert v["required"] == 100 and v["achieved"] < 100
+    assert sum(r.violations["failures_by_constraint"].values()) > 0
+
+
+def test_pareto_front_is_nondominated(tmp_path):
+    p = Problem.from_toml(PROBLEMS / "seed000_pareto_mode2.toml")
+    r = optimize(p, seed=1, population=24, generations=5)
+    front = r.pareto
+    assert len(front) >= 2
+    eps = np.array([row["eps"] for row in front])
+    rom = np.array([row["rom_percent"] for row in front])
+    assert np.all(np.diff(eps) > 0) and np.all(np.diff(rom) < 0)  # more margin, less ROM
+    assert np.all((eps >= 0) & (eps <= 0.3))
+    # each point's ROM is the kernel's count at its own eps
+    row = front[len(front) // 2]
+    d = np.radians([[row[n] for n in ("a0x", "a0y", "a1", "a2", "a3")]])
+    assert p.model.rom_of_designs(d, eps=np.array([row["eps"]]))[0] == pytest.approx(row["rom_percent"])
+    files = {q.name for q in write_result_dir(r, tmp_path)}
+    assert {"pareto.csv", "pareto.png", "result.json", "history.csv", "convergence.png"} <= files
+    assert (tmp_path / "pareto.csv").read_text().splitlines()[0].startswith("eps,rom_percent,a0x")
+
+
+def test_cable_complex_search_improves_on_a_poor_reference(tmp_path):
+    text = (PROBLEMS / "seed001_3_3.toml").read_text().replace("n = 25", "n = 6")
+    text = text.replace("r1 = 398.0", "r1 = 200.0").replace("d2 = 96.0", "d2 = 300.0")
+    f = tmp_path / "c.toml"
+    f.write_text(text)
+    p = Problem.from_toml(f)
+    r = optimize(p, seed=2, population=8, generations=10, starts=1)
+    assert r.stages[0].method == "complex"
+    assert r.metrics()["wmi"] >= r.reference["wmi"]
+    assert set(r.design) == {"r1", "r2", "d1", "d2"}
+    for n, (lo, hi) in p.spec.bounds.items():
+        assert lo <= r.design[n] <= hi
+
+
+def test_user_constraint_acts_in_the_optimiser():
+    p = Problem.from_toml(ROOT / "examples" / "custom_constraint.toml")
+    r = optimize(p, seed=0, population=30, generations=4)
+    assert "joint2_below_cap" in r.min_margins and r.min_margins["joint2_below_cap"] >= 0
+    plain = p.model.replace(constraints=None)
+    d = np.radians([[r.design[n] for n in ("a0x", "a0y", "a1", "a2", "a3")]])
+    assert plain.rom_of_designs(d)[0] >= r.objective  # the extra constraint only removes samples
+
+
+def test_nothing_to_optimise_and_missing_module(tmp_path):
+    with pytest.raises(ProblemError, match="names no variable"):
+        Problem.from_spec(validate({"design": [71.5, 32.3, 63.8, 71.1, -25.7]}, tmp_path / "x.toml"))
+    f = tmp_path / "p.toml"
+    f.write_text('constraints = ["nowhere:fn"]\n[bounds]\na1 = [20, 160]\n')
+    with pytest.raises(ProblemError, match="no module"):
+        Problem.from_toml(f)
