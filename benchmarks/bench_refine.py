@@ -1,7 +1,8 @@
 """IPOPT refinement on the symbolic margins (mode 2, eps = 0, default collision model).
 
 - ``refine_hard`` of ``a1 + a2`` over 150 required samples (random samples that Table 3's
-  mode-2 design reaches), from that design; target <= 5 s.
+  mode-1, eps = 0 design reaches in mode 2), from that design; target <= 5 s. Also from 10
+  initial active samples (the exchange adds the rest) and over all the samples it reaches.
 - ``refine_rom`` over the full psi_H (~5,200 samples) from 5 elite starts: the five best of
   2,000 random designs in Table 2's bounds (a stand-in for a genetic algorithm's elite).
 
@@ -64,6 +65,14 @@ def main() -> None:
     st = res.starts[0]
     print(f"  from 10 initial active samples: {time.perf_counter() - t:.2f} s, rounds {st.rounds},")
     print(f"    active sets {st.active_sizes}, a1 + a2 {np.degrees(res.objective):.2f} deg, feasible {res.feasible}")
+
+    all_req = codes == REACHED
+    t = time.perf_counter()
+    res = refine_hard(margins, scales, samples.cols, all_req, lower, upper, START[None, :], lambda x: x[2] + x[3])
+    st = res.starts[0]
+    print(f"  all {all_req.sum()} samples the start reaches required: {time.perf_counter() - t:.2f} s,")
+    print(f"    rounds {st.rounds}, active sets {st.active_sizes}, statuses {st.statuses},")
+    print(f"    a1 + a2 {np.degrees(res.objective):.2f} deg, feasible {res.feasible}")
 
     # ---- refine_rom, 5 elite starts over psi_H
     pop = lower + np.random.default_rng(1).random((2000, 5)) * (upper - lower)

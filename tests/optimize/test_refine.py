@@ -17,7 +17,7 @@ MODE, EPS = 2, 0.0
 CM = CollisionModel()
 LOWER = np.radians([BOUNDS_DEG[n][0] for n in PARAMETER_NAMES])
 UPPER = np.radians([BOUNDS_DEG[n][1] for n in PARAMETER_NAMES])
-#: Table 3, mode 2 shape of design (deg) used as the feasible start
+#: Table 3's mode-1, eps = 0 design (rad), evaluated in mode 2: the feasible start
 START = np.radians([32.6, 26.9, 45.8, 39.8, 0.0])
 
 
