@@ -373,13 +373,13 @@ def refine_rom(
     P = ca.MX.sym("cols", 6, ns)
     T = ca.MX.sym("T")
     U = _slack_function(margins, s, f, gate).map(ns)(x, P[:3, :], P[3:, :])
-    # Smooth minimum by log-sum-exp rather than a product of per-margin sigmoids: the
-    # exact count depends on each sample's smallest margin only, and the soft minimum
-    # follows it with a bounded error (min - T log m <= h <= min, so it errs on the safe
-    # side), gives the binding margin almost all the weight, and needs one sigmoid per
-    # sample. A product of sigmoids lets many comfortable margins add up and pull the
-    # design while a single binding one is what loses the sample. Shifted by the exact
-    # minimum for stability; the gradient of the shifted form is the same.
+    # Smooth minimum by log-sum-exp rather than a product of per-margin sigmoids. The
+    # exact count depends on each sample's smallest margin only; the soft minimum follows
+    # it with a bounded, one-sided error (min - T log m <= h <= min: it errs on the safe
+    # side) and gives the binding margin almost all the weight. A product of sigmoids
+    # depends on every near-binding margin at once (two margins at zero give 1/4, one
+    # gives 1/2) although the sample counts the same either way. Shifted by the exact minimum for
+    # stability; the shifted form has the same value and gradient.
     umin = _colmin(U)
     h = umin - T * ca.log(ca.sum1(ca.exp(-(U - ca.repmat(umin, U.shape[0], 1)) / T)))
     surrogate = ca.sum2(0.5 * (1.0 + ca.tanh(h / (2.0 * T)))) / ns
@@ -559,7 +559,10 @@ def refine_hard(
             P = ca.MX.sym("cols", 6, k)
             U = slack_fn.map(k)(x, P[:3, :], P[3:, :])
             nlp = {"x": x, "p": ca.vec(P), "f": fobj(x), "g": ca.vec(U)}
-            solvers[k] = ca.nlpsol(f"refine_hard_{k}", "ipopt", nlp, _ipopt_options(max_iter, tol))
+            # constraint violation held to ``tol`` (IPOPT's default allows 1e-4) and bounds not
+            # relaxed, so that a converged design passes the numerical check on its own samples
+            opts = _ipopt_options(max_iter, tol, {"constr_viol_tol": tol, "bound_relax_factor": 0.0})
+            solvers[k] = ca.nlpsol(f"refine_hard_{k}", "ipopt", nlp, opts)
         return solvers[k]
 
     starts: list[StartRecord] = []
