@@ -46,6 +46,8 @@ from exoopt.optimize.stages import (
 Array = NDArray[np.float64]
 
 
+#: Global-stage designs that start the hard-margin refinement (beside ``starts`` Sobol points).
+HARD_ELITE = 3
 #: Evaluations of the final compass search (a cable design costs ~500 times an exoskeleton design).
 POLISH_BUDGET = {"exo": 4000, "cable": 160}
 
@@ -82,7 +84,7 @@ def default_settings(problem: Problem) -> dict[str, Any]:
             "refine": True,
             "seed": 0,
             "elite": 6,
-            "starts": 6,
+            "starts": 3,
             "step": 10.0,
         }
     return {
@@ -454,7 +456,7 @@ def _refinements(
     if problem.sense == "maximize":
         return [refine_rom_stage(problem, glob.elite, seed=int(s["seed"]))]
     if problem.required_percent is not None and problem.required_percent >= 100.0:
-        starts = np.vstack([glob.elite, sobol_points(problem, int(s["starts"]), int(s["seed"]) + 7)])
+        starts = np.vstack([glob.elite[:HARD_ELITE], sobol_points(problem, int(s["starts"]), int(s["seed"]) + 7)])
         return [refine_hard_stage(problem, starts)]
     return []
 
