@@ -1,6 +1,6 @@
 """Fit the sphere-region collision model's four parameters to seed 000's published results.
 
-Evidence (design notes §3):
+Evidence (docs/reproduction.md):
 (i)  the ten published (design, ROM) pairs, Table 3's eight rows and Table 4's two;
 (ii) the published optima: each Table 3 design was the GA's best for its mode and eps,
      and for mode 2, eps = 0 the exhaustive 10 deg grid's best was 83.7 %.

@@ -38,7 +38,7 @@ def test_published_cases_under_default_model(model_roms):
 
 
 def test_collisions_close_the_gap(free_roms, model_roms):
-    # design notes §3: without collisions Table 3's designs reach about 6-11 points more (mode 2, eps 0:
+    # an independent evaluation: without collisions Table 3's designs reach about 6-11 points more (mode 2, eps 0:
     # 97.5 %); here 7.0-14.1 points (docs/reproduction.md)
     assert free_roms[4] == pytest.approx(97.5, abs=0.5)
     gap = free_roms[:8] - PAPER[:8]

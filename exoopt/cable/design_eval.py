@@ -1,4 +1,4 @@
-"""Batch evaluation of cable designs for optimisers (seed 001, design notes §4 and §7).
+"""Batch evaluation of cable designs for optimisers (seed 001; docs/cable-model.md).
 
 A *design* is the four dimensions ``(r1, r2, d1, d2)`` in mm of a layout family
 (``"3-3"``, ``"N-N"`` such as ``"4-4"``, or any

@@ -1,4 +1,4 @@
-"""Cable layouts of the spherical shoulder rehabilitator (seed 001, design notes §4).
+"""Cable layouts of the spherical shoulder rehabilitator (seed 001; docs/cable-model.md).
 
 A layout is a set of base attachment points (base frame, mm), platform
 attachment points (humerus frame, mm; the humerus frame coincides with the base

@@ -1,4 +1,4 @@
-"""Per-sample constraints as named margins ``g(design, sample) >= 0`` (design notes §5)."""
+"""Per-sample constraints as named margins ``g(design, sample) >= 0`` (docs/constraints.md)."""
 
 from exoopt.constraints.core import Constraint, ConstraintSet
 from exoopt.constraints.exo import (

@@ -1,4 +1,4 @@
-"""Seed 000's three per-sample checks, each written once (design notes §3, §5).
+"""Seed 000's three per-sample checks, each written once (docs/constraints.md).
 
 Every margin is a function of the design, one humerus orientation ``R_H``
 (through its first and third columns), the IK mode and the model parameters,

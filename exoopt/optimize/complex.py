@@ -4,7 +4,7 @@ Source: K. Deb, *Optimization for Engineering Design: Algorithms and Examples*,
 Prentice-Hall of India, New Delhi, 1998, "complex search method" (after M. J. Box,
 "A new method of constrained optimization and a comparison with other methods",
 *The Computer Journal* 8, 1965). Seed 001 (Mustafa et al.) optimises its cable
-layouts with this "modified complex search"; design notes §7.
+layouts with this "modified complex search".
 
 The algorithm, minimising ``f`` over the box ``lower <= x <= upper`` and an
 optional feasibility test:

@@ -48,7 +48,7 @@ def test_profile_limits():
 
 @pytest.mark.parametrize("which", ["initial_3_3", "optimised_3_3"])
 def test_box_workspace_regression(which):
-    # design notes §4: an independent check of this geometry with the box workspace gives
+    # an independent check of this geometry with the box workspace gives
     # WMI 0.50 -> 0.81 and GSCI 0.12 -> 0.28 (paper: 0.361 -> 0.707, 0.111 -> 0.294; see docs/reproduction.md)
     d = published()["seed001"][which]
     r = evaluate_workspace(layout_3_3(d["r1"], d["r2"], d["d1"], d["d2"]), 25)

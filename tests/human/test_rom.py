@@ -70,7 +70,7 @@ def test_margins_symbolic_equals_numeric():
 
 
 def test_uniform_share_near_published():
-    # design notes: 17.36 % of uniform rotations inside eq. (1); binomial sd here 0.12 points
+    # an independent check: 17.36 % of uniform rotations inside eq. (1); binomial sd here 0.12 points
     R = matrix_from_quaternion(random_rotations(100_000, seed=21))
     share = 100 * human_feasibility(R, torso=HumerusTorsoModel(enabled=False)).feasible.mean()
     assert share == pytest.approx(17.36, abs=0.4)
