@@ -202,7 +202,11 @@ def design_from_text(text: str) -> Design:
 
 def add_task_options(p: argparse.ArgumentParser) -> None:
     """``--task``, ``--azimuth``, ``--elevation``, ``--task-file`` and ``--task-radius``."""
-    p.add_argument("--task", default="full", help="full, A (elbow azimuth 0-70 deg), B (70-180 deg) or custom with --azimuth/--elevation")
+    p.add_argument(
+        "--task",
+        default="full",
+        help="full, A (elbow azimuth 0-70 deg), B (70-180 deg) or custom with --azimuth/--elevation",
+    )
     p.add_argument(
         "--azimuth",
         help="custom task: elbow azimuth range LO,HI (deg, from lateral towards anterior; default -180,180)",
