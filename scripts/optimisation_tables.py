@@ -1,0 +1,494 @@
+"""Measure the tables of docs/optimisation.md: ``exoopt optimize`` against the papers and generic optimisers.
+
+Sections (``--rows``, comma-separated; default all):
+
+- ``table3``: the eight Table 3 problems of seed 000; ``tasks``: its tasks A and B (Table 4).
+  Each is run by :func:`exoopt.optimize.optimize` with the file's settings and ``seed=0``,
+  then by scipy's differential evolution and by pymoo's GA with its default operators on the
+  same model with the same number of design evaluations;
+- ``grid``: the exhaustive 10 deg grid (``exoopt grid --step 10 --json``) of mode 1 and mode 2, eps 0;
+- ``pareto``: the ROM-eps fronts (NSGA-II) of mode 1 and mode 2; copies ``pareto.png`` to docs/img/;
+- ``cable``: seed 001's 3-3 design optimisation (WMI) and the arm-weight problem (WFI);
+- ``hard``: the hard-margin reaching problem (minimise a1 + a2, every sample reached).
+
+Every run is seeded, so the figures are deterministic (the seconds are not). Each invocation
+updates its sections of ``docs/optimisation-results.json`` (others are kept), then prints the
+markdown tables of every section the file holds. ``--print-only`` prints them without running.
+
+    python scripts/optimisation_tables.py --rows table3,tasks
+    python scripts/optimisation_tables.py --rows grid,pareto,cable,hard
+    python scripts/optimisation_tables.py --print-only
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+PROBLEMS = ROOT / "problems"
+RESULTS = ROOT / "docs" / "optimisation-results.json"
+IMG = ROOT / "docs" / "img"
+
+TABLE3 = [f"seed000_table3_mode{m}_eps{e}.toml" for m in (1, 2) for e in ("0", "0.1", "0.2", "0.3")]
+TASKS = ["seed000_task_A.toml", "seed000_task_B.toml"]
+GRIDS = ["seed000_table3_mode1_eps0.toml", "seed000_table3_mode2_eps0.toml"]
+PARETO = {1: "seed000_pareto_mode1.toml", 2: "seed000_pareto_mode2.toml"}
+CABLE = ["seed001_3_3.toml", "seed001_3_3_arm_weight.toml"]
+HARD = "seed000_hard_margin_reaching.toml"
+SECTIONS = ("table3", "tasks", "grid", "pareto", "cable", "hard")
+EPS_TARGETS = (0.0, 0.1, 0.2, 0.3)
+
+
+def _rel(p: Path) -> str:
+    return str(p.relative_to(ROOT))
+
+
+def _machine() -> dict[str, Any]:
+    import pymoo
+    import scipy
+
+    from exoopt import __version__
+
+    return {
+        "cpus": os.cpu_count(),
+        "processor": platform.processor() or platform.machine(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "pymoo": pymoo.__version__,
+        "exoopt": __version__,
+    }
+
+
+# --------------------------------------------------------------------------------------------- runs
+def run_de(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
+    """scipy's differential evolution on ``-ROM``, one batch call per generation, about ``budget`` designs."""
+    from scipy.optimize import differential_evolution
+
+    n = problem.n_free
+    popsize = 20  # 20 * n designs per generation
+    maxiter = max(1, round(budget / (popsize * n)) - 1)
+    count = {"n": 0}
+
+    def f(X: np.ndarray) -> np.ndarray:  # X: (n, S)
+        X = np.atleast_2d(np.asarray(X, float).T) if np.ndim(X) == 2 else np.asarray(X, float)[None, :]
+        count["n"] += len(X)
+        return -problem.evaluate(X).objective
+
+    t0 = time.perf_counter()
+    res = differential_evolution(
+        f,
+        list(zip(problem.lower, problem.upper, strict=True)),
+        popsize=popsize,
+        maxiter=maxiter,
+        tol=0.0,
+        polish=False,
+        seed=seed,
+        vectorized=True,
+        updating="deferred",
+    )
+    x = np.asarray(res.x, float)
+    return {
+        "best": float(problem.evaluate(x[None, :]).objective[0]),
+        "validation": float(problem.rom(x[None, :], problem.validation_model())[0]),
+        "design": problem.design_dict(x),
+        "n_evaluations": int(count["n"]),
+        "popsize": popsize,
+        "maxiter": maxiter,
+        "nit": int(res.nit),
+        "seconds": round(time.perf_counter() - t0, 2),
+    }
+
+
+def run_pymoo_ga(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
+    """pymoo's GA with its default operators, population 100, ``budget // 100`` generations."""
+    from exoopt.optimize.stages import run_ga
+
+    t0 = time.perf_counter()
+    st = run_ga(problem, population=100, generations=max(1, budget // 100), seed=seed, defaults=True)
+    x = np.asarray(st.x, float)
+    return {
+        "best": float(st.objective),
+        "validation": float(problem.rom(x[None, :], problem.validation_model())[0]),
+        "design": problem.design_dict(x),
+        "n_evaluations": int(st.n_evaluations),
+        "seconds": round(time.perf_counter() - t0, 2),
+    }
+
+
+def _stages(r: Any) -> list[dict[str, Any]]:
+    return r.to_dict()["stages"]
+
+
+def rom_row(name: str) -> dict[str, Any]:
+    """exoopt, the paper's design, DE and pymoo's GA on one maximise-ROM problem."""
+    from exoopt.optimize import Problem, optimize
+
+    path = PROBLEMS / name
+    problem = Problem.from_toml(path)
+    r = optimize(problem, seed=0)
+    budget = r.n_evaluations
+    row = {
+        "problem": _rel(path),
+        "description": problem.spec.description,
+        "published_rom": problem.spec.published.get("rom_percent"),
+        "reference_rom": r.reference["rom_percent"],
+        "reference_validation": r.reference.get("validation_rom_percent"),
+        "exoopt": {
+            "best": r.objective,
+            "validation": r.validation_rom_percent,
+            "design": r.design,
+            "status": r.status,
+            "n_evaluations": budget,
+            "seconds": round(r.seconds, 2),
+            "stages": _stages(r),
+        },
+    }
+    print(f"{name}: exoopt {r.objective:.2f} ({budget} evaluations, {r.seconds:.1f} s)", file=sys.stderr)
+    row["de"] = run_de(problem, budget)
+    print(f"  DE {row['de']['best']:.2f} ({row['de']['seconds']} s)", file=sys.stderr)
+    row["pymoo_ga"] = run_pymoo_ga(problem, budget)
+    print(f"  pymoo GA {row['pymoo_ga']['best']:.2f} ({row['pymoo_ga']['seconds']} s)", file=sys.stderr)
+    return row
+
+
+def grid_row(name: str) -> dict[str, Any]:
+    """``exoopt grid PROBLEM --step 10 --json`` and the Table 3 exoopt best of the same problem."""
+    t0 = time.perf_counter()
+    out = subprocess.run(
+        [sys.executable, "-m", "exoopt", "grid", f"problems/{name}", "--step", "10", "--json"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
+    d = json.loads(out.stdout)
+    best = d["best"][0]
+    return {
+        "problem": f"problems/{name}",
+        "n_evaluated": d["n_evaluated"],
+        "best_rom": best["rom_percent"],
+        "best_design": best["design"],
+        "seconds": round(time.perf_counter() - t0, 2),
+    }
+
+
+def pareto_row(mode: int) -> dict[str, Any]:
+    from exoopt.optimize import Problem, optimize
+    from exoopt.results import write_result_dir
+
+    path = PROBLEMS / PARETO[mode]
+    problem = Problem.from_toml(path)
+    r = optimize(problem, seed=0)
+    with tempfile.TemporaryDirectory() as tmp:
+        write_result_dir(r, tmp, plots=True)
+        IMG.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(Path(tmp) / "pareto.png", IMG / f"pareto-mode{mode}.png")
+    front = sorted(({k: float(v) for k, v in p.items()} for p in r.pareto), key=lambda p: p["eps"])
+    at: dict[str, Any] = {}
+    for t in EPS_TARGETS:
+        below = [p for p in front if p["eps"] <= t + 1e-12]
+        above = [p for p in front if p["eps"] >= t - 1e-12]
+        at[f"{t:g}"] = {
+            "below": max(below, key=lambda p: p["eps"]) if below else None,  # largest eps <= t
+            "above": min(above, key=lambda p: p["eps"]) if above else None,  # smallest eps >= t
+        }
+    print(f"pareto mode {mode}: {len(front)} points, {r.seconds:.1f} s", file=sys.stderr)
+    return {
+        "problem": _rel(path),
+        "n_points": len(front),
+        "n_evaluations": r.n_evaluations,
+        "seconds": round(r.seconds, 2),
+        "front": front,
+        "at": at,
+        "image": f"img/pareto-mode{mode}.png",
+    }
+
+
+def cable_row(name: str) -> dict[str, Any]:
+    from exoopt.optimize import Problem, optimize
+
+    path = PROBLEMS / name
+    problem = Problem.from_toml(path)
+    r = optimize(problem, seed=0)
+    d = r.to_dict()
+    keys = [k for k in ("wmi", "gsci", "wfi") if k in d]
+    print(f"{name}: {r.objective:.4f} ({r.seconds:.1f} s)", file=sys.stderr)
+    return {
+        "problem": _rel(path),
+        "objective": d["objective_name"],
+        "status": r.status,
+        "design": r.design,
+        "metrics": {k: d[k] for k in keys},
+        "reference_design": {k: d["reference"]["design"][k] for k in r.design},
+        "reference_metrics": {k: d["reference"][k] for k in keys if k in d["reference"]},
+        "published": d.get("published", {}),
+        "n_evaluations": r.n_evaluations,
+        "seconds": round(r.seconds, 2),
+        "stages": d["stages"],
+    }
+
+
+def hard_row() -> dict[str, Any]:
+    from exoopt.optimize import Problem, optimize
+
+    path = PROBLEMS / HARD
+    problem = Problem.from_toml(path)
+    r = optimize(problem, seed=0)
+    statuses = [s.extra.get("solver", {}).get("statuses") for s in r.stages]
+    stages = _stages(r)
+    for s, st in zip(stages, statuses, strict=True):
+        if st is not None:
+            s["ipopt_statuses"] = st
+    print(f"hard margin: {r.status} {r.objective:.3f} ({r.seconds:.1f} s)", file=sys.stderr)
+    return {
+        "problem": _rel(path),
+        "status": r.status,
+        "design": r.design,
+        "objective": r.objective,
+        "rom_percent": float(r.evaluation.metrics["rom_percent"][0]),
+        "reference_objective": r.reference["objective"],
+        "reference_rom_percent": r.reference["rom_percent"],
+        "reference_meets_requirements": r.reference["meets_requirements"],
+        "min_margins": r.min_margins,
+        "margin_units": r.margin_units,
+        "n_evaluations": r.n_evaluations,
+        "seconds": round(r.seconds, 2),
+        "stages": stages,
+    }
+
+
+def run_section(name: str) -> Any:
+    if name == "table3":
+        return [rom_row(p) for p in TABLE3]
+    if name == "tasks":
+        return [rom_row(p) for p in TASKS]
+    if name == "grid":
+        return [grid_row(p) for p in GRIDS]
+    if name == "pareto":
+        return {str(m): pareto_row(m) for m in PARETO}
+    if name == "cable":
+        return [cable_row(p) for p in CABLE]
+    if name == "hard":
+        return hard_row()
+    raise ValueError(name)
+
+
+# ------------------------------------------------------------------------------------------ tables
+def _f(v: Any, nd: int = 2) -> str:
+    return "–" if v is None else f"{v:.{nd}f}"
+
+
+def _label(problem: str) -> str:
+    stem = Path(problem).stem.replace("seed000_", "").replace("seed001_", "")
+    if stem.startswith("table3_"):
+        m, e = stem.split("_")[1:]
+        return f"Table 3, mode {m[-1]}, eps {e[3:]}"
+    if stem.startswith("task_"):
+        return f"Table 4, task {stem[-1]}"
+    return stem
+
+
+def rom_table(rows: list[dict[str, Any]]) -> str:
+    out = [
+        "| problem | paper (published) | paper's design, this model (validation) | exoopt best | exoopt validation "
+        "| DE best (validation) | pymoo GA best (validation) | evaluations | seconds exoopt / DE / GA |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        e, de, ga = r["exoopt"], r["de"], r["pymoo_ga"]
+        out.append(
+            f"| {_label(r['problem'])} | {_f(r['published_rom'])} | {_f(r['reference_rom'])} "
+            f"({_f(r['reference_validation'])}) | **{_f(e['best'])}** | {_f(e['validation'])} "
+            f"| {_f(de['best'])} ({_f(de['validation'])}) | {_f(ga['best'])} ({_f(ga['validation'])}) "
+            f"| {e['n_evaluations']:,} / {de['n_evaluations']:,} / {ga['n_evaluations']:,} "
+            f"| {e['seconds']:.1f} / {de['seconds']:.1f} / {ga['seconds']:.1f} |"
+        )
+    return "\n".join(out)
+
+
+def rom_verdict(rows: list[dict[str, Any]]) -> str:
+    lost = []
+    for r in rows:
+        e = r["exoopt"]["best"]
+        for k, name in (("de", "DE"), ("pymoo_ga", "pymoo GA")):
+            if r[k]["best"] > e + 1e-9:
+                lost.append(f"{_label(r['problem'])}: {name} {r[k]['best'] - e:+.2f} points")
+        if r["reference_rom"] > e + 1e-9:
+            lost.append(f"{_label(r['problem'])}: paper's design {r['reference_rom'] - e:+.2f} points")
+    if not lost:
+        return "exoopt's best is at least as high as DE's, pymoo's GA's and the paper's design's on every row."
+    return "exoopt's best is lower on: " + "; ".join(lost) + "."
+
+
+def grid_table(grid: list[dict[str, Any]], table3: list[dict[str, Any]] | None) -> str:
+    best = {r["problem"]: r["exoopt"]["best"] for r in table3 or []}
+    out = [
+        "| problem | designs on the 10° grid | grid best ROM % | grid best design (a0x, a0y, a1, a2, a3) "
+        "| exoopt best ROM % | seconds (grid) |",
+        "|---|---:|---:|---|---:|---:|",
+    ]
+    for g in grid:
+        d = g["best_design"]
+        des = ", ".join(f"{d[k]:g}" for k in ("a0x", "a0y", "a1", "a2", "a3"))
+        out.append(
+            f"| {_label(g['problem'])} | {g['n_evaluated']:,} | {_f(g['best_rom'])} | {des} "
+            f"| {_f(best.get(g['problem']))} | {g['seconds']:.1f} |"
+        )
+    return "\n".join(out)
+
+
+def pareto_table(pareto: dict[str, Any], table3: list[dict[str, Any]] | None) -> str:
+    t3 = {}
+    for r in table3 or []:
+        stem = Path(r["problem"]).stem
+        m, e = stem.split("_")[2:]
+        t3[(m[-1], float(e[3:]))] = r
+    out = [
+        "| mode | eps | front: largest eps ≤ eps (ROM %) | front: smallest eps ≥ eps (ROM %) "
+        "| Table 3 paper's design, this model | Table 3 exoopt best |",
+        "|---|---:|---|---|---:|---:|",
+    ]
+    for mode, p in sorted(pareto.items()):
+        for t in EPS_TARGETS:
+            a = p["at"][f"{t:g}"]
+            lo = f"{a['below']['eps']:.4f} ({a['below']['rom_percent']:.2f})" if a["below"] else "–"
+            hi = f"{a['above']['eps']:.4f} ({a['above']['rom_percent']:.2f})" if a["above"] else "–"
+            r = t3.get((mode, t))
+            out.append(
+                f"| {mode} | {t:g} | {lo} | {hi} | {_f(r['reference_rom'] if r else None)} "
+                f"| {_f(r['exoopt']['best'] if r else None)} |"
+            )
+    foot = "; ".join(
+        f"mode {m}: {p['n_points']} front points, {p['n_evaluations']:,} evaluations, {p['seconds']:.1f} s"
+        for m, p in sorted(pareto.items())
+    )
+    return "\n".join(out) + f"\n\n{foot}."
+
+
+def cable_table(rows: list[dict[str, Any]]) -> str:
+    out = [
+        "| problem | design | r1, r2, d1, d2 (mm) | WMI | GSCI | WFI | status | evaluations | seconds |",
+        "|---|---|---|---:|---:|---:|---|---:|---:|",
+    ]
+
+    def des(d: dict[str, float]) -> str:
+        return ", ".join(f"{d[k]:.1f}" for k in ("r1", "r2", "d1", "d2"))
+
+    for r in rows:
+        m, rm, pub = r["metrics"], r["reference_metrics"], r["published"]
+        lab = _label(r["problem"])
+        out.append(
+            f"| {lab} | exoopt ({r['objective']}) | {des(r['design'])} | {_f(m.get('wmi'), 3)} "
+            f"| {_f(m.get('gsci'), 3)} | {_f(m.get('wfi'), 3)} | {r['status']} | {r['n_evaluations']:,} "
+            f"| {r['seconds']:.1f} |"
+        )
+        out.append(
+            f"| {lab} | seed 001's design, this model | {des(r['reference_design'])} | {_f(rm.get('wmi'), 3)} "
+            f"| {_f(rm.get('gsci'), 3)} | {_f(rm.get('wfi'), 3)} | | | |"
+        )
+        if pub:
+            out.append(
+                f"| {lab} | seed 001's design, published | 398, 103, 148, 96 | {_f(pub.get('wmi'), 3)} "
+                f"| {_f(pub.get('gsci'), 3)} | – | | | |"
+            )
+    return "\n".join(out)
+
+
+def hard_table(h: dict[str, Any]) -> str:
+    d = h["design"]
+    des = ", ".join(f"{d[k]:.2f}" for k in ("a0x", "a0y", "a1", "a2", "a3"))
+    lines = [
+        "| | design (a0x, a0y, a1, a2, a3) ° | a1 + a2 (°) | reached % | status |",
+        "|---|---|---:|---:|---|",
+        f"| exoopt | {des} | {h['objective']:.2f} | {h['rom_percent']:.2f} | {h['status']} |",
+        f"| seed 000's design (71.5, 32.3, 63.8, 71.1, -25.7) | same model | {h['reference_objective']:.2f} "
+        f"| {h['reference_rom_percent']:.2f} | "
+        f"{'meets' if h['reference_meets_requirements'] else 'misses'} the requirement |",
+        "",
+        "| stage | evaluations | best a1 + a2 | violation | status | seconds |",
+        "|---|---:|---:|---:|---|---:|",
+    ]
+    for s in h["stages"]:
+        lines.append(
+            f"| {s['method']} | {s['evaluations']:,} | {s['best']:.3f} | {s['best_violation']:.3g} "
+            f"| {s['status']} | {s['seconds']:.1f} |"
+        )
+    for s in h["stages"]:
+        if "ipopt_statuses" in s:
+            from collections import Counter
+
+            c = Counter(s["ipopt_statuses"])
+            lines.append("")
+            lines.append(
+                f"IPOPT exchange solves ({len(s['ipopt_statuses'])}): "
+                + ", ".join(f"{k} × {v}" for k, v in c.most_common())
+                + "."
+            )
+    lines.append("")
+    lines.append("| min margin (after clearance / eps) | value |")
+    lines.append("|---|---:|")
+    for k, v in h["min_margins"].items():
+        lines.append(f"| {k} | {v:.4g} {h['margin_units'].get(k, '')} |")
+    return "\n".join(lines)
+
+
+def markdown(res: dict[str, Any]) -> str:
+    parts = []
+    t3 = res.get("table3")
+    if "table3" in res or "tasks" in res:
+        rows = (res.get("table3") or []) + (res.get("tasks") or [])
+        parts += ["### ROM problems (1a)", "", rom_table(rows), "", rom_verdict(rows), ""]
+    if "grid" in res:
+        parts += ["### Grid against optimiser (1b)", "", grid_table(res["grid"], t3), ""]
+    if "pareto" in res:
+        parts += ["### Pareto fronts (1c)", "", pareto_table(res["pareto"], t3), ""]
+    if "cable" in res:
+        parts += ["### Seed 001 (1d)", "", cable_table(res["cable"]), ""]
+    if "hard" in res:
+        parts += ["### Hard margins (1e)", "", hard_table(res["hard"]), ""]
+    return "\n".join(parts)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rows", default=",".join(SECTIONS), help=f"sections to run: {', '.join(SECTIONS)}")
+    ap.add_argument("--print-only", action="store_true", help="print the tables of the results file only")
+    ap.add_argument("--results", default=str(RESULTS), help="the JSON file to update")
+    a = ap.parse_args(argv)
+    path = Path(a.results)
+    res: dict[str, Any] = json.loads(path.read_text()) if path.exists() else {}
+    if not a.print_only:
+        want = [s.strip() for s in a.rows.split(",") if s.strip()]
+        bad = [s for s in want if s not in SECTIONS]
+        if bad:
+            ap.error(f"unknown section(s) {', '.join(bad)}")
+        for s in want:
+            t0 = time.perf_counter()
+            res[s] = run_section(s)
+            res.setdefault("seconds", {})[s] = round(time.perf_counter() - t0, 1)
+            res["machine"] = _machine()
+            # re-read so that concurrent invocations on other sections are kept
+            cur = json.loads(path.read_text()) if path.exists() else {}
+            cur.update({s: res[s], "machine": res["machine"]})
+            cur.setdefault("seconds", {})[s] = res["seconds"][s]
+            res = cur
+            path.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
+    print(markdown(res))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
