@@ -62,9 +62,9 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
         return written
     from exoopt.plotting import plot_convergence, plot_pareto
 
-    labels = {"rom": "ROM (% of the human range)", "wmi": "WMI", "wfi": "wrench-feasible share wfi"}
+    labels: dict[str, str] = {"rom": "ROM (% of the human range)", "wmi": "WMI", "wfi": "wrench-feasible share wfi"}
     terms = p.terms
-    name = labels.get(terms[0], terms[0]) if isinstance(terms, list) else f"{terms} (minimised)"
+    name = labels.get(str(terms[0]), str(terms[0])) if isinstance(terms, list) else f"{terms} (minimised)"
     plot_convergence(result.history, out / "convergence.png", name, title=p.describe())
     written.append(out / "convergence.png")
     if result.pareto:
