@@ -31,6 +31,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -82,8 +83,9 @@ def run_de(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
     maxiter = max(1, round(budget / (popsize * n)) - 1)
     count = {"n": 0}
 
-    def f(X: np.ndarray) -> np.ndarray:  # X: (n, S)
-        X = np.atleast_2d(np.asarray(X, float).T) if np.ndim(X) == 2 else np.asarray(X, float)[None, :]
+    def f(X: np.ndarray) -> np.ndarray:  # vectorized: X is (n_var, S), one column per design
+        X = np.asarray(X, float)
+        X = X.T if X.ndim == 2 else X[None, :]
         count["n"] += len(X)
         return -problem.evaluate(X).objective
 
@@ -298,6 +300,10 @@ def _label(problem: str) -> str:
         return f"Table 3, mode {m[-1]}, eps {e[3:]}"
     if stem.startswith("task_"):
         return f"Table 4, task {stem[-1]}"
+    if stem == "3_3":
+        return "3-3, WMI"
+    if stem == "3_3_arm_weight":
+        return "3-3 under a 2 kg arm, WFI"
     return stem
 
 
@@ -311,7 +317,7 @@ def rom_table(rows: list[dict[str, Any]]) -> str:
         e, de, ga = r["exoopt"], r["de"], r["pymoo_ga"]
         out.append(
             f"| {_label(r['problem'])} | {_f(r['published_rom'])} | {_f(r['reference_rom'])} "
-            f"({_f(r['reference_validation'])}) | **{_f(e['best'])}** | {_f(e['validation'])} "
+            f"({_f(r['reference_validation'])}) | {_f(e['best'])} | {_f(e['validation'])} "
             f"| {_f(de['best'])} ({_f(de['validation'])}) | {_f(ga['best'])} ({_f(ga['validation'])}) "
             f"| {e['n_evaluations']:,} / {de['n_evaluations']:,} / {ga['n_evaluations']:,} "
             f"| {e['seconds']:.1f} / {de['seconds']:.1f} / {ga['seconds']:.1f} |"
@@ -328,9 +334,25 @@ def rom_verdict(rows: list[dict[str, Any]]) -> str:
                 lost.append(f"{_label(r['problem'])}: {name} {r[k]['best'] - e:+.2f} points")
         if r["reference_rom"] > e + 1e-9:
             lost.append(f"{_label(r['problem'])}: paper's design {r['reference_rom'] - e:+.2f} points")
-    if not lost:
-        return "exoopt's best is at least as high as DE's, pymoo's GA's and the paper's design's on every row."
-    return "exoopt's best is lower on: " + "; ".join(lost) + "."
+    val = []
+    for r in rows:
+        e = r["exoopt"]["validation"]
+        for v, name in (
+            (r["de"]["validation"], "DE"),
+            (r["pymoo_ga"]["validation"], "pymoo GA"),
+            (r["reference_validation"], "paper's design"),
+        ):
+            if v is not None and v > e + 1e-9:
+                val.append(f"{_label(r['problem'])}: {name} {v - e:+.2f}")
+    out = (
+        "On the optimisation sample set exoopt's best is at least as high as DE's, pymoo's GA's and the "
+        "paper's design's on every row."
+        if not lost
+        else "On the optimisation sample set exoopt's best is lower on: " + "; ".join(lost) + "."
+    )
+    if val:
+        out += " On the validation set exoopt's design is below another design on: " + "; ".join(val) + "."
+    return out
 
 
 def grid_table(grid: list[dict[str, Any]], table3: list[dict[str, Any]] | None) -> str:
@@ -428,8 +450,6 @@ def hard_table(h: dict[str, Any]) -> str:
         )
     for s in h["stages"]:
         if "ipopt_statuses" in s:
-            from collections import Counter
-
             c = Counter(s["ipopt_statuses"])
             lines.append("")
             lines.append(
@@ -441,7 +461,8 @@ def hard_table(h: dict[str, Any]) -> str:
     lines.append("| min margin (after clearance / eps) | value |")
     lines.append("|---|---:|")
     for k, v in h["min_margins"].items():
-        lines.append(f"| {k} | {v:.4g} {h['margin_units'].get(k, '')} |")
+        unit = h["margin_units"].get(k, "")
+        lines.append(f"| {k} | {v:.4g}{' °' if unit == 'deg' else ' (σ_min − ε, unitless)'} |")
     return "\n".join(lines)
 
 
