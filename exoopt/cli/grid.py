@@ -15,6 +15,7 @@ from exoopt.cli.options import (
     add_problem_option,
     add_task_options,
     check_output_path,
+    clearance_from_args,
     collision_from_args,
     eps_from_args,
     mode_from_args,
@@ -67,6 +68,7 @@ def run(a: argparse.Namespace) -> int:
         return run_problem(a)
     mode = mode_from_args(a)
     eps = eps_from_args(a)
+    clearance = clearance_from_args(a)
     step = parse_floats(a.step or "10", 1, "--step")[0]
     if not 1.0 <= step <= 180.0:
         raise InputError(f"--step {step:g} must be between 1 and 180 degrees")
@@ -80,7 +82,9 @@ def run(a: argparse.Namespace) -> int:
     chunk = 20_000
     t0 = time.time()
     for i in range(0, len(G), chunk):
-        rom[i : i + chunk] = rom_of_designs(np.radians(G[i : i + chunk]), samples, mode, eps, collision)
+        rom[i : i + chunk] = rom_of_designs(
+            np.radians(G[i : i + chunk]), samples, mode, eps, collision, clearance_deg=clearance
+        )
         note(f"grid: {min(i + chunk, len(G)):,}/{len(G):,} designs, {time.time() - t0:.0f} s")
     order = np.argsort(-rom, kind="stable")[:top]
     if a.out is not None:
@@ -98,6 +102,7 @@ def run(a: argparse.Namespace) -> int:
         "step_deg": step,
         "mode": mode,
         "eps": eps,
+        "clearance": clearance,
         "task": task.name,
         "n_human": samples.n_human,
         "best": best,

@@ -22,3 +22,14 @@ def test_grid_command(tmp_path, capsys):
     assert json.loads(single)["rom_percent"] == pytest.approx(d["best"][0]["rom_percent"])
     rc, _, err = run(["grid", "--step", "0.5"], capsys)
     assert rc == 2 and "--step 0.5" in err
+
+
+def test_grid_honours_clearance(capsys):
+    import json
+
+    from tests.cli.helpers import run as run_cli
+
+    _, out0, _ = run_cli(["grid", "--step", "45", "--json"], capsys)
+    _, out5, _ = run_cli(["grid", "--step", "45", "--clearance", "5", "--json"], capsys)
+    a, b = json.loads(out0), json.loads(out5)
+    assert b["clearance"] == 5.0 and b["best"][0]["rom_percent"] < a["best"][0]["rom_percent"]
