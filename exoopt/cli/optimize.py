@@ -24,7 +24,7 @@ NAME = "optimize"
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt optimize`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="find the best design of a problem file (GA, multistart, complex method, IPOPT refinement)"
+        NAME, help="find the best design of a problem file (DE, GA, multistart, complex method, IPOPT refinement)"
     )
     p.add_argument(
         "problem_file", metavar="PROBLEM.toml", help="the problem file (see problems/ and docs/optimisation.md)"
@@ -32,7 +32,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--seed", help="seed of the search (overrides [optimizer] seed; default: the file's, else 0)")
     p.add_argument("--out", default="exoopt-result", help="folder for result.json, history.csv and the pictures")
     p.add_argument("--json", action="store_true", help="print result.json on stdout and nothing else")
-    p.add_argument("--method", help="ga, multistart, complex, grid or nsga2 (overrides [optimizer] method)")
+    p.add_argument("--method", help="de, ga, multistart, complex, grid or nsga2 (overrides [optimizer] method)")
     p.add_argument("--population", help="GA/NSGA-II population (overrides [optimizer])")
     p.add_argument("--generations", help="GA/NSGA-II generations (overrides [optimizer])")
     p.add_argument("--starts", help="multistart starts / complex restarts (overrides [optimizer])")

@@ -2,11 +2,12 @@
 
 Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages``):
 
-- *maximise ROM* (exoskeleton): a global stage (GA by default; multistart, grid or the
-  complex method on request) over the exact counting kernel; IPOPT refinement of a smooth
-  surrogate of the count from the global stage's elite (a refined design is accepted only
-  if its exact count is at least the incumbent's); a compass search on the exact count;
-  the best design is then evaluated on an independent sample set (validation).
+- *maximise ROM* (exoskeleton): a global stage (differential evolution by default, population
+  100 for 500 generations; seed 000's GA, multistart, grid or the complex method on request)
+  over the exact counting kernel; IPOPT refinement of a smooth surrogate of the count from
+  the global stage's elite (a refined design is accepted only if its exact count is at least
+  the incumbent's); a compass search on the exact count; the best design is then evaluated
+  on an independent sample set (validation).
 - *minimise an expression* with ``reached_percent`` (exoskeleton): a GA with the requirement
   as a constraint; with ``reached_percent = 100`` IPOPT solves ``min f s.t. g_ij >= m_i`` for
   every required sample and constraint by an exchange method from the GA's best designs and
@@ -88,9 +89,9 @@ def default_settings(problem: Problem) -> dict[str, Any]:
             "step": 10.0,
         }
     return {
-        "method": "ga",
-        "population": 500,
-        "generations": 100,
+        "method": "de",
+        "population": 100,
+        "generations": 500,
         "refine": True,
         "seed": 0,
         "elite": 5,
@@ -329,7 +330,7 @@ def _global_stage(problem: Problem, s: dict[str, Any], progress: Progress | None
     method = s["method"]
     seed = int(s["seed"])
     n_elite = int(s["elite"])
-    if method == "ga":
+    if method in ("ga", "de"):
         return run_ga(
             problem,
             population=int(s["population"]),
@@ -337,6 +338,7 @@ def _global_stage(problem: Problem, s: dict[str, Any], progress: Progress | None
             seed=seed,
             n_elite=n_elite,
             progress=progress,
+            algorithm=method,
         )
     if method == "grid":
         X = grid_points(problem, float(s["step"]))

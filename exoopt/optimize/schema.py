@@ -100,8 +100,8 @@ EXO_OBJECTIVES = ("rom",)
 CABLE_OBJECTIVES = ("wmi", "wfi")
 PARETO = {"exo": (("rom", "eps"),), "cable": (("wmi", "gsci"),)}
 METHODS = {
-    "exo": ("ga", "multistart", "grid", "complex", "nsga2"),
-    "cable": ("complex", "ga", "multistart", "grid", "nsga2"),
+    "exo": ("de", "ga", "multistart", "grid", "complex", "nsga2"),
+    "cable": ("complex", "de", "ga", "multistart", "grid", "nsga2"),
 }
 OPTIMIZER_KEYS: dict[str, Any] = {
     "method": "str",

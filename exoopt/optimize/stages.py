@@ -125,15 +125,21 @@ def run_ga(
     n_elite: int = 10,
     progress: Progress | None = None,
     defaults: bool = False,
+    algorithm: str = "ga",
 ) -> StageResult:
-    """A real-coded genetic algorithm (pymoo) over the problem's bounds.
+    """An evolutionary search (pymoo) over the problem's bounds: a real-coded GA or differential evolution.
 
-    Latin-hypercube initial population, binary tournament selection, simulated binary
-    crossover (probability 0.9, index 10) and polynomial mutation (index 15), survival of
-    the best of parents and offspring; constraints as pymoo inequality ``G = violation``.
-    ``defaults=True`` runs pymoo's GA with its default operators instead (the generic
-    baseline of the documentation's comparison).
+    ``algorithm="ga"``: Latin-hypercube initial population, binary tournament selection,
+    simulated binary crossover (probability 0.9, index 10) and polynomial mutation (index
+    15), survival of the best of parents and offspring. ``algorithm="de"``: differential
+    evolution DE/rand/1/bin (Storn & Price 1997) — each trial vector is a random member plus
+    a scaled difference of two others (scale factor dithered in [0.5, 1] per vector),
+    binomial crossover with probability 0.9, one-to-one survival — from a Latin-hypercube
+    population. Both take constraints as pymoo inequality ``G = violation`` and cost
+    ``population * generations`` evaluations. ``defaults=True`` runs pymoo's GA with its
+    default operators instead (the generic baseline of the documentation's comparison).
     """
+    from pymoo.algorithms.soo.nonconvex.de import DE
     from pymoo.algorithms.soo.nonconvex.ga import GA
     from pymoo.core.callback import Callback
     from pymoo.core.problem import Problem as PymooProblem
@@ -143,6 +149,7 @@ def run_ga(
     from pymoo.optimize import minimize
 
     t0 = time.perf_counter()
+    algorithm_name = "ga-pymoo-defaults" if defaults else algorithm
     state: dict[str, Any] = {"n": 0, "best": None, "bestx": None}
     history: list[dict[str, float]] = []
 
@@ -172,25 +179,30 @@ def run_ga(
             _record(history, algorithm.n_gen, state["n"], ev, state["best"])
             if progress is not None:
                 el = time.perf_counter() - t0
-                progress("ga", int(algorithm.n_gen), float(state["best"].objective[0]), state["n"] / max(el, 1e-9))
+                best = float(state["best"].objective[0])
+                progress(algorithm_name, int(algorithm.n_gen), best, state["n"] / max(el, 1e-9))
 
+    if algorithm not in ("ga", "de"):
+        raise ValueError(f"algorithm {algorithm!r} is not 'ga' or 'de'")
     if defaults:
-        algorithm = GA(pop_size=population)
+        algo: Any = GA(pop_size=population)
+    elif algorithm == "de":
+        algo = DE(pop_size=population, sampling=LHS(), variant="DE/rand/1/bin", CR=0.9, dither="vector")
     else:
-        algorithm = GA(
+        algo = GA(
             pop_size=population,
             sampling=LHS(),
             crossover=SBX(prob=0.9, eta=10),
             mutation=PM(eta=15),
             eliminate_duplicates=True,
         )
-    res = minimize(_P(), algorithm, ("n_gen", generations), seed=seed, callback=_CB(), verbose=False)
+    res = minimize(_P(), algo, ("n_gen", generations), seed=seed, callback=_CB(), verbose=False)
     pop = res.pop if res.pop is not None else None
     X = pop.get("X") if pop is not None else state["bestx"][None, :]
     ev = problem.evaluate(X)
     elite = _elite(np.vstack([state["bestx"][None, :], X]), _concat(state["best"], ev), n_elite)
     return StageResult(
-        "ga" if not defaults else "ga-pymoo-defaults",
+        algorithm_name,
         state["bestx"],
         state["best"],
         state["n"],

@@ -1,5 +1,6 @@
 """optimize(): stages never make the answer worse, same seed same result, hard margins verified independently."""
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -17,8 +18,8 @@ PROBLEMS = ROOT / "problems"
 def test_rom_problem_stages_and_reference():
     p = Problem.from_toml(PROBLEMS / "seed000_table3_mode1_eps0.1.toml")
     r = optimize(p, seed=3, population=40, generations=6)
-    ga, *_rest = r.stages
-    assert ga.method == "ga" and ga.n_evaluations == 40 * 6
+    glob, *_rest = r.stages
+    assert glob.method == "de" and glob.n_evaluations == 40 * 6
     # the answer is never worse than any stage's best
     assert r.objective >= max(s.objective for s in r.stages) - 1e-12
     assert r.objective == pytest.approx(r.metrics()["rom_percent"])
@@ -29,6 +30,20 @@ def test_rom_problem_stages_and_reference():
     assert 0 < r.validation_rom_percent <= 100
     assert r.reference["design"]["a0x"] == 27.2 and r.reference["in_bounds"]
     assert r.status in ("feasible", "optimal") and r.exit_status == 0
+
+
+@pytest.mark.parametrize("method", ["ga", "de"])
+def test_global_stages_stay_in_bounds_and_spend_their_budget(method):
+    p = Problem.from_toml(PROBLEMS / "seed000_table3_mode2_eps0.2.toml")
+    r = optimize(p, seed=1, population=30, generations=5, method=method, refine=False)
+    glob = r.stages[0]
+    assert glob.method == method and glob.n_evaluations == 30 * 5
+    assert [h["generation"] for h in glob.history] == list(range(1, 6))
+    # the best ever seen is monotone over the generations
+    best = [h["best"] for h in glob.history]
+    assert all(b2 >= b1 for b1, b2 in itertools.pairwise(best))
+    x = np.array([r.design[n] for n in p.free])
+    assert np.all(x >= p.lower - 1e-12) and np.all(x <= p.upper + 1e-12)
 
 
 def test_same_seed_same_result_and_history():
