@@ -1,6 +1,7 @@
 """Speed of the optimisation layer (figures reported in notes, not asserted).
 
-- the GA stage (population 500, 100 generations) on a Table 3 problem (target <= 10 s on 2 cores);
+- the GA stage (population 500, 100 generations) on a Table 3 problem (target <= 10 s on 2 cores),
+  and the default differential-evolution stage (population 100, 500 generations: the same 50,000 designs);
 - a whole ``optimize`` run of a Table 3 problem: global stage, refinement, polish, validation
   (target <= 30 s; plots are written by the command line, timed separately here);
 - the hard-margin solve (IPOPT exchange method) over the 150 recorded orientations (target <= 5 s);
@@ -27,6 +28,9 @@ def main() -> None:
     t = time.perf_counter()
     ga = run_ga(p, population=500, generations=100, seed=0)
     print(f"GA 500 x 100: {time.perf_counter() - t:.2f} s, {ga.n_evaluations:,} designs, best ROM {ga.objective:.2f} %")
+    t = time.perf_counter()
+    de = run_ga(p, population=100, generations=500, seed=0, algorithm="de")
+    print(f"DE 100 x 500: {time.perf_counter() - t:.2f} s, {de.n_evaluations:,} designs, best ROM {de.objective:.2f} %")
 
     p.validation_model()
     t = time.perf_counter()

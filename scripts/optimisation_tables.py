@@ -159,6 +159,15 @@ def rom_row(name: str) -> dict[str, Any]:
         },
     }
     print(f"{name}: exoopt {r.objective:.2f} ({budget} evaluations, {r.seconds:.1f} s)", file=sys.stderr)
+    g = optimize(problem, seed=0, method="ga", population=500, generations=100)
+    row["exoopt_ga"] = {
+        "best": g.objective,
+        "validation": g.validation_rom_percent,
+        "design": g.design,
+        "n_evaluations": g.n_evaluations,
+        "seconds": round(g.seconds, 2),
+    }
+    print(f"  exoopt with seed 000's GA {g.objective:.2f}", file=sys.stderr)
     row["de"] = run_de(problem, budget)
     print(f"  DE {row['de']['best']:.2f} ({row['de']['seconds']} s)", file=sys.stderr)
     row["pymoo_ga"] = run_pymoo_ga(problem, budget)
@@ -310,14 +319,17 @@ def _label(problem: str) -> str:
 def rom_table(rows: list[dict[str, Any]]) -> str:
     out = [
         "| problem | paper (published) | paper's design, this model (validation) | exoopt best | exoopt validation "
+        "| exoopt with seed 000's GA 500 × 100 (validation) "
         "| DE best (validation) | pymoo GA best (validation) | evaluations | seconds exoopt / DE / GA |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         e, de, ga = r["exoopt"], r["de"], r["pymoo_ga"]
+        eg = r.get("exoopt_ga", {})
         out.append(
             f"| {_label(r['problem'])} | {_f(r['published_rom'])} | {_f(r['reference_rom'])} "
             f"({_f(r['reference_validation'])}) | {_f(e['best'])} | {_f(e['validation'])} "
+            f"| {_f(eg.get('best'))} ({_f(eg.get('validation'))}) "
             f"| {_f(de['best'])} ({_f(de['validation'])}) | {_f(ga['best'])} ({_f(ga['validation'])}) "
             f"| {e['n_evaluations']:,} / {de['n_evaluations']:,} / {ga['n_evaluations']:,} "
             f"| {e['seconds']:.1f} / {de['seconds']:.1f} / {ga['seconds']:.1f} |"
