@@ -134,12 +134,22 @@ def stiffness_matrix(A: Array, L: Array, k_prime: float = 1.0) -> Array:
     return k_prime * np.einsum("...im,...m,...jm->...ij", A, 1.0 / (np.asarray(L, float) * MM), A)
 
 
-def geometric_stiffness(R: Array, layout: CableLayout, T: Array) -> Array:
-    """Tension-induced stiffness term that eq. (3) drops, ``(..., 3, 3)`` in N m per rad.
+def cable_rotation_derivatives(R: Array, layout: CableLayout) -> Array:
+    """Derivatives ``da_i/dw`` of the structure-matrix columns under a small platform rotation.
 
-    With ``da_i/dw = [l_i]x [p_i]x + [p_i]x (I - l_i l_i^T) [p_i]x / L_i`` for a small
-    rotation ``w`` of the platform, the full stiffness is
-    ``K = A diag(k_i) A^T - sum_i T_i da_i/dw``, ``k_i = k'/L_i``. ``T`` is ``(..., m)`` in N.
+    For a small rotation ``w`` (rad, base frame) of the platform, ``p_i -> p_i + w x p_i``:
+    ``da_i/dw = [l_i]x [p_i]x + [p_i]x (I - l_i l_i^T) [p_i]x / L_i``.
+
+    Parameters
+    ----------
+    R : ndarray, shape (..., 3, 3)
+        Humerus orientations in the base frame.
+    layout : CableLayout
+
+    Returns
+    -------
+    ndarray, shape (..., m, 3, 3)
+        ``da_i/dw`` in m per rad.
     """
     R = np.asarray(R, float)
     P = layout.cable_platform_points()
@@ -151,7 +161,16 @@ def geometric_stiffness(R: Array, layout: CableLayout, T: Array) -> Array:
     px = _skew(p)
     lx = _skew(ell)
     proj = np.eye(3) - ell[..., :, None] * ell[..., None, :]
-    dadw = lx @ px + px @ proj @ px / L[..., None, None]
+    return np.asarray(lx @ px + px @ proj @ px / L[..., None, None])
+
+
+def geometric_stiffness(R: Array, layout: CableLayout, T: Array) -> Array:
+    """Tension-induced stiffness term that eq. (3) drops, ``(..., 3, 3)`` in N m per rad.
+
+    With ``da_i/dw`` of :func:`cable_rotation_derivatives`, the full stiffness is
+    ``K = A diag(k_i) A^T - sum_i T_i da_i/dw``, ``k_i = k'/L_i``. ``T`` is ``(..., m)`` in N.
+    """
+    dadw = cable_rotation_derivatives(R, layout)
     return -np.einsum("...m,...mij->...ij", np.asarray(T, float), dadw)
 
 
