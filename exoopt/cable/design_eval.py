@@ -7,9 +7,10 @@ fixes the family, the partition resolution, the workspace limits, an optional ar
 load and which dimensions are free; it computes the partition, the workspace mask,
 the poses' rotation matrices and the load moments once and then scores ``(k, n_free)``
 arrays of designs: WMI (eq. 7), GSCI (eq. 8) and, with a load, the wrench-feasible
-share ``wfi``. The numbers equal :func:`~exoopt.cable.workspace.evaluate_workspace`
-design by design (tested); only the partition's elements inside the shoulder
-workspace are evaluated, since WMI and GSCI count no others.
+share ``wfi`` and (with a minimum stiffness) the stiffness-feasible share ``sfi``. The
+numbers equal :func:`~exoopt.cable.workspace.evaluate_workspace` design by design
+(tested); only the partition's elements inside the shoulder workspace are evaluated,
+since WMI and GSCI count no others.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from exoopt.cable.kernels import fc_sci_batch
 from exoopt.cable.layout import DESIGN_BOUNDS_MM, CableLayout, build_layout, layout_n_n
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
+from exoopt.cable.stiffness import stiffness_feasible
 from exoopt.cable.tensions import minimal_tensions
 from exoopt.cable.workspace import (
     WorkspaceLimits,
@@ -44,23 +46,28 @@ class ArmLoad:
 
     ``mass_kg`` at ``com_mm`` along the humerus axis (gravity along -y of the base
     frame, :func:`~exoopt.cable.statics.arm_moment`); tensions within
-    ``[t_min, t_max]`` N.
+    ``[t_min, t_max]`` N. With ``min_stiffness`` (N m/rad) the stiffness-feasible share
+    ``sfi`` is scored too, with cables of axial stiffness ``k_prime`` (N).
     """
 
     mass_kg: float
     com_mm: float
     t_min: float = 0.0
     t_max: float = np.inf
+    min_stiffness: float | None = None
+    k_prime: float = 1e4
 
 
 @dataclass
 class DesignScores:
-    """Scores of ``k`` designs: ``wmi``, ``gsci`` and (with a load) ``wfi``, each ``(k,)``."""
+    """Scores of ``k`` designs: ``wmi``, ``gsci``, (with a load) ``wfi`` and (with a load and
+    a minimum stiffness) ``sfi``, each ``(k,)``."""
 
     designs_mm: Array
     wmi: Array
     gsci: Array
     wfi: Array | None = None
+    sfi: Array | None = None
 
     def keys(self) -> Array:
         """``(k, 2)`` keys to minimise lexicographically: ``(-wmi, -gsci)``."""
@@ -103,7 +110,8 @@ class CableDesignProblem:
     fixed : mapping, optional
         Values (mm) of the dimensions that are not free.
     load : ArmLoad, optional
-        With a load, ``wfi`` is computed too (minimal tensions per pose; much slower).
+        With a load, ``wfi`` is computed too (minimal tensions per pose; much slower), and
+        ``sfi`` when the load names a minimum stiffness (stiffness-optimal tensions per pose).
     bounds : mapping, optional
         ``name -> (lower, upper)`` mm, default :data:`~exoopt.cable.layout.DESIGN_BOUNDS_MM`.
     """
@@ -167,6 +175,7 @@ class CableDesignProblem:
         k = full.shape[0]
         wmi, gsci = np.empty(k), np.empty(k)
         wfi = np.empty(k) if self.load is not None else None
+        sfi = np.empty(k) if self.load is not None and self.load.min_stiffness is not None else None
         for i, (r1, r2, d1, d2) in enumerate(full):
             lay = self.build(r1, r2, d1, d2)
             P, B = lay.cable_platform_points(), lay.cable_base_points()
@@ -177,8 +186,14 @@ class CableDesignProblem:
                 A, _ = structure_matrix(self.R, lay)
                 feas, _ = minimal_tensions(A, self.w, float(self.load.t_min), float(self.load.t_max), 1)
                 wfi[i] = workspace_matching_index(feas, self._all, self.weight)
+                if sfi is not None and self.load.min_stiffness is not None:
+                    lo, hi = float(self.load.t_min), float(self.load.t_max)
+                    stiff, _ = stiffness_feasible(
+                        self.R, lay, self.w, lo, hi, self.load.k_prime, self.load.min_stiffness
+                    )
+                    sfi[i] = workspace_matching_index(stiff, self._all, self.weight)
         self.n_evaluations += k
-        return DesignScores(full, wmi, gsci, wfi)
+        return DesignScores(full, wmi, gsci, wfi, sfi)
 
     def __call__(self, x: ArrayLike) -> Array:
         """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for :func:`~exoopt.optimize.complex.complex_search`."""

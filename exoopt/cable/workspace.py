@@ -21,6 +21,7 @@ from exoopt.cable.kernels import fc_sci_batch
 from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, geometric_stiffness, stiffness_matrix, structure_matrix
+from exoopt.cable.stiffness import lambda_min_sci, stiffness_feasible
 from exoopt.cable.tensions import minimal_tensions
 
 Array = NDArray[np.float64]
@@ -101,6 +102,9 @@ class WorkspaceResult:
     wrench_feasible: NDArray[np.bool_] | None = None
     wfi: float | None = None
     n_sci_eq3_fallback: int = 0
+    stiffness_feasible: NDArray[np.bool_] | None = None
+    sfi: float | None = None
+    min_stiffness: float | None = None
 
 
 def workspace_matching_index(achieved: NDArray[np.bool_], in_ws: NDArray[np.bool_], weight: Array) -> float:
@@ -124,6 +128,7 @@ def evaluate_workspace(
     t_max: float = np.inf,
     tension_stiffness: bool = False,
     k_prime: float = 1e4,
+    min_stiffness: float | None = None,
 ) -> WorkspaceResult:
     """Force closure, SCI, WMI and GSCI over the partition of resolution ``n``.
 
@@ -138,6 +143,12 @@ def evaluate_workspace(
     ``load`` (zero when not given) within ``[t_min, t_max]``, and ``k'`` the cables' axial
     stiffness (N); the SCI is that of K's symmetric part. Poses without such tensions keep
     the eq. (3) value (counted in ``n_sci_eq3_fallback``).
+
+    With ``min_stiffness`` (N m/rad; needs ``load``) the stiffness-feasible workspace is also
+    computed: poses inside the shoulder workspace where some tensions within
+    ``[t_min, t_max]`` hold the load with ``lambda_min(sym K(T)) >= min_stiffness``
+    (:func:`~exoopt.cable.stiffness.stiffness_feasible`, ``k'`` = ``k_prime``); ``sfi`` is its
+    volume-weighted share.
     """
     part = partition(n)
     ws = limits.contains(part)
@@ -148,15 +159,25 @@ def evaluate_workspace(
     res = WorkspaceResult(
         part, ws, fc, sci, workspace_matching_index(fc, ws, w), global_stiffness_conditioning_index(sci, ach, w)
     )
+    if min_stiffness is not None and load is None:
+        raise ValueError("the stiffness-feasible workspace (min_stiffness) needs a load")
     if load is not None:
         idx = np.flatnonzero(ws)
         R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
         A, _ = structure_matrix(R, layout)
-        feas, _ = minimal_tensions(A, np.asarray(load(R), float), float(t_min), float(t_max), 1)
+        wl = np.asarray(load(R), float)
+        feas, _ = minimal_tensions(A, wl, float(t_min), float(t_max), 1)
         wf = np.zeros(part.phi.size, bool)
         wf[idx] = feas
         res.wrench_feasible = wf
         res.wfi = workspace_matching_index(wf, ws, w)
+        if min_stiffness is not None:
+            stiff, _ = stiffness_feasible(R, layout, wl, float(t_min), float(t_max), k_prime, min_stiffness)
+            sf = np.zeros(part.phi.size, bool)
+            sf[idx] = stiff
+            res.stiffness_feasible = sf
+            res.sfi = workspace_matching_index(sf, ws, w)
+            res.min_stiffness = float(min_stiffness)
     if tension_stiffness:
         idx = np.flatnonzero(ach)
         R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
@@ -190,9 +211,7 @@ def tension_sci(
     ok, T = minimal_tensions(A, wl, float(t_min), float(min(t_max, 1e12)), 1)
     K = stiffness_matrix(A, L, k_prime)
     K[ok] += geometric_stiffness(R[ok], layout, T[ok])
-    ev = np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, -1, -2)))
-    top = np.where(ev[:, -1] > 0, ev[:, -1], 1.0)
-    sci = np.where(ev[:, -1] > 0, np.clip(ev[:, 0], 0.0, None) / top, 0.0)
+    _, sci = lambda_min_sci(K)
     return np.where(ok, sci, np.nan), ok
 
 
