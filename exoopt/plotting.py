@@ -144,12 +144,24 @@ def plot_cable_workspace(result, path: str | os.PathLike[str], title: str = "") 
     ax2.set_xlabel("θ cos φ (°)  (φ from anterior x towards superior y)")
     ax2.set_ylabel("θ sin φ (°)")
     ax2.set_title(f"disc σ = {mid:.1f}°; grey: outside the shoulder workspace", fontsize=10)
+    _draw_stiffness_feasible(ax, ax2, x, y, disc, result)
     ax2.legend(loc="lower left", fontsize=8, frameon=False)
     del sc2
     fig.tight_layout()
     with atomic_write(path, "wb") as fh:
         fig.savefig(fh, format="png")
     plt.close(fig)
+
+
+def _draw_stiffness_feasible(ax, ax2, x, y, disc, result) -> None:
+    """Ring the stiffness-feasible elements of the disc and add ``sfi`` to the title (when computed)."""
+    sf = getattr(result, "stiffness_feasible", None)
+    if sf is None:
+        return
+    sel = disc & sf & result.in_workspace
+    label = f"λ_min ≥ {result.min_stiffness:g} N·m/rad (stiffness-feasible)"
+    ax2.scatter(x[sel], y[sel], s=22, facecolors="none", edgecolors="k", linewidths=0.5, label=label)
+    ax.set_title(f"{ax.get_title()}, sfi {result.sfi:.3f}", fontsize=10)
 
 
 def plot_convergence(history, path: str | os.PathLike[str], objective: str = "objective", title: str = "") -> None:

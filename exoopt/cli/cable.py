@@ -52,7 +52,16 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         action="store_true",
         help="SCI with the tension-induced term that eq. (3) drops (tensions within --tmin/--tmax)",
     )
-    p.add_argument("--k-prime", default="10000", help="cables' axial stiffness k' (N), with --tension-stiffness")
+    p.add_argument(
+        "--k-prime",
+        default="10000",
+        help="cables' axial stiffness k' (N), with --tension-stiffness or --min-stiffness",
+    )
+    p.add_argument(
+        "--min-stiffness",
+        help="with --arm-mass: also report sfi, the share of the workspace where tensions within "
+        "--tmin/--tmax hold the arm with lambda_min of sym K(T) >= this (N m/rad)",
+    )
     return p
 
 
@@ -80,13 +89,19 @@ def run(a: argparse.Namespace) -> int:
     if a.arm_mass is not None or a.tension_stiffness:
         lo, hi = tension_bounds_from_args(a)
         load_kw.update(t_min=lo, t_max=hi)
-    if a.tension_stiffness:
+    if a.tension_stiffness or a.min_stiffness is not None:
         kp = parse_floats(a.k_prime, 1, "--k-prime")[0]
         if kp <= 0:
             raise InputError(f"--k-prime {kp:g} N must be positive")
+        load_kw.update(k_prime=kp)
+    if a.tension_stiffness:
         if load_kw["t_max"] <= 0:
             raise InputError(f"--tmax {load_kw['t_max']:g} N must be positive with --tension-stiffness")
-        load_kw.update(tension_stiffness=True, k_prime=kp)
+        load_kw.update(tension_stiffness=True)
+    if a.min_stiffness is not None:
+        if a.arm_mass is None:
+            raise InputError("--min-stiffness needs the arm's load: give --arm-mass (and --arm-com, --tmin, --tmax)")
+        load_kw["min_stiffness"] = parse_floats(a.min_stiffness, 1, "--min-stiffness")[0]
     if a.arm_mass is not None:
         from exoopt.cable.workspace import arm_load
 
@@ -133,11 +148,18 @@ def run(a: argparse.Namespace) -> int:
     }
     if res.wfi is not None:
         out["wfi"] = res.wfi
+    if res.sfi is not None:
+        out["sfi"] = res.sfi
+        out["min_stiffness"] = res.min_stiffness
+        out["k_prime"] = load_kw["k_prime"]
     if a.json:
         print(dumps_json(out))
     else:
+        extra = "" if res.wfi is None else f", wfi {res.wfi:.3f}"
+        if res.sfi is not None:
+            extra += f", sfi {res.sfi:.3f} (lambda_min >= {res.min_stiffness:g} N m/rad)"
         print(
-            f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f} ({layout.name}, {layout.m} cables, n = {n}); "
+            f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f}{extra} ({layout.name}, {layout.m} cables, n = {n}); "
             f"force closure at {out['n_force_closure']} of {out['n_poses']} poses"
         )
     return 0
