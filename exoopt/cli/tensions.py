@@ -1,6 +1,8 @@
-"""``exoopt tensions``: minimal cable tensions per pose under a load (seed 001).
+"""``exoopt tensions``: cable tensions per pose under a load (seed 001) — minimal-sum,
+minimal-norm or stiffness-optimal (docs/cable-stiffness.md).
 
-Lengths in mm, angles in degrees, moments in N m, tensions in N at the surface.
+Lengths in mm, angles in degrees, moments in N m, tensions in N, stiffness in N m/rad at
+the surface.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ NAME = "tensions"
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt tensions`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="minimal cable tensions per pose under a load (seed 001)"
+        NAME, help="cable tensions per pose under a load: minimal or stiffness-optimal (seed 001)"
     )
     add_layout_options(p)
     add_poses_options(p)
@@ -42,24 +44,52 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--arm-com", help="centre of mass distance along the humerus (mm)")
     p.add_argument("--tmin", default="0", help="lower tension bound (N)")
     p.add_argument("--tmax", default="1000", help="upper tension bound (N)")
-    p.add_argument("--norm", default="1", help="1: minimise sum T (LP); 2: minimise |T|_2 (QP)")
-    p.add_argument("--solver", default="fast", help="fast (exact enumeration; clarabel beyond 10 cables) or clarabel")
+    p.add_argument(
+        "--objective",
+        help="min-sum (minimise sum T, LP), min-norm (minimise |T|_2, QP) or max-stiffness "
+        "(maximise lambda_min of sym K(T), SDP); default: min-sum, or as --norm says",
+    )
+    p.add_argument("--norm", help="older spelling of --objective: 1 is min-sum, 2 is min-norm")
+    p.add_argument("--k-prime", default="10000", help="cables' axial stiffness k' (N), for K(T)")
+    p.add_argument(
+        "--solver",
+        default="fast",
+        help="fast (exact batch methods; clarabel beyond 10 cables and for the poses they hand back) or clarabel",
+    )
     return p
 
 
+def objective_from_args(a: argparse.Namespace) -> str:
+    """The tension objective of ``--objective`` (or the older ``--norm``)."""
+    from exoopt.cable.stiffness import OBJECTIVES
+
+    if a.norm is not None and a.norm not in ("1", "2"):
+        raise InputError(f"--norm {a.norm!r} must be 1 or 2")
+    if a.objective is None:
+        return "min-norm" if a.norm == "2" else "min-sum"
+    if a.objective not in OBJECTIVES:
+        raise InputError(f"--objective {a.objective!r} must be one of {', '.join(OBJECTIVES)}")
+    if a.norm is not None and {"1": "min-sum", "2": "min-norm"}[a.norm] != a.objective:
+        raise InputError(f"--norm {a.norm} contradicts --objective {a.objective}; give one of them")
+    return str(a.objective)
+
+
 def run(a: argparse.Namespace) -> int:
-    """Solve for the minimal tensions at every pose and print the feasible count; returns the exit status."""
+    """Solve for the tensions at every pose and print the feasible count; returns the exit status."""
     from exoopt.cable.pose import tilt_torsion_matrix
-    from exoopt.cable.statics import arm_moment, structure_matrix
-    from exoopt.cable.tensions import minimal_tensions
+    from exoopt.cable.statics import arm_moment
+    from exoopt.cable.stiffness import pose_tensions
 
     layout = layout_from_args(a)
     if a.poses is None:
         raise InputError("tensions needs --poses FILE (CSV phi,theta,sigma in degrees)")
     t_min, t_max = tension_bounds_from_args(a)
-    if a.norm not in ("1", "2"):
-        raise InputError(f"--norm {a.norm!r} must be 1 or 2")
-    norm = int(a.norm)
+    objective = objective_from_args(a)
+    if objective == "max-stiffness" and not np.isfinite(t_max):
+        raise InputError(f"--objective max-stiffness needs a finite --tmax (got {t_max:g} N)")
+    kp = parse_floats(a.k_prime, 1, "--k-prime")[0]
+    if kp <= 0:
+        raise InputError(f"--k-prime {kp:g} N must be positive")
     if a.solver not in ("fast", "clarabel"):
         raise InputError(f"--solver {a.solver!r} must be fast or clarabel")
     if a.moment is not None and (a.arm_mass is not None or a.arm_com is not None):
@@ -73,20 +103,31 @@ def run(a: argparse.Namespace) -> int:
         w = np.broadcast_to(np.array(parse_floats(a.moment, 3, "--moment")), (len(R), 3)).copy()
     else:
         w = arm_moment(R, *arm_from_args(a))
-    A, _ = structure_matrix(R, layout)
-    feas, T = minimal_tensions(A, w, t_min, t_max, norm, "auto" if a.solver == "fast" else "clarabel")
+    feas, T, lam, sci = pose_tensions(
+        R, layout, w, t_min, t_max, objective, kp, "auto" if a.solver == "fast" else "clarabel"
+    )
     if a.per_pose is not None:
-        header = ["feasible", "total"] + [f"t{i + 1}" for i in range(layout.m)]
+        header = ["phi", "theta", "sigma", "feasible", "total", "lambda_min", "sci"]
+        header += [f"t{i + 1}" for i in range(layout.m)]
         rows = []
-        for f, t in zip(feas, T, strict=True):
-            rows.append([int(f), f"{np.sum(t):.10g}" if f else "nan", *(f"{v:.10g}" if f else "nan" for v in t)])
+        for p, f, t, lm, c in zip(np.degrees(poses), feas, T, lam, sci, strict=True):
+            head = [f"{v:.10g}" for v in p] + [int(f)]
+            if f:
+                rows.append([*head, f"{np.sum(t):.10g}", f"{lm:.10g}", f"{c:.10g}", *(f"{v:.10g}" for v in t)])
+            else:
+                rows.append([*head, "", "", "", *([""] * layout.m)])
         write_csv(a.per_pose, header, rows)
+    lam_f = lam[feas]
     out = {
         "n_poses": len(R),
         "n_feasible": int(np.count_nonzero(feas)),
-        "norm": norm,
+        "objective": objective,
+        "norm": {"min-sum": 1, "min-norm": 2}.get(objective),
         "t_min": t_min,
         "t_max": t_max,
+        "k_prime": kp,
+        "lambda_min_smallest": float(lam_f.min()) if lam_f.size else None,
+        "lambda_min_median": float(np.median(lam_f)) if lam_f.size else None,
         "layout": layout.name,
         "cables": layout.to_json(),
     }
@@ -94,6 +135,11 @@ def run(a: argparse.Namespace) -> int:
         print(dumps_json(out))
     else:
         tot = np.sum(T[feas], axis=1)
-        extra = f"; total tension {tot.min():.1f}-{tot.max():.1f} N" if tot.size else ""
-        print(f"minimal tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}")
+        extra = ""
+        if tot.size:
+            extra = (
+                f"; total tension {tot.min():.1f}-{tot.max():.1f} N; lambda_min smallest "
+                f"{lam_f.min():.4g}, median {np.median(lam_f):.4g} N m/rad"
+            )
+        print(f"{objective} tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}")
     return 0
