@@ -1,5 +1,6 @@
 """Cable rehabilitator problems: the four ring dimensions (mm) of a layout family, scored by WMI,
-GSCI and (under the arm's weight) the wrench-feasible share ``wfi``."""
+GSCI and (under the arm's weight) the wrench-feasible share ``wfi`` and, with a minimum
+stiffness, the stiffness-feasible share ``sfi`` (docs/cable-stiffness.md)."""
 
 from __future__ import annotations
 
@@ -39,10 +40,10 @@ class CableProblem(Problem):
         o = spec.options
         where = f"problem file {str(spec.path)!r}" if spec.path else "problem"
         for k in ("tension_stiffness", "k_prime"):
-            if k in o:
+            if k in o and not (k == "k_prime" and "min_stiffness" in o):
                 raise ProblemError(
                     f"{where}: {k} is an evaluation option of exoopt cable; optimisation scores "
-                    "eq. (3)'s stiffness (remove it)"
+                    "eq. (3)'s stiffness, and the full K(T) only through sfi (min_stiffness) (remove it)"
                 )
         name = o.get("layout", "3-3")
         if name.lower().endswith(".json"):
@@ -74,12 +75,26 @@ class CableProblem(Problem):
         if "arm_mass" in o:
             if o["arm_mass"] < 0 or o.get("arm_com", 150.0) < 0:
                 raise ProblemError(f"{where}: arm_mass and arm_com must not be negative")
-            load = ArmLoad(o["arm_mass"], o.get("arm_com", 150.0), o.get("tmin", 0.0), o.get("tmax", 1000.0))
+            load = ArmLoad(
+                o["arm_mass"],
+                o.get("arm_com", 150.0),
+                o.get("tmin", 0.0),
+                o.get("tmax", 1000.0),
+                o.get("min_stiffness"),
+                o.get("k_prime", 1e4),
+            )
+        if "min_stiffness" in o and load is None:
+            raise ProblemError(f"{where}: min_stiffness needs the arm's load (arm_mass, arm_com, tmin, tmax)")
         if not spec.objective:
             spec.objective = {"sense": "maximize", "terms": ["wmi"]}
         if "wfi" in spec.objective.get("terms", []) or "wfi" in spec.require:
             if load is None:
                 raise ProblemError(f"{where}: wfi needs the arm's load (arm_mass, arm_com, tmin, tmax)")
+        if "sfi" in spec.objective.get("terms", []) or "sfi" in spec.require:
+            if load is None or load.min_stiffness is None:
+                raise ProblemError(
+                    f"{where}: sfi needs the arm's load (arm_mass, arm_com, tmin, tmax) and min_stiffness (N m/rad)"
+                )
         ref = {d: float(o.get(d, CABLE_DEFAULT_DESIGN[d])) for d in DIMENSIONS}
         free = tuple(d for d in DIMENSIONS if d in spec.bounds)
         if not free:
@@ -116,6 +131,8 @@ class CableProblem(Problem):
         metrics = {"wmi": np.asarray(s.wmi, float), "gsci": np.asarray(s.gsci, float)}
         if s.wfi is not None:
             metrics["wfi"] = np.asarray(s.wfi, float)
+        if s.sfi is not None:
+            metrics["sfi"] = np.asarray(s.sfi, float)
         viol = np.zeros(len(X))
         for k, v in self.spec.require.items():
             viol = viol + np.maximum(0.0, v - metrics[k])
@@ -126,7 +143,7 @@ class CableProblem(Problem):
         if self.is_pareto:
             return Evaluation(np.stack([-metrics[t[0]], -metrics[t[1]]], 1), viol, metrics[t[0]], metrics)
         first = metrics[t[0]]
-        # WMI first, GSCI only between equal WMI (seed 001); wfi then WMI then GSCI
+        # WMI first, GSCI only between equal WMI (seed 001); wfi or sfi, then WMI, then GSCI
         keys = [-first] + ([-metrics["wmi"]] if t[0] != "wmi" else []) + [-metrics["gsci"]]
         return Evaluation(np.stack(keys, 1), viol, first, metrics)
 
@@ -144,5 +161,7 @@ class CableProblem(Problem):
                 "arm_com_mm": self.load.com_mm,
                 "t_min": self.load.t_min,
                 "t_max": self.load.t_max,
+                "min_stiffness": self.load.min_stiffness,
+                "k_prime": self.load.k_prime if self.load.min_stiffness is not None else None,
             },
         }

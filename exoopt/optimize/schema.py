@@ -8,10 +8,10 @@ A problem file (TOML) describes one design problem:
   degrees, or ``r1``, ``r2``, ``d1``, ``d2`` in mm), e.g. a paper's answer;
 - ``[bounds]``: ``name = [lower, upper]`` per design variable (degrees or mm; ``eps`` may
   be listed too); a variable not listed is held at its reference value;
-- ``[objective]``: ``maximize = "rom"`` / ``"wmi"`` / ``"wfi"``, ``maximize = ["rom", "eps"]``
+- ``[objective]``: ``maximize = "rom"`` / ``"wmi"`` / ``"wfi"`` / ``"sfi"``, ``maximize = ["rom", "eps"]``
   or ``["wmi", "gsci"]`` (a Pareto front), or ``minimize = "<expression>"``;
 - ``[require]``: hard requirements (``reached_percent`` for the exoskeleton; ``wmi``,
-  ``wfi`` minima for the cable mechanism);
+  ``wfi``, ``sfi`` minima for the cable mechanism);
 - ``[optimizer]``: ``method``, ``population``, ``generations``, ``starts``, ``refine``,
   ``seed``, ``elite``, ``step``;
 - ``constraints = ["module:function", ...]``: extra per-sample constraints written in
@@ -90,6 +90,7 @@ CABLE_OPTIONS: dict[str, Any] = {
     "tmax": "number",
     "tension_stiffness": "bool",
     "k_prime": "number",
+    "min_stiffness": "number",
 }
 COMMON_OPTIONS: dict[str, Any] = {"description": "str", "mechanism": "str", "published": "table"}
 TABLES = ("bounds", "objective", "require", "optimizer")
@@ -97,7 +98,7 @@ TABLES = ("bounds", "objective", "require", "optimizer")
 OPTIMISATION_KEYS = (*TABLES, "constraints")
 
 EXO_OBJECTIVES = ("rom",)
-CABLE_OBJECTIVES = ("wmi", "wfi")
+CABLE_OBJECTIVES = ("wmi", "wfi", "sfi")
 PARETO = {"exo": (("rom", "eps"),), "cable": (("wmi", "gsci"),)}
 METHODS = {
     "exo": ("ga", "multistart", "grid", "complex", "nsga2"),
@@ -113,7 +114,7 @@ OPTIMIZER_KEYS: dict[str, Any] = {
     "elite": "int",
     "step": "number",
 }
-REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi")}
+REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi", "sfi")}
 
 
 class ProblemError(ValueError):
@@ -313,6 +314,8 @@ def _check_options(where: str, mech: str, o: dict[str, Any]) -> None:
             raise ProblemError(f"{where}: n = {o['n']} must be between 1 and 80")
         if "tmin" in o and "tmax" in o and o["tmin"] > o["tmax"]:
             raise ProblemError(f"{where}: tmin = {o['tmin']:g} N exceeds tmax = {o['tmax']:g} N")
+        if "k_prime" in o and not o["k_prime"] > 0:
+            raise ProblemError(f"{where}: k_prime = {o['k_prime']:g} N must be positive")
 
 
 def _bounds(where: str, mech: str, b: dict[str, Any], options: dict[str, Any]) -> dict[str, tuple[float, float]]:
