@@ -65,3 +65,23 @@ def test_fixed_and_free_dimensions():
         CableDesignProblem("3-3", n=4, free=("r1",))
     with pytest.raises(ValueError, match="columns"):
         p.full([[1.0, 2.0, 3.0]])
+
+
+def test_sfi_with_load_matches_evaluate_workspace():
+    rng = np.random.default_rng(4)
+    X = np.vstack([[398.0, 103.0, 148.0, 96.0], random_designs(rng, 1)])
+    load = ArmLoad(2.0, 150.0, 5.0, 300.0, min_stiffness=120.0, k_prime=2e4)
+    s = CableDesignProblem("3-3", n=5, load=load).evaluate(X)
+    assert s.sfi is not None and s.wfi is not None and np.all(s.sfi <= s.wfi)
+    for i, d in enumerate(X):
+        r = evaluate_workspace(
+            build_layout("3-3", *d),
+            5,
+            load=arm_load(2.0, 150.0),
+            t_min=5.0,
+            t_max=300.0,
+            k_prime=2e4,
+            min_stiffness=120.0,
+        )
+        assert s.sfi[i] == pytest.approx(r.sfi, abs=1e-12)
+    assert CableDesignProblem("3-3", n=5, load=ArmLoad(2.0, 150.0)).evaluate(X).sfi is None

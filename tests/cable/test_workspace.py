@@ -95,3 +95,30 @@ def test_human_profile_by_hand():
     assert np.all((tmax > 0) & (tmax <= 180))
     assert np.interp(-90, phi, tmax) >= 90
     assert 75 <= np.interp(90, phi, tmax) < 90
+
+
+def test_stiffness_feasible_share():
+    from exoopt.cable.pose import tilt_torsion_matrix
+    from exoopt.cable.statics import structure_matrix
+    from exoopt.cable.stiffness import max_stiffness_tensions, stiffness_terms
+
+    lay = layout_3_3(398, 103, 148, 96)
+    kw = {"load": arm_load(2.0, 150.0), "t_min": 5.0, "t_max": 300.0, "k_prime": 1e4}
+    r = evaluate_workspace(lay, 8, min_stiffness=150.0, **kw)
+    assert r.sfi is not None and r.wfi is not None and 0 < r.sfi < r.wfi
+    # by definition: the optimal lambda_min per pose (solved to the optimum) against the minimum
+    part = r.partition
+    idx = np.flatnonzero(r.in_workspace)
+    R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
+    A, _ = structure_matrix(R, lay)
+    K0, G = stiffness_terms(R, lay, 1e4)
+    opt = max_stiffness_tensions(A, kw["load"](R), K0, G, 5.0, 300.0)
+    expect = np.zeros(part.phi.size, bool)
+    expect[idx] = opt.feasible & (opt.lambda_min >= 150.0)
+    np.testing.assert_array_equal(r.stiffness_feasible, expect)
+    assert r.sfi == pytest.approx(workspace_matching_index(expect, r.in_workspace, part.weight), abs=1e-12)
+    # no stiffness asked for: every wrench-feasible pose counts
+    low = evaluate_workspace(lay, 8, min_stiffness=-1e12, **kw)
+    assert low.sfi == pytest.approx(low.wfi, abs=1e-12)
+    with pytest.raises(ValueError, match="needs a load"):
+        evaluate_workspace(lay, 4, min_stiffness=1.0, t_max=10.0)
