@@ -78,3 +78,24 @@ def test_user_layout_file(tmp_path, capsys):
     assert rc == 2 and "3 cables cannot force-close" in err
     rc, _, err = run(["cable", "--layout", str(tmp_path / "missing.json")], capsys)
     assert rc == 2 and "cannot read layout file" in err
+
+
+def test_cable_stiffness_feasible(tmp_path, capsys):
+    base = ["cable", "--r1", "398", "--r2", "103", "--d1", "148", "--d2", "96", "--n", "8"]
+    load = ["--arm-mass", "2", "--arm-com", "150", "--tmin", "5", "--tmax", "300"]
+    png = tmp_path / "ws.png"
+    rc, out, _ = run([*base, *load, "--min-stiffness", "150", "--plot", str(png), "--json"], capsys)
+    d = json.loads(out)
+    assert rc == 0 and 0 < d["sfi"] < d["wfi"] <= 1 and d["min_stiffness"] == 150 and d["k_prime"] == 10000
+    assert png.stat().st_size > 10_000
+    # a stiffer requirement holds on less of the workspace; softer cables hold less too
+    rc, out, _ = run([*base, *load, "--min-stiffness", "300", "--json"], capsys)
+    assert json.loads(out)["sfi"] < d["sfi"]
+    rc, out, _ = run([*base, *load, "--min-stiffness", "150", "--k-prime", "5000", "--json"], capsys)
+    assert json.loads(out)["sfi"] < d["sfi"]
+    rc, out, _ = run([*base, *load, "--min-stiffness", "150"], capsys)
+    assert rc == 0 and "sfi" in out and "wfi" in out
+    rc, out, err = run([*base, "--min-stiffness", "150"], capsys)
+    assert rc == 2 and "--min-stiffness needs the arm's load" in err and out == ""
+    rc, _, err = run([*base, *load, "--min-stiffness", "x"], capsys)
+    assert rc == 2 and "--min-stiffness" in err

@@ -38,7 +38,8 @@ def test_tensions(tmp_path, poses_csv, capsys):
     )
     d = json.loads(out)
     rows = list(csv.DictReader(per.open()))
-    assert rc == 0 and d["n_poses"] == 30 and list(rows[0])[:3] == ["feasible", "total", "t1"] and len(rows[0]) == 8
+    assert rc == 0 and d["n_poses"] == 30 and d["objective"] == "min-sum" and len(rows[0]) == 13
+    assert list(rows[0])[:8] == ["phi", "theta", "sigma", "feasible", "total", "lambda_min", "sci", "t1"]
     assert sum(int(r["feasible"]) for r in rows) == d["n_feasible"]
     for r in rows:
         if int(r["feasible"]):
@@ -68,3 +69,65 @@ def test_bad_poses_file(tmp_path, text, needle, capsys):
     per = tmp_path / "out.csv"
     rc, _, err = run(["tensions", "--poses", str(f), "--moment", "0,0,0", "--per-pose", str(per)], capsys)
     assert rc == 2 and needle in err and not per.exists()
+
+
+ARGS = ["tensions", "--r1", "398", "--r2", "103", "--d1", "148", "--d2", "96"]
+LOAD = ["--arm-mass", "2", "--arm-com", "150", "--tmin", "5", "--tmax", "300"]
+
+
+def test_objectives_per_pose_rows(tmp_path, poses_csv, capsys):
+    rows, summary = {}, {}
+    for objective in ("min-sum", "min-norm", "max-stiffness"):
+        per = tmp_path / f"{objective}.csv"
+        rc, out, _ = run(
+            [*ARGS, "--poses", poses_csv, *LOAD, "--objective", objective, "--per-pose", str(per), "--json"], capsys
+        )
+        assert rc == 0
+        summary[objective] = json.loads(out)
+        rows[objective] = list(csv.DictReader(per.open()))
+    poses = list(csv.DictReader(open(poses_csv)))
+    n = summary["min-sum"]["n_feasible"]
+    assert 0 < n < 30
+    for objective, rr in rows.items():
+        d = summary[objective]
+        assert d["objective"] == objective and d["n_feasible"] == n and d["k_prime"] == 10000
+        lam = [float(r["lambda_min"]) for r in rr if r["feasible"] == "1"]
+        assert d["lambda_min_smallest"] == pytest.approx(min(lam)) and d["lambda_min_median"] == pytest.approx(
+            sorted(lam)[len(lam) // 2]
+            if len(lam) % 2
+            else 0.5 * sum(sorted(lam)[len(lam) // 2 - 1 : len(lam) // 2 + 1])
+        )
+        for r, p in zip(rr, poses, strict=True):
+            assert float(r["phi"]) == pytest.approx(float(p["phi"]))
+            if r["feasible"] == "0":  # infeasible: status only, no numbers
+                assert all(r[k] == "" for k in ("total", "lambda_min", "sci", *(f"t{i}" for i in range(1, 7))))
+            else:
+                t = [float(r[f"t{i}"]) for i in range(1, 7)]
+                assert min(t) >= 5 - 1e-6 and max(t) <= 300 + 1e-6 and 0 <= float(r["sci"]) <= 1
+    for a, b, c in zip(rows["min-sum"], rows["min-norm"], rows["max-stiffness"], strict=True):
+        if c["feasible"] == "1":
+            assert float(c["lambda_min"]) >= max(float(a["lambda_min"]), float(b["lambda_min"])) - 1e-6
+    assert summary["max-stiffness"]["lambda_min_smallest"] > summary["min-sum"]["lambda_min_smallest"]
+    rc, out, _ = run(
+        [*ARGS, "--poses", poses_csv, *LOAD, "--objective", "max-stiffness", "--solver", "clarabel", "--json"], capsys
+    )
+    assert rc == 0
+    assert json.loads(out)["lambda_min_median"] == pytest.approx(
+        summary["max-stiffness"]["lambda_min_median"], rel=1e-5
+    )
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (["--objective", "max-sum"], "--objective 'max-sum' must be one of min-sum, min-norm, max-stiffness"),
+        (["--objective", "max-stiffness", "--norm", "1"], "--norm 1 contradicts --objective max-stiffness"),
+        (["--norm", "3"], "--norm '3' must be 1 or 2"),
+        (["--objective", "max-stiffness", "--k-prime", "0"], "--k-prime 0 N must be positive"),
+        (["--objective", "max-stiffness", "--tmax", "inf"], "--tmax"),
+    ],
+)
+def test_objective_errors(tmp_path, poses_csv, extra, needle, capsys):
+    per = tmp_path / "out.csv"
+    rc, out, err = run([*ARGS, "--poses", poses_csv, *LOAD, *extra, "--per-pose", str(per)], capsys)
+    assert rc == 2 and needle in err and err.count("\n") == 1 and out == "" and not per.exists()
