@@ -194,3 +194,17 @@ def test_bad_arguments():
         max_stiffness_tensions(A, w, K0, G, 0.0, 10.0, "simplex")
     with pytest.raises(ValueError, match="objective"):
         pose_tensions(R, lay, w, 0.0, 10.0, "max-sum")
+
+
+def test_flat_tension_polytope_is_handed_to_clarabel():
+    # t_min = t_max: the only tensions are T = t 1, feasible where w = -A t 1; no interior for the barrier
+    lay, R, _ = _cases(8, 6)[1]
+    A, _ = structure_matrix(R, lay)
+    K0, G = stiffness_terms(R, lay, KP)
+    w = -A @ np.full(lay.m, 50.0)
+    w[0] += 1.0  # pose 0 cannot be held
+    res = max_stiffness_tensions(A, w, K0, G, 50.0, 50.0, "fast")
+    assert res.n_clarabel == 5 and not res.feasible[0] and res.feasible[1:].all()
+    np.testing.assert_allclose(res.T[1:], 50.0, atol=1e-6)
+    lam, _ = lambda_min_sci(full_stiffness(K0[1:], G[1:], np.full((5, lay.m), 50.0)))
+    np.testing.assert_allclose(res.lambda_min[1:], lam, rtol=1e-6)
