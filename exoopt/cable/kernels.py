@@ -10,6 +10,9 @@
   face (some tensions at bounds, the free ones the least-norm solution of the
   remaining equations); all faces with at least three free tensions are
   enumerated. Both are tested against clarabel.
+- :func:`max_stiffness_batch`: exact stiffness-optimal tensions (the SDP of
+  :mod:`exoopt.cable.stiffness`) over the null space of ``A``, by a barrier method with a
+  certified duality gap; tested against clarabel and a dual certificate.
 """
 
 from __future__ import annotations
@@ -485,7 +488,7 @@ def max_stiffness_batch(A, w, K0, G, lo, hi, vertices, rtol, threshold, max_newt
     K0 : (n, 3, 3) symmetric ``k' A diag(1/L) A^T`` (N m/rad).
     G : (n, m, 3, 3) symmetric parts of the per-tension stiffness terms (m/rad), so that
         ``sym K(T) = K0 + sum_i T_i G_i``.
-    lo, hi : tension bounds (N), ``hi`` finite. vertices : :func:`tension_faces` ``(m, 1)``.
+    lo, hi : tension bounds (N), ``hi`` finite. vertices : the vertex codes ``tension_faces(m, 1)``.
     rtol : relative tolerance of the certified optimum. threshold : stop as soon as the
         optimum is known to be above or below it (``-inf``: solve to ``rtol``).
     max_newton : Newton steps allowed per pose before the pose is handed back.
