@@ -125,7 +125,7 @@ def summary(d: dict[str, Any], out: str) -> str:
             + f"; reference design {ref['rom_percent']:.2f} %"
         )
     else:
-        extra = f", wfi {d['wfi']:.3f}" if "wfi" in d else ""
+        extra = "".join(f", {k} {d[k]:.3f}" for k in ("wfi", "sfi") if d.get(k) is not None)
         lines.append(
             f"WMI {d['wmi']:.3f}, GSCI {d['gsci']:.3f}{extra}; reference WMI {ref['wmi']:.3f}, GSCI {ref['gsci']:.3f}"
         )
