@@ -120,6 +120,5 @@ def _workspace(result: Any, path: Path) -> Path:
     if p.load is not None:
         kw = {"load": arm_load(p.load.mass_kg, p.load.com_mm), "t_min": p.load.t_min, "t_max": p.load.t_max}
     res = evaluate_workspace(layout, p.n, p.limits, **kw)
-    dims = ", ".join(f"{k} {v[k]:.1f}" for k in ("r1", "r2", "d1", "d2"))
-    plot_cable_workspace(res, path, title=f"{layout.name} layout, {dims} mm")
+    plot_cable_workspace(res, path, layout=layout, limits=p.limits)
     return path

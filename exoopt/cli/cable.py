@@ -121,7 +121,7 @@ def run(a: argparse.Namespace) -> int:
     if a.plot is not None:
         from exoopt.plotting import plot_cable_workspace
 
-        plot_cable_workspace(res, a.plot, title=f"{layout.name} layout")
+        plot_cable_workspace(res, a.plot, layout=layout, limits=limits)
     out = {
         "wmi": res.wmi,
         "gsci": res.gsci,

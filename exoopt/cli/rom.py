@@ -120,7 +120,10 @@ def run(a: argparse.Namespace) -> int:
         if a.plot is not None:
             from exoopt.plotting import plot_rom_map
 
-            plot_rom_map(samples, ps, res, a.plot)
+            try:
+                plot_rom_map(samples, ps, res, a.plot)
+            except ValueError as exc:  # an empty human range has no ROM map
+                raise InputError(str(exc)) from None
     if a.json:
         print(dumps_json(res.to_dict()))
     else:
