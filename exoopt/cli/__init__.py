@@ -37,7 +37,7 @@ from collections.abc import Sequence
 from typing import Any, Protocol
 
 from exoopt import __version__
-from exoopt.cli import cable, grid, optimize, rom, samples, tensions
+from exoopt.cli import cable, grid, optimize, rom, samples, show, tensions
 from exoopt.cli.options import Parser
 from exoopt.cli.problem import apply_problem
 from exoopt.csvfiles import InputError
@@ -54,7 +54,7 @@ class Command(Protocol):
 
 
 #: The commands, in the order ``exoopt --help`` lists them. A new command is one module and one entry here.
-COMMANDS: tuple[Command, ...] = (rom, samples, grid, optimize, cable, tensions)
+COMMANDS: tuple[Command, ...] = (rom, samples, grid, optimize, cable, tensions, show)
 
 #: The command run by a bare ``exoopt``.
 DEFAULT_COMMAND = "rom"
