@@ -193,12 +193,8 @@ def exo_figure(design: Design, R_H: ArrayLike, mode: int, pose_text: str = "") -
     ):
         _line(ax, (0, 0, 0), vec, color=col, lw=1.2)
         ax.text(*(1.08 * np.asarray(vec)), name, color=col, fontsize=9)
-    # torso: the medial side of the shoulder, drawn as a vertical band of the trunk
-    zs = np.linspace(-1.6, 0.4, 2)
-    ys = np.linspace(-0.6, 0.6, 2)
-    Y, Z = np.meshgrid(ys, zs)
-    ax.plot_surface(np.full_like(Y, -1.25), Y, Z, color="#c9b79c", alpha=0.2, linewidth=0, zorder=0)
-    ax.text(-1.25, 0.0, 0.5, "torso (medial)", fontsize=8, color="#7a6546")
+    _line(ax, (0, 0, 0), (-1.45, 0, 0), color="#d62728", lw=1.0, ls=":")
+    ax.text(-1.55, 0, 0, "medial −x (torso)", color="#d62728", fontsize=8)
     hum = 1.7 * sc.elbow
     _line(ax, (0, 0, 0), hum, gid="humerus", color="black", lw=5, solid_capstyle="round", label="humerus")
     _line(ax, hum, hum + 0.6 * sc.forearm, gid="forearm", color="0.45", lw=3.5, label="forearm (humeral rotation)")

@@ -26,7 +26,7 @@ from exoopt.csvfiles import InputError
 NAME = "show"
 
 #: The default arm orientation of a 3R design: elbow azimuth, elevation, humeral rotation (deg).
-DEFAULT_EXO_POSE = "30,-30,0"
+DEFAULT_EXO_POSE = "90,-20,0"
 #: The default pose of a cable layout: phi, theta, sigma (deg).
 DEFAULT_CABLE_POSE = "0,30,0"
 

@@ -1,0 +1,1 @@
+"""The cable-driven spherical shoulder rehabilitator of seed 001 (docs/cable-model.md)."""

@@ -1,0 +1,79 @@
+site_name: exoopt
+site_description: Optimal design of wearable shoulder robots — 3R spherical exoskeletons and cable-driven rehabilitators
+docs_dir: docs
+strict: true
+exclude_docs: |
+  reproduction-notes.md
+not_in_nav: |
+  cluster.md
+  cable-stiffness.md
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+  palette:
+    - scheme: default
+      primary: teal
+
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.highlight
+
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            docstring_options:
+              warn_unknown_params: false
+              warn_missing_types: false
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            show_submodules: false
+            merge_init_into_class: true
+            filters: ["!^_"]
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Concepts:
+      - Frames and conventions: conventions.md
+      - The human model: human-model.md
+      - The 3R exoskeleton: exoskeleton-model.md
+      - The cable rehabilitator: cable-model.md
+      - Cable configurations: cable-configurations.md
+      - Constraints and margins: constraints.md
+      - The optimisers: optimisation.md
+  - How-tos:
+      - Evaluate my design: howto/evaluate-design.md
+      - Optimise for my task from recorded orientations: howto/recorded-task.md
+      - Add a constraint: howto/add-constraint.md
+      - Minimal tensions for my load: howto/minimal-tensions.md
+  - Command line: cli.md
+  - Pictures: gallery.md
+  - Examples: examples.md
+  - Reproduction of the papers: reproduction.md
+  - API reference:
+      - exoopt.evaluate: api/evaluate.md
+      - exoopt.exo: api/exo.md
+      - exoopt.human: api/human.md
+      - exoopt.cable: api/cable.md
+      - exoopt.constraints: api/constraints.md
+      - exoopt.optimize: api/optimize.md
+      - exoopt.sampling: api/sampling.md
+      - Pictures (exoopt.plotting, exoopt.render): api/pictures.md
+  - Design of the code:
+      - Architecture: architecture.md
+      - Dependencies: dependencies.md
