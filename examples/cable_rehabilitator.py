@@ -12,7 +12,7 @@ layout = layout_3_3(r1=398.0, r2=103.0, d1=148.0, d2=96.0)  # mm
 ws = evaluate_workspace(layout, n=25)
 print(f"WMI {ws.wmi:.3f}, GSCI {ws.gsci:.3f} over {ws.in_workspace.sum()} poses of the shoulder workspace")
 
-# arm raised forward (phi = 0, theta = 60 deg) and sideways (theta = 0), no torsion
+# arm at shoulder height, 60 deg from sideways towards the front (phi = 0, theta = 60 deg), and sideways (theta = 1 deg)
 phi, theta, sigma = np.radians([0.0, 0.0]), np.radians([60.0, 1.0]), np.radians([0.0, 0.0])
 R = tilt_torsion_matrix(phi, theta, sigma)
 A, _ = structure_matrix(R, layout)

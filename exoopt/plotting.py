@@ -247,7 +247,9 @@ def plot_rom_maps(items: list[tuple[str, Any, Any]], samples: Any, path: str | o
     """Several designs' share-reached fields side by side, on one colour scale, for comparison.
 
     ``items`` is ``[(label, per_sample, result), ...]`` over the same ``samples``; each panel is
-    the right panel of :func:`plot_rom_map` for one design, titled with its label and ROM.
+    the right panel of :func:`rom_map_figure` for one design, titled with its label and ROM.
+    For two designs a third panel shows the difference, second minus first, per elbow
+    direction (percentage points; red where the second reaches more).
     """
     act = np.asarray(samples.active)
     if not np.any(act):
@@ -256,24 +258,21 @@ def plot_rom_maps(items: list[tuple[str, Any, Any]], samples: Any, path: str | o
     xa, ya = lambert_lateral(-samples.R[:, :, 2])
     hum = np.asarray(samples.human.feasible)
     x, y = xa[act], ya[act]
-    fig, axes = plt.subplots(1, len(items), figsize=(6.6 * len(items), 6.8), dpi=100, squeeze=False)
-    for ax, (label, ps, res) in zip(axes[0], items, strict=True):
-        code = np.asarray(ps.code)[act]
-        hb = ax.hexbin(
-            x,
-            y,
-            C=(code == 0).astype(float) * 100.0,
-            reduce_C_function=np.mean,
-            gridsize=24,
-            extent=(-_RIM, _RIM, -_RIM, _RIM),
-            cmap="viridis",
-            vmin=0,
-            vmax=100,
-            mincnt=1,
-            linewidths=0.2,
-            edgecolors="face",
-            zorder=1,
-        )
+    n_panels = len(items) + (1 if len(items) == 2 else 0)
+    fig, axes = plt.subplots(1, n_panels, figsize=(6.4 * n_panels, 6.2), dpi=100, squeeze=False)
+    hex_kw: dict[str, Any] = {
+        "gridsize": 24,
+        "extent": (-_RIM, _RIM, -_RIM, _RIM),
+        "mincnt": 1,
+        "linewidths": 0.2,
+        "edgecolors": "face",
+        "zorder": 1,
+    }
+    reached = []
+    for ax, (label, ps, res) in zip(axes[0], items, strict=False):
+        ok = (np.asarray(ps.code)[act] == 0).astype(float) * 100.0
+        reached.append(ok)
+        hb = ax.hexbin(x, y, C=ok, reduce_C_function=np.mean, cmap="viridis", vmin=0, vmax=100, **hex_kw)
         _disc_decorations(ax)
         _region_outline(ax, xa[hum], ya[hum], 60, colors="black", linewidths=1.3, zorder=4)
         d = res.design_deg
@@ -284,6 +283,16 @@ def plot_rom_maps(items: list[tuple[str, Any, Any]], samples: Any, path: str | o
         )
         cb = fig.colorbar(hb, ax=ax, shrink=0.65, pad=0.02)
         cb.set_label("humeral rotations reached (%)")
+    if len(items) == 2:
+        ax = axes[0][2]
+        hb = ax.hexbin(
+            x, y, C=reached[1] - reached[0], reduce_C_function=np.mean, cmap="RdBu_r", vmin=-50, vmax=50, **hex_kw
+        )
+        _disc_decorations(ax)
+        _region_outline(ax, xa[hum], ya[hum], 60, colors="black", linewidths=1.3, zorder=4)
+        ax.set_title(f"{items[1][0]} minus {items[0][0]}\n(red: the second reaches more)", fontsize=10)
+        cb = fig.colorbar(hb, ax=ax, shrink=0.65, pad=0.02, extend="both")
+        cb.set_label("difference (percentage points)")
     fig.suptitle(
         f"share of the human-feasible humeral rotations reached per elbow direction (task {samples.task_name}; "
         "black: human range)",

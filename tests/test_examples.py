@@ -1,12 +1,55 @@
+"""Every script of examples/ runs, prints, and writes the files its docstring promises."""
+
 import runpy
+import sys
 from pathlib import Path
 
 import pytest
 
-EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.py"))
+EXAMPLES_DIR = Path(__file__).parent.parent / "examples"
+EXAMPLES = sorted(p for p in EXAMPLES_DIR.glob("*.py") if not p.name.startswith("_"))
+PNG = b"\x89PNG\r\n\x1a\n"
+
+#: Files each example writes into EXOOPT_EXAMPLE_OUT (the pictures listed in docs/examples.md).
+WRITES = {
+    "evaluate_design.py": ["rom-map.png"],
+    "compare_designs.py": ["compare-designs.png"],
+    "optimise_recorded_task.py": [
+        "recorded-task/problem.toml",
+        "recorded-task/result.json",
+        "recorded-task/history.csv",
+        "recorded-task/convergence.png",
+        "recorded-task/rom-map.png",
+    ],
+    "minimal_tensions_motion.py": ["tensions-along-motion.png"],
+}
+#: Text each example must print.
+PRINTS = {
+    "evaluate_design.py": ["seed 000's best design, mode 2, eps 0: ROM 85.23 %", "task full eps 0.3: ROM  75.00 %"],
+    "compare_designs.py": ["Table 3 design for eps 0.3"],
+    "optimise_recorded_task.py": ["reaching", "seed 000's best design: a1 + a2 = 134.9 deg"],
+    "minimal_tensions_motion.py": ["total (N)"],
+}
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.name for p in EXAMPLES])
-def test_example_runs(path, capsys):
+def test_example_runs(path, capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("EXOOPT_EXAMPLE_OUT", str(tmp_path))
+    monkeypatch.setenv("EXOOPT_EXAMPLE_QUICK", "1")
+    monkeypatch.syspath_prepend(str(EXAMPLES_DIR))  # as `python examples/x.py` does
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delitem(sys.modules, "_common", raising=False)  # read this test's environment afresh
     runpy.run_path(str(path), run_name="__main__")
-    assert capsys.readouterr().out.strip()
+    out = capsys.readouterr().out
+    assert out.strip()
+    for text in PRINTS.get(path.name, []):
+        assert text in out, text
+    for name in WRITES.get(path.name, []):
+        f = tmp_path / name
+        assert f.is_file(), name
+        if name.endswith(".png"):
+            assert f.read_bytes()[:8] == PNG
+
+
+def test_every_promised_file_belongs_to_an_example():
+    assert set(WRITES) <= {p.name for p in EXAMPLES}
