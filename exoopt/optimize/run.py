@@ -385,7 +385,7 @@ def _multistart(problem: Problem, s: dict[str, Any], progress: Progress | None) 
 
 def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> StageResult:
     """Seed 001's optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times."""
-    from exoopt.optimize.complex import complex_search
+    from exoopt.optimize.complex import complex_search, lex_order
 
     t0 = time.perf_counter()
     lo, hi = problem.lower.copy(), problem.upper.copy()
@@ -407,6 +407,20 @@ def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> 
     for r in range(int(s["starts"])):
 
         def cb(it: int, pts: Array, k: Array) -> None:
+            # the history row of this iteration: column 0 of the keys is the penalty, 1 the objective
+            feasible = k[:, 0] == 0.0
+            sign = -1.0 if problem.sense == "maximize" else 1.0
+            b = lex_order(k)[0]
+            history.append(
+                {
+                    "generation": len(history) + 1,
+                    "n_evaluations": count["n"],
+                    "best": sign * float(k[b, 1]) if feasible[b] else float("nan"),
+                    "mean": sign * float(k[feasible, 1].mean()) if np.any(feasible) else float("nan"),
+                    "n_feasible": int(np.count_nonzero(feasible)),
+                    "best_violation": float(k[b, 0] - 1e6) if not feasible[b] else 0.0,
+                }
+            )
             if progress is not None:
                 progress(
                     "complex",
@@ -428,18 +442,6 @@ def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> 
         ends.append(res.x_best)
         if best_ev is None or better(ev, best_ev):
             best_x, best_ev = res.x_best, ev
-        for h in res.history:
-            sign = -1.0 if problem.sense == "maximize" else 1.0
-            history.append(
-                {
-                    "generation": len(history) + 1,
-                    "n_evaluations": count["n"],
-                    "best": sign * float(h.f_best) if h.f_best < 1e5 else float("nan"),
-                    "mean": sign * float(h.f_mean) if h.f_mean < 1e5 else float("nan"),
-                    "n_feasible": -1,
-                    "best_violation": float(best_ev.violation[0]),
-                }
-            )
     assert best_x is not None and best_ev is not None
     return StageResult(
         "complex", best_x, best_ev, count["n"], time.perf_counter() - t0, ",".join(statuses), history, np.array(ends)

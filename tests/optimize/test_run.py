@@ -109,6 +109,12 @@ def test_cable_complex_search_improves_on_a_poor_reference(tmp_path):
     assert set(r.design) == {"r1", "r2", "d1", "d2"}
     for n, (lo, hi) in p.spec.bounds.items():
         assert lo <= r.design[n] <= hi
+    # the history records the objective (WMI) of each iteration, not the feasibility penalty
+    rows = [h for h in r.history if h["stage"] == "complex"]
+    best = np.array([h["best"] for h in rows])
+    assert np.all((best > 0) & (best <= 1)) and best[-1] == pytest.approx(r.stages[0].evaluation.metrics["wmi"][0])
+    n_eval = [h["n_evaluations"] for h in rows]
+    assert n_eval == sorted(n_eval) and n_eval[0] < n_eval[-1]
 
 
 def test_user_constraint_acts_in_the_optimiser():
