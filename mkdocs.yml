@@ -4,9 +4,6 @@ docs_dir: docs
 strict: true
 exclude_docs: |
   reproduction-notes.md
-not_in_nav: |
-  cluster.md
-  cable-stiffness.md
 
 theme:
   name: material

@@ -3,14 +3,15 @@
     python scripts/make_pictures.py            # every picture (about two minutes on two cores)
     python scripts/make_pictures.py --quick    # without the two optimisation runs
 
-Each picture is the output of one ``exoopt`` command, listed in ``COMMANDS`` and on the
-gallery page (docs/gallery.md); the optimisation runs are seeded, so the pictures are
-reproducible.
+Each picture is the output of one ``exoopt`` command (``COMMANDS``, ``RUNS``) or of one of the
+examples (``EXAMPLES``), as the gallery page (docs/gallery.md) lists them; the optimisation
+runs are seeded, so the pictures are reproducible.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import subprocess
 import sys
@@ -29,6 +30,11 @@ COMMANDS: dict[str, list[str]] = {
     "workspace.png": ["cable", *CABLE, "--plot", "{out}"],
     "show-exo.png": ["show", PAPER, "--mode", "2", "--pose", "90,-20,0", "--out", "{out}"],
     "show-cable.png": ["show", *CABLE, "--pose", "30,40,10", "--out", "{out}"],
+}
+#: picture -> the example (examples/) that draws it.
+EXAMPLES: dict[str, str] = {
+    "compare-designs.png": "compare_designs.py",
+    "tensions-along-motion.png": "minimal_tensions_motion.py",
 }
 #: picture -> (problem file, file of the result folder) of the optimisation runs.
 RUNS: dict[str, tuple[str, str]] = {
@@ -50,6 +56,12 @@ def main() -> int:
     IMG.mkdir(parents=True, exist_ok=True)
     for name, args in COMMANDS.items():
         exoopt([s.replace("{out}", str(IMG / name)) for s in args])
+    for name, script in EXAMPLES.items():
+        with tempfile.TemporaryDirectory() as tmp:
+            print(f"python examples/{script}", flush=True)
+            env = {**os.environ, "EXOOPT_EXAMPLE_OUT": tmp}
+            subprocess.run([sys.executable, str(ROOT / "examples" / script)], check=True, cwd=ROOT, env=env)
+            shutil.copyfile(Path(tmp) / name, IMG / name)
     if not a.quick:
         for name, (problem, picture) in RUNS.items():
             with tempfile.TemporaryDirectory() as tmp:
