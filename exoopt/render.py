@@ -305,14 +305,6 @@ def cable_figure(layout: CableLayout, phi: float, theta: float, sigma: float, ti
     _line(ax, (0, 0, 0), arm, gid="humerus", color="black", lw=5, solid_capstyle="round", label="humerus (z′)")
     ax.scatter([0], [0], [0], color="black", s=30, depthshade=False)
     ax.text(0, 0, 0, "  shoulder centre", fontsize=8)
-    for vec, name, col in (
-        ((1, 0, 0), "anterior +x", "#2ca02c"),
-        ((0, 1, 0), "superior +y", "#1f77b4"),
-        ((0, 0, 1), "lateral +z", "#d62728"),
-    ):
-        v = 0.35 * size * np.asarray(vec, float)
-        _line(ax, (0, 0, 0), v, color=col, lw=1.0)
-        ax.text(*(1.1 * v), name, color=col, fontsize=8)
     state = f"force-closed, SCI {sc.sci:.3f}" if sc.force_closed else "NOT force-closed at this pose"
     pose = f"pose φ {math.degrees(phi):g}°, θ {math.degrees(theta):g}°, σ {math.degrees(sigma):g}°"
     ax.set_title(f"{title}\n{pose}: {state}", fontsize=9)
