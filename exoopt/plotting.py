@@ -422,11 +422,14 @@ def cable_workspace_figure(
             ax.add_collection(
                 PatchCollection(fails, facecolors="white", edgecolors="#b2182b", hatch="xxxx", linewidths=0.0, zorder=2)
             )
-        if stiff is not None:
-            st = [w for w, f in zip(wedges, np.asarray(stiff)[disc] & ws[disc], strict=True) if f]
+        if stiff is not None:  # force-closed but not stiff enough under the load: dotted
+            soft = sel_ok & ~np.asarray(stiff)[disc]
+            st = [w for w, f in zip(wedges, soft, strict=True) if f]
             shown_stiff |= bool(st)
             if st:
-                ax.add_collection(PatchCollection(st, facecolors="none", edgecolors="black", linewidths=0.6, zorder=2.5))
+                ax.add_collection(
+                    PatchCollection(st, facecolors="none", edgecolors="white", hatch="...", linewidths=0.0, zorder=2.5)
+                )
         ax.plot(tb * np.cos(phi_b), tb * np.sin(phi_b), color="black", lw=1.2, zorder=3)
         ax.set_aspect("equal")
         lim = 182
@@ -475,9 +478,10 @@ def cable_workspace_figure(
     if shown_stiff:
         handles.append(
             Patch(
-                facecolor="none",
-                edgecolor="black",
-                label=f"stiffness-feasible: λ_min ≥ {result.min_stiffness:g} N·m/rad under the load",
+                facecolor="0.5",
+                edgecolor="white",
+                hatch="...",
+                label=f"force-closed, but the load not held with λ_min ≥ {result.min_stiffness:g} N·m/rad",
             )
         )
     prof.legend(handles=handles, fontsize=7, loc="center", bbox_to_anchor=(0.5, 0.62), frameon=True, framealpha=0.9)
