@@ -216,3 +216,53 @@ def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None,
     with atomic_write(path, "wb") as fh:
         fig.savefig(fh, format="png")
     plt.close(fig)
+
+
+def plot_cable_poses(poses_deg, force_closure, sci, path: str | os.PathLike[str], title: str = "") -> None:
+    """The given poses of ``exoopt cable --poses``: force closure and SCI at each.
+
+    Left: ``(theta cos phi, theta sin phi)`` (degrees) of every pose; right: sigma against
+    theta. Force-closed poses are coloured by SCI on a fixed 0-1 scale, the others drawn as
+    grey crosses.
+
+    Parameters
+    ----------
+    poses_deg : ndarray, shape (n, 3)
+        ``phi, theta, sigma`` in degrees.
+    force_closure : ndarray of bool, shape (n,)
+    sci : ndarray, shape (n,)
+    path : path-like
+        The PNG written (atomically).
+    title : str
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    P = np.asarray(poses_deg, float)
+    fc = np.asarray(force_closure, bool)
+    s = np.asarray(sci, float)
+    ph, th, sg = np.radians(P[:, 0]), P[:, 1], P[:, 2]
+    x, y = th * np.cos(ph), th * np.sin(ph)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 5), dpi=100)
+    sc = None
+    for ax, (u, v) in ((ax1, (x, y)), (ax2, (th, sg))):
+        if np.any(~fc):
+            ax.scatter(u[~fc], v[~fc], marker="x", s=24, c="0.45", label="not force-closed")
+        if np.any(fc):
+            sc = ax.scatter(u[fc], v[fc], s=22, c=s[fc], cmap="viridis", vmin=0.0, vmax=1.0, label="force-closed")
+        if np.any(~fc):
+            ax.legend(loc="lower left", fontsize=8, frameon=False)
+    ax1.set_aspect("equal")
+    ax1.set_xlabel("θ cos φ (°)")
+    ax1.set_ylabel("θ sin φ (°)")
+    ax2.set_xlabel("tilt θ (°)")
+    ax2.set_ylabel("torsion σ (°)")
+    if sc is not None:
+        fig.colorbar(sc, ax=ax2, label="SCI")
+    fig.suptitle(f"{title}\nforce closure at {int(fc.sum())} of {len(fc)} poses", fontsize=10)
+    fig.tight_layout()
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png")
+    plt.close(fig)

@@ -38,7 +38,7 @@ from typing import Any, Protocol
 
 from exoopt import __version__
 from exoopt.cli import cable, grid, optimize, rom, samples, tensions
-from exoopt.cli.options import Parser
+from exoopt.cli.options import Parser, drop_warnings, flush_warnings
 from exoopt.cli.problem import apply_problem
 from exoopt.csvfiles import InputError
 
@@ -72,6 +72,25 @@ def build_parser() -> argparse.ArgumentParser:
     return _build()[0]
 
 
+def given_on_command_line(subparser: argparse.ArgumentParser, args: Sequence[str]) -> set[str]:
+    """Destinations of the options present in ``args`` (a command's arguments, already parsed once).
+
+    Parses ``args`` again with every default suppressed, so only what was typed remains.
+    """
+    saved = [(act, act.default) for act in subparser._actions]
+    saved_defaults = dict(subparser._defaults)
+    try:
+        for act, _ in saved:
+            act.default = argparse.SUPPRESS
+        subparser._defaults.clear()
+        ns = subparser.parse_args(list(args))
+    finally:
+        for act, default in saved:
+            act.default = default
+        subparser._defaults.update(saved_defaults)
+    return set(vars(ns))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``exoopt``; returns the exit status (2 on bad input, 1 on a closed stdout).
 
@@ -85,17 +104,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser, subparsers = _build()
     runs = {c.NAME: c.run for c in COMMANDS}
     args_list = list(sys.argv[1:] if argv is None else argv)
+    drop_warnings()
     try:
         if not args_list:
             args_list = [DEFAULT_COMMAND]
         a = parser.parse_args(args_list)
+        cmdline = given_on_command_line(subparsers[a.command], args_list[1:]) if a.command in subparsers else set()
+        from_file: set[str] = set()
         if getattr(a, "problem", None):
-            a = apply_problem(parser, subparsers[a.command], args_list, a.problem)
+            known = {d for sp in subparsers.values() if isinstance(sp, Parser) for d in sp.option_defaults}
+            a, from_file = apply_problem(parser, subparsers[a.command], args_list, a.problem, known)
+        a._cmdline = cmdline
+        a._given = cmdline | from_file
         if a.command in runs:
-            return runs[a.command](a)
+            status = runs[a.command](a)
+            flush_warnings()
+            return status
         parser.print_help()
         return 2
     except InputError as exc:
+        drop_warnings()
         print(f"exoopt: error: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:

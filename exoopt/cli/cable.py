@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from exoopt.cli.options import (
+    add_arm_options,
     add_json_option,
     add_layout_options,
     add_poses_options,
@@ -18,10 +19,12 @@ from exoopt.cli.options import (
     arm_from_args,
     check_output_path,
     check_png_path,
+    ignored_options,
     layout_from_args,
     parse_floats,
     parse_int,
     poses_from_file,
+    published_text,
     tension_bounds_from_args,
 )
 from exoopt.csvfiles import InputError, read_table, write_csv
@@ -41,12 +44,16 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_problem_option(p)
     p.add_argument("--n", default="25", help="partition resolution (4 n^3 elements)")
     p.add_argument("--theta-max", default="140", help="workspace limit on tilt theta (deg)")
-    p.add_argument("--profile", help="CSV phi,theta_max (deg): irregular workspace boundary")
-    p.add_argument("--plot", help="draw the cylindrical workspace plot to this PNG")
-    p.add_argument("--arm-mass", help="also report the wrench-feasible workspace under the arm's weight (kg)")
-    p.add_argument("--arm-com", default="150", help="with --arm-mass: centre of mass along the humerus (mm)")
-    p.add_argument("--tmin", default="0", help="with --arm-mass: lower tension bound (N)")
-    p.add_argument("--tmax", default="1000", help="with --arm-mass: upper tension bound (N)")
+    p.add_argument(
+        "--profile", help="CSV phi,theta_max (deg): irregular workspace boundary (default: none, --theta-max)"
+    )
+    p.add_argument(
+        "--plot",
+        help="draw the cylindrical workspace plot (with --poses: the given poses) to this PNG (default: no plot)",
+    )
+    add_arm_options(p, "also report the wrench-feasible workspace under the arm's weight (kg) (default: none, no load)")
+    p.add_argument("--tmin", default="0", help="with --arm-mass or --tension-stiffness: lower tension bound (N)")
+    p.add_argument("--tmax", default="1000", help="with --arm-mass or --tension-stiffness: upper tension bound (N)")
     p.add_argument(
         "--tension-stiffness",
         action="store_true",
@@ -61,6 +68,12 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.cable.kernels import fc_sci_batch
     from exoopt.cable.workspace import WorkspaceLimits, evaluate_workspace
 
+    if a.arm_mass is None:
+        ignored_options(a, ["arm_com"], "without --arm-mass")
+        if not a.tension_stiffness:
+            ignored_options(a, ["tmin", "tmax"], "without --arm-mass or --tension-stiffness")
+    if not a.tension_stiffness:
+        ignored_options(a, ["k_prime"], "without --tension-stiffness")
     layout = layout_from_args(a)
     n = parse_int(a.n, "--n", 1)
     if n > 80:
@@ -119,10 +132,15 @@ def run(a: argparse.Namespace) -> int:
         ]
         write_csv(a.per_pose, ["phi", "theta", "sigma", "force_closure", "sci"], rows)
     if a.plot is not None:
-        from exoopt.plotting import plot_cable_workspace
+        if poses is not None:
+            from exoopt.plotting import plot_cable_poses
 
-        plot_cable_workspace(res, a.plot, title=f"{layout.name} layout")
-    out = {
+            plot_cable_poses(table, fc, sci, a.plot, title=f"{layout.name} layout, {len(fc)} poses of {a.poses}")
+        else:
+            from exoopt.plotting import plot_cable_workspace
+
+            plot_cable_workspace(res, a.plot, title=f"{layout.name} layout")
+    out: dict[str, Any] = {
         "wmi": res.wmi,
         "gsci": res.gsci,
         "n": n,
@@ -133,11 +151,19 @@ def run(a: argparse.Namespace) -> int:
     }
     if res.wfi is not None:
         out["wfi"] = res.wfi
+    computed: dict[str, float] = {k: float(out[k]) for k in ("wmi", "gsci", "wfi") if k in out}
+    pub = published_text(a, computed)
     if a.json:
+        if pub is not None:
+            out["published"] = getattr(a, "_published", {})
         print(dumps_json(out))
     else:
+        wfi = f", WFI {res.wfi:.3f} (wrench-feasible under the arm)" if res.wfi is not None else ""
+        where = f"the {out['n_poses']} given" if poses is not None else f"{out['n_poses']} workspace"
         print(
-            f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f} ({layout.name}, {layout.m} cables, n = {n}); "
-            f"force closure at {out['n_force_closure']} of {out['n_poses']} poses"
+            f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f}{wfi} ({layout.name}, {layout.m} cables, n = {n}); "
+            f"force closure at {out['n_force_closure']} of {where} poses"
         )
+        if pub is not None:
+            print(pub)
     return 0

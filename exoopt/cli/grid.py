@@ -22,6 +22,7 @@ from exoopt.cli.options import (
     note,
     parse_floats,
     parse_int,
+    published_text,
     task_from_args,
 )
 from exoopt.csvfiles import InputError, write_csv
@@ -40,7 +41,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "problem_file",
         nargs="?",
         metavar="PROBLEM.toml",
-        help="search this problem's [bounds] exhaustively (its model and objective) instead of Table 2's",
+        help="search this problem's [bounds] exhaustively (its model and objective) instead of Table 2's "
+        "(default: none, Table 2's grid)",
     )
     p.add_argument(
         "--step",
@@ -52,7 +54,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_task_options(p)
     add_collision_options(p)
     p.add_argument("--top", default="10", help="how many of the best designs to report")
-    p.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent")
+    p.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent (default: not written)")
     add_json_option(p)
     add_problem_option(p)
     return p
@@ -108,12 +110,18 @@ def run(a: argparse.Namespace) -> int:
         "best": best,
         "collision": collision.to_dict(),
     }
+    pub = published_text(a, {"rom_percent": float(rom[order[0]])} if len(order) else {})
     if a.json:
+        if pub is not None:
+            out["published"] = getattr(a, "_published", {})
         print(dumps_json(out))
     else:
         print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:")
+        print("  " + ",".join(PARAMETER_NAMES) + " (deg)  rom_percent")
         for i in order:
             print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
+        if pub is not None:
+            print(pub + " (the grid's best design beside the paper's)")
     return 0
 
 
@@ -169,6 +177,7 @@ def run_problem(a: argparse.Namespace) -> int:
         print(dumps_json(out))
     else:
         print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:")
+        print("  " + ",".join(problem.free) + f"  {out['objective']}")
         for b in best:
             d = ",".join(f"{b['design'][n]:g}" for n in problem.free)
             print(f"  {d}  {out['objective']}: {b['objective']:.6g}")

@@ -32,15 +32,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--seed", help="seed of the search (overrides [optimizer] seed; default: the file's, else 0)")
     p.add_argument("--out", default="exoopt-result", help="folder for result.json, history.csv and the pictures")
     p.add_argument("--json", action="store_true", help="print result.json on stdout and nothing else")
-    p.add_argument("--method", help="ga, multistart, complex, grid or nsga2 (overrides [optimizer] method)")
-    p.add_argument("--population", help="GA/NSGA-II population (overrides [optimizer])")
-    p.add_argument("--generations", help="GA/NSGA-II generations (overrides [optimizer])")
-    p.add_argument("--starts", help="multistart starts / complex restarts (overrides [optimizer])")
+    p.add_argument("--method", help="ga, multistart, complex, grid or nsga2 (default: the file's [optimizer] method)")
+    p.add_argument("--population", help="GA/NSGA-II population (default: the file's [optimizer] population)")
+    p.add_argument("--generations", help="GA/NSGA-II generations (default: the file's [optimizer] generations)")
+    p.add_argument("--starts", help="multistart starts / complex restarts (default: the file's [optimizer] starts)")
     p.add_argument(
         "--refine",
         action=argparse.BooleanOptionalAction,
         default=None,
-        help="IPOPT refinement on or off (overrides [optimizer] refine)",
+        help="IPOPT refinement on or off (default: the file's [optimizer] refine)",
     )
     p.add_argument("--no-plots", action="store_true", help="write result.json and history.csv only")
     return p

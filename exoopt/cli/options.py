@@ -38,7 +38,8 @@ class Parser(argparse.ArgumentParser):
 
     An option's help text gets ``(default: …)`` appended when the option has a default other
     than ``None``, ``False`` or ``SUPPRESS`` and its text does not already mention ``%(default)s``;
-    an option without a default says in its help what its absence means.
+    a flag gets ``(default: off)``; an option without a default says in its help what its
+    absence means (``default: …``), else ``(default: none)`` is appended.
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -53,6 +54,9 @@ class Parser(argparse.ArgumentParser):
         shown = default is not None and default is not False and default is not argparse.SUPPRESS
         if shown and help_ is not None and "%(default)" not in help_:
             kwargs["help"] = f"{help_} (default: %(default)s)"
+        elif help_ is not None and help_ is not argparse.SUPPRESS and "default" not in help_:
+            flag = kwargs.get("action") in ("store_true", "store_false", argparse.BooleanOptionalAction)
+            kwargs["help"] = f"{help_} (default: {'off' if flag else 'none'})"
         action = super().add_argument(*args, **kwargs)
         if action.default is not argparse.SUPPRESS:
             self._option_defaults[action.dest] = action.default
@@ -143,12 +147,119 @@ def check_png_path(path: str | None, option: str) -> None:
 
 def note(message: str) -> None:
     """Print ``exoopt: message`` on stderr (progress and notices; stdout carries the result)."""
+    flush_warnings()
     print(f"exoopt: {message}", file=sys.stderr, flush=True)
+
+
+_PENDING: list[str] = []
+
+
+def warn(message: str) -> None:
+    """Queue ``exoopt: warning: message`` for stderr (the command goes on).
+
+    Warnings are printed once the command's input has passed every check (before the first
+    progress line, or at the end): input that is refused gets its one error line only.
+    """
+    if message not in _PENDING:
+        _PENDING.append(message)
+
+
+def flush_warnings() -> None:
+    """Print the queued warnings on stderr."""
+    while _PENDING:
+        print(f"exoopt: warning: {_PENDING.pop(0)}", file=sys.stderr, flush=True)
+
+
+def drop_warnings() -> None:
+    """Forget the queued warnings (the input was refused)."""
+    _PENDING.clear()
 
 
 def progress(done: int, total: int) -> None:
     """Report ``done`` of ``total`` designs evaluated on stderr."""
     note(f"evaluated {done}/{total} designs")
+
+
+# ---------------------------------------------------------------- options given, options ignored
+
+
+def given(a: argparse.Namespace, dest: str) -> bool:
+    """Whether the option ``dest`` was given, on the command line or by the ``--problem`` file.
+
+    :func:`exoopt.cli.main` records both (``a._cmdline``, ``a._given``); a namespace built
+    another way counts every option whose value is not ``None`` as given.
+    """
+    g = getattr(a, "_given", None)
+    if g is None:
+        return getattr(a, dest, None) is not None
+    return dest in g
+
+
+def _flag(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def ignored_options(a: argparse.Namespace, dests: Sequence[str], reason: str, warn_only: bool = False) -> None:
+    """Refuse options that would be ignored, or name them in a warning.
+
+    An option of ``dests`` that was given on the command line is an error (the user typed
+    something that would have no effect), unless ``warn_only``; one that comes only from the
+    ``--problem`` file is named in a warning, since combining a file with a command-line
+    option is legitimate.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options.
+    dests : sequence of str
+        Destinations of the options ignored in this combination.
+    reason : str
+        Why they are ignored, e.g. ``"with --samples"``; ends the message.
+    warn_only : bool
+        Warn even for command-line options.
+
+    Raises
+    ------
+    InputError
+        ``--x is ignored with ...`` for the first offending command-line option.
+    """
+    cmdline = getattr(a, "_cmdline", None)
+    for d in dests:
+        if not given(a, d):
+            continue
+        on_cmdline = cmdline is None or d in cmdline
+        if on_cmdline and not warn_only:
+            raise InputError(f"{_flag(d)} is ignored {reason}; leave it out")
+        where = "" if on_cmdline else " (from the problem file)"
+        warn(f"{_flag(d)}{where} is ignored {reason}")
+
+
+def published(a: argparse.Namespace) -> dict[str, float]:
+    """The ``[published]`` table of the ``--problem`` file (empty without one)."""
+    return dict(getattr(a, "_published", None) or {})
+
+
+def published_text(a: argparse.Namespace, computed: dict[str, float]) -> str | None:
+    """One line setting the problem file's published figures beside the computed ones, or None.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options (``a._published`` from :func:`exoopt.cli.problem.apply_problem`).
+    computed : dict of str to float
+        The command's figures under the names a ``[published]`` table uses
+        (``rom_percent``, ``wmi``, ``gsci``, ...).
+    """
+    pub = published(a)
+    if not pub:
+        return None
+    parts = []
+    for k, v in pub.items():
+        here = f" (computed here {computed[k]:.4g})" if k in computed else ""
+        parts.append(f"{k} {v:g}{here}" if isinstance(v, int | float) else f"{k} {v}")
+    if not any(k in computed for k in pub):
+        parts[-1] += " (figures of another command, not computed here)"
+    return f"published by the paper: {', '.join(parts)}; why the figures differ: docs/reproduction.md"
 
 
 # ---------------------------------------------------------------- 3R exoskeleton
@@ -181,13 +292,22 @@ def clearance_from_args(a: argparse.Namespace) -> float:
 
 
 def eps_from_args(a: argparse.Namespace) -> float:
-    """The singularity threshold, a finite number >= 0, from ``--eps``."""
+    """The singularity threshold, a finite number in [0, 1], from ``--eps``.
+
+    Above 1 is refused: sigma_min of the unit columns of J never exceeds 1, so no sample
+    would count as reached.
+    """
     try:
         v = float(a.eps)
     except ValueError:
         raise InputError(f"eps {a.eps!r} is not a number") from None
     if not math.isfinite(v) or v < 0.0:
         raise InputError(f"eps {a.eps!r} must be a finite number >= 0")
+    if v > 1.0:
+        raise InputError(
+            f"--eps {v:g} is above 1: sigma_min of J's unit columns never exceeds 1, so no sample would be reached"
+            " (eps is unitless, not degrees)"
+        )
     return v
 
 
@@ -205,23 +325,37 @@ def add_task_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--task",
         default="full",
-        help="full, A (elbow azimuth 0-70 deg), B (70-180 deg) or custom with --azimuth/--elevation",
+        help="full, A (elbow azimuth 0-70 deg), B (70-180 deg) or custom (with --azimuth/--elevation)",
     )
     p.add_argument(
         "--azimuth",
         help="custom task: elbow azimuth range LO,HI (deg, from lateral towards anterior; default -180,180)",
     )
     p.add_argument("--elevation", help="custom task: elbow elevation range LO,HI (deg; default -90,90)")
-    p.add_argument("--task-file", help="custom task: CSV w,x,y,z of recorded orientations")
+    p.add_argument("--task-file", help="custom task: CSV w,x,y,z of recorded orientations (default: none, --task)")
     p.add_argument(
         "--task-radius", default="10", help="with --task-file: radius around each recorded orientation (deg)"
     )
 
 
 def task_from_args(a: argparse.Namespace) -> DirectionRegion | RecordedRegion:
-    """The task region: a ``--task-file`` region, a custom ``--azimuth/--elevation`` box or a named ``--task``."""
+    """The task region: a ``--task-file`` region, a custom ``--azimuth/--elevation`` box or a named ``--task``.
+
+    Options the chosen region ignores are refused (see :func:`ignored_options`): ``--task``
+    and ``--azimuth/--elevation`` with ``--task-file``, ``--task`` other than ``custom`` with
+    ``--azimuth/--elevation``, ``--task-radius`` without ``--task-file``.
+    """
     from exoopt.tasks import TASKS, DirectionRegion, RecordedRegion
 
+    if a.task_file is not None:
+        ignored_options(
+            a, ["task", "azimuth", "elevation"], "with --task-file (the recorded orientations are the task)"
+        )
+    elif a.azimuth is not None or a.elevation is not None:
+        if a.task != "custom":
+            ignored_options(a, ["task"], "with --azimuth/--elevation (they define a custom task)")
+    if a.task_file is None:
+        ignored_options(a, ["task_radius"], "without --task-file")
     if a.task_file is not None:
         radius = parse_floats(a.task_radius, 1, "--task-radius")[0]
         if not 0.0 < radius <= 180.0:
@@ -262,7 +396,13 @@ def _vec(v: Sequence[float]) -> str:
 
 
 def collision_from_args(a: argparse.Namespace) -> CollisionModel:
-    """The :class:`CollisionModel`: the fitted defaults, with the options given replacing them."""
+    """The :class:`CollisionModel`: the fitted defaults, with the options given replacing them.
+
+    Collision parameters given with ``--no-collision`` are named in a warning (they are kept
+    in the model but not checked).
+    """
+    if a.no_collision:
+        ignored_options(a, ["arm_radius", "torso_a", "torso_b", "torso_radius"], "with --no-collision", warn_only=True)
     base = CollisionModel()
     kw: dict[str, Any] = {}
     if a.arm_radius is not None:
@@ -287,17 +427,25 @@ def collision_from_args(a: argparse.Namespace) -> CollisionModel:
 
 def add_sample_options(p: argparse.ArgumentParser) -> None:
     """``--samples``, ``--sampler``, ``--n-samples`` and ``--seed``: the rotation set evaluated."""
-    p.add_argument("--samples", help="CSV w,x,y,z of R_H in the torso frame, replacing the built-in set")
+    p.add_argument(
+        "--samples",
+        help="CSV w,x,y,z of R_H in the torso frame, replacing the built-in set (default: the built-in set)",
+    )
     p.add_argument("--sampler", default="repulsion", help="built-in set: repulsion, super-fibonacci or random")
     p.add_argument("--n-samples", default="30000", help="size of the built-in set")
     p.add_argument("--seed", default="0", help="seed of the built-in set")
 
 
 def quaternions_from_args(a: argparse.Namespace) -> np.ndarray:
-    """The quaternions ``(n, 4)`` of ``--samples``, or of the built-in set ``--sampler/--n-samples/--seed``."""
+    """The quaternions ``(n, 4)`` of ``--samples``, or of the built-in set ``--sampler/--n-samples/--seed``.
+
+    ``--sampler``, ``--n-samples`` or ``--seed`` given with ``--samples`` is refused (they build
+    the set that ``--samples`` replaces).
+    """
     from exoopt.sampling.so3 import METHODS, rotation_set
 
     if a.samples is not None:
+        ignored_options(a, ["sampler", "n_samples", "seed"], "with --samples (they build the built-in set it replaces)")
         return read_quaternions(a.samples)
     if a.sampler not in METHODS:
         raise InputError(f"sampler {a.sampler!r} must be one of {', '.join(METHODS)}")
@@ -311,19 +459,31 @@ def add_human_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--no-human-torso", action="store_true", help="switch the humerus-torso check of the human model off"
     )
-    lim = ShoulderLimits()
-    values = (lim.phi_Am_deg, lim.phi_AM_deg, lim.phi_Fm_deg, lim.phi_FM_deg, lim.phi_Rm_deg, lim.phi_RM_deg)
     p.add_argument(
         "--limits",
-        help=f"eq. (1) constants phi_Am,phi_AM,phi_Fm,phi_FM,phi_Rm,phi_RM (deg; default: Table 1, {_vec(values)})",
+        help=f"eq. (1) constants phi_Am,phi_AM,phi_Fm,phi_FM,phi_Rm,phi_RM (deg; default: Table 1, {_vec(_table1())})",
     )
 
 
+def _table1() -> tuple[float, ...]:
+    lim = ShoulderLimits()
+    return (lim.phi_Am_deg, lim.phi_AM_deg, lim.phi_Fm_deg, lim.phi_FM_deg, lim.phi_Rm_deg, lim.phi_RM_deg)
+
+
 def limits_from_args(a: argparse.Namespace) -> ShoulderLimits:
-    """The :class:`ShoulderLimits` of ``--limits``, or the defaults."""
+    """The :class:`ShoulderLimits` of ``--limits``, or the defaults.
+
+    Six values all within +-pi are refused as radians (no human joint range is that narrow
+    in degrees).
+    """
     if a.limits is None:
         return ShoulderLimits()
     v = parse_floats(a.limits, 6, "--limits")
+    if all(abs(x) <= math.pi for x in v):
+        raise InputError(
+            f"--limits {a.limits!r}: all six values lie within +-pi, so they look like radians; give degrees "
+            f"(Table 1: {_vec(_table1())})"
+        )
     try:
         return ShoulderLimits(*v)
     except ValueError as exc:
@@ -343,11 +503,21 @@ def add_layout_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--twist", help="N-N layouts: platform ring twist (deg; default 180/N)")
 
 
+#: The ring dimensions, in the order the layout options list them.
+RING_OPTIONS = ("r1", "r2", "d1", "d2")
+
+
 def layout_from_args(a: argparse.Namespace) -> CableLayout:
-    """The :class:`CableLayout` of ``--layout`` (a JSON file, ``3-3`` or ``N-N``) and the ring dimensions."""
+    """The :class:`CableLayout` of ``--layout`` (a JSON file, ``3-3`` or ``N-N``) and the ring dimensions.
+
+    Ring dimensions or ``--twist`` with a JSON layout, and ``--twist`` on a 3-3 layout, are
+    refused (see :func:`ignored_options`); a built-in layout with some of ``--r1 --r2 --d1
+    --d2`` not given names the defaults it used in a warning.
+    """
     from exoopt.cable.layout import CableLayout, build_layout, layout_n_n
 
     if a.layout.lower().endswith(".json"):
+        ignored_options(a, [*RING_OPTIONS, "twist"], "with a JSON layout (the file gives every point)")
         try:
             with open(a.layout, encoding="utf-8") as fh:
                 spec = json.load(fh)
@@ -357,7 +527,11 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
             return CableLayout(np.array(spec["base"], float), np.array(spec["platform"], float), spec["cables"])
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"layout file {a.layout!r}: {exc}") from None
-    dims = {k: parse_floats(getattr(a, k), 1, f"--{k}")[0] for k in ("r1", "r2", "d1", "d2")}
+    dims = {k: parse_floats(getattr(a, k), 1, f"--{k}")[0] for k in RING_OPTIONS}
+    missing = [k for k in RING_OPTIONS if not given(a, k)]
+    if missing:
+        used = " ".join(f"--{k} {dims[k]:g}" for k in missing)
+        warn(f"ring dimensions not given, using the defaults {used} mm")
     for k in ("r1", "r2"):
         if dims[k] <= 0:
             raise InputError(f"radius --{k}={dims[k]:g} mm must be positive")
@@ -371,6 +545,8 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
             )
         twist = parse_floats(a.twist, 1, "--twist")[0] if a.twist is not None else None
         return layout_n_n(n, dims["r1"], dims["r2"], dims["d1"], dims["d2"], twist)
+    if name == "3-3":
+        ignored_options(a, ["twist"], "by the 3-3 layout (its platform points are fixed; --twist is for N-N)")
     try:
         return build_layout(name, dims["r1"], dims["r2"], dims["d1"], dims["d2"])
     except ValueError as exc:
@@ -379,13 +555,31 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
 
 def add_poses_options(p: argparse.ArgumentParser) -> None:
     """``--poses`` and ``--per-pose``: poses read and the per-pose table written."""
-    p.add_argument("--poses", help="CSV phi,theta,sigma (deg, tilt-and-torsion)")
-    p.add_argument("--per-pose", help="write one CSV row per pose here")
+    p.add_argument("--poses", help="CSV phi,theta,sigma (deg, tilt-and-torsion) (default: none)")
+    p.add_argument("--per-pose", help="write one CSV row per pose here (default: not written)")
 
 
 def poses_from_file(path: str) -> np.ndarray:
-    """Poses ``(n, 3)`` in radians from a CSV ``phi,theta,sigma`` in degrees."""
-    return np.radians(read_table(path, ("phi", "theta", "sigma"), "poses"))
+    """Poses ``(n, 3)`` in radians from a CSV ``phi,theta,sigma`` in degrees.
+
+    Raises
+    ------
+    InputError
+        A tilt theta outside [0, 180] or a torsion sigma outside [-180, 180] degrees (the row
+        is named); a file whose values all lie within +-pi is named in a warning as likely
+        radians.
+    """
+    deg = read_table(path, ("phi", "theta", "sigma"), "poses")
+    for col, name, lo, hi in ((1, "theta", 0.0, 180.0), (2, "sigma", -180.0, 180.0)):
+        bad = np.flatnonzero((deg[:, col] < lo) | (deg[:, col] > hi))
+        if bad.size:
+            i = int(bad[0])
+            raise InputError(
+                f"poses file {path!r} line {i + 2}: {name} {deg[i, col]:g} deg is outside [{lo:g}, {hi:g}] degrees"
+            )
+    if deg.size and np.all(np.abs(deg) <= math.pi) and np.any(deg != 0):
+        warn(f"poses file {path!r}: every angle lies within +-pi: the file looks like radians, poses are degrees")
+    return np.radians(deg)
 
 
 def tension_bounds_from_args(a: argparse.Namespace) -> tuple[float, float]:
@@ -397,14 +591,27 @@ def tension_bounds_from_args(a: argparse.Namespace) -> tuple[float, float]:
     return lo, hi
 
 
+def add_arm_options(p: argparse.ArgumentParser, mass_help: str) -> None:
+    """``--arm-mass`` and ``--arm-com``, declared alike on ``exoopt cable`` and ``exoopt tensions``."""
+    p.add_argument("--arm-mass", help=mass_help)
+    p.add_argument(
+        "--arm-com", default="150", help="with --arm-mass: centre of mass along the humerus from the shoulder (mm)"
+    )
+
+
 def arm_from_args(a: argparse.Namespace) -> tuple[float, float]:
-    """``(mass_kg, com_mm)`` from ``--arm-mass`` and ``--arm-com``, both non-negative."""
+    """``(mass_kg, com_mm)`` from ``--arm-mass`` and ``--arm-com``, both non-negative.
+
+    A centre of mass between 0 and 1 mm is refused as a likely unit mistake (metres).
+    """
     mass = parse_floats(a.arm_mass, 1, "--arm-mass")[0]
     com = parse_floats(a.arm_com, 1, "--arm-com")[0]
     if mass < 0:
         raise InputError(f"--arm-mass {mass:g} kg must not be negative")
     if com < 0:
         raise InputError(f"--arm-com {com:g} mm must not be negative")
+    if 0 < com < 1:
+        raise InputError(f"--arm-com {com:g} mm is below 1 mm: it looks like metres; give millimetres ({com * 1000:g})")
     return mass, com
 
 

@@ -47,7 +47,9 @@ def read_problem(path: str) -> dict[str, Any]:
         raise InputError(f"problem file {path!r} is not valid TOML: {exc}") from None
 
 
-def option_defaults(spec: dict[str, Any], known: set[str], path: str, command: str) -> dict[str, object]:
+def option_defaults(
+    spec: dict[str, Any], known: set[str], path: str, command: str, elsewhere: set[str] | None = None
+) -> dict[str, object]:
     """Map a problem file's keys to option defaults ``{dest: value}``.
 
     Parameters
@@ -58,6 +60,11 @@ def option_defaults(spec: dict[str, Any], known: set[str], path: str, command: s
         Destinations of the command's options.
     path, command : str
         For the error message.
+    elsewhere : set of str, optional
+        Destinations of every command's options: a key that is an option of another
+        command (``n`` of ``exoopt cable`` read by ``exoopt tensions``) is skipped, so one
+        problem file serves every command that evaluates its mechanism.
+        For the error message.
 
     Returns
     -------
@@ -67,7 +74,8 @@ def option_defaults(spec: dict[str, Any], known: set[str], path: str, command: s
     Raises
     ------
     InputError
-        A key that is neither an option of ``command``, free text, nor an optimisation key.
+        A key that is neither an option of ``command`` (or, with ``elsewhere``, of another
+        command), free text, nor an optimisation key.
     """
     defaults: dict[str, object] = {}
     for key, value in spec.items():
@@ -79,7 +87,7 @@ def option_defaults(spec: dict[str, Any], known: set[str], path: str, command: s
                 defaults[dest] = ",".join(str(v) for v in value)
             else:
                 defaults[dest] = str(value)
-        elif key in TEXT_KEYS or key in OPTIMISATION_KEYS:
+        elif key in TEXT_KEYS or key in OPTIMISATION_KEYS or (elsewhere is not None and dest in elsewhere):
             continue
         else:
             raise InputError(f"problem file {path!r}: unknown option {key!r} for exoopt {command}")
@@ -87,8 +95,12 @@ def option_defaults(spec: dict[str, Any], known: set[str], path: str, command: s
 
 
 def apply_problem(
-    parser: argparse.ArgumentParser, subparser: argparse.ArgumentParser, args_list: Sequence[str], path: str
-) -> argparse.Namespace:
+    parser: argparse.ArgumentParser,
+    subparser: argparse.ArgumentParser,
+    args_list: Sequence[str],
+    path: str,
+    elsewhere: set[str] | None = None,
+) -> tuple[argparse.Namespace, set[str]]:
     """Re-parse ``args_list`` with the options of the problem file ``path`` as defaults.
 
     Parameters
@@ -102,11 +114,16 @@ def apply_problem(
         The command line, command first.
     path : str
         The problem file.
+    elsewhere : set of str, optional
+        Every command's option destinations (see :func:`option_defaults`).
 
     Returns
     -------
     Namespace
-        Options given on the command line win over the file.
+        Options given on the command line win over the file; ``_published`` holds the
+        file's ``[published]`` table (empty when it has none).
+    set of str
+        The destinations the file gave.
     """
     if not isinstance(subparser, Parser):
         raise TypeError(f"{subparser.prog}: a command's parser must be made by subparsers.add_parser")
@@ -122,5 +139,9 @@ def apply_problem(
         if key.replace("-", "_") in PATH_KEYS and isinstance(spec[key], str) and not os.path.isabs(spec[key]):
             spec[key] = str(folder / spec[key])
     known = set(subparser.option_defaults)
-    subparser.set_defaults(**option_defaults(spec, known, path, args_list[0]))
-    return parser.parse_args(list(args_list))
+    defaults = option_defaults(spec, known, path, args_list[0], elsewhere)
+    subparser.set_defaults(**defaults)
+    ns = parser.parse_args(list(args_list))
+    published = spec.get("published")
+    ns._published = dict(published) if isinstance(published, dict) else {}
+    return ns, set(defaults)

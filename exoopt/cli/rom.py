@@ -22,11 +22,14 @@ from exoopt.cli.options import (
     collision_from_args,
     design_from_text,
     eps_from_args,
+    ignored_options,
     limits_from_args,
     mode_from_args,
     progress,
+    published_text,
     quaternions_from_args,
     task_from_args,
+    warn,
 )
 from exoopt.csvfiles import InputError, read_table, write_csv
 from exoopt.exo.design import PARAMETER_NAMES, Design
@@ -35,6 +38,15 @@ from exoopt.human.rom import HumerusTorsoModel
 
 NAME = "rom"
 
+#: Fewer human-feasible samples than this make a ROM figure too coarse to trust: a warning names its error.
+FEW_SAMPLES = 1000
+
+
+def sampling_error_percent(rom_percent: float, n: int) -> float:
+    """Binomial standard error (percentage points) of a ROM share ``rom_percent`` measured on ``n`` samples."""
+    p = min(max(rom_percent / 100.0, 0.0), 1.0)
+    return 100.0 * float(np.sqrt(p * (1.0 - p) / max(n, 1)))
+
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt rom`` to ``subparsers`` and return its parser."""
@@ -42,14 +54,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         NAME, help="range of motion of a 3R exoskeleton design (seed 000)"
     )
     p.add_argument("--design", default=DEFAULT_DESIGN, help="a0x,a0y,a1,a2,a3 in degrees (Table 2 order)")
-    p.add_argument("--designs", help="CSV a0x,a0y,a1,a2,a3 (deg): evaluate every row")
+    p.add_argument("--designs", help="CSV a0x,a0y,a1,a2,a3 (deg): evaluate every row (default: none, --design)")
     add_model_options(p)
     add_task_options(p)
     add_sample_options(p)
     add_collision_options(p)
     add_human_options(p)
-    p.add_argument("--per-sample", help="write one CSV row per input sample here")
-    p.add_argument("--plot", help="draw the ROM map to this PNG")
+    p.add_argument("--per-sample", help="write one CSV row per input sample here (default: not written)")
+    p.add_argument("--plot", help="draw the ROM map to this PNG (default: no plot)")
     add_json_option(p)
     add_problem_option(p)
     return p
@@ -69,6 +81,7 @@ def run(a: argparse.Namespace) -> int:
     torso = HumerusTorsoModel(enabled=not a.no_human_torso)
     designs = None
     if a.designs is not None:
+        ignored_options(a, ["design"], "with --designs (every row of the file is evaluated)")
         rows = read_table(a.designs, PARAMETER_NAMES, "designs")
         designs = []
         for i, row in enumerate(rows):
@@ -85,6 +98,13 @@ def run(a: argparse.Namespace) -> int:
         model = RomModel(samples, mode, eps, clearance, collision)
     except ValueError as exc:
         raise InputError(str(exc)) from None
+    if samples.n_human < FEW_SAMPLES:
+        need = int(np.ceil(FEW_SAMPLES * samples.n_samples / max(samples.n_human, 1) / 1000.0)) * 1000
+        warn(
+            f"only {samples.n_human} human-feasible samples: the ROM's sampling error is up to "
+            f"+-{sampling_error_percent(50.0, samples.n_human):.1f} percentage points (binomial standard error); "
+            f"use at least {FEW_SAMPLES:,} (about --n-samples {need:,})"
+        )
 
     if designs is not None:
         results = []
@@ -96,12 +116,12 @@ def run(a: argparse.Namespace) -> int:
         if a.json:
             print(dumps_json([r.to_dict() for r in results]))
         else:
-            print("a0x,a0y,a1,a2,a3,rom_percent,n_reached,n_unreachable,n_collision,n_singular")
+            print("a0x,a0y,a1,a2,a3,rom_percent,n_reached,n_unreachable,n_collision,n_singular,mode,eps,task")
             for r in results:
                 d = r.design_deg
                 print(
                     ",".join(f"{d[k]:g}" for k in PARAMETER_NAMES) + f",{r.rom_percent:.2f},{r.n_reached},"
-                    f"{r.n_unreachable},{r.n_collision},{r.n_singular}"
+                    f"{r.n_unreachable},{r.n_collision},{r.n_singular},{mode},{eps:g},{task.name}"
                 )
         return 0
 
@@ -121,8 +141,12 @@ def run(a: argparse.Namespace) -> int:
             from exoopt.plotting import plot_rom_map
 
             plot_rom_map(samples, ps, res, a.plot)
+    pub = published_text(a, {"rom_percent": res.rom_percent})
     if a.json:
-        print(dumps_json(res.to_dict()))
+        d = res.to_dict()
+        if pub is not None:
+            d["published"] = getattr(a, "_published", {})
+        print(dumps_json(d))
     else:
         print(
             f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
@@ -130,4 +154,6 @@ def run(a: argparse.Namespace) -> int:
             f"singular {res.n_singular}; "
             f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}"
         )
+        if pub is not None:
+            print(pub)
     return 0

@@ -11,15 +11,18 @@ from typing import Any
 import numpy as np
 
 from exoopt.cli.options import (
+    add_arm_options,
     add_json_option,
     add_layout_options,
     add_poses_options,
     add_problem_option,
     arm_from_args,
     check_output_path,
+    ignored_options,
     layout_from_args,
     parse_floats,
     poses_from_file,
+    published_text,
     tension_bounds_from_args,
 )
 from exoopt.csvfiles import InputError, write_csv
@@ -37,9 +40,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_poses_options(p)
     add_json_option(p)
     add_problem_option(p)
-    p.add_argument("--moment", help="external moment MX,MY,MZ about the shoulder (N m, base frame)")
-    p.add_argument("--arm-mass", help="arm mass (kg); gravity along -y of the base frame")
-    p.add_argument("--arm-com", help="centre of mass distance along the humerus (mm)")
+    p.add_argument(
+        "--moment",
+        help="external moment MX,MY,MZ about the shoulder (N m, base frame) (default: none; give it or --arm-mass)",
+    )
+    add_arm_options(
+        p, "load: the arm's weight, mass (kg); gravity along -y of the base frame (default: none; give it or --moment)"
+    )
     p.add_argument("--tmin", default="0", help="lower tension bound (N)")
     p.add_argument("--tmax", default="1000", help="upper tension bound (N)")
     p.add_argument("--norm", default="1", help="1: minimise sum T (LP); 2: minimise |T|_2 (QP)")
@@ -62,10 +69,12 @@ def run(a: argparse.Namespace) -> int:
     norm = int(a.norm)
     if a.solver not in ("fast", "clarabel"):
         raise InputError(f"--solver {a.solver!r} must be fast or clarabel")
-    if a.moment is not None and (a.arm_mass is not None or a.arm_com is not None):
-        raise InputError("give either --moment or --arm-mass with --arm-com, not both")
-    if a.moment is None and (a.arm_mass is None or a.arm_com is None):
-        raise InputError("give --moment MX,MY,MZ or both --arm-mass KG and --arm-com MM")
+    if a.moment is not None and a.arm_mass is not None:
+        raise InputError("give either --moment or --arm-mass (with --arm-com), not both")
+    if a.moment is None and a.arm_mass is None:
+        raise InputError("give a load: --moment MX,MY,MZ or --arm-mass KG (with --arm-com MM, default 150)")
+    if a.moment is not None:
+        ignored_options(a, ["arm_com"], "with --moment (it is for --arm-mass)")
     check_output_path(a.per_pose, "--per-pose")
     poses = poses_from_file(a.poses)
     R = tilt_torsion_matrix(poses[:, 0], poses[:, 1], poses[:, 2])
@@ -75,13 +84,21 @@ def run(a: argparse.Namespace) -> int:
         w = arm_moment(R, *arm_from_args(a))
     A, _ = structure_matrix(R, layout)
     feas, T = minimal_tensions(A, w, t_min, t_max, norm, "auto" if a.solver == "fast" else "clarabel")
+    deg = np.degrees(poses)
     if a.per_pose is not None:
-        header = ["feasible", "total"] + [f"t{i + 1}" for i in range(layout.m)]
+        header = ["phi", "theta", "sigma", "feasible", "total"] + [f"t{i + 1}" for i in range(layout.m)]
         rows = []
-        for f, t in zip(feas, T, strict=True):
-            rows.append([int(f), f"{np.sum(t):.10g}" if f else "nan", *(f"{v:.10g}" if f else "nan" for v in t)])
+        for p, f, t in zip(deg, feas, T, strict=True):
+            rows.append(
+                [
+                    *(f"{v:.10g}" for v in p),
+                    int(f),
+                    f"{np.sum(t):.10g}" if f else "nan",
+                    *(f"{v:.10g}" if f else "nan" for v in t),
+                ]
+            )
         write_csv(a.per_pose, header, rows)
-    out = {
+    out: dict[str, Any] = {
         "n_poses": len(R),
         "n_feasible": int(np.count_nonzero(feas)),
         "norm": norm,
@@ -90,10 +107,29 @@ def run(a: argparse.Namespace) -> int:
         "layout": layout.name,
         "cables": layout.to_json(),
     }
+    if a.per_pose is not None:
+        out["per_pose_file"] = a.per_pose
+    else:
+        out["poses"] = [
+            {
+                "phi": float(p[0]),
+                "theta": float(p[1]),
+                "sigma": float(p[2]),
+                "feasible": bool(f),
+                "total": float(np.sum(t)) if f else None,
+                "tensions": [float(v) for v in t] if f else None,
+            }
+            for p, f, t in zip(deg, feas, T, strict=True)
+        ]
+    pub = published_text(a, {})
     if a.json:
+        if pub is not None:
+            out["published"] = getattr(a, "_published", {})
         print(dumps_json(out))
     else:
         tot = np.sum(T[feas], axis=1)
         extra = f"; total tension {tot.min():.1f}-{tot.max():.1f} N" if tot.size else ""
         print(f"minimal tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}")
+        if pub is not None:
+            print(pub)
     return 0

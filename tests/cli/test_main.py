@@ -61,6 +61,16 @@ def test_help_shows_defaults(command, capsys, monkeypatch):
         assert f"(default: {value})" in entry
 
 
+@pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c.NAME)
+def test_help_every_option_names_its_default(command):
+    import argparse
+
+    for act in command_parser(command)._actions:
+        if isinstance(act, argparse._HelpAction):
+            continue
+        assert "default" in (act.help or ""), f"exoopt {command.NAME} {act.option_strings or act.dest}: {act.help!r}"
+
+
 def test_every_command_registered():
     listed = build_parser().format_help()
     for c in COMMANDS:

@@ -38,7 +38,8 @@ def test_tensions(tmp_path, poses_csv, capsys):
     )
     d = json.loads(out)
     rows = list(csv.DictReader(per.open()))
-    assert rc == 0 and d["n_poses"] == 30 and list(rows[0])[:3] == ["feasible", "total", "t1"] and len(rows[0]) == 8
+    assert rc == 0 and d["n_poses"] == 30 and list(rows[0])[:6] == ["phi", "theta", "sigma", "feasible", "total", "t1"]
+    assert len(rows[0]) == 11 and "poses" not in d and d["per_pose_file"] == str(per)
     assert sum(int(r["feasible"]) for r in rows) == d["n_feasible"]
     for r in rows:
         if int(r["feasible"]):
@@ -54,7 +55,14 @@ def test_tensions(tmp_path, poses_csv, capsys):
         ],
         capsys,
     )
-    assert json.loads(out2)["n_feasible"] == d["n_feasible"]
+    d2 = json.loads(out2)
+    assert d2["n_feasible"] == d["n_feasible"] and len(d2["poses"]) == 30
+    for r, p in zip(rows, d2["poses"], strict=True):
+        assert float(r["phi"]) == pytest.approx(p["phi"]) and float(r["sigma"]) == pytest.approx(p["sigma"])
+        assert bool(int(r["feasible"])) == p["feasible"]
+        if p["feasible"]:
+            assert sum(p["tensions"]) == pytest.approx(p["total"], rel=1e-6)
+            assert p["total"] == pytest.approx(float(r["total"]), rel=1e-4)
     rc, out3, _ = run([*args, "--moment", "0,0,0", "--tmin", "1", "--tmax", "1000", "--norm", "2", "--json"], capsys)
     assert rc == 0 and json.loads(out3)["n_poses"] == 30
 
