@@ -19,6 +19,8 @@ Adding a command
 Write ``exoopt/cli/<name>.py`` defining
 
 - ``NAME = "<name>"``;
+- optionally ``MECHANISM = "exo"`` or ``"cable"``: a ``--problem`` file describing the other
+  mechanism is refused;
 - ``add_parser(subparsers) -> ArgumentParser``: ``p = subparsers.add_parser(NAME, help=…)``,
   then the shared option groups from :mod:`exoopt.cli.options` and the command's own options
   (give every option a help text: its default is shown after it), and ``return p``;
@@ -113,7 +115,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         from_file: set[str] = set()
         if getattr(a, "problem", None):
             known = {d for sp in subparsers.values() if isinstance(sp, Parser) for d in sp.option_defaults}
-            a, from_file = apply_problem(parser, subparsers[a.command], args_list, a.problem, known)
+            mechanism = getattr(next(c for c in COMMANDS if c.NAME == a.command), "MECHANISM", None)
+            a, from_file = apply_problem(parser, subparsers[a.command], args_list, a.problem, known, mechanism)
         a._cmdline = cmdline
         a._given = cmdline | from_file
         if a.command in runs:

@@ -31,6 +31,8 @@ from exoopt.csvfiles import InputError, read_table, write_csv
 from exoopt.fileio import dumps_json
 
 NAME = "cable"
+#: The mechanism a ``--problem`` file must describe.
+MECHANISM = "cable"
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

@@ -18,6 +18,7 @@ from exoopt.cli.options import (
     clearance_from_args,
     collision_from_args,
     eps_from_args,
+    ignored_options,
     mode_from_args,
     note,
     parse_floats,
@@ -30,6 +31,23 @@ from exoopt.exo.design import PARAMETER_NAMES
 from exoopt.fileio import dumps_json
 
 NAME = "grid"
+
+#: Model options of the Table 2 grid; a problem file brings its own, so typing them with one is refused.
+MODEL_OPTIONS = (
+    "mode",
+    "eps",
+    "clearance",
+    "task",
+    "azimuth",
+    "elevation",
+    "task_file",
+    "task_radius",
+    "no_collision",
+    "arm_radius",
+    "torso_a",
+    "torso_b",
+    "torso_radius",
+)
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -66,6 +84,10 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.exo.design import design_grid
     from exoopt.sampling.so3 import rotation_set
 
+    if a.problem is not None:
+        if a.problem_file is not None and a.problem_file != a.problem:
+            raise InputError(f"give one problem file, not {a.problem_file!r} and --problem {a.problem!r}")
+        a.problem_file = a.problem
     if a.problem_file is not None:
         return run_problem(a)
     mode = mode_from_args(a)
@@ -110,7 +132,7 @@ def run(a: argparse.Namespace) -> int:
         "best": best,
         "collision": collision.to_dict(),
     }
-    pub = published_text(a, {"rom_percent": float(rom[order[0]])} if len(order) else {})
+    pub = published_text(a, {"rom_percent": float(rom[order[0]])}, "the grid's best design")
     if a.json:
         if pub is not None:
             out["published"] = getattr(a, "_published", {})
@@ -121,21 +143,33 @@ def run(a: argparse.Namespace) -> int:
         for i in order:
             print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
         if pub is not None:
-            print(pub + " (the grid's best design beside the paper's)")
+            print(pub)
     return 0
 
 
 def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
     from exoopt.optimize import Problem, ProblemError
+    from exoopt.optimize.schema import load_problem
     from exoopt.optimize.stages import grid_points, rank_order, run_sample
 
+    typed = [d for d in MODEL_OPTIONS if d in getattr(a, "_cmdline", set())]
+    ignored_options(a, typed, "with a problem file (the file's model is searched; edit the file to change it)")
     top = parse_int(a.top, "--top", 1)
     check_output_path(a.out, "--out")
     try:
-        problem = Problem.from_toml(a.problem_file)
+        spec = load_problem(a.problem_file)
+        if not spec.bounds:
+            other = "rom" if spec.mechanism == "exo" else "cable"
+            raise InputError(
+                f"problem file {a.problem_file!r} has no [bounds]: exoopt grid searches a problem's bounds "
+                f"(exoopt {other} --problem {a.problem_file} evaluates its design)"
+            )
+        problem = Problem.from_spec(spec)
     except (ProblemError, ValueError) as exc:
         raise InputError(str(exc).splitlines()[0]) from None
+    if not getattr(a, "_published", None):
+        a._published = dict(problem.spec.published)
     step = (
         parse_floats(a.step, 1, "--step")[0]
         if a.step is not None
@@ -173,7 +207,11 @@ def run_problem(a: argparse.Namespace) -> int:
         "best": best,
         "seconds": round(res.seconds, 3),
     }
+    first = best[0] if best else {}
+    pub = published_text(a, {k: v for k, v in first.items() if isinstance(v, float)}, "the grid's best design")
     if a.json:
+        if pub is not None:
+            out["published"] = a._published
         print(dumps_json(out))
     else:
         print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:")
@@ -181,4 +219,6 @@ def run_problem(a: argparse.Namespace) -> int:
         for b in best:
             d = ",".join(f"{b['design'][n]:g}" for n in problem.free)
             print(f"  {d}  {out['objective']}: {b['objective']:.6g}")
+        if pub is not None:
+            print(pub)
     return 0

@@ -239,7 +239,7 @@ def published(a: argparse.Namespace) -> dict[str, float]:
     return dict(getattr(a, "_published", None) or {})
 
 
-def published_text(a: argparse.Namespace, computed: dict[str, float]) -> str | None:
+def published_text(a: argparse.Namespace, computed: dict[str, float], label: str = "computed here") -> str | None:
     """One line setting the problem file's published figures beside the computed ones, or None.
 
     Parameters
@@ -249,13 +249,15 @@ def published_text(a: argparse.Namespace, computed: dict[str, float]) -> str | N
     computed : dict of str to float
         The command's figures under the names a ``[published]`` table uses
         (``rom_percent``, ``wmi``, ``gsci``, ...).
+    label : str
+        What the computed figures are (``"computed here"`` for the file's own design).
     """
     pub = published(a)
     if not pub:
         return None
     parts = []
     for k, v in pub.items():
-        here = f" (computed here {computed[k]:.4g})" if k in computed else ""
+        here = f" ({label} {computed[k]:.4g})" if k in computed else ""
         parts.append(f"{k} {v:g}{here}" if isinstance(v, int | float) else f"{k} {v}")
     if not any(k in computed for k in pub):
         parts[-1] += " (figures of another command, not computed here)"

@@ -100,6 +100,7 @@ def apply_problem(
     args_list: Sequence[str],
     path: str,
     elsewhere: set[str] | None = None,
+    mechanism: str | None = None,
 ) -> tuple[argparse.Namespace, set[str]]:
     """Re-parse ``args_list`` with the options of the problem file ``path`` as defaults.
 
@@ -116,6 +117,8 @@ def apply_problem(
         The problem file.
     elsewhere : set of str, optional
         Every command's option destinations (see :func:`option_defaults`).
+    mechanism : {"exo", "cable"}, optional
+        The mechanism the command evaluates: a file describing the other one is refused.
 
     Returns
     -------
@@ -131,9 +134,15 @@ def apply_problem(
     from exoopt.optimize.schema import ProblemError, validate
 
     try:
-        validate(dict(spec), Path(path))
+        checked = validate(dict(spec), Path(path))
     except ProblemError as exc:
         raise InputError(str(exc)) from None
+    if mechanism is not None and checked.mechanism != mechanism:
+        names = {"exo": ("the 3R exoskeleton", "exoopt rom"), "cable": ("the cable mechanism", "exoopt cable")}
+        raise InputError(
+            f"problem file {path!r} describes {names[checked.mechanism][0]}, but exoopt {args_list[0]} evaluates "
+            f"{names[mechanism][0]}; use {names[checked.mechanism][1]} (or exoopt grid/optimize)"
+        )
     folder = Path(path).parent
     for key in list(spec):
         if key.replace("-", "_") in PATH_KEYS and isinstance(spec[key], str) and not os.path.isabs(spec[key]):

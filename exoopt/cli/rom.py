@@ -37,6 +37,8 @@ from exoopt.fileio import dumps_json
 from exoopt.human.rom import HumerusTorsoModel
 
 NAME = "rom"
+#: The mechanism a ``--problem`` file must describe.
+MECHANISM = "exo"
 
 #: Fewer human-feasible samples than this make a ROM figure too coarse to trust: a warning names its error.
 FEW_SAMPLES = 1000

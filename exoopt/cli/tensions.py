@@ -29,6 +29,8 @@ from exoopt.csvfiles import InputError, write_csv
 from exoopt.fileio import dumps_json
 
 NAME = "tensions"
+#: The mechanism a ``--problem`` file must describe.
+MECHANISM = "cable"
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -70,7 +72,15 @@ def run(a: argparse.Namespace) -> int:
     if a.solver not in ("fast", "clarabel"):
         raise InputError(f"--solver {a.solver!r} must be fast or clarabel")
     if a.moment is not None and a.arm_mass is not None:
-        raise InputError("give either --moment or --arm-mass (with --arm-com), not both")
+        cmdline = getattr(a, "_cmdline", {"moment", "arm_mass"})
+        if "moment" in cmdline and "arm_mass" in cmdline:
+            raise InputError("give either --moment or --arm-mass (with --arm-com), not both")
+        if "moment" in cmdline:  # the command line's load replaces the problem file's arm
+            ignored_options(a, ["arm_mass", "arm_com"], "with --moment")
+            a.arm_mass = None
+        else:
+            ignored_options(a, ["moment"], "with --arm-mass")
+            a.moment = None
     if a.moment is None and a.arm_mass is None:
         raise InputError("give a load: --moment MX,MY,MZ or --arm-mass KG (with --arm-com MM, default 150)")
     if a.moment is not None:

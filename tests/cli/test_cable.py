@@ -78,3 +78,30 @@ def test_user_layout_file(tmp_path, capsys):
     assert rc == 2 and "3 cables cannot force-close" in err
     rc, _, err = run(["cable", "--layout", str(tmp_path / "missing.json")], capsys)
     assert rc == 2 and "cannot read layout file" in err
+
+
+def test_cable_text_line_shows_wfi(capsys):
+    base = ["cable", "--r1", "398", "--r2", "103", "--d1", "148", "--d2", "96", "--n", "6"]
+    rc, out, _ = run([*base, "--arm-mass", "2", "--tmin", "1", "--tmax", "300"], capsys)
+    _, js, _ = run([*base, "--arm-mass", "2", "--tmin", "1", "--tmax", "300", "--json"], capsys)
+    assert rc == 0 and f"WFI {json.loads(js)['wfi']:.3f}" in out
+    _, out, _ = run(base, capsys)
+    assert "WFI" not in out
+
+
+def test_cable_poses_plot_draws_the_poses(tmp_path, poses_csv, capsys, monkeypatch):
+    import exoopt.plotting as plotting
+
+    seen = {}
+
+    def spy(poses_deg, fc, sci, path, title=""):
+        seen.update(poses=np.array(poses_deg), fc=np.array(fc))
+        real(poses_deg, fc, sci, path, title)
+
+    real = plotting.plot_cable_poses
+    monkeypatch.setattr(plotting, "plot_cable_poses", spy)
+    png = tmp_path / "poses.png"
+    rc, out, _ = run(["cable", "--poses", poses_csv, "--plot", str(png), "--n", "6", "--json"], capsys)
+    given = np.loadtxt(poses_csv, delimiter=",", skiprows=1)
+    assert rc == 0 and png.read_bytes()[:4] == b"\x89PNG"
+    assert np.allclose(seen["poses"], given) and int(seen["fc"].sum()) == json.loads(out)["n_force_closure"]

@@ -33,3 +33,10 @@ def test_grid_honours_clearance(capsys):
     _, out5, _ = run_cli(["grid", "--step", "45", "--clearance", "5", "--json"], capsys)
     a, b = json.loads(out0), json.loads(out5)
     assert b["clearance"] == 5.0 and b["best"][0]["rom_percent"] < a["best"][0]["rom_percent"]
+
+
+def test_grid_text_has_column_names(capsys):
+    rc, text, _ = run(["grid", "--step", "45", "--top", "2"], capsys)
+    lines = text.splitlines()
+    assert rc == 0 and lines[1].split() == ["a0x,a0y,a1,a2,a3", "(deg)", "rom_percent"]
+    assert len(lines[2].split()[0].split(",")) == 5

@@ -94,3 +94,60 @@ def test_invalid_optimisation_table_refused_by_rom(tmp_path, capsys):
     f.write_text("[objective]\nmaximise = 'rom'\n")
     assert main(["rom", "--problem", str(f)]) == 2
     assert "objective.maximise: unknown key" in capsys.readouterr().err
+
+
+CABLE_FILES = sorted(PROBLEMS.glob("seed001*.toml"))
+
+
+@pytest.mark.parametrize("path", CABLE_FILES, ids=lambda p: p.name)
+def test_tensions_accepts_shipped_cable_files(path, poses_csv, capsys):
+    load = [] if "arm-mass" in path.read_text() else ["--moment", "0,0,0"]
+    rc = main(["tensions", "--problem", str(path), "--poses", poses_csv, *load, "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["n_poses"] == 30
+    if not load:  # the file's arm; a command-line moment replaces it, with a warning
+        assert d["t_min"] == 5.0 and d["t_max"] == 300.0
+        assert main(["tensions", "--problem", str(path), "--poses", poses_csv, "--moment", "0,0,0"]) == 0
+        assert "--arm-mass (from the problem file) is ignored with --moment" in capsys.readouterr().err
+    if "[published]" in path.read_text():
+        assert d["published"]["wmi"] > 0
+
+
+def test_grid_accepts_shipped_files_and_prints_published(capsys):
+    path = str(PROBLEMS / "seed000_task_A.toml")
+    rc = main(["grid", "--problem", path, "--step", "45", "--top", "2"])
+    out = capsys.readouterr().out
+    assert rc == 0 and out.splitlines()[1].split() == ["a0x,a0y,a1,a2,a3", "maximize", "rom"]
+    best = float(out.splitlines()[2].split(":")[-1])
+    assert f"rom_percent 93.57 (the grid's best design {best:.4g})" in out and "docs/reproduction.md" in out
+    rc = main(["grid", "--problem", str(PROBLEMS / "seed001_3_3.toml"), "--step", "100", "--top", "1", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["variables"] == ["r1", "r2", "d1", "d2"] and d["published"] == {"wmi": 0.707, "gsci": 0.294}
+    rc = main(["grid", "--problem", str(PROBLEMS / "seed001_initial_3_3.toml")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "has no [bounds]" in err and "exoopt cable --problem" in err
+    rc = main(["grid", "--problem", path, "--eps", "0.1"])
+    assert rc == 2 and "--eps is ignored with a problem file" in capsys.readouterr().err
+
+
+def test_published_beside_computed(capsys):
+    path = str(PROBLEMS / "seed000_task_A.toml")
+    assert main(["rom", "--problem", path]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    rom = float(lines[0].split()[1])
+    assert lines[1] == (
+        f"published by the paper: rom_percent 93.57 (computed here {rom:.4g}); "
+        "why the figures differ: docs/reproduction.md"
+    )
+    assert main(["rom", "--problem", path, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["published"] == {"rom_percent": 93.57}
+    assert main(["cable", "--problem", str(PROBLEMS / "seed001_3_3.toml"), "--n", "6"]) == 0
+    out = capsys.readouterr().out
+    assert "wmi 0.707 (computed here" in out and "gsci 0.294 (computed here" in out
+
+
+def test_problem_of_the_other_mechanism_refused(capsys):
+    assert main(["rom", "--problem", str(PROBLEMS / "seed001_3_3.toml")]) == 2
+    assert "describes the cable mechanism, but exoopt rom" in capsys.readouterr().err
+    assert main(["tensions", "--problem", str(PROBLEMS / "seed000_task_A.toml"), "--moment", "0,0,0"]) == 2
+    assert "describes the 3R exoskeleton" in capsys.readouterr().err

@@ -196,3 +196,19 @@ def test_output_path_checked_before_work(tmp_path, option, capsys):
     assert rc == 2 and "is a directory" in err
     rc, _, err = run(["rom", option, str(tmp_path / "missing" / "f.png")], capsys)
     assert rc == 2 and "does not exist" in err
+
+
+def test_designs_csv_records_mode_eps_task(tmp_path, capsys):
+    f = write(tmp_path / "d.csv", "a0x,a0y,a1,a2,a3\n71.5,32.3,63.8,71.1,-25.7\n90,31.2,59.6,63.4,-39.8\n")
+    rc, out, _ = run(["rom", "--designs", f, "--mode", "1", "--eps", "0.2", "--task", "A"], capsys)
+    rows = list(csv.DictReader(out.splitlines()))
+    assert rc == 0 and len(rows) == 2
+    assert list(rows[0])[-3:] == ["mode", "eps", "task"]
+    assert all(r["mode"] == "1" and r["eps"] == "0.2" and r["task"] == "A" for r in rows)
+
+
+def test_per_sample_sigma_min_zero_when_unreachable(tmp_path, capsys):
+    per = tmp_path / "ps.csv"
+    rc, _, _ = run(["rom", "--n-samples", "2000", "--per-sample", str(per)], capsys)
+    rows = [r for r in csv.DictReader(per.open()) if r["reachable"] == "0"]
+    assert rc == 0 and rows and all(float(r["sigma_min"]) == 0.0 for r in rows)
