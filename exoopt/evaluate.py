@@ -225,6 +225,26 @@ def _check_eps(eps: float) -> None:
         raise ValueError(f"eps {eps} must be a finite number in [0, 1] (sigma_min of unit columns is <= 1)")
 
 
+def as_design(design: Any, what: str = "design") -> Design:
+    """``design`` itself when it is a :class:`Design`; else a clear :class:`TypeError`.
+
+    A bare sequence of five numbers is refused because it cannot say whether it holds
+    degrees or radians: build ``Design.from_degrees([...])`` or ``Design(*radians)``; a
+    sequence of designs belongs to :meth:`RomModel.evaluate_many`.
+    """
+    if isinstance(design, Design):
+        return design
+    if isinstance(design, list | tuple | np.ndarray):
+        items = list(design)
+        if items and all(isinstance(d, Design) for d in items):
+            raise TypeError(f"{what} is a sequence of {len(items)} designs: use evaluate_many for several designs")
+        raise TypeError(
+            f"{what} {design!r} is a {type(design).__name__}, not a Design: build one with "
+            "Design.from_degrees([a0x, a0y, a1, a2, a3]) (degrees) or Design(*radians)"
+        )
+    raise TypeError(f"{what} must be a Design, got {type(design).__name__}")
+
+
 def _design_array(designs_rad: ArrayLike) -> Array:
     D = np.atleast_2d(np.asarray(designs_rad, float))
     if D.ndim != 2 or D.shape[1] != 5:
@@ -406,6 +426,7 @@ class RomModel:
     def evaluate(self, design: Design, per_constraint: bool = True) -> RomResult:
         """ROM and exclusive failure counts of one design; with ``per_constraint`` (default)
         also :meth:`failures_by_constraint`."""
+        design = as_design(design)
         res = self._result(design, self.counts(design.as_array())[0])
         if per_constraint:
             res.failures_by_constraint = self.failures_by_constraint(design)
@@ -413,6 +434,9 @@ class RomModel:
 
     def evaluate_many(self, designs: list[Design]) -> list[RomResult]:
         """ROM of many designs in one (parallel, when the kernel covers the set) call."""
+        if isinstance(designs, Design):
+            raise TypeError("evaluate_many takes a sequence of designs; use evaluate for one Design")
+        designs = [as_design(d, f"designs[{i}]") for i, d in enumerate(designs)]
         if not designs:
             return []
         C = self.counts(np.stack([d.as_array() for d in designs]))
@@ -421,7 +445,7 @@ class RomModel:
     def classify(self, design: Design) -> NDArray[np.int8]:
         """Exclusive codes (0-4, see the module) of the active samples, shape ``(n_human,)``,
         in input order of the active ones."""
-        d = design.as_array()
+        d = as_design(design).as_array()
         return self._codes(d, self._vectors(d[None, :], self.eps)[0], self.eps)
 
     def margins(self, design_rad: ArrayLike, eps: float | None = None) -> dict[str, Array]:
@@ -458,7 +482,7 @@ class RomModel:
         constraint only over the samples that pass the reach group, since beyond reach
         the geometry (and so the other margins) is undefined.
         """
-        m = self.margins(design.as_array())
+        m = self.margins(as_design(design).as_array())
         cs = self._plan.constraints
         reach_ok = np.ones(self.samples.n_human, bool)
         for c in cs:
@@ -478,6 +502,7 @@ class RomModel:
         ``reached`` is ``human_feasible & in_task`` and every group satisfied; ``code``
         the exclusive outcome (see :class:`PerSample`).
         """
+        design = as_design(design)
         s = self.samples
         cs = self._plan.constraints
         R = s.R

@@ -323,3 +323,30 @@ def test_margins_and_margins_function(default_samples):
 def test_unreachable_samples_have_zero_sigma_min(default_samples):
     ps = per_sample(BEST, default_samples, 2, 0.0)
     assert np.all(ps.sigma_min[ps.code == 1] == 0.0)
+
+
+def test_evaluate_refuses_what_it_cannot_mean(default_samples):
+    from exoopt.evaluate import RomModel, classify
+
+    best = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])
+    with pytest.raises(TypeError, match=r"is a list, not a Design: build one with Design.from_degrees"):
+        evaluate([71.5, 32.3, 63.8, 71.1, -25.7], default_samples)
+    with pytest.raises(TypeError, match="is a ndarray, not a Design"):
+        per_sample(np.radians([71.5, 32.3, 63.8, 71.1, -25.7]), default_samples)
+    with pytest.raises(TypeError, match="sequence of 2 designs: use evaluate_many"):
+        evaluate([best, best], default_samples)
+    with pytest.raises(TypeError, match="must be a Design, got str"):
+        classify("71.5,32.3,63.8,71.1,-25.7", default_samples, 2, 0.0)
+    model = RomModel(default_samples)
+    with pytest.raises(TypeError, match="evaluate_many takes a sequence of designs"):
+        model.evaluate_many(best)
+    with pytest.raises(TypeError, match=r"designs\[1\]"):
+        model.evaluate_many([best, (1, 2, 3, 4, 5)])
+    assert evaluate_many((best,), default_samples)[0].n_reached == evaluate(best, default_samples).n_reached
+
+
+def test_sigma_min_is_zero_for_unreachable_samples(default_samples):
+    ps = per_sample(Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7]), default_samples)
+    unreachable = ~ps.reachable
+    assert unreachable.any() and np.all(ps.sigma_min[unreachable] == 0.0)
+    assert np.all(ps.sigma_min[ps.reachable & ps.human_feasible] > 0.0)

@@ -26,7 +26,17 @@ BOUNDS_DEG: dict[str, tuple[float, float]] = {
 class Design:
     """One exoskeleton design ``DP = {a0x, a0y, a1, a2, a3}``, stored in radians.
 
-    Build it from degrees with :meth:`from_degrees`, which checks Table 2's bounds.
+    Build it from degrees with :meth:`from_degrees`, which checks Table 2's bounds. The
+    constructor takes radians and refuses a value beyond 2 pi in magnitude (such as
+    ``Design(71.5, 32.3, 63.8, 71.1, -25.7)``, degrees given to it), naming
+    :meth:`from_degrees`.
+
+    Raises
+    ------
+    TypeError
+        A value that is not a real number.
+    ValueError
+        A NaN or infinite value, or one whose magnitude exceeds 2 pi (degrees, not radians).
     """
 
     a0x: float
@@ -34,6 +44,22 @@ class Design:
     a1: float
     a2: float
     a3: float
+
+    def __post_init__(self) -> None:
+        for name in PARAMETER_NAMES:
+            v = getattr(self, name)
+            if isinstance(v, bool | str) or not isinstance(v, int | float | np.integer | np.floating):
+                raise TypeError(f"Design {name}={v!r} must be a real number (radians)")
+            if not math.isfinite(v):
+                raise ValueError(f"Design {name}={v} is not finite")
+            object.__setattr__(self, name, float(v))
+        big = [n for n in PARAMETER_NAMES if abs(getattr(self, n)) > 2.0 * math.pi]
+        if big:
+            given = ", ".join(f"{getattr(self, n):g}" for n in PARAMETER_NAMES)
+            raise ValueError(
+                f"Design takes radians, but {big[0]}={getattr(self, big[0]):g} exceeds 2 pi: these look like degrees; "
+                f"use Design.from_degrees([{given}])"
+            )
 
     @classmethod
     def from_degrees(cls, values: Sequence[float | str], check_bounds: bool = True) -> Design:
@@ -43,7 +69,8 @@ class Design:
         ------
         ValueError
             Not five numbers, a NaN or infinite value, or (with ``check_bounds``) a
-            value outside Table 2's bounds; the message names the value.
+            value outside Table 2's bounds; the message names the value, and says when
+            all five lie within +-pi (radians given where degrees are expected).
         """
         vals = list(values)
         if len(vals) != 5:
@@ -56,11 +83,16 @@ class Design:
                 raise ValueError(f"design {name}={v!r} is not a number") from None
             if not math.isfinite(x):
                 raise ValueError(f"design {name}={v} is not finite")
-            lo, hi = BOUNDS_DEG[name]
-            if check_bounds and not lo <= x <= hi:
-                raise ValueError(f"design {name}={x:g} deg is outside Table 2's bounds [{lo:g}, {hi:g}]")
-            out.append(math.radians(x))
-        return cls(*out)
+            out.append(x)
+        if check_bounds:
+            for name, x in zip(PARAMETER_NAMES, out, strict=True):
+                lo, hi = BOUNDS_DEG[name]
+                if not lo <= x <= hi:
+                    hint = ""
+                    if all(abs(v) <= math.pi for v in out):
+                        hint = "; all five values lie within +-pi, so they look like radians: give degrees"
+                    raise ValueError(f"design {name}={x:g} deg is outside Table 2's bounds [{lo:g}, {hi:g}]{hint}")
+        return cls(*(math.radians(x) for x in out))
 
     def as_array(self) -> NDArray[np.float64]:
         """``[a0x, a0y, a1, a2, a3]`` in radians, shape (5,)."""
