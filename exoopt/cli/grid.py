@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from exoopt.cli.options import (
+    IterationBar,
     add_collision_options,
     add_json_option,
     add_model_options,
@@ -23,6 +24,7 @@ from exoopt.cli.options import (
     note,
     parse_floats,
     parse_int,
+    progress_bar,
     published_text,
     task_from_args,
 )
@@ -100,16 +102,21 @@ def run(a: argparse.Namespace) -> int:
     collision = collision_from_args(a)
     task = task_from_args(a)
     check_output_path(a.out, "--out")
-    samples = SampleSet.from_quaternions(rotation_set(progress=note).quaternions, task)
+    samples = SampleSet.from_quaternions(
+        rotation_set(progress=note, tick=IterationBar(a, "repulsion")).quaternions, task
+    )
     G = design_grid(step)
     rom = np.empty(len(G))
     chunk = 20_000
     t0 = time.time()
-    for i in range(0, len(G), chunk):
-        rom[i : i + chunk] = rom_of_designs(
-            np.radians(G[i : i + chunk]), samples, mode, eps, collision, clearance_deg=clearance
-        )
-        note(f"grid: {min(i + chunk, len(G)):,}/{len(G):,} designs, {time.time() - t0:.0f} s")
+    note(f"grid: {len(G):,} designs")
+    with progress_bar(a, "grid", len(G), "design") as bar:
+        for i in range(0, len(G), chunk):
+            rom[i : i + chunk] = rom_of_designs(
+                np.radians(G[i : i + chunk]), samples, mode, eps, collision, clearance_deg=clearance
+            )
+            bar.update(min(chunk, len(G) - i))
+    note(f"grid: {len(G):,} designs in {time.time() - t0:.1f} s")
     order = np.argsort(-rom, kind="stable")[:top]
     if a.out is not None:
         write_csv(
@@ -181,7 +188,15 @@ def run_problem(a: argparse.Namespace) -> int:
     if len(G) > 5_000_000:
         raise InputError(f"--step {step:g} gives {len(G):,} designs; use a larger step (at most 5,000,000 designs)")
     note(f"grid: {len(G):,} designs over {', '.join(problem.free)}")
-    res = run_sample(problem, G, "grid", n_elite=top, progress=lambda s, g, b, r: note(f"grid: best {b:.4g}"))
+    chunk = 20_000
+    with progress_bar(a, "grid", len(G), "design") as bar:
+
+        def show(stage: str, gen: int, best_so_far: float, rate: float) -> None:
+            bar.update(min(gen * chunk, len(G)) - bar.n)
+            bar.set_postfix_str(f"best {best_so_far:.4g}")
+
+        res = run_sample(problem, G, "grid", n_elite=top, chunk=chunk, progress=show)
+    note(f"grid: best {float(res.evaluation.objective[0]):.4g} after {res.n_evaluations:,} designs")
     ev = problem.evaluate(res.elite)
     order = rank_order(ev)
     best: list[dict[str, Any]] = []

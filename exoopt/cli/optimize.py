@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from typing import Any
 
 from exoopt.cli.options import parse_int
@@ -47,26 +46,29 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 class _Progress:
-    """One updating line on stderr: stage, generation, best so far, designs per second."""
+    """A tqdm bar per stage on stderr: generations (or starts) done, best so far, designs per second."""
 
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled
-        self.last = 0.0
+        self.stage: str | None = None
+        self.bar: Any = None
 
     def __call__(self, stage: str, generation: int, best: float, rate: float) -> None:
         if not self.enabled:
             return
-        now = time.monotonic()
-        if now - self.last < 0.2:
-            return
-        self.last = now
-        sys.stderr.write(f"\rexoopt: {stage} {generation}: best {best:.4g}, {rate:,.0f} designs/s   ")
-        sys.stderr.flush()
+        if stage != self.stage:
+            from tqdm import tqdm
+
+            self.close()
+            self.stage = stage
+            self.bar = tqdm(desc=f"exoopt: {stage}", unit="gen", file=sys.stderr, leave=False)
+        self.bar.update(max(generation - self.bar.n, 0))
+        self.bar.set_postfix_str(f"best {best:.4g}, {rate:,.0f} designs/s")
 
     def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def _check_out(path: str) -> None:

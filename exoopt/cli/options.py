@@ -180,6 +180,57 @@ def progress(done: int, total: int) -> None:
     note(f"evaluated {done}/{total} designs")
 
 
+def quiet(a: argparse.Namespace) -> bool:
+    """Whether progress bars stay silent: under ``--json`` or when stderr is not a terminal."""
+    return bool(getattr(a, "json", False)) or not sys.stderr.isatty()
+
+
+def progress_bar(a: argparse.Namespace, desc: str, total: int | None, unit: str) -> Any:
+    """A tqdm progress bar on stderr (``exoopt: desc``), disabled when :func:`quiet`.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options (for ``--json``).
+    desc : str
+        What is being done, e.g. ``"grid"``.
+    total : int or None
+        The number of units, or None when unknown (a counter is shown).
+    unit : str
+        The unit counted, e.g. ``"design"``.
+    """
+    from tqdm import tqdm
+
+    flush_warnings()
+    return tqdm(
+        total=total, desc=f"exoopt: {desc}", unit=unit, file=sys.stderr, disable=quiet(a), leave=False, smoothing=0.1
+    )
+
+
+class IterationBar:
+    """``tick(done, total)`` callback drawing a :func:`progress_bar`, opened on the first tick.
+
+    Given to :func:`~exoopt.sampling.so3.rotation_set`, it shows the repulsion iterations of a
+    set that is being built (a cached set never ticks, so no bar appears).
+    """
+
+    def __init__(self, a: argparse.Namespace, desc: str, unit: str = "iteration") -> None:
+        self.a, self.desc, self.unit = a, desc, unit
+        self.bar: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is None:
+            self.bar = progress_bar(self.a, self.desc, total, self.unit)
+        self.bar.update(done - self.bar.n)
+        if done >= total:
+            self.close()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
 # ---------------------------------------------------------------- options given, options ignored
 
 
@@ -453,7 +504,7 @@ def quaternions_from_args(a: argparse.Namespace) -> np.ndarray:
         raise InputError(f"sampler {a.sampler!r} must be one of {', '.join(METHODS)}")
     n = parse_int(a.n_samples, "--n-samples", 2)
     seed = parse_int(a.seed, "--seed", 0)
-    return rotation_set(a.sampler, n, seed, progress=note).quaternions
+    return rotation_set(a.sampler, n, seed, progress=note, tick=IterationBar(a, "repulsion")).quaternions
 
 
 def add_human_options(p: argparse.ArgumentParser) -> None:

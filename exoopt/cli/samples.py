@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from exoopt.cli.options import add_json_option, check_output_path, note, parse_int
+from exoopt.cli.options import IterationBar, add_json_option, check_output_path, note, parse_int
 from exoopt.csvfiles import InputError, write_csv
 from exoopt.fileio import dumps_json
 
@@ -33,7 +33,7 @@ def run(a: argparse.Namespace) -> int:
     n = parse_int(a.n, "--n", 2)
     seed = parse_int(a.seed, "--seed", 0)
     check_output_path(a.out, "--out")
-    rs: RotationSet = rotation_set(a.method, n, seed, progress=note)
+    rs: RotationSet = rotation_set(a.method, n, seed, progress=note, tick=IterationBar(a, "repulsion"))
     ss = SampleSet.from_quaternions(rs.quaternions)
     info = {
         "method": a.method,

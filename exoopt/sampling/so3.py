@@ -70,14 +70,21 @@ def super_fibonacci_rotations(n: int) -> Array:
     return canonical_quaternions(q)
 
 
-def repulsion_rotations(n: int, seed: int = 0, iterations: int = 60, neighbours: int = 16) -> Array:
+def repulsion_rotations(
+    n: int,
+    seed: int = 0,
+    iterations: int = 60,
+    neighbours: int = 16,
+    tick: Callable[[int, int], None] | None = None,
+) -> Array:
     """Evenly spread rotations by mutual repulsion on the quaternion hemisphere.
 
     Seed 000 §2: random unit quaternions are repelled from each other while kept on
     the unit 3-sphere. Each point is pushed by its ``neighbours`` nearest points
     among the set and its antipodes (so ``q`` and ``-q`` repel as one rotation)
     with an inverse-square force, projected onto the tangent space; the step
-    shrinks over the iterations.
+    shrinks over the iterations. ``tick(done, iterations)``, if given, is called after each
+    iteration (a progress bar).
 
     Returns
     -------
@@ -100,6 +107,8 @@ def repulsion_rotations(n: int, seed: int = 0, iterations: int = 60, neighbours:
         step = 0.25 * spacing * (1.0 - it / iterations)
         q = q + step * force / np.maximum(norm, 1e-300)
         q /= np.linalg.norm(q, axis=1, keepdims=True)
+        if tick is not None:
+            tick(it + 1, iterations)
     return canonical_quaternions(q)
 
 
@@ -160,6 +169,7 @@ def rotation_set(
     seed: int = 0,
     use_cache: bool = True,
     progress: Callable[[str], None] | None = None,
+    tick: Callable[[int, int], None] | None = None,
 ) -> RotationSet:
     """Build (or load from the on-disk cache) a rotation set.
 
@@ -174,6 +184,9 @@ def rotation_set(
         Cache slow sets (repulsion) under :func:`cache_dir`, keyed by their parameters.
     progress : callable, optional
         Called with a message before a slow set is built.
+    tick : callable, optional
+        ``tick(done, total)`` after each iteration of a set being built (see
+        :func:`repulsion_rotations`); never called for a cached or a fast set.
     """
     if method not in METHODS:
         raise ValueError(f"unknown sample method {method!r}; choose one of {', '.join(METHODS)}")
@@ -194,7 +207,7 @@ def rotation_set(
             pass
     if progress is not None:
         progress(f"building the {n:,}-rotation repulsion set (seed {seed}); cached afterwards in {path.parent}")
-    q = repulsion_rotations(n, seed)
+    q = repulsion_rotations(n, seed, tick=tick)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         with atomic_write(path, "wb") as fh:

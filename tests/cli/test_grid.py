@@ -40,3 +40,13 @@ def test_grid_text_has_column_names(capsys):
     lines = text.splitlines()
     assert rc == 0 and lines[1].split() == ["a0x,a0y,a1,a2,a3", "(deg)", "rom_percent"]
     assert len(lines[2].split()[0].split(",")) == 5
+
+
+def test_grid_progress_bar_on_a_terminal(capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    rc, _, err = run(["grid", "--step", "45"], capsys)
+    assert rc == 0 and "/256 [" in err and "design/s" in err
+    rc, _, err = run(["grid", "--step", "45", "--json"], capsys)
+    assert rc == 0 and "/256 [" not in err and "exoopt: grid: 256 designs" in err

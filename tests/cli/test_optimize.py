@@ -127,3 +127,14 @@ def test_grid_problem(tmp_path, capsys):
     lines = (tmp_path / "g.csv").read_text().splitlines()
     assert lines[0].startswith("a0x,a0y,a1,a2,a3,objective,rom_percent") and len(lines) == 1 + d["n_evaluated"]
     assert max(float(r.split(",")[6]) for r in lines[1:]) == pytest.approx(roms[0], abs=1e-4)
+
+
+def test_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    args = ["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", str(tmp_path), *SMALL]
+    rc, _, err = run(args, capsys)
+    assert rc == 0 and "exoopt: ga" in err and "designs/s" in err and "gen" in err
+    rc, _, err = run([*args, "--json"], capsys)
+    assert rc == 0 and err == ""

@@ -23,3 +23,26 @@ def test_samples_out(tmp_path, capsys):
     q = np.array([[float(r[k]) for k in "wxyz"] for r in rows])
     np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0)
     np.testing.assert_allclose(q, random_rotations(50, seed=3), atol=1e-15)
+
+
+def test_building_a_set_shows_progress_on_a_terminal(tmp_path, capsys, monkeypatch):
+    import sys
+
+    from exoopt.sampling.so3 import rotation_set
+
+    monkeypatch.setenv("EXOOPT_CACHE_DIR", str(tmp_path))
+    ticks = []
+    rotation_set("repulsion", 200, 5, tick=lambda done, total: ticks.append((done, total)))
+    assert ticks == [(i, 60) for i in range(1, 61)]
+    ticks.clear()
+    rotation_set("repulsion", 200, 5, tick=lambda done, total: ticks.append(done))  # cached now
+    assert ticks == []
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    rc, _, err = run(["samples", "--n", "300", "--seed", "6"], capsys)
+    assert rc == 0 and "exoopt: repulsion" in err and "iteration" in err
+    rc, _, err = run(["samples", "--n", "300", "--seed", "7", "--json"], capsys)
+    assert rc == 0 and "exoopt: repulsion" not in err  # quiet under --json
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: False)
+    rc, _, err = run(["samples", "--n", "300", "--seed", "8"], capsys)
+    assert rc == 0 and "iteration" not in err  # quiet when stderr is not a terminal
