@@ -10,6 +10,8 @@ Package layout
   ``add_task_options``, ``add_collision_options``, ``add_sample_options``,
   ``add_layout_options``, ...) and the converters from their text to model objects
   (``design_from_text``, ``task_from_args``, ``collision_from_args``, ``layout_from_args``, ...);
+  the exoskeleton model's options go through :class:`exoopt.model_options.ModelOptions`, the
+  builder problem files use too (``model_options_from_args``);
 - :mod:`exoopt.cli.problem` -- ``--problem`` TOML files giving option defaults;
 - one module per command: :mod:`~exoopt.cli.rom`, :mod:`~exoopt.cli.samples`,
   :mod:`~exoopt.cli.grid`, :mod:`~exoopt.cli.cable`, :mod:`~exoopt.cli.tensions`.

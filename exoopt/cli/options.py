@@ -13,19 +13,21 @@ import math
 import os
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
-from exoopt.csvfiles import InputError, parse_number, read_quaternions, read_table
+from exoopt.csvfiles import InputError, parse_number, read_table
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import Design
 from exoopt.human.rom import ShoulderLimits
+from exoopt.model_options import table1_limits
 
 if TYPE_CHECKING:
     from exoopt.cable.layout import CableLayout
-    from exoopt.tasks import DirectionRegion, RecordedRegion
+    from exoopt.model_options import ModelOptions
+    from exoopt.tasks import Region
 
 #: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
 DEFAULT_DESIGN = "71.5,32.3,63.8,71.1,-25.7"
@@ -391,15 +393,65 @@ def add_task_options(p: argparse.ArgumentParser) -> None:
     )
 
 
-def task_from_args(a: argparse.Namespace) -> DirectionRegion | RecordedRegion:
+def model_options_from_args(a: argparse.Namespace) -> ModelOptions:
+    """The :class:`~exoopt.model_options.ModelOptions` of the parsed text (degrees), for the shared builder.
+
+    Options a command does not declare take the builder's defaults. Numbers are parsed here
+    (a one-line :class:`InputError` naming the option); everything else is checked by the
+    builder, the same code that reads problem files.
+    """
+    from exoopt.model_options import ModelOptions, flag_name
+
+    def floats(dest: str, n: int) -> tuple[float, ...] | None:
+        v = getattr(a, dest, None)
+        return None if v is None else tuple(parse_floats(v, n, flag_name(dest)))
+
+    def one(dest: str) -> float | None:
+        v = floats(dest, 1)
+        return None if v is None else v[0]
+
+    radius = one("task_radius")
+    return ModelOptions(
+        mode=mode_from_args(a) if hasattr(a, "mode") else 2,
+        eps=eps_from_args(a) if hasattr(a, "eps") else 0.0,
+        clearance=clearance_from_args(a) if hasattr(a, "clearance") else 0.0,
+        task=getattr(a, "task", "full"),
+        azimuth=floats("azimuth", 2),  # type: ignore[arg-type]
+        elevation=floats("elevation", 2),  # type: ignore[arg-type]
+        task_file=getattr(a, "task_file", None),
+        task_radius=10.0 if radius is None else radius,
+        limits=floats("limits", 6),
+        no_human_torso=bool(getattr(a, "no_human_torso", False)),
+        no_collision=bool(getattr(a, "no_collision", False)),
+        arm_radius=one("arm_radius"),
+        torso_a=floats("torso_a", 3),  # type: ignore[arg-type]
+        torso_b=floats("torso_b", 3),  # type: ignore[arg-type]
+        torso_radius=one("torso_radius"),
+        samples=getattr(a, "samples", None),
+        sampler=getattr(a, "sampler", "repulsion"),
+        n_samples=parse_int(a.n_samples, "--n-samples", 2) if hasattr(a, "n_samples") else 30_000,
+        seed=parse_int(a.seed, "--seed", 0) if hasattr(a, "seed") else 0,
+        name=flag_name,
+    )
+
+
+def _built(make: Callable[[], Any]) -> Any:
+    """``make()``, its :class:`ValueError` turned into an :class:`InputError` (one line, exit 2)."""
+    try:
+        return make()
+    except InputError:
+        raise
+    except ValueError as exc:
+        raise InputError(str(exc).splitlines()[0]) from None
+
+
+def task_from_args(a: argparse.Namespace) -> Region:
     """The task region: a ``--task-file`` region, a custom ``--azimuth/--elevation`` box or a named ``--task``.
 
     Options the chosen region ignores are refused (see :func:`ignored_options`): ``--task``
     and ``--azimuth/--elevation`` with ``--task-file``, ``--task`` other than ``custom`` with
     ``--azimuth/--elevation``, ``--task-radius`` without ``--task-file``.
     """
-    from exoopt.tasks import TASKS, DirectionRegion, RecordedRegion
-
     if a.task_file is not None:
         ignored_options(
             a, ["task", "azimuth", "elevation"], "with --task-file (the recorded orientations are the task)"
@@ -409,22 +461,7 @@ def task_from_args(a: argparse.Namespace) -> DirectionRegion | RecordedRegion:
             ignored_options(a, ["task"], "with --azimuth/--elevation (they define a custom task)")
     if a.task_file is None:
         ignored_options(a, ["task_radius"], "without --task-file")
-    if a.task_file is not None:
-        radius = parse_floats(a.task_radius, 1, "--task-radius")[0]
-        if not 0.0 < radius <= 180.0:
-            raise InputError(f"--task-radius {radius:g} must be in (0, 180] degrees")
-        q = read_quaternions(a.task_file, "task")
-        return RecordedRegion("file", q / np.linalg.norm(q, axis=1, keepdims=True), radius)
-    if a.azimuth is not None or a.elevation is not None:
-        az = tuple(parse_floats(a.azimuth, 2, "--azimuth")) if a.azimuth else (-180.0, 180.0)
-        el = tuple(parse_floats(a.elevation, 2, "--elevation")) if a.elevation else (-90.0, 90.0)
-        try:
-            return DirectionRegion("custom", az, el)  # type: ignore[arg-type]
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
-    if a.task not in TASKS:
-        raise InputError(f"task {a.task!r} must be one of full, A, B (or give --azimuth/--elevation/--task-file)")
-    return TASKS[a.task]
+    return _built(model_options_from_args(a).task_region)
 
 
 def add_collision_options(p: argparse.ArgumentParser) -> None:
@@ -456,26 +493,7 @@ def collision_from_args(a: argparse.Namespace) -> CollisionModel:
     """
     if a.no_collision:
         ignored_options(a, ["arm_radius", "torso_a", "torso_b", "torso_radius"], "with --no-collision", warn_only=True)
-    base = CollisionModel()
-    kw: dict[str, Any] = {}
-    if a.arm_radius is not None:
-        kw["arm_radius_deg"] = parse_floats(a.arm_radius, 1, "--arm-radius")[0]
-    if a.torso_radius is not None:
-        kw["torso_radius_deg"] = parse_floats(a.torso_radius, 1, "--torso-radius")[0]
-    if a.torso_a is not None:
-        kw["torso_a"] = tuple(parse_floats(a.torso_a, 3, "--torso-a"))
-    if a.torso_b is not None:
-        kw["torso_b"] = tuple(parse_floats(a.torso_b, 3, "--torso-b"))
-    try:
-        return CollisionModel(
-            arm_radius_deg=kw.get("arm_radius_deg", base.arm_radius_deg),
-            torso_a=kw.get("torso_a", base.torso_a),
-            torso_b=kw.get("torso_b", base.torso_b),
-            torso_radius_deg=kw.get("torso_radius_deg", base.torso_radius_deg),
-            enabled=not a.no_collision,
-        )
-    except ValueError as exc:
-        raise InputError(str(exc)) from None
+    return _built(model_options_from_args(a).collision_model)  # type: ignore[no-any-return]
 
 
 def add_sample_options(p: argparse.ArgumentParser) -> None:
@@ -495,16 +513,10 @@ def quaternions_from_args(a: argparse.Namespace) -> np.ndarray:
     ``--sampler``, ``--n-samples`` or ``--seed`` given with ``--samples`` is refused (they build
     the set that ``--samples`` replaces).
     """
-    from exoopt.sampling.so3 import METHODS, rotation_set
-
     if a.samples is not None:
         ignored_options(a, ["sampler", "n_samples", "seed"], "with --samples (they build the built-in set it replaces)")
-        return read_quaternions(a.samples)
-    if a.sampler not in METHODS:
-        raise InputError(f"sampler {a.sampler!r} must be one of {', '.join(METHODS)}")
-    n = parse_int(a.n_samples, "--n-samples", 2)
-    seed = parse_int(a.seed, "--seed", 0)
-    return rotation_set(a.sampler, n, seed, progress=note, tick=IterationBar(a, "repulsion")).quaternions
+    opts = model_options_from_args(a)
+    return _built(lambda: opts.quaternions(progress=note, tick=IterationBar(a, "repulsion")))  # type: ignore[no-any-return]
 
 
 def add_human_options(p: argparse.ArgumentParser) -> None:
@@ -514,33 +526,15 @@ def add_human_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--limits",
-        help=f"eq. (1) constants phi_Am,phi_AM,phi_Fm,phi_FM,phi_Rm,phi_RM (deg; default: Table 1, {_vec(_table1())})",
+        help="eq. (1) constants phi_Am,phi_AM,phi_Fm,phi_FM,phi_Rm,phi_RM "
+        f"(deg; default: Table 1, {_vec(table1_limits())})",
     )
 
 
-def _table1() -> tuple[float, ...]:
-    lim = ShoulderLimits()
-    return (lim.phi_Am_deg, lim.phi_AM_deg, lim.phi_Fm_deg, lim.phi_FM_deg, lim.phi_Rm_deg, lim.phi_RM_deg)
-
-
 def limits_from_args(a: argparse.Namespace) -> ShoulderLimits:
-    """The :class:`ShoulderLimits` of ``--limits``, or the defaults.
-
-    Six values all within +-pi are refused as radians (no human joint range is that narrow
-    in degrees).
-    """
-    if a.limits is None:
-        return ShoulderLimits()
-    v = parse_floats(a.limits, 6, "--limits")
-    if all(abs(x) <= math.pi for x in v):
-        raise InputError(
-            f"--limits {a.limits!r}: all six values lie within +-pi, so they look like radians; give degrees "
-            f"(Table 1: {_vec(_table1())})"
-        )
-    try:
-        return ShoulderLimits(*v)
-    except ValueError as exc:
-        raise InputError(str(exc)) from None
+    """The :class:`ShoulderLimits` of ``--limits``, or Table 1's (six values all within +-pi are
+    refused as radians: no human joint range is that narrow in degrees)."""
+    return _built(model_options_from_args(a).shoulder_limits)  # type: ignore[no-any-return]
 
 
 # ---------------------------------------------------------------- cable-driven rehabilitator

@@ -18,13 +18,11 @@ from exoopt.cli.options import (
     add_task_options,
     check_output_path,
     check_png_path,
-    clearance_from_args,
     collision_from_args,
     design_from_text,
-    eps_from_args,
     ignored_options,
     limits_from_args,
-    mode_from_args,
+    model_options_from_args,
     progress,
     published_text,
     quaternions_from_args,
@@ -34,7 +32,6 @@ from exoopt.cli.options import (
 from exoopt.csvfiles import InputError, read_table, write_csv
 from exoopt.exo.design import PARAMETER_NAMES, Design
 from exoopt.fileio import dumps_json
-from exoopt.human.rom import HumerusTorsoModel
 
 NAME = "rom"
 #: The mechanism a ``--problem`` file must describe.
@@ -71,16 +68,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(a: argparse.Namespace) -> int:
     """Evaluate the design(s) and print the ROM; returns the exit status."""
-    from exoopt.evaluate import RomModel, SampleSet
+    from exoopt.evaluate import SampleSet
 
-    mode = mode_from_args(a)
-    eps = eps_from_args(a)
-    clearance = clearance_from_args(a)
+    opts = model_options_from_args(a)  # mode, eps, clearance and every model number, parsed once
+    mode, eps = opts.mode, opts.eps
     design = design_from_text(a.design)
-    collision = collision_from_args(a)
+    collision_from_args(a)  # refuses or names collision options that would be ignored
     limits = limits_from_args(a)
     task = task_from_args(a)
-    torso = HumerusTorsoModel(enabled=not a.no_human_torso)
     designs = None
     if a.designs is not None:
         ignored_options(a, ["design"], "with --designs (every row of the file is evaluated)")
@@ -95,9 +90,9 @@ def run(a: argparse.Namespace) -> int:
             raise InputError("--per-sample and --plot take one --design, not a --designs file")
     check_output_path(a.per_sample, "--per-sample")
     check_png_path(a.plot, "--plot")
-    samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, torso)
+    samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, opts.torso_model())
     try:
-        model = RomModel(samples, mode, eps, clearance, collision)
+        model = opts.rom_model(samples)
     except ValueError as exc:
         raise InputError(str(exc)) from None
     if samples.n_human < FEW_SAMPLES:

@@ -193,74 +193,28 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
 def build_rom_model(spec: ProblemSpec, validation: bool = False) -> Any:
     """The :class:`~exoopt.evaluate.RomModel` a problem file describes.
 
-    With ``validation`` the sample set is an independent one of the same size and method
+    Built by :class:`~exoopt.model_options.ModelOptions`, the builder the command line uses
+    too. With ``validation`` the sample set is an independent one of the same size and method
     (the next seed), for the optimiser's optimism; ``None`` when the samples come from a file.
     """
     from exoopt.constraints.exo import default_constraints
-    from exoopt.csvfiles import read_quaternions
-    from exoopt.evaluate import RomModel, SampleSet
-    from exoopt.exo.collision import CollisionModel
-    from exoopt.human.rom import HumerusTorsoModel, ShoulderLimits
-    from exoopt.sampling.so3 import METHODS, rotation_set
-    from exoopt.tasks import TASKS, DirectionRegion, RecordedRegion
+    from exoopt.model_options import ModelOptions
 
-    o = spec.options
+    o = dict(spec.options)
+    for key in ("task_file", "samples"):
+        if key in o:
+            o[key] = str(spec.resolve(o[key]))
     where = f"problem file {str(spec.path)!r}" if spec.path else "problem"
-
-    def fail(msg: str) -> ProblemError:
-        return ProblemError(f"{where}: {msg}")
-
     try:
-        if "task_file" in o:
-            q = read_quaternions(spec.resolve(o["task_file"]), "task")
-            radius = o.get("task_radius", 10.0)
-            if not 0.0 < radius <= 180.0:
-                raise fail(f"task_radius = {radius:g} must be in (0, 180] degrees")
-            task: Any = RecordedRegion("file", q / np.linalg.norm(q, axis=1, keepdims=True), radius)
-        elif "azimuth" in o or "elevation" in o:
-            task = DirectionRegion(
-                "custom", tuple(o.get("azimuth", (-180.0, 180.0))), tuple(o.get("elevation", (-90.0, 90.0)))
-            )
-        else:
-            task = TASKS[o.get("task", "full")]
-        limits = ShoulderLimits(*o["limits"]) if "limits" in o else ShoulderLimits()
-        torso = HumerusTorsoModel(enabled=not o.get("no_human_torso", False))
-        base = CollisionModel()
-        collision = CollisionModel(
-            arm_radius_deg=o.get("arm_radius", base.arm_radius_deg),
-            torso_a=tuple(o.get("torso_a", base.torso_a)),  # type: ignore[arg-type]
-            torso_b=tuple(o.get("torso_b", base.torso_b)),  # type: ignore[arg-type]
-            torso_radius_deg=o.get("torso_radius", base.torso_radius_deg),
-            enabled=not o.get("no_collision", False),
-        )
-        if "samples" in o:
-            if validation:
-                return None
-            q = read_quaternions(spec.resolve(o["samples"]))
-        else:
-            method = o.get("sampler", "repulsion")
-            if method not in METHODS:
-                raise fail(f"sampler = {method!r} must be one of {', '.join(METHODS)}")
-            seed = int(o.get("seed", 0)) + (1 if validation else 0)
-            if method == "super-fibonacci" and validation:
-                method, seed = "random", seed + 10_000  # the deterministic grid has no second seed
-            q = rotation_set(method, int(o.get("n_samples", 30_000)), seed).quaternions
-        samples = SampleSet.from_quaternions(q, task, limits, torso)
-        cs = default_constraints(collision.enabled)
+        opts = ModelOptions.from_mapping(o)
+        cs = default_constraints(not opts.no_collision)
         for c in load_user_constraints(spec):
             cs = cs.with_constraint(c)
-        return RomModel(
-            samples,
-            mode=int(o.get("mode", 2)),
-            eps=float(o.get("eps", 0.0)),
-            clearance_deg=float(o.get("clearance", 0.0)),
-            collision=collision,
-            constraints=cs,
-        )
+        return opts.build(cs, validation)
     except ProblemError:
         raise
     except ValueError as exc:
-        raise fail(str(exc).splitlines()[0]) from None
+        raise ProblemError(f"{where}: {str(exc).splitlines()[0]}") from None
 
 
 @dataclass
