@@ -254,9 +254,17 @@ def plot_cable_poses(poses_deg, force_closure, sci, path: str | os.PathLike[str]
             sc = ax.scatter(u[fc], v[fc], s=22, c=s[fc], cmap="viridis", vmin=0.0, vmax=1.0, label="force-closed")
         if np.any(~fc):
             ax.legend(loc="lower left", fontsize=8, frameon=False)
+    ring = np.linspace(0.0, 2.0 * np.pi, 181)
+    for r in (90.0, 180.0):
+        ax1.plot(r * np.cos(ring), r * np.sin(ring), lw=0.6, c="0.75", zorder=0)
+        ax1.annotate(f"θ = {r:g}°", (r * 0.7071, r * 0.7071), fontsize=7, color="0.5")
+    ax1.set_xlim(-185, 185)
+    ax1.set_ylim(-185, 185)
     ax1.set_aspect("equal")
     ax1.set_xlabel("θ cos φ (°)")
     ax1.set_ylabel("θ sin φ (°)")
+    ax2.set_xlim(0, 180)
+    ax2.set_ylim(-180, 180)
     ax2.set_xlabel("tilt θ (°)")
     ax2.set_ylabel("torsion σ (°)")
     if sc is not None:
