@@ -57,11 +57,14 @@ class _Progress:
         if not self.enabled:
             return
         if stage != self.stage:
+            import shutil
+
             from tqdm import tqdm
 
             self.close()
             self.stage = stage
-            self.bar = tqdm(desc=f"exoopt: {stage}", unit="gen", file=sys.stderr, leave=False)
+            width = shutil.get_terminal_size().columns  # 80 where a terminal reports no width
+            self.bar = tqdm(desc=f"exoopt: {stage}", unit="gen", file=sys.stderr, leave=False, ncols=width)
         self.bar.update(max(generation - self.bar.n, 0))
         self.bar.set_postfix_str(f"best {best:.4g}, {rate:,.0f} designs/s")
 

@@ -201,11 +201,20 @@ def progress_bar(a: argparse.Namespace, desc: str, total: int | None, unit: str)
     unit : str
         The unit counted, e.g. ``"design"``.
     """
+    import shutil
+
     from tqdm import tqdm
 
     flush_warnings()
     return tqdm(
-        total=total, desc=f"exoopt: {desc}", unit=unit, file=sys.stderr, disable=quiet(a), leave=False, smoothing=0.1
+        total=total,
+        desc=f"exoopt: {desc}",
+        unit=unit,
+        file=sys.stderr,
+        disable=quiet(a),
+        leave=False,
+        smoothing=0.1,
+        ncols=shutil.get_terminal_size().columns,  # 80 where a terminal reports no width
     )
 
 
