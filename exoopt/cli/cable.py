@@ -6,6 +6,7 @@ Lengths in mm, angles in degrees, moments in N m, tensions in N at the surface.
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Any
 
 import numpy as np
@@ -83,9 +84,15 @@ def run(a: argparse.Namespace) -> int:
     tmax = parse_floats(a.theta_max, 1, "--theta-max")[0]
     if not 0.0 < tmax <= 180.0:
         raise InputError(f"--theta-max {tmax:g} must be in (0, 180] degrees")
+    if tmax <= math.pi:
+        raise InputError(f"--theta-max {tmax:g} deg: it looks like radians; give degrees ({math.degrees(tmax):.4g})")
     profile = None
     if a.profile is not None:
         prof = read_table(a.profile, ("phi", "theta_max"), "profile")
+        if np.all(np.abs(prof) <= math.pi):
+            raise InputError(
+                f"profile file {a.profile!r}: every angle lies within +-pi: it looks like radians; give degrees"
+            )
         profile = (tuple(prof[:, 0]), tuple(prof[:, 1]))
     check_output_path(a.per_pose, "--per-pose")
     check_png_path(a.plot, "--plot")

@@ -470,7 +470,11 @@ def task_from_args(a: argparse.Namespace) -> Region:
             ignored_options(a, ["task"], "with --azimuth/--elevation (they define a custom task)")
     if a.task_file is None:
         ignored_options(a, ["task_radius"], "without --task-file")
-    return _built(model_options_from_args(a).task_region)
+    opts = model_options_from_args(a)
+    if a.task_file is not None and 0 < opts.task_radius <= math.pi:
+        r = opts.task_radius
+        warn(f"--task-radius {r:g} deg is a tiny radius: if radians were meant, give degrees ({math.degrees(r):.4g})")
+    return _built(opts.task_region)
 
 
 def add_collision_options(p: argparse.ArgumentParser) -> None:
@@ -502,7 +506,13 @@ def collision_from_args(a: argparse.Namespace) -> CollisionModel:
     """
     if a.no_collision:
         ignored_options(a, ["arm_radius", "torso_a", "torso_b", "torso_radius"], "with --no-collision", warn_only=True)
-    return _built(model_options_from_args(a).collision_model)  # type: ignore[no-any-return]
+    model = _built(model_options_from_args(a).collision_model)
+    for dest, v in (("arm_radius", model.arm_radius_deg), ("torso_radius", model.torso_radius_deg)):
+        if given(a, dest) and 0 < v <= math.pi:
+            warn(
+                f"{_flag(dest)} {v:g} deg is a tiny radius: if radians were meant, give degrees ({math.degrees(v):.4g})"
+            )
+    return model  # type: ignore[no-any-return]
 
 
 def add_sample_options(p: argparse.ArgumentParser) -> None:
@@ -591,6 +601,11 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
     for k in ("r1", "r2"):
         if dims[k] <= 0:
             raise InputError(f"radius --{k}={dims[k]:g} mm must be positive")
+    for k in RING_OPTIONS:
+        if 0 < abs(dims[k]) < 1:
+            raise InputError(
+                f"--{k} {dims[k]:g} mm is below 1 mm: it looks like metres; give millimetres ({dims[k] * 1000:g})"
+            )
     name = a.layout
     parts = name.split("-")
     if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit() and name != "3-3":

@@ -112,6 +112,9 @@ def test_arm_com_same_on_cable_and_tensions(poses_csv, capsys):
         (["grid", "--eps", "1.5"], "--eps 1.5 is above 1"),
         (["cable", *RING, "--arm-mass", "2", "--arm-com", "0.15"], "--arm-com 0.15 mm is below 1 mm"),
         (["tensions", *RING, "--poses", "P", "--arm-mass", "2", "--arm-com", "0.2"], "below 1 mm"),
+        (["cable", "--r1", "0.398", "--r2", "103", "--d1", "148", "--d2", "96"], "--r1 0.398 mm is below 1 mm"),
+        (["cable", *RING[:6], "--d2", "0.096"], "give millimetres (96)"),
+        (["cable", *RING, "--theta-max", "2.44"], "--theta-max 2.44 deg: it looks like radians"),
     ],
 )
 def test_unit_mistakes_refused(args, needle, poses_csv, capsys):
@@ -152,3 +155,19 @@ def test_few_samples_warn_with_sampling_error(capsys):
     assert sampling_error_percent(50.0, 100) == pytest.approx(5.0)
     rc, _, err = run(["rom", "--sampler", "random", "--n-samples", "9000"], capsys)
     assert rc == 0 and "sampling error" not in err
+
+
+def test_radian_profile_refused(tmp_path, capsys):
+    f = write(tmp_path / "prof.csv", "phi,theta_max\n-3.14,2.4\n0,2.0\n3.14,2.4\n")
+    rc, _, err = run(["cable", *RING, "--profile", f], capsys)
+    assert rc == 2 and "profile file" in err and "looks like radians" in err
+
+
+def test_tiny_radii_warned(tmp_path, quats, capsys):
+    rc, _, err = run(["rom", *SMALL, "--arm-radius", "0.3", "--torso-radius", "0.2"], capsys)
+    assert rc == 0 and "--arm-radius 0.3 deg is a tiny radius" in err and "give degrees (17.19)" in err
+    assert "--torso-radius 0.2 deg is a tiny radius" in err
+    rc, _, err = run(["rom", "--samples", quats, "--task-file", quats, "--task-radius", "0.17"], capsys)
+    assert rc == 0 and "--task-radius 0.17 deg is a tiny radius" in err
+    rc, _, err = run(["rom", *SMALL, "--arm-radius", "20"], capsys)
+    assert rc == 0 and "tiny" not in err
