@@ -56,7 +56,13 @@ class Parser(argparse.ArgumentParser):
         shown = default is not None and default is not False and default is not argparse.SUPPRESS
         if shown and help_ is not None and "%(default)" not in help_:
             kwargs["help"] = f"{help_} (default: %(default)s)"
-        elif help_ is not None and help_ is not argparse.SUPPRESS and "default" not in help_:
+        elif (
+            help_ is not None
+            and help_ is not argparse.SUPPRESS
+            and default is not argparse.SUPPRESS
+            and kwargs.get("action") not in ("help", "version")
+            and "default" not in help_
+        ):
             flag = kwargs.get("action") in ("store_true", "store_false", argparse.BooleanOptionalAction)
             kwargs["help"] = f"{help_} (default: {'off' if flag else 'none'})"
         action = super().add_argument(*args, **kwargs)
@@ -696,4 +702,6 @@ def add_json_option(p: argparse.ArgumentParser) -> None:
 
 def add_problem_option(p: argparse.ArgumentParser) -> None:
     """``--problem``: a TOML problem file giving defaults for the command's options."""
-    p.add_argument("--problem", help="TOML problem file giving defaults for these options (see problems/)")
+    p.add_argument(
+        "--problem", help="TOML problem file whose keys give these options' values (see problems/); typed options win"
+    )
