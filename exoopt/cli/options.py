@@ -183,11 +183,6 @@ def drop_warnings() -> None:
     _PENDING.clear()
 
 
-def progress(done: int, total: int) -> None:
-    """Report ``done`` of ``total`` designs evaluated on stderr."""
-    note(f"evaluated {done}/{total} designs")
-
-
 def quiet(a: argparse.Namespace) -> bool:
     """Whether progress bars stay silent: under ``--json`` or when stderr is not a terminal."""
     return bool(getattr(a, "json", False)) or not sys.stderr.isatty()

@@ -23,7 +23,7 @@ from exoopt.cli.options import (
     ignored_options,
     limits_from_args,
     model_options_from_args,
-    progress,
+    progress_bar,
     published_text,
     quaternions_from_args,
     task_from_args,
@@ -106,10 +106,10 @@ def run(a: argparse.Namespace) -> int:
     if designs is not None:
         results = []
         chunk = 5000
-        for i in range(0, len(designs), chunk):
-            results += model.evaluate_many(designs[i : i + chunk])
-            if len(designs) > chunk:
-                progress(min(i + chunk, len(designs)), len(designs))
+        with progress_bar(a, "designs", len(designs), "design") as bar:
+            for i in range(0, len(designs), chunk):
+                results += model.evaluate_many(designs[i : i + chunk])
+                bar.update(min(chunk, len(designs) - i))
         if a.json:
             print(dumps_json([r.to_dict() for r in results]))
         else:

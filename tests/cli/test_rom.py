@@ -212,3 +212,15 @@ def test_per_sample_sigma_min_zero_when_unreachable(tmp_path, capsys):
     rc, _, _ = run(["rom", "--n-samples", "2000", "--per-sample", str(per)], capsys)
     rows = [r for r in csv.DictReader(per.open()) if r["reachable"] == "0"]
     assert rc == 0 and rows and all(float(r["sigma_min"]) == 0.0 for r in rows)
+
+
+def test_designs_file_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):
+    import sys
+
+    rows = "\n".join(f"{a0x},30,60,70,-20" for a0x in range(-40, 90, 10))
+    f = write(tmp_path / "d.csv", "a0x,a0y,a1,a2,a3\n" + rows + "\n")
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    rc, _, err = run(["rom", "--designs", f], capsys)
+    assert rc == 0 and "exoopt: designs" in err and "/13 [" in err
+    rc, _, err = run(["rom", "--designs", f, "--json"], capsys)
+    assert rc == 0 and "exoopt: designs" not in err
