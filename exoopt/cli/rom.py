@@ -96,12 +96,18 @@ def run(a: argparse.Namespace) -> int:
     except ValueError as exc:
         raise InputError(str(exc)) from None
     if samples.n_human < FEW_SAMPLES:
-        need = int(np.ceil(FEW_SAMPLES * samples.n_samples / max(samples.n_human, 1) / 1000.0)) * 1000
-        warn(
-            f"only {samples.n_human} human-feasible samples: the ROM's sampling error is up to "
-            f"+-{sampling_error_percent(50.0, samples.n_human):.1f} percentage points (binomial standard error); "
-            f"use at least {FEW_SAMPLES:,} (about --n-samples {need:,})"
-        )
+        err = f"+-{sampling_error_percent(50.0, samples.n_human):.1f} percentage points (binomial standard error)"
+        if a.samples is None:
+            need = int(np.ceil(FEW_SAMPLES * samples.n_samples / max(samples.n_human, 1) / 1000.0)) * 1000
+            warn(
+                f"only {samples.n_human} human-feasible samples: the ROM's sampling error is up to {err}; "
+                f"use at least {FEW_SAMPLES:,} (about --n-samples {need:,})"
+            )
+        else:
+            warn(
+                f"only {samples.n_human} human-feasible samples in {a.samples!r}: if they sample a range (rather "
+                f"than list a task's orientations), the ROM's sampling error is up to {err}"
+            )
 
     if designs is not None:
         results = []

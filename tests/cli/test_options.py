@@ -157,6 +157,13 @@ def test_few_samples_warn_with_sampling_error(capsys):
     assert rc == 0 and "sampling error" not in err
 
 
+def test_few_samples_from_a_file_warn_without_n_samples_advice(quats, capsys):
+    rc, out, err = run(["rom", "--samples", quats, "--json"], capsys)
+    n = json.loads(out)["n_human"]
+    assert rc == 0 and f"only {n} human-feasible samples in {quats!r}: if they sample a range" in err
+    assert "--n-samples" not in err
+
+
 def test_radian_profile_refused(tmp_path, capsys):
     f = write(tmp_path / "prof.csv", "phi,theta_max\n-3.14,2.4\n0,2.0\n3.14,2.4\n")
     rc, _, err = run(["cable", *RING, "--profile", f], capsys)
