@@ -550,6 +550,7 @@ def evaluate(
     With ``per_constraint`` the result also holds, for every named constraint, how
     many samples violate it (:meth:`RomModel.failures_by_constraint`).
     """
+    design = as_design(design)
     model = RomModel(samples, mode, eps, clearance_deg, collision, constraints)
     return model.evaluate(design, per_constraint)
 
@@ -596,6 +597,7 @@ def per_sample(
     clearance_deg: float = 0.0,
 ) -> PerSample:
     """Every check on every input sample; see :meth:`RomModel.per_sample`."""
+    design = as_design(design)
     return RomModel(samples, mode, eps, clearance_deg, collision, constraints).per_sample(design)
 
 
@@ -611,6 +613,7 @@ def failures_by_constraint(
 ) -> dict[str, int]:
     """Per named constraint, its violations (reach over all active samples, every other
     constraint over those that pass reach); see :meth:`RomModel.failures_by_constraint`."""
+    design = as_design(design)
     return RomModel(samples, mode, eps, clearance_deg, collision, constraints).failures_by_constraint(design)
 
 
@@ -625,4 +628,5 @@ def classify(
     clearance_deg: float = 0.0,
 ) -> NDArray[np.int8]:
     """Exclusive codes (0-4) of the active samples; see :meth:`RomModel.classify`."""
+    design = as_design(design)
     return RomModel(samples, mode, eps, clearance_deg, collision, constraints).classify(design)

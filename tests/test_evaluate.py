@@ -343,6 +343,8 @@ def test_evaluate_refuses_what_it_cannot_mean(default_samples):
     with pytest.raises(TypeError, match=r"designs\[1\]"):
         model.evaluate_many([best, (1, 2, 3, 4, 5)])
     assert evaluate_many((best,), default_samples)[0].n_reached == evaluate(best, default_samples).n_reached
+    with pytest.raises(TypeError, match="not a Design"):  # the design is checked before the samples
+        evaluate([71.5, 32.3, 63.8, 71.1, -25.7], None)  # type: ignore[arg-type]
 
 
 def test_sigma_min_is_zero_for_unreachable_samples(default_samples):
