@@ -624,3 +624,55 @@ def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None,
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     _save(fig, path)
+
+
+def plot_cable_poses(poses_deg, force_closure, sci, path: str | os.PathLike[str], title: str = "") -> None:
+    """The given poses of ``exoopt cable --poses``: force closure and SCI at each.
+
+    Left: ``(theta cos phi, theta sin phi)`` (degrees) of every pose; right: sigma against
+    theta. Force-closed poses are coloured by SCI on a fixed 0-1 scale, the others drawn as
+    grey crosses.
+
+    Parameters
+    ----------
+    poses_deg : ndarray, shape (n, 3)
+        ``phi, theta, sigma`` in degrees.
+    force_closure : ndarray of bool, shape (n,)
+    sci : ndarray, shape (n,)
+    path : path-like
+        The PNG written (atomically).
+    title : str
+    """
+    plt = _pyplot()
+    P = np.asarray(poses_deg, float)
+    fc = np.asarray(force_closure, bool)
+    s = np.asarray(sci, float)
+    ph, th, sg = np.radians(P[:, 0]), P[:, 1], P[:, 2]
+    x, y = th * np.cos(ph), th * np.sin(ph)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 5), dpi=100)
+    sc = None
+    for ax, (u, v) in ((ax1, (x, y)), (ax2, (th, sg))):
+        if np.any(~fc):
+            ax.scatter(u[~fc], v[~fc], marker="x", s=24, c="0.45", label="not force-closed")
+        if np.any(fc):
+            sc = ax.scatter(u[fc], v[fc], s=22, c=s[fc], cmap="viridis", vmin=0.0, vmax=1.0, label="force-closed")
+        if np.any(~fc):
+            ax.legend(loc="lower left", fontsize=8, frameon=False)
+    ring = np.linspace(0.0, 2.0 * np.pi, 181)
+    for r in (90.0, 180.0):
+        ax1.plot(r * np.cos(ring), r * np.sin(ring), lw=0.6, c="0.75", zorder=0)
+        ax1.annotate(f"θ = {r:g}°", (r * 0.7071, r * 0.7071), fontsize=7, color="0.5")
+    ax1.set_xlim(-185, 185)
+    ax1.set_ylim(-185, 185)
+    ax1.set_aspect("equal")
+    ax1.set_xlabel("θ cos φ (°)")
+    ax1.set_ylabel("θ sin φ (°)")
+    ax2.set_xlim(0, 180)
+    ax2.set_ylim(-180, 180)
+    ax2.set_xlabel("tilt θ (°)")
+    ax2.set_ylabel("torsion σ (°)")
+    if sc is not None:
+        fig.colorbar(sc, ax=ax2, label="SCI")
+    fig.suptitle(f"{title}\nforce closure at {int(fc.sum())} of {len(fc)} poses", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from exoopt.cli.options import (
+    IterationBar,
     add_collision_options,
     add_json_option,
     add_model_options,
@@ -18,10 +19,13 @@ from exoopt.cli.options import (
     clearance_from_args,
     collision_from_args,
     eps_from_args,
+    ignored_options,
     mode_from_args,
     note,
     parse_floats,
     parse_int,
+    progress_bar,
+    published_text,
     task_from_args,
 )
 from exoopt.csvfiles import InputError, write_csv
@@ -29,6 +33,23 @@ from exoopt.exo.design import PARAMETER_NAMES
 from exoopt.fileio import dumps_json
 
 NAME = "grid"
+
+#: Model options of the Table 2 grid; a problem file brings its own, so typing them with one is refused.
+MODEL_OPTIONS = (
+    "mode",
+    "eps",
+    "clearance",
+    "task",
+    "azimuth",
+    "elevation",
+    "task_file",
+    "task_radius",
+    "no_collision",
+    "arm_radius",
+    "torso_a",
+    "torso_b",
+    "torso_radius",
+)
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -40,7 +61,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "problem_file",
         nargs="?",
         metavar="PROBLEM.toml",
-        help="search this problem's [bounds] exhaustively (its model and objective) instead of Table 2's",
+        help="search this problem's [bounds] exhaustively (its model and objective) instead of Table 2's "
+        "(default: none, Table 2's grid)",
     )
     p.add_argument(
         "--step",
@@ -52,7 +74,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_task_options(p)
     add_collision_options(p)
     p.add_argument("--top", default="10", help="how many of the best designs to report")
-    p.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent")
+    p.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent (default: not written)")
     add_json_option(p)
     add_problem_option(p)
     return p
@@ -64,6 +86,10 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.exo.design import design_grid
     from exoopt.sampling.so3 import rotation_set
 
+    if a.problem is not None:
+        if a.problem_file is not None and a.problem_file != a.problem:
+            raise InputError(f"give one problem file, not {a.problem_file!r} and --problem {a.problem!r}")
+        a.problem_file = a.problem
     if a.problem_file is not None:
         return run_problem(a)
     mode = mode_from_args(a)
@@ -76,16 +102,21 @@ def run(a: argparse.Namespace) -> int:
     collision = collision_from_args(a)
     task = task_from_args(a)
     check_output_path(a.out, "--out")
-    samples = SampleSet.from_quaternions(rotation_set(progress=note).quaternions, task)
+    samples = SampleSet.from_quaternions(
+        rotation_set(progress=note, tick=IterationBar(a, "repulsion")).quaternions, task
+    )
     G = design_grid(step)
     rom = np.empty(len(G))
     chunk = 20_000
     t0 = time.time()
-    for i in range(0, len(G), chunk):
-        rom[i : i + chunk] = rom_of_designs(
-            np.radians(G[i : i + chunk]), samples, mode, eps, collision, clearance_deg=clearance
-        )
-        note(f"grid: {min(i + chunk, len(G)):,}/{len(G):,} designs, {time.time() - t0:.0f} s")
+    note(f"grid: {len(G):,} designs")
+    with progress_bar(a, "grid", len(G), "design") as bar:
+        for i in range(0, len(G), chunk):
+            rom[i : i + chunk] = rom_of_designs(
+                np.radians(G[i : i + chunk]), samples, mode, eps, collision, clearance_deg=clearance
+            )
+            bar.update(min(chunk, len(G) - i))
+    note(f"grid: {len(G):,} designs in {time.time() - t0:.1f} s")
     order = np.argsort(-rom, kind="stable")[:top]
     if a.out is not None:
         write_csv(
@@ -108,26 +139,44 @@ def run(a: argparse.Namespace) -> int:
         "best": best,
         "collision": collision.to_dict(),
     }
+    pub = published_text(a, {"rom_percent": float(rom[order[0]])}, "the grid's best design")
     if a.json:
+        if pub is not None:
+            out["published"] = getattr(a, "_published", {})
         print(dumps_json(out))
     else:
         print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:")
+        print("  " + ",".join(PARAMETER_NAMES) + " (deg)  rom_percent")
         for i in order:
             print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
+        if pub is not None:
+            print(pub)
     return 0
 
 
 def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
     from exoopt.optimize import Problem, ProblemError
+    from exoopt.optimize.schema import load_problem
     from exoopt.optimize.stages import grid_points, rank_order, run_sample
 
+    typed = [d for d in MODEL_OPTIONS if d in getattr(a, "_cmdline", set())]
+    ignored_options(a, typed, "with a problem file (the file's model is searched; edit the file to change it)")
     top = parse_int(a.top, "--top", 1)
     check_output_path(a.out, "--out")
     try:
-        problem = Problem.from_toml(a.problem_file)
+        spec = load_problem(a.problem_file)
+        if not spec.bounds:
+            other = "rom" if spec.mechanism == "exo" else "cable"
+            raise InputError(
+                f"problem file {a.problem_file!r} has no [bounds]: exoopt grid searches a problem's bounds "
+                f"(exoopt {other} --problem {a.problem_file} evaluates its design)"
+            )
+        problem = Problem.from_spec(spec)
     except (ProblemError, ValueError) as exc:
         raise InputError(str(exc).splitlines()[0]) from None
+    if not getattr(a, "_published", None):
+        a._published = dict(problem.spec.published)
     step = (
         parse_floats(a.step, 1, "--step")[0]
         if a.step is not None
@@ -139,7 +188,15 @@ def run_problem(a: argparse.Namespace) -> int:
     if len(G) > 5_000_000:
         raise InputError(f"--step {step:g} gives {len(G):,} designs; use a larger step (at most 5,000,000 designs)")
     note(f"grid: {len(G):,} designs over {', '.join(problem.free)}")
-    res = run_sample(problem, G, "grid", n_elite=top, progress=lambda s, g, b, r: note(f"grid: best {b:.4g}"))
+    chunk = 20_000
+    with progress_bar(a, "grid", len(G), "design") as bar:
+
+        def show(stage: str, gen: int, best_so_far: float, rate: float) -> None:
+            bar.update(min(gen * chunk, len(G)) - bar.n)
+            bar.set_postfix_str(f"best {best_so_far:.4g}")
+
+        res = run_sample(problem, G, "grid", n_elite=top, chunk=chunk, progress=show)
+    note(f"grid: best {float(res.evaluation.objective[0]):.4g} after {res.n_evaluations:,} designs")
     ev = problem.evaluate(res.elite)
     order = rank_order(ev)
     best: list[dict[str, Any]] = []
@@ -165,11 +222,18 @@ def run_problem(a: argparse.Namespace) -> int:
         "best": best,
         "seconds": round(res.seconds, 3),
     }
+    first = best[0] if best else {}
+    pub = published_text(a, {k: v for k, v in first.items() if isinstance(v, float)}, "the grid's best design")
     if a.json:
+        if pub is not None:
+            out["published"] = a._published
         print(dumps_json(out))
     else:
         print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:")
+        print("  " + ",".join(problem.free) + f"  {out['objective']}")
         for b in best:
             d = ",".join(f"{b['design'][n]:g}" for n in problem.free)
             print(f"  {d}  {out['objective']}: {b['objective']:.6g}")
+        if pub is not None:
+            print(pub)
     return 0

@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 from typing import Any
 
 from exoopt.cli.options import parse_int
@@ -32,41 +31,47 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--seed", help="seed of the search (overrides [optimizer] seed; default: the file's, else 0)")
     p.add_argument("--out", default="exoopt-result", help="folder for result.json, history.csv and the pictures")
     p.add_argument("--json", action="store_true", help="print result.json on stdout and nothing else")
-    p.add_argument("--method", help="de, ga, multistart, complex, grid or nsga2 (overrides [optimizer] method)")
-    p.add_argument("--population", help="GA/NSGA-II population (overrides [optimizer])")
-    p.add_argument("--generations", help="GA/NSGA-II generations (overrides [optimizer])")
-    p.add_argument("--starts", help="multistart starts / complex restarts (overrides [optimizer])")
+    p.add_argument("--method", help="de, ga, multistart, complex, grid or nsga2 (default: the file's [optimizer])")
+    p.add_argument("--population", help="DE/GA/NSGA-II population (default: the file's [optimizer] population)")
+    p.add_argument("--generations", help="DE/GA/NSGA-II generations (default: the file's [optimizer] generations)")
+    p.add_argument("--starts", help="multistart starts / complex restarts (default: the file's [optimizer] starts)")
     p.add_argument(
         "--refine",
         action=argparse.BooleanOptionalAction,
         default=None,
-        help="IPOPT refinement on or off (overrides [optimizer] refine)",
+        help="IPOPT refinement on or off (default: the file's [optimizer] refine)",
     )
     p.add_argument("--no-plots", action="store_true", help="write result.json and history.csv only")
     return p
 
 
 class _Progress:
-    """One updating line on stderr: stage, generation, best so far, designs per second."""
+    """A tqdm bar per stage on stderr: generations (or starts) done, best so far, designs per second."""
 
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled
-        self.last = 0.0
+        self.stage: str | None = None
+        self.bar: Any = None
 
     def __call__(self, stage: str, generation: int, best: float, rate: float) -> None:
         if not self.enabled:
             return
-        now = time.monotonic()
-        if now - self.last < 0.2:
-            return
-        self.last = now
-        sys.stderr.write(f"\rexoopt: {stage} {generation}: best {best:.4g}, {rate:,.0f} designs/s   ")
-        sys.stderr.flush()
+        if stage != self.stage:
+            import shutil
+
+            from tqdm import tqdm
+
+            self.close()
+            self.stage = stage
+            width = shutil.get_terminal_size().columns  # 80 where a terminal reports no width
+            self.bar = tqdm(desc=f"exoopt: {stage}", unit="gen", file=sys.stderr, leave=False, ncols=width)
+        self.bar.update(max(generation - self.bar.n, 0))
+        self.bar.set_postfix_str(f"best {best:.4g}, {rate:,.0f} designs/s")
 
     def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def _check_out(path: str) -> None:

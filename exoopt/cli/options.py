@@ -13,19 +13,21 @@ import math
 import os
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, NoReturn
 
 import numpy as np
 
-from exoopt.csvfiles import InputError, parse_number, read_quaternions, read_table
+from exoopt.csvfiles import InputError, parse_number, read_table
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import Design
 from exoopt.human.rom import ShoulderLimits
+from exoopt.model_options import table1_limits
 
 if TYPE_CHECKING:
     from exoopt.cable.layout import CableLayout
-    from exoopt.tasks import DirectionRegion, RecordedRegion
+    from exoopt.model_options import ModelOptions
+    from exoopt.tasks import Region
 
 #: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
 DEFAULT_DESIGN = "71.5,32.3,63.8,71.1,-25.7"
@@ -38,7 +40,8 @@ class Parser(argparse.ArgumentParser):
 
     An option's help text gets ``(default: …)`` appended when the option has a default other
     than ``None``, ``False`` or ``SUPPRESS`` and its text does not already mention ``%(default)s``;
-    an option without a default says in its help what its absence means.
+    a flag gets ``(default: off)``; an option without a default says in its help what its
+    absence means (``default: …``), else ``(default: none)`` is appended.
     """
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
@@ -53,6 +56,15 @@ class Parser(argparse.ArgumentParser):
         shown = default is not None and default is not False and default is not argparse.SUPPRESS
         if shown and help_ is not None and "%(default)" not in help_:
             kwargs["help"] = f"{help_} (default: %(default)s)"
+        elif (
+            help_ is not None
+            and help_ is not argparse.SUPPRESS
+            and default is not argparse.SUPPRESS
+            and kwargs.get("action") not in ("help", "version")
+            and "default" not in help_
+        ):
+            flag = kwargs.get("action") in ("store_true", "store_false", argparse.BooleanOptionalAction)
+            kwargs["help"] = f"{help_} (default: {'off' if flag else 'none'})"
         action = super().add_argument(*args, **kwargs)
         if action.default is not argparse.SUPPRESS:
             self._option_defaults[action.dest] = action.default
@@ -143,12 +155,176 @@ def check_png_path(path: str | None, option: str) -> None:
 
 def note(message: str) -> None:
     """Print ``exoopt: message`` on stderr (progress and notices; stdout carries the result)."""
+    flush_warnings()
     print(f"exoopt: {message}", file=sys.stderr, flush=True)
 
 
-def progress(done: int, total: int) -> None:
-    """Report ``done`` of ``total`` designs evaluated on stderr."""
-    note(f"evaluated {done}/{total} designs")
+_PENDING: list[str] = []
+
+
+def warn(message: str) -> None:
+    """Queue ``exoopt: warning: message`` for stderr (the command goes on).
+
+    Warnings are printed once the command's input has passed every check (before the first
+    progress line, or at the end): input that is refused gets its one error line only.
+    """
+    if message not in _PENDING:
+        _PENDING.append(message)
+
+
+def flush_warnings() -> None:
+    """Print the queued warnings on stderr."""
+    while _PENDING:
+        print(f"exoopt: warning: {_PENDING.pop(0)}", file=sys.stderr, flush=True)
+
+
+def drop_warnings() -> None:
+    """Forget the queued warnings (the input was refused)."""
+    _PENDING.clear()
+
+
+def quiet(a: argparse.Namespace) -> bool:
+    """Whether progress bars stay silent: under ``--json`` or when stderr is not a terminal."""
+    return bool(getattr(a, "json", False)) or not sys.stderr.isatty()
+
+
+def progress_bar(a: argparse.Namespace, desc: str, total: int | None, unit: str) -> Any:
+    """A tqdm progress bar on stderr (``exoopt: desc``), disabled when :func:`quiet`.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options (for ``--json``).
+    desc : str
+        What is being done, e.g. ``"grid"``.
+    total : int or None
+        The number of units, or None when unknown (a counter is shown).
+    unit : str
+        The unit counted, e.g. ``"design"``.
+    """
+    import shutil
+
+    from tqdm import tqdm
+
+    flush_warnings()
+    return tqdm(
+        total=total,
+        desc=f"exoopt: {desc}",
+        unit=unit,
+        file=sys.stderr,
+        disable=quiet(a),
+        leave=False,
+        smoothing=0.1,
+        ncols=shutil.get_terminal_size().columns,  # 80 where a terminal reports no width
+    )
+
+
+class IterationBar:
+    """``tick(done, total)`` callback drawing a :func:`progress_bar`, opened on the first tick.
+
+    Given to :func:`~exoopt.sampling.so3.rotation_set`, it shows the repulsion iterations of a
+    set that is being built (a cached set never ticks, so no bar appears).
+    """
+
+    def __init__(self, a: argparse.Namespace, desc: str, unit: str = "iteration") -> None:
+        self.a, self.desc, self.unit = a, desc, unit
+        self.bar: Any = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is None:
+            self.bar = progress_bar(self.a, self.desc, total, self.unit)
+        self.bar.update(done - self.bar.n)
+        if done >= total:
+            self.close()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+# ---------------------------------------------------------------- options given, options ignored
+
+
+def given(a: argparse.Namespace, dest: str) -> bool:
+    """Whether the option ``dest`` was given, on the command line or by the ``--problem`` file.
+
+    :func:`exoopt.cli.main` records both (``a._cmdline``, ``a._given``); a namespace built
+    another way counts every option whose value is not ``None`` as given.
+    """
+    g = getattr(a, "_given", None)
+    if g is None:
+        return getattr(a, dest, None) is not None
+    return dest in g
+
+
+def _flag(dest: str) -> str:
+    return "--" + dest.replace("_", "-")
+
+
+def ignored_options(a: argparse.Namespace, dests: Sequence[str], reason: str, warn_only: bool = False) -> None:
+    """Refuse options that would be ignored, or name them in a warning.
+
+    An option of ``dests`` that was given on the command line is an error (the user typed
+    something that would have no effect), unless ``warn_only``; one that comes only from the
+    ``--problem`` file is named in a warning, since combining a file with a command-line
+    option is legitimate.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options.
+    dests : sequence of str
+        Destinations of the options ignored in this combination.
+    reason : str
+        Why they are ignored, e.g. ``"with --samples"``; ends the message.
+    warn_only : bool
+        Warn even for command-line options.
+
+    Raises
+    ------
+    InputError
+        ``--x is ignored with ...`` for the first offending command-line option.
+    """
+    cmdline = getattr(a, "_cmdline", None)
+    for d in dests:
+        if not given(a, d):
+            continue
+        on_cmdline = cmdline is None or d in cmdline
+        if on_cmdline and not warn_only:
+            raise InputError(f"{_flag(d)} is ignored {reason}; leave it out")
+        where = "" if on_cmdline else " (from the problem file)"
+        warn(f"{_flag(d)}{where} is ignored {reason}")
+
+
+def published(a: argparse.Namespace) -> dict[str, float]:
+    """The ``[published]`` table of the ``--problem`` file (empty without one)."""
+    return dict(getattr(a, "_published", None) or {})
+
+
+def published_text(a: argparse.Namespace, computed: dict[str, float], label: str = "computed here") -> str | None:
+    """One line setting the problem file's published figures beside the computed ones, or None.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options (``a._published`` from :func:`exoopt.cli.problem.apply_problem`).
+    computed : dict of str to float
+        The command's figures under the names a ``[published]`` table uses
+        (``rom_percent``, ``wmi``, ``gsci``, ...).
+    label : str
+        What the computed figures are (``"computed here"`` for the file's own design).
+    """
+    pub = published(a)
+    if not pub:
+        return None
+    parts = []
+    for k, v in pub.items():
+        here = f" ({label} {computed[k]:.4g})" if k in computed else ""
+        parts.append(f"{k} {v:g}{here}" if isinstance(v, int | float) else f"{k} {v}")
+    if not any(k in computed for k in pub):
+        parts[-1] += " (figures of another command, not computed here)"
+    return f"published by the paper: {', '.join(parts)}; why the figures differ: docs/reproduction.md"
 
 
 # ---------------------------------------------------------------- 3R exoskeleton
@@ -181,13 +357,22 @@ def clearance_from_args(a: argparse.Namespace) -> float:
 
 
 def eps_from_args(a: argparse.Namespace) -> float:
-    """The singularity threshold, a finite number >= 0, from ``--eps``."""
+    """The singularity threshold, a finite number in [0, 1], from ``--eps``.
+
+    Above 1 is refused: sigma_min of the unit columns of J never exceeds 1, so no sample
+    would count as reached.
+    """
     try:
         v = float(a.eps)
     except ValueError:
         raise InputError(f"eps {a.eps!r} is not a number") from None
     if not math.isfinite(v) or v < 0.0:
         raise InputError(f"eps {a.eps!r} must be a finite number >= 0")
+    if v > 1.0:
+        raise InputError(
+            f"--eps {v:g} is above 1: sigma_min of J's unit columns never exceeds 1, so no sample would be reached"
+            " (eps is unitless, not degrees)"
+        )
     return v
 
 
@@ -205,39 +390,92 @@ def add_task_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--task",
         default="full",
-        help="full, A (elbow azimuth 0-70 deg), B (70-180 deg) or custom with --azimuth/--elevation",
+        help="full, A (elbow azimuth 0-70 deg), B (70-180 deg) or custom (with --azimuth/--elevation)",
     )
     p.add_argument(
         "--azimuth",
         help="custom task: elbow azimuth range LO,HI (deg, from lateral towards anterior; default -180,180)",
     )
     p.add_argument("--elevation", help="custom task: elbow elevation range LO,HI (deg; default -90,90)")
-    p.add_argument("--task-file", help="custom task: CSV w,x,y,z of recorded orientations")
+    p.add_argument("--task-file", help="custom task: CSV w,x,y,z of recorded orientations (default: none, --task)")
     p.add_argument(
         "--task-radius", default="10", help="with --task-file: radius around each recorded orientation (deg)"
     )
 
 
-def task_from_args(a: argparse.Namespace) -> DirectionRegion | RecordedRegion:
-    """The task region: a ``--task-file`` region, a custom ``--azimuth/--elevation`` box or a named ``--task``."""
-    from exoopt.tasks import TASKS, DirectionRegion, RecordedRegion
+def model_options_from_args(a: argparse.Namespace) -> ModelOptions:
+    """The :class:`~exoopt.model_options.ModelOptions` of the parsed text (degrees), for the shared builder.
 
+    Options a command does not declare take the builder's defaults. Numbers are parsed here
+    (a one-line :class:`InputError` naming the option); everything else is checked by the
+    builder, the same code that reads problem files.
+    """
+    from exoopt.model_options import ModelOptions, flag_name
+
+    def floats(dest: str, n: int) -> tuple[float, ...] | None:
+        v = getattr(a, dest, None)
+        return None if v is None else tuple(parse_floats(v, n, flag_name(dest)))
+
+    def one(dest: str) -> float | None:
+        v = floats(dest, 1)
+        return None if v is None else v[0]
+
+    radius = one("task_radius")
+    return ModelOptions(
+        mode=mode_from_args(a) if hasattr(a, "mode") else 2,
+        eps=eps_from_args(a) if hasattr(a, "eps") else 0.0,
+        clearance=clearance_from_args(a) if hasattr(a, "clearance") else 0.0,
+        task=getattr(a, "task", "full"),
+        azimuth=floats("azimuth", 2),  # type: ignore[arg-type]
+        elevation=floats("elevation", 2),  # type: ignore[arg-type]
+        task_file=getattr(a, "task_file", None),
+        task_radius=10.0 if radius is None else radius,
+        limits=floats("limits", 6),
+        no_human_torso=bool(getattr(a, "no_human_torso", False)),
+        no_collision=bool(getattr(a, "no_collision", False)),
+        arm_radius=one("arm_radius"),
+        torso_a=floats("torso_a", 3),  # type: ignore[arg-type]
+        torso_b=floats("torso_b", 3),  # type: ignore[arg-type]
+        torso_radius=one("torso_radius"),
+        samples=getattr(a, "samples", None),
+        sampler=getattr(a, "sampler", "repulsion"),
+        n_samples=parse_int(a.n_samples, "--n-samples", 2) if hasattr(a, "n_samples") else 30_000,
+        seed=parse_int(a.seed, "--seed", 0) if hasattr(a, "seed") else 0,
+        name=flag_name,
+    )
+
+
+def _built(make: Callable[[], Any]) -> Any:
+    """``make()``, its :class:`ValueError` turned into an :class:`InputError` (one line, exit 2)."""
+    try:
+        return make()
+    except InputError:
+        raise
+    except ValueError as exc:
+        raise InputError(str(exc).splitlines()[0]) from None
+
+
+def task_from_args(a: argparse.Namespace) -> Region:
+    """The task region: a ``--task-file`` region, a custom ``--azimuth/--elevation`` box or a named ``--task``.
+
+    Options the chosen region ignores are refused (see :func:`ignored_options`): ``--task``
+    and ``--azimuth/--elevation`` with ``--task-file``, ``--task`` other than ``custom`` with
+    ``--azimuth/--elevation``, ``--task-radius`` without ``--task-file``.
+    """
     if a.task_file is not None:
-        radius = parse_floats(a.task_radius, 1, "--task-radius")[0]
-        if not 0.0 < radius <= 180.0:
-            raise InputError(f"--task-radius {radius:g} must be in (0, 180] degrees")
-        q = read_quaternions(a.task_file, "task")
-        return RecordedRegion("file", q / np.linalg.norm(q, axis=1, keepdims=True), radius)
-    if a.azimuth is not None or a.elevation is not None:
-        az = tuple(parse_floats(a.azimuth, 2, "--azimuth")) if a.azimuth else (-180.0, 180.0)
-        el = tuple(parse_floats(a.elevation, 2, "--elevation")) if a.elevation else (-90.0, 90.0)
-        try:
-            return DirectionRegion("custom", az, el)  # type: ignore[arg-type]
-        except ValueError as exc:
-            raise InputError(str(exc)) from None
-    if a.task not in TASKS:
-        raise InputError(f"task {a.task!r} must be one of full, A, B (or give --azimuth/--elevation/--task-file)")
-    return TASKS[a.task]
+        ignored_options(
+            a, ["task", "azimuth", "elevation"], "with --task-file (the recorded orientations are the task)"
+        )
+    elif a.azimuth is not None or a.elevation is not None:
+        if a.task != "custom":
+            ignored_options(a, ["task"], "with --azimuth/--elevation (they define a custom task)")
+    if a.task_file is None:
+        ignored_options(a, ["task_radius"], "without --task-file")
+    opts = model_options_from_args(a)
+    if a.task_file is not None and 0 < opts.task_radius <= math.pi:
+        r = opts.task_radius
+        warn(f"--task-radius {r:g} deg is a tiny radius: if radians were meant, give degrees ({math.degrees(r):.4g})")
+    return _built(opts.task_region)
 
 
 def add_collision_options(p: argparse.ArgumentParser) -> None:
@@ -262,48 +500,43 @@ def _vec(v: Sequence[float]) -> str:
 
 
 def collision_from_args(a: argparse.Namespace) -> CollisionModel:
-    """The :class:`CollisionModel`: the fitted defaults, with the options given replacing them."""
-    base = CollisionModel()
-    kw: dict[str, Any] = {}
-    if a.arm_radius is not None:
-        kw["arm_radius_deg"] = parse_floats(a.arm_radius, 1, "--arm-radius")[0]
-    if a.torso_radius is not None:
-        kw["torso_radius_deg"] = parse_floats(a.torso_radius, 1, "--torso-radius")[0]
-    if a.torso_a is not None:
-        kw["torso_a"] = tuple(parse_floats(a.torso_a, 3, "--torso-a"))
-    if a.torso_b is not None:
-        kw["torso_b"] = tuple(parse_floats(a.torso_b, 3, "--torso-b"))
-    try:
-        return CollisionModel(
-            arm_radius_deg=kw.get("arm_radius_deg", base.arm_radius_deg),
-            torso_a=kw.get("torso_a", base.torso_a),
-            torso_b=kw.get("torso_b", base.torso_b),
-            torso_radius_deg=kw.get("torso_radius_deg", base.torso_radius_deg),
-            enabled=not a.no_collision,
-        )
-    except ValueError as exc:
-        raise InputError(str(exc)) from None
+    """The :class:`CollisionModel`: the fitted defaults, with the options given replacing them.
+
+    Collision parameters given with ``--no-collision`` are named in a warning (they are kept
+    in the model but not checked).
+    """
+    if a.no_collision:
+        ignored_options(a, ["arm_radius", "torso_a", "torso_b", "torso_radius"], "with --no-collision", warn_only=True)
+    model = _built(model_options_from_args(a).collision_model)
+    for dest, v in (("arm_radius", model.arm_radius_deg), ("torso_radius", model.torso_radius_deg)):
+        if given(a, dest) and 0 < v <= math.pi:
+            warn(
+                f"{_flag(dest)} {v:g} deg is a tiny radius: if radians were meant, give degrees ({math.degrees(v):.4g})"
+            )
+    return model  # type: ignore[no-any-return]
 
 
 def add_sample_options(p: argparse.ArgumentParser) -> None:
     """``--samples``, ``--sampler``, ``--n-samples`` and ``--seed``: the rotation set evaluated."""
-    p.add_argument("--samples", help="CSV w,x,y,z of R_H in the torso frame, replacing the built-in set")
+    p.add_argument(
+        "--samples",
+        help="CSV w,x,y,z of R_H in the torso frame, replacing the built-in set (default: the built-in set)",
+    )
     p.add_argument("--sampler", default="repulsion", help="built-in set: repulsion, super-fibonacci or random")
     p.add_argument("--n-samples", default="30000", help="size of the built-in set")
     p.add_argument("--seed", default="0", help="seed of the built-in set")
 
 
 def quaternions_from_args(a: argparse.Namespace) -> np.ndarray:
-    """The quaternions ``(n, 4)`` of ``--samples``, or of the built-in set ``--sampler/--n-samples/--seed``."""
-    from exoopt.sampling.so3 import METHODS, rotation_set
+    """The quaternions ``(n, 4)`` of ``--samples``, or of the built-in set ``--sampler/--n-samples/--seed``.
 
+    ``--sampler``, ``--n-samples`` or ``--seed`` given with ``--samples`` is refused (they build
+    the set that ``--samples`` replaces).
+    """
     if a.samples is not None:
-        return read_quaternions(a.samples)
-    if a.sampler not in METHODS:
-        raise InputError(f"sampler {a.sampler!r} must be one of {', '.join(METHODS)}")
-    n = parse_int(a.n_samples, "--n-samples", 2)
-    seed = parse_int(a.seed, "--seed", 0)
-    return rotation_set(a.sampler, n, seed, progress=note).quaternions
+        ignored_options(a, ["sampler", "n_samples", "seed"], "with --samples (they build the built-in set it replaces)")
+    opts = model_options_from_args(a)
+    return _built(lambda: opts.quaternions(progress=note, tick=IterationBar(a, "repulsion")))  # type: ignore[no-any-return]
 
 
 def add_human_options(p: argparse.ArgumentParser) -> None:
@@ -311,23 +544,17 @@ def add_human_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--no-human-torso", action="store_true", help="switch the humerus-torso check of the human model off"
     )
-    lim = ShoulderLimits()
-    values = (lim.phi_Am_deg, lim.phi_AM_deg, lim.phi_Fm_deg, lim.phi_FM_deg, lim.phi_Rm_deg, lim.phi_RM_deg)
     p.add_argument(
         "--limits",
-        help=f"eq. (1) constants phi_Am,phi_AM,phi_Fm,phi_FM,phi_Rm,phi_RM (deg; default: Table 1, {_vec(values)})",
+        help="eq. (1) constants phi_Am,phi_AM,phi_Fm,phi_FM,phi_Rm,phi_RM "
+        f"(deg; default: Table 1, {_vec(table1_limits())})",
     )
 
 
 def limits_from_args(a: argparse.Namespace) -> ShoulderLimits:
-    """The :class:`ShoulderLimits` of ``--limits``, or the defaults."""
-    if a.limits is None:
-        return ShoulderLimits()
-    v = parse_floats(a.limits, 6, "--limits")
-    try:
-        return ShoulderLimits(*v)
-    except ValueError as exc:
-        raise InputError(str(exc)) from None
+    """The :class:`ShoulderLimits` of ``--limits``, or Table 1's (six values all within +-pi are
+    refused as radians: no human joint range is that narrow in degrees)."""
+    return _built(model_options_from_args(a).shoulder_limits)  # type: ignore[no-any-return]
 
 
 # ---------------------------------------------------------------- cable-driven rehabilitator
@@ -343,11 +570,21 @@ def add_layout_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--twist", help="N-N layouts: platform ring twist (deg; default 180/N)")
 
 
+#: The ring dimensions, in the order the layout options list them.
+RING_OPTIONS = ("r1", "r2", "d1", "d2")
+
+
 def layout_from_args(a: argparse.Namespace) -> CableLayout:
-    """The :class:`CableLayout` of ``--layout`` (a JSON file, ``3-3`` or ``N-N``) and the ring dimensions."""
+    """The :class:`CableLayout` of ``--layout`` (a JSON file, ``3-3`` or ``N-N``) and the ring dimensions.
+
+    Ring dimensions or ``--twist`` with a JSON layout, and ``--twist`` on a 3-3 layout, are
+    refused (see :func:`ignored_options`); a built-in layout with some of ``--r1 --r2 --d1
+    --d2`` not given names the defaults it used in a warning.
+    """
     from exoopt.cable.layout import CableLayout, build_layout, layout_n_n
 
     if a.layout.lower().endswith(".json"):
+        ignored_options(a, [*RING_OPTIONS, "twist"], "with a JSON layout (the file gives every point)")
         try:
             with open(a.layout, encoding="utf-8") as fh:
                 spec = json.load(fh)
@@ -357,10 +594,19 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
             return CableLayout(np.array(spec["base"], float), np.array(spec["platform"], float), spec["cables"])
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"layout file {a.layout!r}: {exc}") from None
-    dims = {k: parse_floats(getattr(a, k), 1, f"--{k}")[0] for k in ("r1", "r2", "d1", "d2")}
+    dims = {k: parse_floats(getattr(a, k), 1, f"--{k}")[0] for k in RING_OPTIONS}
+    missing = [k for k in RING_OPTIONS if not given(a, k)]
+    if missing:
+        used = " ".join(f"--{k} {dims[k]:g}" for k in missing)
+        warn(f"ring dimensions not given, using the defaults {used} mm")
     for k in ("r1", "r2"):
         if dims[k] <= 0:
             raise InputError(f"radius --{k}={dims[k]:g} mm must be positive")
+    for k in RING_OPTIONS:
+        if 0 < abs(dims[k]) < 1:
+            raise InputError(
+                f"--{k} {dims[k]:g} mm is below 1 mm: it looks like metres; give millimetres ({dims[k] * 1000:g})"
+            )
     name = a.layout
     parts = name.split("-")
     if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit() and name != "3-3":
@@ -371,6 +617,8 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
             )
         twist = parse_floats(a.twist, 1, "--twist")[0] if a.twist is not None else None
         return layout_n_n(n, dims["r1"], dims["r2"], dims["d1"], dims["d2"], twist)
+    if name == "3-3":
+        ignored_options(a, ["twist"], "by the 3-3 layout (its platform points are fixed; --twist is for N-N)")
     try:
         return build_layout(name, dims["r1"], dims["r2"], dims["d1"], dims["d2"])
     except ValueError as exc:
@@ -379,13 +627,31 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
 
 def add_poses_options(p: argparse.ArgumentParser) -> None:
     """``--poses`` and ``--per-pose``: poses read and the per-pose table written."""
-    p.add_argument("--poses", help="CSV phi,theta,sigma (deg, tilt-and-torsion)")
-    p.add_argument("--per-pose", help="write one CSV row per pose here")
+    p.add_argument("--poses", help="CSV phi,theta,sigma (deg, tilt-and-torsion) (default: none)")
+    p.add_argument("--per-pose", help="write one CSV row per pose here (default: not written)")
 
 
 def poses_from_file(path: str) -> np.ndarray:
-    """Poses ``(n, 3)`` in radians from a CSV ``phi,theta,sigma`` in degrees."""
-    return np.radians(read_table(path, ("phi", "theta", "sigma"), "poses"))
+    """Poses ``(n, 3)`` in radians from a CSV ``phi,theta,sigma`` in degrees.
+
+    Raises
+    ------
+    InputError
+        A tilt theta outside [0, 180] or a torsion sigma outside [-180, 180] degrees (the row
+        is named); a file whose values all lie within +-pi is named in a warning as likely
+        radians.
+    """
+    deg = read_table(path, ("phi", "theta", "sigma"), "poses")
+    for col, name, lo, hi in ((1, "theta", 0.0, 180.0), (2, "sigma", -180.0, 180.0)):
+        bad = np.flatnonzero((deg[:, col] < lo) | (deg[:, col] > hi))
+        if bad.size:
+            i = int(bad[0])
+            raise InputError(
+                f"poses file {path!r} line {i + 2}: {name} {deg[i, col]:g} deg is outside [{lo:g}, {hi:g}] degrees"
+            )
+    if deg.size and np.all(np.abs(deg) <= math.pi) and np.any(deg != 0):
+        warn(f"poses file {path!r}: every angle lies within +-pi: the file looks like radians, poses are degrees")
+    return np.radians(deg)
 
 
 def tension_bounds_from_args(a: argparse.Namespace) -> tuple[float, float]:
@@ -397,14 +663,27 @@ def tension_bounds_from_args(a: argparse.Namespace) -> tuple[float, float]:
     return lo, hi
 
 
+def add_arm_options(p: argparse.ArgumentParser, mass_help: str) -> None:
+    """``--arm-mass`` and ``--arm-com``, declared alike on ``exoopt cable`` and ``exoopt tensions``."""
+    p.add_argument("--arm-mass", help=mass_help)
+    p.add_argument(
+        "--arm-com", default="150", help="with --arm-mass: centre of mass along the humerus from the shoulder (mm)"
+    )
+
+
 def arm_from_args(a: argparse.Namespace) -> tuple[float, float]:
-    """``(mass_kg, com_mm)`` from ``--arm-mass`` and ``--arm-com``, both non-negative."""
+    """``(mass_kg, com_mm)`` from ``--arm-mass`` and ``--arm-com``, both non-negative.
+
+    A centre of mass between 0 and 1 mm is refused as a likely unit mistake (metres).
+    """
     mass = parse_floats(a.arm_mass, 1, "--arm-mass")[0]
     com = parse_floats(a.arm_com, 1, "--arm-com")[0]
     if mass < 0:
         raise InputError(f"--arm-mass {mass:g} kg must not be negative")
     if com < 0:
         raise InputError(f"--arm-com {com:g} mm must not be negative")
+    if 0 < com < 1:
+        raise InputError(f"--arm-com {com:g} mm is below 1 mm: it looks like metres; give millimetres ({com * 1000:g})")
     return mass, com
 
 
@@ -418,4 +697,6 @@ def add_json_option(p: argparse.ArgumentParser) -> None:
 
 def add_problem_option(p: argparse.ArgumentParser) -> None:
     """``--problem``: a TOML problem file giving defaults for the command's options."""
-    p.add_argument("--problem", help="TOML problem file giving defaults for these options (see problems/)")
+    p.add_argument(
+        "--problem", help="TOML problem file whose keys give these options' values (see problems/); typed options win"
+    )

@@ -36,14 +36,16 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p: argparse.ArgumentParser = subparsers.add_parser(
         NAME, help="draw a 3R exoskeleton design or a cable layout at one pose (PNG)"
     )
-    p.add_argument("--design", help="a0x,a0y,a1,a2,a3 in degrees: draw this 3R exoskeleton design")
+    p.add_argument(
+        "--design", help="a0x,a0y,a1,a2,a3 in degrees: draw this 3R exoskeleton design (default: none; or --layout)"
+    )
     p.add_argument("--mode", default="2", help="with --design: IK mode, 1 or 2")
     add_layout_options(p)
     # --layout chooses the cable picture (as --design chooses the exoskeleton's), so here it has no default
     for action in p._actions:
         if action.dest == "layout":
             action.default = None
-            action.help = "3-3, N-N (N >= 4) or a JSON file of points and cables: draw this cable layout"
+            action.help = "3-3, N-N (N >= 4) or a JSON file of points and cables: draw this layout (default: none)"
     if isinstance(p, Parser):
         p._option_defaults["layout"] = None
     p.add_argument(
@@ -53,7 +55,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
             f"(deg; default {DEFAULT_EXO_POSE}); with --layout: phi,theta,sigma (deg; default {DEFAULT_CABLE_POSE})"
         ),
     )
-    p.add_argument("--out", required=True, help="PNG file written")
+    p.add_argument("--out", required=True, help="PNG file written (required, no default)")
     return p
 
 
