@@ -51,6 +51,7 @@ nav:
       - The 3R exoskeleton: exoskeleton-model.md
       - The cable rehabilitator: cable-model.md
       - Cable configurations: cable-configurations.md
+      - Cable stiffness: cable-stiffness.md
       - Constraints and margins: constraints.md
       - The optimisers: optimisation.md
   - How-tos:
