@@ -9,10 +9,10 @@ poses/s, with the clarabel-per-pose rate beside it. Run: ``python benchmarks/ben
 from __future__ import annotations
 
 import json
-import time
 
 import numba
 import numpy as np
+from timing import best
 
 from exoopt.cable.kernels import fc_sci_batch, min_tensions_batch, tension_faces
 from exoopt.cable.layout import layout_3_3
@@ -20,15 +20,6 @@ from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
 from exoopt.cable.tensions import ForceClosureLP, MinimalTensions
 from exoopt.cable.workspace import partition
-
-
-def best(fn, repeat: int) -> float:
-    out = np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        out = min(out, time.perf_counter() - t)
-    return out
 
 
 def main() -> None:

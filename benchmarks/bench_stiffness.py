@@ -13,21 +13,13 @@ import time
 
 import numba
 import numpy as np
+from timing import best
 
 from exoopt.cable.layout import layout_3_3
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
 from exoopt.cable.stiffness import MaxStiffnessSDP, max_stiffness_tensions, stiffness_terms
 from exoopt.cable.workspace import WorkspaceLimits, arm_load, evaluate_workspace, partition
-
-
-def best(fn, repeat: int) -> float:
-    out = np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        out = min(out, time.perf_counter() - t)
-    return out
 
 
 def main() -> None:
