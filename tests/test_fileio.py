@@ -1,8 +1,18 @@
+"""Output files: atomic regular files, symlinks followed, devices and FIFOs written directly, ``-``."""
+
 import json
+import os
+import stat
+import subprocess
+import sys
+import threading
 
 import pytest
 
-from exoopt.fileio import atomic_write, dumps_json
+from exoopt.fileio import atomic_write, current_umask, dumps_json
+from tests.cli.helpers import run
+
+DESIGN = ["--n-samples", "400", "--sampler", "random"]
 
 
 def test_atomic_write_complete_or_absent(tmp_path):
@@ -20,3 +30,154 @@ def test_atomic_write_complete_or_absent(tmp_path):
 def test_dumps_json_nulls_undefined_numbers():
     text = dumps_json({"rom": float("nan"), "x": [1.0, float("inf")], "ok": 2})
     assert json.loads(text) == {"rom": None, "x": [1.0, None], "ok": 2}
+
+
+@pytest.mark.parametrize("mask", [0o022, 0o077, 0o002])
+def test_new_file_gets_the_umask_permissions(tmp_path, mask):
+    old = os.umask(mask)
+    try:
+        assert current_umask() == mask
+        with atomic_write(tmp_path / "new.csv") as fh:
+            fh.write("x\n")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE((tmp_path / "new.csv").stat().st_mode) == 0o666 & ~mask
+
+
+def test_existing_file_keeps_its_mode(tmp_path):
+    f = tmp_path / "kept.csv"
+    f.write_text("old\n")
+    f.chmod(0o640)
+    with atomic_write(f) as fh:
+        fh.write("new\n")
+    assert f.read_text() == "new\n" and stat.S_IMODE(f.stat().st_mode) == 0o640
+
+
+def test_symlink_writes_through_to_its_target(tmp_path):
+    real = tmp_path / "data" / "real.csv"
+    real.parent.mkdir()
+    real.write_text("old\n")
+    link = tmp_path / "link.csv"
+    link.symlink_to(real)
+    with atomic_write(link) as fh:
+        fh.write("new\n")
+    assert link.is_symlink() and real.read_text() == "new\n"
+    dangling = tmp_path / "dangling.csv"
+    dangling.symlink_to(tmp_path / "data" / "later.csv")
+    with atomic_write(dangling) as fh:
+        fh.write("made\n")
+    assert dangling.is_symlink() and (tmp_path / "data" / "later.csv").read_text() == "made\n"
+
+
+def test_fifo_is_written_directly_not_replaced(tmp_path):
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    with atomic_write(fifo) as fh:
+        fh.write("through the pipe\n")
+    reader.join(10)
+    assert got == [b"through the pipe\n"]
+    assert stat.S_ISFIFO(fifo.stat().st_mode)  # still a FIFO
+
+
+def test_dev_null_stays_a_device():
+    with atomic_write("/dev/null") as fh:
+        fh.write("nothing\n")
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full")
+def test_dev_full_is_an_oserror_and_stays_a_device():
+    with pytest.raises(OSError) as e, atomic_write("/dev/full") as fh:
+        fh.write("x" * 100_000)
+    assert e.value.errno == 28 and e.value.filename == "/dev/full"
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+def test_read_only_file_is_not_replaced(tmp_path):
+    f = tmp_path / "ro.csv"
+    f.write_text("keep\n")
+    f.chmod(0o444)
+    with pytest.raises(PermissionError), atomic_write(f) as fh:
+        fh.write("new\n")
+    assert f.read_text() == "keep\n" and sorted(p.name for p in tmp_path.iterdir()) == ["ro.csv"]
+
+
+def test_full_disk_leaves_no_partial_file(tmp_path, monkeypatch):
+    f = tmp_path / "out.csv"
+    f.write_text("old\n")
+
+    def full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(OSError) as e, atomic_write(f) as fh:
+        fh.write("new\n")
+    assert e.value.errno == 28 and e.value.filename == str(f)
+    assert f.read_text() == "old\n" and sorted(p.name for p in tmp_path.iterdir()) == ["out.csv"]
+
+
+# ------------------------------------------------------------------ through the command line
+def test_cli_per_sample_dev_full_is_one_line_exit_2(capsys):
+    rc, _out, err = run(["rom", *DESIGN, "--per-sample", "/dev/full"], capsys)
+    assert rc == 2 and err.count("\n") == 1 and "/dev/full" in err and "No space left" in err
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+def test_cli_read_only_target_exit_2(tmp_path, capsys):
+    f = tmp_path / "ro.csv"
+    f.write_text("keep\n")
+    f.chmod(0o444)
+    rc, out, err = run(["rom", *DESIGN, "--per-sample", str(f)], capsys)
+    assert rc == 2 and "read-only" in err and err.count("\n") == 1 and out == ""
+    assert f.read_text() == "keep\n"
+
+
+def test_cli_full_disk_exit_2_no_partial_file(tmp_path, capsys, monkeypatch):
+    def full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full)
+    target = tmp_path / "ps.csv"
+    rc, _, err = run(["rom", *DESIGN, "--per-sample", str(target)], capsys)
+    assert rc == 2 and err.count("\n") == 1 and "No space left on device" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def _exoopt(*args):
+    return subprocess.run([sys.executable, "-m", "exoopt", *args], capture_output=True, timeout=300)
+
+
+def test_cli_dash_is_stdout_for_csv_and_png():
+    p = _exoopt("rom", *DESIGN, "--per-sample", "-")
+    assert p.returncode == 0, p.stderr
+    lines = p.stdout.decode().splitlines()
+    assert lines[0].startswith("human_feasible,reachable") and len(lines) == 401
+    assert b"ROM" in p.stderr  # the report moves to stderr
+    p = _exoopt("rom", *DESIGN, "--plot", "-")
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith(b"\x89PNG\r\n\x1a\n") and b"ROM" in p.stderr
+
+
+def test_cli_grid_out_dash(capsys):
+    rc, out, err = run(["grid", "--step", "60", "--out", "-", "--top", "1"], capsys)
+    assert rc == 0 and out.splitlines()[0] == "a0x,a0y,a1,a2,a3,rom_percent" and "best" in err
+
+
+def test_cli_symlink_and_fifo_outputs(tmp_path, capsys):
+    real = tmp_path / "real.csv"
+    real.write_text("old\n")
+    link = tmp_path / "link.csv"
+    link.symlink_to(real)
+    rc, _, _ = run(["rom", *DESIGN, "--per-sample", str(link)], capsys)
+    assert rc == 0 and link.is_symlink() and real.read_text().startswith("human_feasible")
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    rc, _, _ = run(["rom", *DESIGN, "--per-sample", str(fifo)], capsys)
+    reader.join(30)
+    assert rc == 0 and got[0].startswith(b"human_feasible") and stat.S_ISFIFO(fifo.stat().st_mode)

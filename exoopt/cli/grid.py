@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from typing import Any
 
@@ -108,12 +109,13 @@ def run(a: argparse.Namespace) -> int:
         "best": best,
         "collision": collision.to_dict(),
     }
+    report = sys.stderr if a.out == "-" else sys.stdout  # the CSV on standard output: the report beside it
     if a.json:
-        print(dumps_json(out))
+        print(dumps_json(out), file=report)
     else:
-        print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:")
+        print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:", file=report)
         for i in order:
-            print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
+            print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %", file=report)
     return 0
 
 
@@ -165,11 +167,12 @@ def run_problem(a: argparse.Namespace) -> int:
         "best": best,
         "seconds": round(res.seconds, 3),
     }
+    report = sys.stderr if a.out == "-" else sys.stdout
     if a.json:
-        print(dumps_json(out))
+        print(dumps_json(out), file=report)
     else:
-        print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:")
+        print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:", file=report)
         for b in best:
             d = ",".join(f"{b['design'][n]:g}" for n in problem.free)
-            print(f"  {d}  {out['objective']}: {b['objective']:.6g}")
+            print(f"  {d}  {out['objective']}: {b['objective']:.6g}", file=report)
     return 0

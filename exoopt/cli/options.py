@@ -109,7 +109,8 @@ def parse_int(text: str, what: str, lo: int) -> int:
 
 
 def check_output_path(path: str | None, option: str) -> None:
-    """An output file must be a file name in an existing, writable directory (checked before any work).
+    """An output file must be ``-`` (standard output), an existing device or FIFO, or a file name
+    in an existing, writable directory (checked before any work; see :mod:`exoopt.fileio`).
 
     Parameters
     ----------
@@ -121,13 +122,22 @@ def check_output_path(path: str | None, option: str) -> None:
     Raises
     ------
     InputError
-        ``path`` is a directory, or its directory is missing or not writable.
+        ``path`` is a directory, a read-only file, or its directory is missing or not writable.
     """
-    if path is None:
+    from exoopt.fileio import is_stdout, resolve_output
+
+    if path is None or is_stdout(path):
         return
     if os.path.isdir(path):
         raise InputError(f"{option} {path!r} is a directory, not a file name")
-    d = os.path.dirname(os.path.abspath(path))
+    target = resolve_output(path)
+    if target.exists() and not target.is_file():
+        if not os.access(target, os.W_OK):
+            raise InputError(f"{option} {path!r} is not writable")
+        return
+    if target.is_file() and not target.stat().st_mode & 0o222:
+        raise InputError(f"{option} {path!r} is read-only")
+    d = os.path.dirname(os.path.abspath(target))
     if not os.path.isdir(d):
         raise InputError(f"{option} {path!r}: directory {d!r} does not exist")
     if not os.access(d, os.W_OK):
@@ -137,7 +147,7 @@ def check_output_path(path: str | None, option: str) -> None:
 def check_png_path(path: str | None, option: str) -> None:
     """:func:`check_output_path`, and the name must end in ``.png``."""
     check_output_path(path, option)
-    if path is not None and not path.lower().endswith(".png"):
+    if path is not None and path != "-" and not path.lower().endswith(".png"):
         raise InputError(f"{option} {path!r} must name a .png file")
 
 

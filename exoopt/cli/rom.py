@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 import numpy as np
@@ -80,6 +81,10 @@ def run(a: argparse.Namespace) -> int:
             raise InputError("--per-sample and --plot take one --design, not a --designs file")
     check_output_path(a.per_sample, "--per-sample")
     check_png_path(a.plot, "--plot")
+    if a.per_sample == "-" and a.plot == "-":
+        raise InputError("--per-sample - and --plot - cannot both be standard output")
+    # with an output file on standard output, the report goes to standard error
+    report = sys.stderr if "-" in (a.per_sample, a.plot) else sys.stdout
     samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, torso)
     try:
         model = RomModel(samples, mode, eps, clearance, collision)
@@ -122,12 +127,13 @@ def run(a: argparse.Namespace) -> int:
 
             plot_rom_map(samples, ps, res, a.plot)
     if a.json:
-        print(dumps_json(res.to_dict()))
+        print(dumps_json(res.to_dict()), file=report)
     else:
         print(
             f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
             f"task {res.task}); unreachable {res.n_unreachable}, colliding {res.n_collision}, "
             f"singular {res.n_singular}; "
-            f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}"
+            f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}",
+            file=report,
         )
     return 0
