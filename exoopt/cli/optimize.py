@@ -4,17 +4,23 @@ Writes ``result.json``, ``history.csv``, ``convergence.png`` and the best design
 (exoskeleton) or workspace plot (cable) into ``--out``; ``pareto.csv``/``pareto.png`` for a
 Pareto objective. Exit status 0 when a design meets every requirement, 1 when none was
 found (the least-violating design is reported, with what it violates), 2 on bad input.
+
+The run's state is saved atomically to ``checkpoint.pkl`` in the folder after every
+generation, block and start; SIGINT or SIGTERM stops the run there (exit status 130 or
+143) and ``--resume DIR`` continues it to the result an uninterrupted run gives.
+``--scheduler``/``--workers`` choose where the work runs (:mod:`exoopt.parallel`).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import time
 from typing import Any
 
-from exoopt.cli.options import parse_int
+from exoopt.cli.options import add_parallel_options, executor_from_args, parse_int
 from exoopt.csvfiles import InputError
 from exoopt.fileio import dumps_json
 
@@ -30,7 +36,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "problem_file", metavar="PROBLEM.toml", help="the problem file (see problems/ and docs/optimisation.md)"
     )
     p.add_argument("--seed", help="seed of the search (overrides [optimizer] seed; default: the file's, else 0)")
-    p.add_argument("--out", default="exoopt-result", help="folder for result.json, history.csv and the pictures")
+    p.add_argument(
+        "--out",
+        help="folder for result.json, history.csv, the pictures and checkpoint.pkl (default: exoopt-result)",
+    )
+    p.add_argument(
+        "--resume",
+        metavar="DIR",
+        help="continue the run whose checkpoint.pkl is in DIR (same problem file and options); results go to DIR",
+    )
     p.add_argument("--json", action="store_true", help="print result.json on stdout and nothing else")
     p.add_argument("--method", help="ga, multistart, complex, grid or nsga2 (overrides [optimizer] method)")
     p.add_argument("--population", help="GA/NSGA-II population (overrides [optimizer])")
@@ -43,6 +57,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="IPOPT refinement on or off (overrides [optimizer] refine)",
     )
     p.add_argument("--no-plots", action="store_true", help="write result.json and history.csv only")
+    add_parallel_options(p)
     return p
 
 
@@ -64,9 +79,10 @@ class _Progress:
         sys.stderr.flush()
 
     def close(self) -> None:
-        if self.enabled:
+        if self.enabled and self.last:
             sys.stderr.write("\n")
             sys.stderr.flush()
+            self.last = 0.0
 
 
 def _check_out(path: str) -> None:
@@ -83,6 +99,8 @@ def _check_out(path: str) -> None:
 def run(a: argparse.Namespace) -> int:
     """Optimise the problem file; returns 0 (requirements met), 1 (none met) or 2 (bad input)."""
     from exoopt.optimize import Problem, ProblemError, optimize
+    from exoopt.optimize.checkpoint import Checkpoint, Interrupted, stop_on_signals
+    from exoopt.optimize.run import settings_for
     from exoopt.results import write_result_dir
 
     over: dict[str, Any] = {
@@ -93,22 +111,41 @@ def run(a: argparse.Namespace) -> int:
         "method": a.method,
         "refine": a.refine,
     }
-    _check_out(a.out)
+    if a.resume is not None and a.out is not None and os.path.abspath(a.out) != os.path.abspath(a.resume):
+        raise InputError(f"--resume {a.resume!r} writes its results there; --out {a.out!r} names another folder")
+    out = a.resume if a.resume is not None else (a.out or "exoopt-result")
+    if a.resume is not None and not os.path.isdir(a.resume):
+        raise InputError(f"--resume {a.resume!r} is not a folder")
+    _check_out(out)
     try:
         problem = Problem.from_toml(a.problem_file)
-        progress = _Progress(not a.json and sys.stderr.isatty())
-        try:
-            result = optimize(problem, **over, progress=progress)
-        finally:
-            progress.close()
+        settings = settings_for(problem, over)
+        ck = Checkpoint.open(out, a.problem_file, settings, resume=a.resume is not None)
     except (ProblemError, ValueError) as exc:
         raise InputError(str(exc).splitlines()[0]) from None
-    write_result_dir(result, a.out, plots=not a.no_plots)
+    executor = executor_from_args(a)
+    progress = _Progress(not a.json and sys.stderr.isatty())
+    try:
+        with executor, stop_on_signals():
+            result = optimize(problem, **over, progress=progress, executor=executor, checkpoint=ck)
+    except Interrupted as stop:
+        progress.close()
+        name = signal.Signals(stop.signum).name
+        print(
+            f"exoopt: stopped by {name}; checkpoint in {ck.path}; continue with --resume {out}",
+            file=sys.stderr,
+        )
+        return stop.exit_status
+    except (ProblemError, ValueError) as exc:
+        raise InputError(str(exc).splitlines()[0]) from None
+    finally:
+        progress.close()
+    write_result_dir(result, out, plots=not a.no_plots)
     d = result.to_dict()
     if a.json:
         print(dumps_json(d))
     else:
-        print(summary(d, a.out))
+        print(summary(d, out))
     return result.exit_status
 
 

@@ -25,6 +25,7 @@ from exoopt.human.rom import ShoulderLimits
 
 if TYPE_CHECKING:
     from exoopt.cable.layout import CableLayout
+    from exoopt.parallel import Executor
     from exoopt.tasks import DirectionRegion, RecordedRegion
 
 #: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
@@ -429,3 +430,24 @@ def add_json_option(p: argparse.ArgumentParser) -> None:
 def add_problem_option(p: argparse.ArgumentParser) -> None:
     """``--problem``: a TOML problem file giving defaults for the command's options."""
     p.add_argument("--problem", help="TOML problem file giving defaults for these options (see problems/)")
+
+
+def add_parallel_options(p: argparse.ArgumentParser) -> None:
+    """``--scheduler`` and ``--workers``: where the work runs (:mod:`exoopt.parallel`)."""
+    p.add_argument(
+        "--scheduler",
+        help="where the work runs: processes (local processes over this machine's cores; the default), serial "
+        "(this process), dask (a local Dask cluster of --workers) or tcp://HOST:PORT (a running Dask scheduler)",
+    )
+    p.add_argument("--workers", help="worker count of local processes or of a local Dask cluster (default: the cores)")
+
+
+def executor_from_args(a: argparse.Namespace) -> Executor:
+    """The :class:`~exoopt.parallel.Executor` of ``--scheduler``/``--workers`` (one-line error if unreachable)."""
+    from exoopt.parallel import SchedulerError, make_executor
+
+    workers = parse_int(a.workers, "--workers", 1) if a.workers is not None else None
+    try:
+        return make_executor(a.scheduler, workers)
+    except (ValueError, SchedulerError) as exc:
+        raise InputError(str(exc)) from None

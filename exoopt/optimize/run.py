@@ -25,7 +25,7 @@ import math
 import platform
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +42,10 @@ from exoopt.optimize.stages import (
     sobol_points,
     take,
 )
+
+if TYPE_CHECKING:
+    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
 
@@ -265,6 +269,8 @@ def optimize(
     starts: int | None = None,
     refine: bool | None = None,
     progress: Progress | None = None,
+    executor: Executor | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> OptimizeResult:
     """Find the best design of ``problem`` (see the module docstring for the stages).
 
@@ -278,10 +284,25 @@ def optimize(
         Override the file's ``[optimizer]`` table.
     progress : callable, optional
         ``progress(stage, generation, best, designs_per_second)``.
+    executor : Executor, optional
+        Where the populations, grid blocks, multistart starts and IPOPT starts are
+        evaluated (:mod:`exoopt.parallel`; default: this process). Every backend gives the
+        same result.
+    checkpoint : Checkpoint, optional
+        Saved after every generation, block and start and after every stage
+        (:mod:`exoopt.optimize.checkpoint`); a resumed checkpoint's finished stages are
+        taken from it and its running stage continues where it stopped, so the result is
+        that of an uninterrupted run.
 
     Returns
     -------
     OptimizeResult
+
+    Raises
+    ------
+    Interrupted
+        A signal asked to stop (see :func:`~exoopt.optimize.checkpoint.stop_on_signals`),
+        after the checkpoint was written.
     """
     s = settings_for(
         problem,
@@ -296,36 +317,61 @@ def optimize(
     )
     t0 = time.perf_counter()
     stages: list[StageResult] = []
+    ck = checkpoint
+
+    def staged(run: Any) -> StageResult:
+        """Stage number ``len(stages)``: from the checkpoint when it finished there, else run."""
+        i = len(stages)
+        if ck is not None and i < len(ck.stages):
+            st: StageResult = ck.stages[i]
+        else:
+            st = run(i)
+            if ck is not None:
+                ck.stage_done(st)
+        stages.append(st)
+        return st
+
     if problem.is_pareto:
         from exoopt.optimize.pareto import run_nsga2
 
-        st, front = run_nsga2(
-            problem,
-            population=int(s["population"]),
-            generations=int(s["generations"]),
-            seed=int(s["seed"]),
-            progress=progress,
-        )
-        stages.append(st)
-        return _finish(problem, st.x, st.evaluation, stages, s, t0, pareto=front)
+        def pareto(i: int) -> StageResult:
+            st, front = run_nsga2(
+                problem,
+                population=int(s["population"]),
+                generations=int(s["generations"]),
+                seed=int(s["seed"]),
+                progress=progress,
+            )
+            st.extra["pareto_front"] = front
+            return st
 
-    glob = _global_stage(problem, s, progress)
-    stages.append(glob)
+        st = staged(pareto)
+        return _finish(problem, st.x, st.evaluation, stages, s, t0, pareto=st.extra["pareto_front"])
+
+    glob = staged(lambda i: _global_stage(problem, s, progress, executor, ck, i))
     x, ev = glob.x, glob.evaluation
 
     if s["refine"]:
-        for st in _refinements(problem, glob, s, progress):
-            stages.append(st)
+        for run_refinement in _refinements(problem, glob, s, progress, executor, ck):
+            st = staged(run_refinement)
             if better(st.evaluation, ev):
                 x, ev = st.x, st.evaluation
-    polish = pattern_search(problem, x, method="pattern", max_evaluations=POLISH_BUDGET[problem.mechanism])
-    stages.append(polish)
+    polish = staged(
+        lambda i: pattern_search(problem, x, method="pattern", max_evaluations=POLISH_BUDGET[problem.mechanism])
+    )
     if better(polish.evaluation, ev):
         x, ev = polish.x, polish.evaluation
     return _finish(problem, x, ev, stages, s, t0)
 
 
-def _global_stage(problem: Problem, s: dict[str, Any], progress: Progress | None) -> StageResult:
+def _global_stage(
+    problem: Problem,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+    index: int = 0,
+) -> StageResult:
     method = s["method"]
     seed = int(s["seed"])
     n_elite = int(s["elite"])
@@ -337,44 +383,76 @@ def _global_stage(problem: Problem, s: dict[str, Any], progress: Progress | None
             seed=seed,
             n_elite=n_elite,
             progress=progress,
+            executor=executor,
+            checkpoint=ck,
+            stage_index=index,
         )
     if method == "grid":
         X = grid_points(problem, float(s["step"]))
-        return run_sample(problem, X, "grid", n_elite=n_elite, progress=progress)
+        return run_sample(
+            problem, X, "grid", n_elite=n_elite, progress=progress, executor=executor, checkpoint=ck, stage_index=index
+        )
     if method == "multistart":
-        return _multistart(problem, s, progress)
+        return _multistart(problem, s, progress, executor, ck, index)
     if method == "complex":
         return _complex(problem, s, progress)
     raise ValueError(f"unknown method {method!r}")  # pragma: no cover - validated before
 
 
-def _multistart(problem: Problem, s: dict[str, Any], progress: Progress | None) -> StageResult:
-    """Scrambled Sobol starts, each polished by a compass search on the exact objective."""
+def _start(problem: Problem, x0: Array) -> StageResult:
+    """One work item of the multistart stage: a compass search from ``x0``."""
+    return pattern_search(problem, x0, step_fraction=0.1, max_evaluations=600, method="multistart")
+
+
+def _multistart(
+    problem: Problem,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+    index: int = 0,
+) -> StageResult:
+    """Scrambled Sobol starts, each polished by a compass search on the exact objective (one work item each)."""
+    from exoopt.parallel import SerialExecutor
+
     t0 = time.perf_counter()
     n = int(s["starts"])
     X0 = sobol_points(problem, n, int(s["seed"]))
-    runs = []
+    saved = ck.running(index, "multistart") if ck is not None else None
+    done: dict[int, StageResult] = dict(saved["done"]) if saved is not None else {}
+    runs: list[StageResult] = []
     n_eval = 0
     best: StageResult | None = None
     history: list[dict[str, float]] = []
-    for i, x0 in enumerate(X0, start=1):
-        r = pattern_search(problem, x0, step_fraction=0.1, max_evaluations=600, method="multistart")
-        n_eval += r.n_evaluations
-        runs.append(r)
-        if best is None or better(r.evaluation, best.evaluation):
-            best = r
-        history.append(
-            {
-                "generation": i,
-                "n_evaluations": n_eval,
-                "best": best.objective,
-                "mean": float(np.mean([q.objective for q in runs])),
-                "n_feasible": sum(q.violation <= 0 for q in runs),
-                "best_violation": best.violation,
-            }
-        )
-        if progress is not None:
-            progress("multistart", i, best.objective, n_eval / max(time.perf_counter() - t0, 1e-9))
+
+    def fold() -> None:
+        nonlocal n_eval, best
+        while len(runs) in done:
+            r = done[len(runs)]
+            n_eval += r.n_evaluations
+            runs.append(r)
+            if best is None or better(r.evaluation, best.evaluation):
+                best = r
+            history.append(
+                {
+                    "generation": len(runs),
+                    "n_evaluations": n_eval,
+                    "best": best.objective,
+                    "mean": float(np.mean([q.objective for q in runs])),
+                    "n_feasible": sum(q.violation <= 0 for q in runs),
+                    "best_violation": best.violation,
+                }
+            )
+            if progress is not None:
+                progress("multistart", len(runs), best.objective, n_eval / max(time.perf_counter() - t0, 1e-9))
+
+    fold()
+    todo = [i for i in range(n) if i not in done]
+    for k, r in (executor or SerialExecutor()).imap(_start, problem, [X0[i] for i in todo]):
+        done[todo[k]] = r
+        fold()
+        if ck is not None:
+            ck.step({"index": index, "kind": "multistart", "done": done})
     assert best is not None
     order = sorted(range(len(runs)), key=lambda i: (runs[i].violation, tuple(runs[i].evaluation.keys[0])))
     elite = np.array([runs[i].x for i in order[: int(s["elite"])]])
@@ -446,18 +524,77 @@ def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> 
     )
 
 
+def _refine_start(problem: Problem, item: tuple[Array, int]) -> StageResult:
+    """One work item of the ROM refinement: the IPOPT surrogate refinement from one elite design."""
+    from exoopt.optimize.exo_refine import refine_rom_stage
+
+    x0, seed = item
+    assert isinstance(problem, ExoProblem)
+    return refine_rom_stage(problem, x0[None, :], seed=seed)
+
+
+def _merge_refine_starts(results: list[StageResult], seconds: float) -> StageResult:
+    """The refinement stage from its starts: the first best start's design, every solve's status."""
+    from exoopt.optimize.refine import SUCCESS_STATUSES
+
+    best = results[0]
+    for r in results[1:]:
+        if better(r.evaluation, best.evaluation):
+            best = r
+    statuses = [st for r in results for st in r.extra["solver"]["statuses"]]
+    ok = sum(st in SUCCESS_STATUSES for st in statuses)
+    summary = f"{len(statuses)} IPOPT solves, {ok} succeeded"
+    if statuses:
+        summary += f" (most: {max(set(statuses), key=statuses.count)})"
+    solver = {"statuses": statuses, "feasible": all(bool(r.extra["solver"]["feasible"]) for r in results)}
+    return StageResult(
+        best.method,
+        best.x,
+        best.evaluation,
+        sum(r.n_evaluations for r in results),
+        seconds,
+        summary,
+        [],
+        best.x[None, :],
+        {"solver": solver},
+    )
+
+
 def _refinements(
-    problem: Problem, glob: StageResult, s: dict[str, Any], progress: Progress | None
-) -> list[StageResult]:
+    problem: Problem,
+    glob: StageResult,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+) -> list[Any]:
+    """The refinement stages to run, each a function of its stage number returning its result."""
     if not isinstance(problem, ExoProblem) or "eps" in problem.free:
         return []
-    from exoopt.optimize.exo_refine import refine_hard_stage, refine_rom_stage
+    from exoopt.optimize.exo_refine import ROM_REFINE_STARTS, refine_hard_stage
 
     if problem.sense == "maximize":
-        return [refine_rom_stage(problem, glob.elite, seed=int(s["seed"]))]
+
+        def rom(index: int) -> StageResult:
+            """One IPOPT start per work item, checkpointed after each."""
+            from exoopt.parallel import SerialExecutor
+
+            t0 = time.perf_counter()
+            elite = glob.elite[:ROM_REFINE_STARTS]
+            saved = ck.running(index, "refine") if ck is not None else None
+            done: dict[int, StageResult] = dict(saved["done"]) if saved is not None else {}
+            todo = [k for k in range(len(elite)) if k not in done]
+            items = [(elite[k], int(s["seed"])) for k in todo]
+            for j, r in (executor or SerialExecutor()).imap(_refine_start, problem, items):
+                done[todo[j]] = r
+                if ck is not None:
+                    ck.step({"index": index, "kind": "refine", "done": done})
+            return _merge_refine_starts([done[k] for k in range(len(elite))], time.perf_counter() - t0)
+
+        return [rom]
     if problem.required_percent is not None and problem.required_percent >= 100.0:
         starts = np.vstack([glob.elite[:HARD_ELITE], sobol_points(problem, int(s["starts"]), int(s["seed"]) + 7)])
-        return [refine_hard_stage(problem, starts)]
+        return [lambda index: refine_hard_stage(problem, starts)]
     return []
 
 

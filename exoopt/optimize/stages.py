@@ -9,15 +9,21 @@ per-generation history. Randomness comes only from the ``seed`` argument.
 from __future__ import annotations
 
 import itertools
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
+from pymoo.core.problem import Problem as PymooProblem
 
 from exoopt.optimize.problem import Evaluation, Problem
+
+if TYPE_CHECKING:
+    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
 #: ``progress(stage, generation, best_objective, designs_per_second)``
@@ -90,18 +96,76 @@ def better(a: Evaluation, b: Evaluation) -> bool:
     return tuple(a.keys[0]) < tuple(b.keys[0])
 
 
-def _record(history: list[dict[str, float]], gen: int, n_eval: int, ev: Evaluation, best: Evaluation) -> None:
+def _population_stats(ev: Evaluation) -> tuple[float, int]:
+    """Mean objective of the feasible designs (of all when none is), and how many are feasible."""
     feas = ev.violation <= 0
     obj = ev.objective[feas] if np.any(feas) else ev.objective
+    return float(np.mean(obj)), int(np.count_nonzero(feas))
+
+
+def _record(
+    history: list[dict[str, float]],
+    gen: int,
+    n_eval: int,
+    ev: Evaluation,
+    best: Evaluation,
+    stats: tuple[float, int] | None = None,
+) -> None:
+    mean, n_feasible = stats if stats is not None else _population_stats(ev)
     history.append(
         {
             "generation": gen,
             "n_evaluations": n_eval,
             "best": float(best.objective[0]),
-            "mean": float(np.mean(obj)),
-            "n_feasible": int(np.count_nonzero(feas)),
+            "mean": mean,
+            "n_feasible": n_feasible,
             "best_violation": float(best.violation[0]),
         }
+    )
+
+
+#: Designs per block below which the default backend keeps a population in this process
+#: (the exoskeleton's counting kernel is threaded already; a cable design costs ~500 times more).
+MIN_BLOCK = {"exo": 4096, "cable": 8}
+
+
+def _evaluate_block(problem: Problem, X: Array) -> Evaluation:
+    """One work item: the evaluation of a block of designs (runs on a worker)."""
+    return problem.evaluate(X)
+
+
+def evaluate_population(problem: Problem, X: Array, executor: Executor | None = None) -> Evaluation:
+    """``problem.evaluate(X)`` split into coarse blocks over ``executor`` (same rows, same order).
+
+    Parameters
+    ----------
+    problem : Problem
+    X : ndarray, shape (k, n_free)
+    executor : Executor, optional
+        None: this process.
+
+    Returns
+    -------
+    Evaluation
+        Of the ``k`` designs, identical to ``problem.evaluate(X)``.
+    """
+    from exoopt.parallel import block_slices
+
+    X = np.atleast_2d(np.asarray(X, float))
+    blocks = block_slices(len(X), executor, MIN_BLOCK.get(problem.mechanism, 1))
+    if executor is None or len(blocks) == 1:
+        return problem.evaluate(X)
+    return concat_evaluations(executor.map(_evaluate_block, problem, [X[b] for b in blocks]))
+
+
+def concat_evaluations(parts: list[Evaluation]) -> Evaluation:
+    """The rows of several evaluations, in order."""
+    first = parts[0]
+    return Evaluation(
+        np.vstack([p.keys for p in parts]),
+        np.concatenate([p.violation for p in parts]),
+        np.concatenate([p.objective for p in parts]),
+        {k: np.concatenate([p.metrics[k] for p in parts]) for k in first.metrics if all(k in p.metrics for p in parts)},
     )
 
 
@@ -116,6 +180,27 @@ def _elite(X: Array, ev: Evaluation, k: int) -> Array:
     return np.array(out)
 
 
+class _GAProblem(PymooProblem):
+    """The GA's view of a problem for pymoo: bounds, one objective, one constraint ``G = violation``.
+
+    ``fn(X, out)`` evaluates; it is not pickled with a checkpoint (it holds the problem and the
+    executor) and is attached again on resume.
+    """
+
+    def __init__(self, n_var: int, xl: Array, xu: Array, fn: Callable[[Array, dict[str, Any]], None]) -> None:
+        super().__init__(n_var=n_var, n_obj=1, n_ieq_constr=1, xl=xl, xu=xu)
+        self.fn: Callable[[Array, dict[str, Any]], None] | None = fn
+
+    def _evaluate(self, X: Array, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
+        assert self.fn is not None
+        self.fn(X, out)
+
+    def __getstate__(self) -> dict[str, Any]:
+        d = dict(self.__dict__)
+        d["fn"] = None
+        return d
+
+
 def run_ga(
     problem: Problem,
     *,
@@ -125,6 +210,9 @@ def run_ga(
     n_elite: int = 10,
     progress: Progress | None = None,
     defaults: bool = False,
+    executor: Executor | None = None,
+    checkpoint: Checkpoint | None = None,
+    stage_index: int = 0,
 ) -> StageResult:
     """A real-coded genetic algorithm (pymoo) over the problem's bounds.
 
@@ -133,16 +221,19 @@ def run_ga(
     the best of parents and offspring; constraints as pymoo inequality ``G = violation``.
     ``defaults=True`` runs pymoo's GA with its default operators instead (the generic
     baseline of the documentation's comparison).
+
+    Each generation's population is evaluated in blocks over ``executor``
+    (:func:`evaluate_population`); with a ``checkpoint``, the algorithm object (with its
+    random generator), the incumbent and the history are saved after every generation, and a
+    saved state of stage ``stage_index`` is resumed from.
     """
     from pymoo.algorithms.soo.nonconvex.ga import GA
-    from pymoo.core.callback import Callback
-    from pymoo.core.problem import Problem as PymooProblem
     from pymoo.operators.crossover.sbx import SBX
     from pymoo.operators.mutation.pm import PM
     from pymoo.operators.sampling.lhs import LHS
-    from pymoo.optimize import minimize
 
     t0 = time.perf_counter()
+    saved = checkpoint.running(stage_index, "ga") if checkpoint is not None else None
     state: dict[str, Any] = {"n": 0, "best": None, "bestx": None}
     history: list[dict[str, float]] = []
 
@@ -152,42 +243,64 @@ def run_ga(
         if state["best"] is None or better(cand, state["best"]):
             state["best"], state["bestx"] = cand, X[i].copy()
 
-    class _P(PymooProblem):
-        def __init__(self) -> None:
-            super().__init__(n_var=problem.n_free, n_obj=1, n_ieq_constr=1, xl=problem.lower, xu=problem.upper)
+    def evaluate(X: Array, out: dict[str, Any]) -> None:
+        ev = evaluate_population(problem, X, executor)
+        state["n"] += len(X)
+        consider(X, ev)
+        out["F"] = scalar_fitness(ev)[:, None]
+        out["G"] = ev.violation[:, None]
 
-        def _evaluate(self, X: Array, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
-            ev = problem.evaluate(X)
-            state["n"] += len(X)
-            state["last"] = ev
-            consider(X, ev)
-            out["F"] = scalar_fitness(ev)[:, None]
-            out["G"] = ev.violation[:, None]
+    def notify(algorithm: Any, gen: int) -> None:
+        pop = algorithm.pop
+        F = pop.get("F")[:, 0]
+        ev = Evaluation(F[:, None], np.maximum(pop.get("G")[:, 0], 0.0), _objective_from_fitness(problem, F))
+        _record(history, gen, state["n"], ev, state["best"])
+        if progress is not None:
+            el = time.perf_counter() - t0
+            progress("ga", gen, float(state["best"].objective[0]), state["n"] / max(el, 1e-9))
 
-    class _CB(Callback):
-        def notify(self, algorithm: Any) -> None:
-            pop = algorithm.pop
-            F = pop.get("F")[:, 0]
-            ev = Evaluation(F[:, None], np.maximum(pop.get("G")[:, 0], 0.0), _objective_from_fitness(problem, F))
-            _record(history, algorithm.n_gen, state["n"], ev, state["best"])
-            if progress is not None:
-                el = time.perf_counter() - t0
-                progress("ga", int(algorithm.n_gen), float(state["best"].objective[0]), state["n"] / max(el, 1e-9))
-
-    if defaults:
-        algorithm = GA(pop_size=population)
+    if saved is not None:
+        assert checkpoint is not None
+        checkpoint.restore_random()
+        algorithm = saved["algorithm"]
+        state.update(saved["state"])
+        history = list(saved["history"])
+        algorithm.problem.fn = evaluate
     else:
-        algorithm = GA(
-            pop_size=population,
-            sampling=LHS(),
-            crossover=SBX(prob=0.9, eta=10),
-            mutation=PM(eta=15),
-            eliminate_duplicates=True,
+        if defaults:
+            algorithm = GA(pop_size=population)
+        else:
+            algorithm = GA(
+                pop_size=population,
+                sampling=LHS(),
+                crossover=SBX(prob=0.9, eta=10),
+                mutation=PM(eta=15),
+                eliminate_duplicates=True,
+            )
+        algorithm.setup(
+            _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate),
+            termination=("n_gen", generations),
+            seed=seed,
+            verbose=False,
         )
-    res = minimize(_P(), algorithm, ("n_gen", generations), seed=seed, callback=_CB(), verbose=False)
+    # pymoo's own loop (Algorithm.run), one generation at a time so that each can be checkpointed
+    while algorithm.has_next():
+        algorithm.next()
+        notify(algorithm, int(algorithm.n_gen) - 1)  # the generation just finished, as a pymoo callback sees it
+        if checkpoint is not None:
+            checkpoint.step(
+                {
+                    "index": stage_index,
+                    "kind": "ga",
+                    "algorithm": algorithm,
+                    "state": {k: state[k] for k in ("n", "best", "bestx")},
+                    "history": history,
+                }
+            )
+    res = algorithm.result()
     pop = res.pop if res.pop is not None else None
     X = pop.get("X") if pop is not None else state["bestx"][None, :]
-    ev = problem.evaluate(X)
+    ev = evaluate_population(problem, X, executor)
     elite = _elite(np.vstack([state["bestx"][None, :], X]), _concat(state["best"], ev), n_elite)
     return StageResult(
         "ga" if not defaults else "ga-pymoo-defaults",
@@ -223,6 +336,30 @@ def sobol_points(problem: Problem, n: int, seed: int) -> Array:
     return qmc.scale(pts, problem.lower, problem.upper) if problem.n_free else pts
 
 
+def _sample_block(problem: Problem, item: tuple[Array, int, bool]) -> dict[str, Any]:
+    """One work item of :func:`run_sample`: a block's best design, its ``n_top`` best and its statistics."""
+    X, n_top, keep = item
+    ev = problem.evaluate(X)
+    order = rank_order(ev)
+    j = int(order[0])
+    top = order[:n_top]
+    return {
+        "n": len(X),
+        "x": X[j].copy(),
+        "cand": take(ev, [j]),
+        "top_x": X[top],
+        "top_ev": take(ev, top),
+        "stats": _population_stats(ev),
+        "all": ev if keep else None,
+    }
+
+
+def _block_file(folder: Any, b: int) -> Any:
+    from pathlib import Path
+
+    return Path(folder) / "blocks" / f"{b:06d}.pkl"
+
+
 def run_sample(
     problem: Problem,
     X: Array,
@@ -231,32 +368,75 @@ def run_sample(
     n_elite: int = 10,
     chunk: int = 20_000,
     progress: Progress | None = None,
+    executor: Executor | None = None,
+    checkpoint: Checkpoint | None = None,
+    stage_index: int = 0,
+    keep: bool = False,
 ) -> StageResult:
-    """Evaluate a given set of designs (Sobol starts, a grid) in chunks; the best and the elite."""
+    """Evaluate a given set of designs (Sobol starts, a grid) in blocks of ``chunk``; the best and the elite.
+
+    The blocks are the work items of ``executor`` (in any order; they are combined in
+    order, so the result and the history do not depend on the backend). With a
+    ``checkpoint``, every finished block is saved and a resumed run evaluates only the
+    blocks not yet done. ``keep=True`` also returns every design's evaluation, in
+    ``extra["evaluation"]`` (with a checkpoint, each block's is saved beside it).
+    """
+    import pickle
+
+    from exoopt.fileio import atomic_write
+    from exoopt.parallel import SerialExecutor
+
     t0 = time.perf_counter()
+    n_blocks = max(1, math.ceil(len(X) / chunk))
+    saved = checkpoint.running(stage_index, "sample") if checkpoint is not None else None
+    done: dict[int, dict[str, Any]] = dict(saved["done"]) if saved is not None else {}
+    if keep and checkpoint is not None:
+        for b in done:
+            done[b] = {**done[b], "all": pickle.loads(_block_file(checkpoint.folder, b).read_bytes())}
     best_x: Array | None = None
     best: Evaluation | None = None
     elites: list[Array] = []
     elite_ev: Evaluation | None = None
     history: list[dict[str, float]] = []
+    parts: list[Evaluation] = []
     n = 0
-    for gen, i in enumerate(range(0, len(X), chunk), start=1):
-        Xi = X[i : i + chunk]
-        ev = problem.evaluate(Xi)
-        n += len(Xi)
-        j = int(rank_order(ev)[0])
-        cand = take(ev, [j])
-        if best is None or better(cand, best):
-            best, best_x = cand, Xi[j].copy()
-        top = rank_order(ev)[: n_elite * 4]
-        elites.append(Xi[top])
-        elite_ev = take(ev, top) if elite_ev is None else _concat(elite_ev, take(ev, top))
-        _record(history, gen, n, ev, best)
-        if progress is not None:
-            progress(method, gen, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
+    folded = 0
+
+    def fold() -> None:
+        nonlocal best, best_x, elite_ev, n, folded
+        while folded in done:
+            r = done[folded]
+            n += r["n"]
+            if best is None or better(r["cand"], best):
+                best, best_x = r["cand"], r["x"]
+            elites.append(r["top_x"])
+            elite_ev = r["top_ev"] if elite_ev is None else _concat(elite_ev, r["top_ev"])
+            if keep:
+                parts.append(r["all"])
+            folded += 1
+            _record(history, folded, n, r["cand"], best, stats=r["stats"])
+            if progress is not None:
+                progress(method, folded, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
+
+    fold()
+    todo = [b for b in range(n_blocks) if b not in done]
+    items = [(X[b * chunk : (b + 1) * chunk], n_elite * 4, keep) for b in todo]
+    for k, r in (executor or SerialExecutor()).imap(_sample_block, problem, items):
+        b = todo[k]
+        if checkpoint is not None and keep:
+            path = _block_file(checkpoint.folder, b)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            with atomic_write(path, "wb") as fh:
+                fh.write(pickle.dumps(r["all"], protocol=pickle.HIGHEST_PROTOCOL))
+        done[b] = r
+        fold()
+        if checkpoint is not None:
+            slim = {i: {**v, "all": None} for i, v in done.items()}
+            checkpoint.step({"index": stage_index, "kind": "sample", "done": slim})
     assert best is not None and best_x is not None and elite_ev is not None
     elite = _elite(np.vstack(elites), elite_ev, n_elite)
-    return StageResult(method, best_x, best, n, time.perf_counter() - t0, f"{n} designs", history, elite)
+    extra = {"evaluation": concat_evaluations(parts)} if keep else {}
+    return StageResult(method, best_x, best, n, time.perf_counter() - t0, f"{n} designs", history, elite, extra)
 
 
 def grid_points(problem: Problem, step: float) -> Array:
