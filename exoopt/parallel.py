@@ -31,6 +31,8 @@ from typing import Any
 
 #: Environment variable a worker process reads for its number of kernel threads.
 THREADS_ENV = "EXOOPT_WORKER_THREADS"
+#: Environment variable: seconds to wait for a Dask scheduler (default 10).
+TIMEOUT_ENV = "EXOOPT_SCHEDULER_TIMEOUT"
 
 
 class SchedulerError(RuntimeError):
@@ -177,6 +179,9 @@ class ProcessExecutor(Executor):
     def imap(self, fn: Callable[[Any, Any], Any], payload: Any, items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
         if not items:
             return
+        if len(items) == 1 and not self.explicit:  # one item: not worth starting the pool
+            yield 0, fn(payload, items[0])
+            return
         pool = self._pool_for(payload)
         futures = {pool.submit(_run_in_process, fn, it): i for i, it in enumerate(items)}
         try:
@@ -208,8 +213,8 @@ class DaskExecutor(Executor):
     n_workers : int, optional
         Without ``address``: start a local cluster of this many worker processes (one
         thread each; they stop with the executor).
-    timeout : float
-        Seconds to wait for the scheduler.
+    timeout : float, optional
+        Seconds to wait for the scheduler (default: ``$EXOOPT_SCHEDULER_TIMEOUT``, else 10).
 
     Raises
     ------
@@ -219,7 +224,9 @@ class DaskExecutor(Executor):
 
     explicit = True
 
-    def __init__(self, address: str | None = None, n_workers: int | None = None, timeout: float = 10.0) -> None:
+    def __init__(self, address: str | None = None, n_workers: int | None = None, timeout: float | None = None) -> None:
+        if timeout is None:
+            timeout = float(os.environ.get(TIMEOUT_ENV, "10"))
         try:
             from distributed import Client, LocalCluster
         except ImportError:  # pragma: no cover - the optional extra

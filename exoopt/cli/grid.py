@@ -1,8 +1,15 @@
-"""``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1)."""
+"""``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1).
+
+The grid is evaluated in blocks of :data:`GRID_BLOCK` designs, the work items of
+``--scheduler``/``--workers`` (:mod:`exoopt.parallel`); with a problem file, ``--checkpoint DIR``
+saves every finished block and ``--resume DIR`` evaluates only the blocks not yet done.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 import time
 from typing import Any
@@ -13,12 +20,14 @@ from exoopt.cli.options import (
     add_collision_options,
     add_json_option,
     add_model_options,
+    add_parallel_options,
     add_problem_option,
     add_task_options,
     check_output_path,
     clearance_from_args,
     collision_from_args,
     eps_from_args,
+    executor_from_args,
     mode_from_args,
     note,
     parse_floats,
@@ -30,6 +39,8 @@ from exoopt.exo.design import PARAMETER_NAMES
 from exoopt.fileio import dumps_json
 
 NAME = "grid"
+#: Designs per work item (and per checkpointed block) of a grid.
+GRID_BLOCK = 20_000
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -54,19 +65,44 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_collision_options(p)
     p.add_argument("--top", default="10", help="how many of the best designs to report")
     p.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent")
+    p.add_argument(
+        "--checkpoint",
+        metavar="DIR",
+        help="with PROBLEM.toml: save every finished block to DIR/checkpoint.pkl (SIGINT/SIGTERM stop there)",
+    )
+    p.add_argument(
+        "--resume", metavar="DIR", help="with PROBLEM.toml: continue the grid run checkpointed in DIR, block by block"
+    )
+    add_parallel_options(p)
     add_json_option(p)
     add_problem_option(p)
     return p
 
 
+class GridModel:
+    """What every block of the built-in grid needs (sent to each worker once)."""
+
+    def __init__(self, samples: Any, mode: int, eps: float, collision: Any, clearance: float) -> None:
+        self.samples, self.mode, self.eps, self.collision, self.clearance = samples, mode, eps, collision, clearance
+
+
+def grid_block(m: GridModel, G: np.ndarray) -> np.ndarray:
+    """One work item: the ROM (percent) of a block of designs ``G`` ``(k, 5)`` in degrees."""
+    from exoopt.evaluate import rom_of_designs
+
+    return np.asarray(rom_of_designs(np.radians(G), m.samples, m.mode, m.eps, m.collision, clearance_deg=m.clearance))
+
+
 def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
-    from exoopt.evaluate import SampleSet, rom_of_designs
+    from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid
     from exoopt.sampling.so3 import rotation_set
 
     if a.problem_file is not None:
         return run_problem(a)
+    if a.checkpoint is not None or a.resume is not None:
+        raise InputError("--checkpoint and --resume take a PROBLEM.toml grid (exoopt grid PROBLEM.toml --step ...)")
     mode = mode_from_args(a)
     eps = eps_from_args(a)
     clearance = clearance_from_args(a)
@@ -77,16 +113,20 @@ def run(a: argparse.Namespace) -> int:
     collision = collision_from_args(a)
     task = task_from_args(a)
     check_output_path(a.out, "--out")
+    executor = executor_from_args(a)
     samples = SampleSet.from_quaternions(rotation_set(progress=note).quaternions, task)
     G = design_grid(step)
     rom = np.empty(len(G))
-    chunk = 20_000
+    chunk = GRID_BLOCK
     t0 = time.time()
-    for i in range(0, len(G), chunk):
-        rom[i : i + chunk] = rom_of_designs(
-            np.radians(G[i : i + chunk]), samples, mode, eps, collision, clearance_deg=clearance
-        )
-        note(f"grid: {min(i + chunk, len(G)):,}/{len(G):,} designs, {time.time() - t0:.0f} s")
+    model = GridModel(samples, mode, eps, collision, clearance)
+    starts = list(range(0, len(G), chunk))
+    done = 0
+    with executor:
+        for k, r in executor.imap(grid_block, model, [G[i : i + chunk] for i in starts]):
+            rom[starts[k] : starts[k] + chunk] = r
+            done += len(r)
+            note(f"grid: {done:,}/{len(G):,} designs, {time.time() - t0:.0f} s")
     order = np.argsort(-rom, kind="stable")[:top]
     if a.out is not None:
         write_csv(
@@ -122,6 +162,7 @@ def run(a: argparse.Namespace) -> int:
 def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
     from exoopt.optimize import Problem, ProblemError
+    from exoopt.optimize.checkpoint import Checkpoint, CheckpointError, Interrupted, stop_on_signals
     from exoopt.optimize.stages import grid_points, rank_order, run_sample
 
     top = parse_int(a.top, "--top", 1)
@@ -140,8 +181,44 @@ def run_problem(a: argparse.Namespace) -> int:
     G = grid_points(problem, step)
     if len(G) > 5_000_000:
         raise InputError(f"--step {step:g} gives {len(G):,} designs; use a larger step (at most 5,000,000 designs)")
-    note(f"grid: {len(G):,} designs over {', '.join(problem.free)}")
-    res = run_sample(problem, G, "grid", n_elite=top, progress=lambda s, g, b, r: note(f"grid: best {b:.4g}"))
+    ck = None
+    folder = a.resume if a.resume is not None else a.checkpoint
+    if a.resume is not None and a.checkpoint is not None and os.path.abspath(a.resume) != os.path.abspath(a.checkpoint):
+        raise InputError(f"--resume {a.resume!r} continues that checkpoint; --checkpoint {a.checkpoint!r} is another")
+    if folder is not None:
+        if os.path.exists(folder) and not os.path.isdir(folder):
+            raise InputError(f"--checkpoint {folder!r} exists and is not a folder")
+        if a.resume is not None and not os.path.isdir(folder):
+            raise InputError(f"--resume {folder!r} is not a folder")
+        settings = {"command": "grid", "step": step, "top": top, "csv": a.out is not None}
+        try:
+            ck = Checkpoint.open(folder, a.problem_file, settings, resume=a.resume is not None)
+        except CheckpointError as exc:
+            raise InputError(str(exc)) from None
+    executor = executor_from_args(a)
+    n_blocks = -(-len(G) // GRID_BLOCK)
+    note(f"grid: {len(G):,} designs over {', '.join(problem.free)}, {n_blocks} blocks on {executor.describe()}")
+    t0 = time.time()
+
+    def progress(stage: str, block: int, best: float, rate: float) -> None:
+        note(f"grid: block {block}/{n_blocks}, best {best:.4g}, {rate:,.0f} designs/s, {time.time() - t0:.0f} s")
+
+    try:
+        with executor, stop_on_signals():
+            res = run_sample(
+                problem,
+                G,
+                "grid",
+                n_elite=top,
+                chunk=GRID_BLOCK,
+                progress=progress,
+                executor=executor,
+                checkpoint=ck,
+                keep=a.out is not None,
+            )
+    except Interrupted as stop:
+        note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
+        return stop.exit_status
     ev = problem.evaluate(res.elite)
     order = rank_order(ev)
     best: list[dict[str, Any]] = []
@@ -151,7 +228,7 @@ def run_problem(a: argparse.Namespace) -> int:
         row["meets_requirements"] = bool(ev.violation[i] <= 0)
         best.append(row)
     if a.out is not None:
-        full = problem.evaluate(G)
+        full = res.extra["evaluation"]
         cols = list(problem.free) + ["objective", *full.metrics]
         rows = [
             [*(f"{v:g}" for v in G[i]), f"{full.objective[i]:.6g}", *(f"{m[i]:.6g}" for m in full.metrics.values())]

@@ -14,6 +14,7 @@ from exoopt.cli.options import (
     add_human_options,
     add_json_option,
     add_model_options,
+    add_parallel_options,
     add_problem_option,
     add_sample_options,
     add_task_options,
@@ -23,6 +24,7 @@ from exoopt.cli.options import (
     collision_from_args,
     design_from_text,
     eps_from_args,
+    executor_from_args,
     limits_from_args,
     mode_from_args,
     progress,
@@ -51,9 +53,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_human_options(p)
     p.add_argument("--per-sample", help="write one CSV row per input sample here")
     p.add_argument("--plot", help="draw the ROM map to this PNG")
+    add_parallel_options(p)
     add_json_option(p)
     add_problem_option(p)
     return p
+
+
+def designs_block(model: Any, designs: list[Design]) -> list[Any]:
+    """One work item of ``--designs``: the results of a block of designs (runs on a worker)."""
+    return list(model.evaluate_many(designs))
 
 
 def run(a: argparse.Namespace) -> int:
@@ -92,12 +100,21 @@ def run(a: argparse.Namespace) -> int:
         raise InputError(str(exc)) from None
 
     if designs is not None:
-        results = []
         chunk = 5000
-        for i in range(0, len(designs), chunk):
-            results += model.evaluate_many(designs[i : i + chunk])
-            if len(designs) > chunk:
-                progress(min(i + chunk, len(designs)), len(designs))
+        blocks = [designs[i : i + chunk] for i in range(0, len(designs), chunk)]
+        parts: list[Any] = [None] * len(blocks)
+        done = 0
+        executor = executor_from_args(a) if len(blocks) > 1 or a.scheduler is not None else None
+        if executor is None:
+            parts = [model.evaluate_many(blocks[0])] if blocks else []
+        else:
+            with executor:
+                for k, r in executor.imap(designs_block, model, blocks):
+                    parts[k] = r
+                    done += len(r)
+                    if len(blocks) > 1:
+                        progress(done, len(designs))
+        results = [r for part in parts for r in part]
         if a.json:
             print(dumps_json([r.to_dict() for r in results]))
         else:

@@ -1,0 +1,192 @@
+"""Executors: serial, local processes and a real Dask cluster give identical results; worker loss; errors."""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from exoopt.optimize import Problem
+from exoopt.optimize.stages import evaluate_population, grid_points, run_sample
+from exoopt.parallel import DaskExecutor, ProcessExecutor, SerialExecutor, block_slices, make_executor
+from tests.cli.helpers import run
+
+ROOT = Path(__file__).parent.parent
+DASK = Path(sys.executable).with_name("dask")
+SMALL = ["--population", "12", "--generations", "3", "--no-refine", "--no-plots", "--seed", "5"]
+
+
+def small_problem(tmp_path: Path, n_samples: int = 1500) -> Path:
+    """Task A of seed 000 over a small sample set (fast to evaluate, same model otherwise)."""
+    text = (ROOT / "problems" / "seed000_task_A.toml").read_text()
+    text = text.replace('task = "A"', f'task = "A"\nn_samples = {n_samples}\nsampler = "random"')
+    f = tmp_path / "small.toml"
+    f.write_text(text)
+    return f
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+class Cluster:
+    """A real ``dask scheduler`` and ``dask worker`` processes on 127.0.0.1 (stopped by the fixture)."""
+
+    def __init__(self, n_workers: int, log: Path) -> None:
+        self.port = free_port()
+        self.address = f"tcp://127.0.0.1:{self.port}"
+        self.log = log
+        self.procs: list[subprocess.Popen] = []
+        self.workers: list[subprocess.Popen] = []
+        env = {**os.environ, "EXOOPT_WORKER_THREADS": "1", "PYTHONPATH": str(ROOT)}
+        self.env = env
+        self._start([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(self.port), "--no-dashboard"])
+        for i in range(n_workers):
+            self.workers.append(self._start_worker(i))
+        self.wait(n_workers)
+
+    def _start(self, cmd: list[str]) -> subprocess.Popen:
+        out = open(self.log / f"{len(self.procs)}.log", "wb")  # noqa: SIM115 - closed with the process
+        p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=self.env, start_new_session=True)
+        self.procs.append(p)
+        return p
+
+    def _start_worker(self, i: int) -> subprocess.Popen:
+        cmd = [str(DASK), "worker", self.address, "--nthreads", "1", "--no-nanny", "--no-dashboard"]
+        return self._start([*cmd, "--name", f"w{i}", "--host", "127.0.0.1"])
+
+    def wait(self, n: int, timeout: float = 90.0) -> None:
+        from distributed import Client
+
+        t0 = time.monotonic()
+        with Client(self.address, timeout=timeout) as c:
+            c.wait_for_workers(n, timeout=max(1.0, timeout - (time.monotonic() - t0)))
+
+    def stop(self) -> None:
+        for p in reversed(self.procs):
+            if p.poll() is None:
+                p.terminate()
+        for p in self.procs:
+            try:
+                p.wait(15)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait(5)
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    c = Cluster(2, tmp_path_factory.mktemp("dask"))
+    yield c
+    c.stop()
+
+
+@pytest.fixture
+def own_cluster(tmp_path):
+    c = Cluster(2, tmp_path)
+    yield c
+    c.stop()
+
+
+# ---------------------------------------------------------------------------------- units
+def test_block_slices_cover_in_order():
+    ex = ProcessExecutor(2, explicit=True)
+    for n in (1, 2, 7, 100, 1001):
+        bl = block_slices(n, ex, 4096)
+        assert np.array_equal(np.concatenate([np.arange(n)[b] for b in bl]), np.arange(n))
+        assert len(bl) <= 4
+    assert block_slices(1000, ProcessExecutor(2), 4096) == [slice(0, 1000)]  # default: too small to split
+    assert len(block_slices(100_000, ProcessExecutor(2), 4096)) == 4
+    assert block_slices(50, SerialExecutor(), 1) == [slice(0, 50)]
+
+
+def test_make_executor_rejects_bad_values():
+    assert isinstance(make_executor("serial", None), SerialExecutor)
+    assert isinstance(make_executor(None, 1), SerialExecutor)
+    with pytest.raises(ValueError, match="--scheduler 'yarn' must be"):
+        make_executor("yarn", None)
+    with pytest.raises(ValueError, match="has its own workers"):
+        make_executor("tcp://127.0.0.1:1", 2)
+
+
+def test_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("EXOOPT_SCHEDULER_TIMEOUT", "1")
+    addr = f"tcp://127.0.0.1:{free_port()}"
+    rc, out, err = run(["optimize", str(small_problem(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler", addr], capsys)
+    assert rc == 2 and out == "" and err.count("\n") == 1 and f"cannot reach the Dask scheduler at {addr}" in err
+    assert not (tmp_path / "o").exists()
+    rc, _, err = run(["grid", "--step", "60", "--scheduler", "nowhere"], capsys)
+    assert rc == 2 and "--scheduler 'nowhere' must be" in err
+
+
+def test_processes_give_the_serial_evaluation(tmp_path):
+    p = Problem.from_toml(small_problem(tmp_path))
+    X = np.random.default_rng(1).uniform(p.lower, p.upper, (37, p.n_free))
+    ref = p.evaluate(X)
+    with ProcessExecutor(2, explicit=True) as ex:
+        ev = evaluate_population(p, X, ex)
+        st = run_sample(p, X, "grid", n_elite=3, chunk=10, executor=ex)
+    assert np.array_equal(ev.keys, ref.keys) and np.array_equal(ev.objective, ref.objective)
+    serial = run_sample(p, X, "grid", n_elite=3, chunk=10)
+    assert st.history == serial.history and np.array_equal(st.elite, serial.elite)
+
+
+# ------------------------------------------------------------------ a real Dask cluster
+@pytest.mark.skipif(not DASK.exists(), reason="dask[distributed] is not installed")
+def test_dask_scheduler_gives_the_serial_result(cluster, tmp_path, capsys):
+    f = small_problem(tmp_path)
+    rc, out, _ = run(["optimize", str(f), "--out", str(tmp_path / "s"), "--json", "--scheduler", "serial", *SMALL], capsys)
+    assert rc == 0
+    serial = json.loads(out)
+    for sched in (["--scheduler", cluster.address], ["--workers", "2"]):
+        d = tmp_path / sched[-1].replace(":", "_").replace("/", "_")
+        rc, out, _ = run(["optimize", str(f), "--out", str(d), "--json", *sched, *SMALL], capsys)
+        assert rc == 0
+        got = json.loads(out)
+        assert got["design"] == serial["design"] and got["n_evaluations"] == serial["n_evaluations"]
+        assert (d / "history.csv").read_text() == (tmp_path / "s" / "history.csv").read_text()
+    rc, out, _ = run(["grid", str(f), "--step", "45", "--top", "3", "--json", "--scheduler", cluster.address], capsys)
+    rc2, out2, _ = run(["grid", str(f), "--step", "45", "--top", "3", "--json", "--scheduler", "serial"], capsys)
+    a, b = json.loads(out), json.loads(out2)
+    assert rc == rc2 == 0 and a["best"] == b["best"] and a["n_evaluated"] == b["n_evaluated"]
+
+
+@pytest.mark.skipif(not DASK.exists(), reason="dask[distributed] is not installed")
+def test_rom_designs_through_dask(cluster, tmp_path, capsys):
+    designs = tmp_path / "d.csv"
+    rng = np.random.default_rng(3)
+    rows = [f"{rng.uniform(-40, 80):.1f},{rng.uniform(0, 40):.1f},60,70,-30" for _ in range(9)]
+    designs.write_text("a0x,a0y,a1,a2,a3\n" + "\n".join(rows) + "\n")
+    base = ["rom", "--designs", str(designs), "--n-samples", "800", "--sampler", "random"]
+    rc, out, _ = run([*base, "--scheduler", cluster.address], capsys)
+    rc2, out2, _ = run([*base, "--scheduler", "serial"], capsys)
+    assert rc == rc2 == 0 and out == out2 and len(out.splitlines()) == 10
+
+
+@pytest.mark.skipif(not DASK.exists(), reason="dask[distributed] is not installed")
+def test_worker_killed_mid_run_loses_and_duplicates_nothing(own_cluster, tmp_path):
+    p = Problem.from_toml(small_problem(tmp_path, 4000))
+    G = grid_points(p, 30.0)  # 750 designs, 30 blocks of 25
+    serial = run_sample(p, G, "grid", n_elite=4, chunk=25)
+    killed = []
+
+    def kill_one(stage, block, best, rate):
+        if block == 3 and not killed:
+            w = own_cluster.workers[0]
+            w.send_signal(signal.SIGKILL)
+            w.wait(10)
+            killed.append(block)
+
+    with DaskExecutor(own_cluster.address) as ex:
+        st = run_sample(p, G, "grid", n_elite=4, chunk=25, executor=ex, progress=kill_one)
+        assert ex.n_workers == 1  # one worker left
+    assert killed and st.n_evaluations == len(G) == serial.n_evaluations
+    assert st.history == serial.history and np.array_equal(st.x, serial.x) and np.array_equal(st.elite, serial.elite)
