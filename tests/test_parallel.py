@@ -54,7 +54,7 @@ class Cluster:
         self.wait(n_workers)
 
     def _start(self, cmd: list[str]) -> subprocess.Popen:
-        out = open(self.log / f"{len(self.procs)}.log", "wb")  # noqa: SIM115 - closed with the process
+        out = open(self.log / f"{len(self.procs)}.log", "wb")  # closed with the process
         p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=self.env, start_new_session=True)
         self.procs.append(p)
         return p
@@ -120,7 +120,9 @@ def test_make_executor_rejects_bad_values():
 def test_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("EXOOPT_SCHEDULER_TIMEOUT", "1")
     addr = f"tcp://127.0.0.1:{free_port()}"
-    rc, out, err = run(["optimize", str(small_problem(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler", addr], capsys)
+    rc, out, err = run(
+        ["optimize", str(small_problem(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler", addr], capsys
+    )
     assert rc == 2 and out == "" and err.count("\n") == 1 and f"cannot reach the Dask scheduler at {addr}" in err
     assert not (tmp_path / "o").exists()
     rc, _, err = run(["grid", "--step", "60", "--scheduler", "nowhere"], capsys)
@@ -143,7 +145,9 @@ def test_processes_give_the_serial_evaluation(tmp_path):
 @pytest.mark.skipif(not DASK.exists(), reason="dask[distributed] is not installed")
 def test_dask_scheduler_gives_the_serial_result(cluster, tmp_path, capsys):
     f = small_problem(tmp_path)
-    rc, out, _ = run(["optimize", str(f), "--out", str(tmp_path / "s"), "--json", "--scheduler", "serial", *SMALL], capsys)
+    rc, out, _ = run(
+        ["optimize", str(f), "--out", str(tmp_path / "s"), "--json", "--scheduler", "serial", *SMALL], capsys
+    )
     assert rc == 0
     serial = json.loads(out)
     for sched in (["--scheduler", cluster.address], ["--workers", "2"]):
