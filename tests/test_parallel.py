@@ -117,6 +117,7 @@ def test_make_executor_rejects_bad_values():
         make_executor("tcp://127.0.0.1:1", 2)
 
 
+@pytest.mark.skipif(not DASK.exists(), reason="dask[distributed] is not installed")
 def test_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("EXOOPT_SCHEDULER_TIMEOUT", "1")
     addr = f"tcp://127.0.0.1:{free_port()}"
