@@ -26,6 +26,7 @@ import math
 import multiprocessing
 import os
 import signal
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -37,6 +38,19 @@ TIMEOUT_ENV = "EXOOPT_SCHEDULER_TIMEOUT"
 
 class SchedulerError(RuntimeError):
     """The Dask scheduler cannot be reached or the cluster cannot start (one line)."""
+
+
+#: Package name under which problem files' constraint modules are imported (:mod:`exoopt.optimize.problem`).
+USER_MODULES = "exoopt_user_constraints."
+
+
+def _user_modules_by_value() -> None:
+    """Pickle the problem files' constraint modules by value: workers cannot import them by name."""
+    import cloudpickle
+
+    for name, module in list(sys.modules.items()):
+        if name.startswith(USER_MODULES):
+            cloudpickle.register_pickle_by_value(module)
 
 
 def _limit_threads() -> None:
@@ -166,6 +180,7 @@ class ProcessExecutor(Executor):
         import cloudpickle
 
         self.close()
+        _user_modules_by_value()
         blob = cloudpickle.dumps(payload)
         self._pool = cf.ProcessPoolExecutor(
             self.n_workers,
@@ -269,6 +284,7 @@ class DaskExecutor(Executor):
         hit = self._scattered.get(id(payload))
         if hit is not None:
             return hit[1]
+        _user_modules_by_value()
         fut = self.client.scatter(payload, broadcast=True, hash=False)
         self._scattered[id(payload)] = (payload, fut)
         return fut
