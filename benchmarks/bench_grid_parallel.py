@@ -36,9 +36,8 @@ def grid_rom(ex: ProcessExecutor, model: GridModel, G: np.ndarray, label: str = 
         done += len(r)
         if label:
             el = time.perf_counter() - t0
-            print(f"\r{label}: {done:,}/{len(G):,} designs, {el:.0f} s, {done / el:,.0f} designs/s   ", end="", flush=True)
-    if label:
-        print()
+            line = f"{label}: {done:,}/{len(G):,} designs, {el:.0f} s, {done / el:,.0f} designs/s"
+            print(line, flush=True)
     return rom, time.perf_counter() - t0
 
 
@@ -69,8 +68,10 @@ def main() -> None:
             ex.map(grid_block, model, [G5[:50]] * ex.n_workers)
             rom5, t5 = grid_rom(ex, model, G5, label="5° grid")
         i = int(np.argmax(rom5))
-        print(f"5° grid: {len(G5):,} designs in {t5:.0f} s ({len(G5) / t5:,.0f} designs/s) on {ex.n_workers} workers; "
-              f"best {', '.join(f'{v:g}' for v in G5[i])} deg, ROM {rom5[i]:.2f} %")
+        print(
+            f"5° grid: {len(G5):,} designs in {t5:.0f} s ({len(G5) / t5:,.0f} designs/s) on {ex.n_workers} workers; "
+            f"best {', '.join(f'{v:g}' for v in G5[i])} deg, ROM {rom5[i]:.2f} %"
+        )
     sys.stdout.flush()
 
 
