@@ -14,7 +14,9 @@ with its sample set and model) goes to each worker once, not with every task:
   unfinished tasks elsewhere; results are taken once per item, so nothing is lost or counted
   twice.
 
-:func:`make_executor` turns the ``--scheduler``/``--workers`` options into an executor.
+:func:`make_executor` turns the ``--scheduler``/``--workers`` options into an executor: by
+default local processes over the machine's cores; ``--workers N`` a local Dask cluster of ``N``
+workers; ``--scheduler tcp://HOST:PORT`` an existing Dask scheduler.
 Work items are functions at module level (picklable by reference).
 """
 
@@ -324,8 +326,9 @@ def make_executor(scheduler: str | None, workers: int | None) -> Executor:
     Parameters
     ----------
     scheduler : str or None
-        ``None`` or ``"processes"``: local processes over the machine's cores (``workers``
-        of them if given); ``"serial"``: this process; ``"dask"``: a local Dask cluster of
+        ``None``: local processes over the machine's cores, or with ``workers`` a local Dask
+        cluster of that many workers; ``"processes"``: local processes (``workers`` of them
+        if given); ``"serial"``: this process; ``"dask"``: a local Dask cluster of
         ``workers`` (default: the cores); ``tcp://HOST:PORT``: an existing Dask scheduler.
     workers : int or None
         Worker count (not with an address: the cluster has its own).
@@ -333,16 +336,16 @@ def make_executor(scheduler: str | None, workers: int | None) -> Executor:
     Raises
     ------
     ValueError
-        An unknown scheduler, or ``workers`` with an address.
+        An unknown scheduler, or ``workers`` with an address or ``serial``.
     SchedulerError
-        The scheduler cannot be reached.
+        The scheduler cannot be reached, or the local cluster cannot start.
     """
-    if scheduler is None or scheduler == "processes":
-        if workers == 1:
-            return SerialExecutor()
+    if scheduler is None:
+        return ProcessExecutor() if workers is None else DaskExecutor(n_workers=workers)
+    if scheduler == "processes":
         return ProcessExecutor(workers, explicit=workers is not None)
     if scheduler == "serial":
-        if workers not in (None, 1):
+        if workers is not None:
             raise ValueError(f"--scheduler serial runs in this process; --workers {workers} needs another scheduler")
         return SerialExecutor()
     if scheduler == "dask":

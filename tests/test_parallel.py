@@ -110,7 +110,10 @@ def test_block_slices_cover_in_order():
 
 def test_make_executor_rejects_bad_values():
     assert isinstance(make_executor("serial", None), SerialExecutor)
-    assert isinstance(make_executor(None, 1), SerialExecutor)
+    assert isinstance(make_executor(None, None), ProcessExecutor)
+    assert make_executor("processes", 3).n_workers == 3
+    with pytest.raises(ValueError, match="runs in this process"):
+        make_executor("serial", 2)
     with pytest.raises(ValueError, match="--scheduler 'yarn' must be"):
         make_executor("yarn", None)
     with pytest.raises(ValueError, match="has its own workers"):
@@ -142,6 +145,14 @@ def test_processes_give_the_serial_evaluation(tmp_path):
     assert st.history == serial.history and np.array_equal(st.elite, serial.elite)
 
 
+def test_a_problem_with_a_constraint_module_runs_in_worker_processes():
+    p = Problem.from_toml(ROOT / "examples" / "custom_constraint.toml")
+    X = np.random.default_rng(2).uniform(p.lower, p.upper, (6, p.n_free))
+    with ProcessExecutor(2, explicit=True) as ex:
+        ev = evaluate_population(p, X, ex)
+    assert np.array_equal(ev.keys, p.evaluate(X).keys)
+
+
 # ------------------------------------------------------------------ a real Dask cluster
 @pytest.mark.skipif(not DASK.exists(), reason="dask[distributed] is not installed")
 def test_dask_scheduler_gives_the_serial_result(cluster, tmp_path, capsys):
@@ -151,8 +162,8 @@ def test_dask_scheduler_gives_the_serial_result(cluster, tmp_path, capsys):
     )
     assert rc == 0
     serial = json.loads(out)
-    for sched in (["--scheduler", cluster.address], ["--workers", "2"]):
-        d = tmp_path / sched[-1].replace(":", "_").replace("/", "_")
+    for sched in (["--scheduler", cluster.address], ["--workers", "2"], ["--scheduler", "processes", "--workers", "2"]):
+        d = tmp_path / "_".join(sched).replace(":", "_").replace("/", "_")
         rc, out, _ = run(["optimize", str(f), "--out", str(d), "--json", *sched, *SMALL], capsys)
         assert rc == 0
         got = json.loads(out)

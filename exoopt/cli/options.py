@@ -437,9 +437,13 @@ def add_parallel_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scheduler",
         help="where the work runs: processes (local processes over this machine's cores; the default), serial "
-        "(this process), dask (a local Dask cluster of --workers) or tcp://HOST:PORT (a running Dask scheduler)",
+        "(this process), dask (a local Dask cluster) or tcp://HOST:PORT (a running Dask scheduler)",
     )
-    p.add_argument("--workers", help="worker count of local processes or of a local Dask cluster (default: the cores)")
+    p.add_argument(
+        "--workers",
+        help="start a local Dask cluster of this many workers (with --scheduler processes: this many local "
+        "processes; default: the cores)",
+    )
 
 
 def executor_from_args(a: argparse.Namespace) -> Executor:

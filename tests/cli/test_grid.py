@@ -33,3 +33,20 @@ def test_grid_honours_clearance(capsys):
     _, out5, _ = run_cli(["grid", "--step", "45", "--clearance", "5", "--json"], capsys)
     a, b = json.loads(out0), json.loads(out5)
     assert b["clearance"] == 5.0 and b["best"][0]["rom_percent"] < a["best"][0]["rom_percent"]
+
+
+def test_grid_problem_checkpoint_and_resume(tmp_path, capsys):
+    from tests.test_parallel import small_problem
+
+    f = str(small_problem(tmp_path))
+    base = ["grid", f, "--step", "45", "--top", "2", "--json", "--scheduler", "serial"]
+    rc, plain, _ = run(base, capsys)
+    rc2, first, _ = run([*base, "--checkpoint", str(tmp_path / "ck"), "--out", str(tmp_path / "a.csv")], capsys)
+    assert rc == rc2 == 0 and (tmp_path / "ck" / "checkpoint.pkl").is_file()
+    rc, again, _ = run([*base, "--resume", str(tmp_path / "ck"), "--out", str(tmp_path / "b.csv")], capsys)
+    assert rc == 0 and json.loads(again)["best"] == json.loads(first)["best"] == json.loads(plain)["best"]
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    rc, _, err = run([*base, "--resume", str(tmp_path / "ck")], capsys)  # without --out: other settings
+    assert rc == 2 and "csv is True in the checkpoint, False here" in err and err.count("\n") == 1
+    rc, _, err = run(["grid", "--step", "60", "--checkpoint", str(tmp_path / "x")], capsys)
+    assert rc == 2 and "take a PROBLEM.toml grid" in err

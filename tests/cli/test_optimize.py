@@ -127,3 +127,13 @@ def test_grid_problem(tmp_path, capsys):
     lines = (tmp_path / "g.csv").read_text().splitlines()
     assert lines[0].startswith("a0x,a0y,a1,a2,a3,objective,rom_percent") and len(lines) == 1 + d["n_evaluated"]
     assert max(float(r.split(",")[6]) for r in lines[1:]) == pytest.approx(roms[0], abs=1e-4)
+
+
+def test_resume_writes_into_its_own_folder(tmp_path, capsys):
+    rc, out, err = run(
+        ["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--resume", str(tmp_path), "--out", str(tmp_path / "x")],
+        capsys,
+    )
+    assert rc == 2 and "names another folder" in err and err.count("\n") == 1 and out == ""
+    rc, _, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--resume", str(tmp_path / "none")], capsys)
+    assert rc == 2 and "is not a folder" in err
