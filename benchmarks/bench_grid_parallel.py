@@ -49,7 +49,8 @@ def main() -> None:
     samples = SampleSet.from_quaternions(rotation_set().quaternions, TASKS["full"])
     model = GridModel(samples, 2, 0.0, CollisionModel(), 0.0)
     G = design_grid(10.0)
-    print(f"10° grid: {len(G):,} designs, {samples.n_samples:,} samples, {os.cpu_count()} cores")
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    print(f"10° grid: {len(G):,} designs, {samples.n_samples:,} samples, {os.cpu_count()} cores, load average {load}")
     times = {}
     roms = {}
     for n in (1, 2):
@@ -61,7 +62,8 @@ def main() -> None:
             roms[n], times[n] = min(runs, key=lambda r: r[1])  # the fastest repetition (the machine is shared)
         print(f"{n} worker(s): {times[n]:.2f} s ({len(G) / times[n]:,.0f} designs/s), pool start {start:.1f} s")
     assert np.array_equal(roms[1], roms[2])
-    print(f"speed-up on 2 workers: {times[1] / times[2]:.2f}x (target >= 1.8x)")
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    print(f"speed-up on 2 workers: {times[1] / times[2]:.2f}x (target >= 1.8x); load average now {load}")
     if a.five:
         G5 = design_grid(5.0)
         with ProcessExecutor(os.cpu_count(), threads=1, explicit=True) as ex:

@@ -35,6 +35,7 @@ from exoopt.csvfiles import InputError, read_table, write_csv
 from exoopt.exo.design import PARAMETER_NAMES, Design
 from exoopt.fileio import dumps_json
 from exoopt.human.rom import HumerusTorsoModel
+from exoopt.parallel import block_slices
 
 NAME = "rom"
 
@@ -101,12 +102,18 @@ def run(a: argparse.Namespace) -> int:
 
     if designs is not None:
         chunk = 5000
-        blocks = [designs[i : i + chunk] for i in range(0, len(designs), chunk)]
+        chosen = a.scheduler is not None or a.workers is not None
+        executor = executor_from_args(a) if len(designs) > chunk or chosen else None
+        # blocks of at most 5,000 designs; a backend the user chose gets at least two per worker
+        size = min((b.stop - b.start for b in block_slices(len(designs), executor, chunk)), default=chunk)
+        size = max(1, min(chunk, size))
+        blocks = [designs[i : i + size] for i in range(0, len(designs), size)]
         parts: list[Any] = [None] * len(blocks)
         done = 0
-        executor = executor_from_args(a) if len(blocks) > 1 or a.scheduler is not None else None
-        if executor is None:
+        if executor is None or len(blocks) == 1:
             parts = [model.evaluate_many(blocks[0])] if blocks else []
+            if executor is not None:
+                executor.close()
         else:
             with executor:
                 for k, r in executor.imap(designs_block, model, blocks):
