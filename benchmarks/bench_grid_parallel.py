@@ -3,7 +3,9 @@
 - the 10° grid (110,250 designs, seed 000 §4.1, 30,000 built-in samples) on 1 and on 2 local
   worker processes of one kernel thread each, blocks of 20,000 designs (target: at least
   1.8 times faster on 2 workers on a 2-core machine); the pool is started and warmed first,
-  so the figures are the evaluation alone (the start-up time is printed beside them);
+  so the figures are the evaluation alone (the start-up time is printed beside them), with
+  the workers' CPU time: equal CPU time on 1 and 2 workers with a speed-up under 2 means the
+  machine's cores were busy with other work, not that the work was divided badly;
 - with ``--five``: the 5° grid (3,528,000 designs) on the machine's cores, with progress.
 
 Run: ``python benchmarks/bench_grid_parallel.py [--five] [--repeat N]``.
@@ -11,6 +13,7 @@ Run: ``python benchmarks/bench_grid_parallel.py [--five] [--repeat N]``.
 
 import argparse
 import os
+import resource
 import sys
 import time
 
@@ -55,12 +58,18 @@ def main() -> None:
     roms = {}
     for n in (1, 2):
         t = time.perf_counter()
+        cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         with ProcessExecutor(n, threads=1, explicit=True) as ex:
             ex.map(grid_block, model, [G[:50]] * n)  # start and warm every worker
             start = time.perf_counter() - t
             runs = [grid_rom(ex, model, G) for _ in range(a.repeat)]
             roms[n], times[n] = min(runs, key=lambda r: r[1])  # the fastest repetition (the machine is shared)
-        print(f"{n} worker(s): {times[n]:.2f} s ({len(G) / times[n]:,.0f} designs/s), pool start {start:.1f} s")
+        cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (cpu1.ru_utime + cpu1.ru_stime) - (cpu0.ru_utime + cpu0.ru_stime)
+        print(
+            f"{n} worker(s): {times[n]:.2f} s ({len(G) / times[n]:,.0f} designs/s), pool start {start:.1f} s; "
+            f"workers' CPU time {cpu:.1f} s over start and {a.repeat} grids"
+        )
     assert np.array_equal(roms[1], roms[2])
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     print(f"speed-up on 2 workers: {times[1] / times[2]:.2f}x (target >= 1.8x); load average now {load}")

@@ -71,15 +71,17 @@ class Cluster:
             c.wait_for_workers(n, timeout=max(1.0, timeout - (time.monotonic() - t0)))
 
     def stop(self) -> None:
-        for p in reversed(self.procs):
-            if p.poll() is None:
-                p.terminate()
-        for p in self.procs:
-            try:
-                p.wait(15)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait(5)
+        """Workers first, then the scheduler; a process that does not stop within 5 s is killed."""
+        for group in (self.procs[1:], self.procs[:1]):
+            for p in group:
+                if p.poll() is None:
+                    p.terminate()
+            for p in group:
+                try:
+                    p.wait(5)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait(5)
 
 
 @pytest.fixture(scope="module")
@@ -204,5 +206,6 @@ def test_worker_killed_mid_run_loses_and_duplicates_nothing(own_cluster, tmp_pat
     with DaskExecutor(own_cluster.address) as ex:
         st = run_sample(p, G, "grid", n_elite=4, chunk=25, executor=ex, progress=kill_one)
         assert ex.n_workers == 1  # one worker left
+        assert len(ex._scattered) == 1  # the problem went to the workers once, not with every block
     assert killed and st.n_evaluations == len(G) == serial.n_evaluations
     assert st.history == serial.history and np.array_equal(st.x, serial.x) and np.array_equal(st.elite, serial.elite)

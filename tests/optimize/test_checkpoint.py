@@ -137,30 +137,43 @@ def _exoopt(*args):
     )
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_real_signal_then_resume(sig, tmp_path):
-    f = small_problem(tmp_path, 3000)
-    args = ["--population", "24", "--generations", "40", "--no-refine", "--no-plots", "--seed", "3", "--json"]
-    ref = _exoopt("optimize", str(f), "--out", str(tmp_path / "ref"), "--scheduler", "serial", *args)
-    proc = _exoopt("optimize", str(f), "--out", str(tmp_path / "r"), "--scheduler", "serial", *args)
+def _stop_when_checkpointed(proc, ck, sig):
+    """Send ``sig`` to ``proc`` once its first checkpoint exists; its ``(stdout, stderr)``."""
     try:
-        ck = tmp_path / "r" / "checkpoint.pkl"
         t0 = time.monotonic()
         while not ck.exists() and time.monotonic() - t0 < 120 and proc.poll() is None:
             time.sleep(0.05)
         proc.send_signal(sig)
-        out, err = proc.communicate(timeout=120)
+        return proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 128 + sig, err
-    assert out == b"" and b"continue with --resume" in err and err.decode().count("\n") == 1
-    assert not (tmp_path / "r" / "result.json").exists()
-    res = _exoopt("optimize", str(f), "--resume", str(tmp_path / "r"), *args)
-    out, err = res.communicate(timeout=300)
-    rout, _ = ref.communicate(timeout=300)
-    assert res.returncode == 0 and ref.returncode == 0, err
-    a, b = json.loads(out), json.loads(rout)
-    assert a["design"] == b["design"] and a["n_evaluations"] == b["n_evaluations"]
-    assert (tmp_path / "r" / "history.csv").read_text() == (tmp_path / "ref" / "history.csv").read_text()
+
+
+def test_real_signals_then_resume(tmp_path):
+    f = small_problem(tmp_path, 1500)
+    args = ["--population", "24", "--generations", "30", "--no-refine", "--no-plots", "--seed", "3", "--json"]
+    ref = _exoopt("optimize", str(f), "--out", str(tmp_path / "ref"), "--scheduler", "serial", *args)
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            d = tmp_path / sig.name
+            proc = _exoopt("optimize", str(f), "--out", str(d), "--scheduler", "serial", *args)
+            out, err = _stop_when_checkpointed(proc, d / "checkpoint.pkl", sig)
+            assert proc.returncode == 128 + sig, err
+            assert out == b"" and f"stopped by {sig.name}".encode() in err and err.decode().count("\n") == 1
+            assert b"continue with --resume" in err and not (d / "result.json").exists()
+            res = _exoopt("optimize", str(f), "--resume", str(d), *args)
+            out, err = res.communicate(timeout=300)
+            assert res.returncode == 0, err
+            if sig == signal.SIGINT:
+                rout, _ = ref.communicate(timeout=300)
+                assert ref.returncode == 0
+                b = json.loads(rout)
+            a = json.loads(out)
+            assert a["design"] == b["design"] and a["n_evaluations"] == b["n_evaluations"]
+            assert (d / "history.csv").read_text() == (tmp_path / "ref" / "history.csv").read_text()
+    finally:
+        if ref.poll() is None:
+            ref.kill()
+            ref.wait()
