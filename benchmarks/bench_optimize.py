@@ -37,30 +37,24 @@ def main() -> None:
         write_result_dir(r, d)
         plot_s = time.perf_counter() - t
     stages = ", ".join(f"{s.method} {s.seconds:.1f} s" for s in r.stages)
-    print(
-        f"optimize (Table 3 mode 2 eps 0): {run_s:.1f} s ({stages}); files and plots {plot_s:.1f} s; "
-        f"ROM {r.objective:.2f} %, validation {r.validation_rom_percent:.2f} %"
-    )
+    print(f"optimize (Table 3 mode 2 eps 0): {run_s:.1f} s ({stages}); files and plots {plot_s:.1f} s; "
+          f"ROM {r.objective:.2f} %, validation {r.validation_rom_percent:.2f} %")
 
     h = Problem.from_toml(PROBLEMS / "seed000_hard_margin_reaching.toml")
     starts = sobol_points(h, 1, 0)
     starts[0] = h.reference_x()
     t = time.perf_counter()
     st = refine_hard_stage(h, starts)
-    print(
-        f"hard-margin solve over {h.model.n_human} required samples, one start: {time.perf_counter() - t:.2f} s "
-        f"({st.status}); a1 + a2 = {st.objective:.2f} deg"
-    )
+    print(f"hard-margin solve over {h.model.n_human} required samples, one start: {time.perf_counter() - t:.2f} s "
+          f"({st.status}); a1 + a2 = {st.objective:.2f} deg")
 
     c = Problem.from_toml(PROBLEMS / "seed001_3_3.toml")
     t = time.perf_counter()
     rc = optimize(c, seed=0, starts=1, refine=False)
     m = rc.metrics()
-    print(
-        f"complex search, 3-3, n = 25, one start + polish: {time.perf_counter() - t:.1f} s, "
-        f"{rc.n_evaluations} designs, WMI {m['wmi']:.4f}, GSCI {m['gsci']:.4f} "
-        f"(published design under this model: WMI {rc.reference['wmi']:.4f}, GSCI {rc.reference['gsci']:.4f})"
-    )
+    print(f"complex search, 3-3, n = 25, one start + polish: {time.perf_counter() - t:.1f} s, "
+          f"{rc.n_evaluations} designs, WMI {m['wmi']:.4f}, GSCI {m['gsci']:.4f} "
+          f"(published design under this model: WMI {rc.reference['wmi']:.4f}, GSCI {rc.reference['gsci']:.4f})")
 
 
 if __name__ == "__main__":

@@ -17,7 +17,9 @@ with its sample set and model) goes to each worker once, not with every task:
 :func:`make_executor` turns the ``--scheduler``/``--workers`` options into an executor: by
 default local processes over the machine's cores; ``--workers N`` a local Dask cluster of ``N``
 workers; ``--scheduler tcp://HOST:PORT`` an existing Dask scheduler.
-Work items are functions at module level (picklable by reference).
+Work items are functions at module level (picklable by reference). Local processes are
+started with ``spawn``: a script that makes a :class:`ProcessExecutor` itself needs the usual
+``if __name__ == "__main__":`` guard (the ``exoopt`` command has it).
 """
 
 from __future__ import annotations
