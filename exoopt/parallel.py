@@ -266,7 +266,7 @@ class DaskExecutor(Executor):
             os.environ[THREADS_ENV] = str(max(1, cores // n))
             try:
                 self._cluster = LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None, host="127.0.0.1"
+                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", host="127.0.0.1"
                 )
             except Exception as exc:  # a cluster that cannot start is one line
                 raise SchedulerError(f"cannot start a local Dask cluster of {n} workers: {exc}") from None
