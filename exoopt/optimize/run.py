@@ -395,7 +395,7 @@ def _global_stage(
     if method == "multistart":
         return _multistart(problem, s, progress, executor, ck, index)
     if method == "complex":
-        return _complex(problem, s, progress)
+        return _complex(problem, s, progress, executor, ck, index)
     raise ValueError(f"unknown method {method!r}")  # pragma: no cover - validated before
 
 
@@ -461,20 +461,14 @@ def _multistart(
     )
 
 
-def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> StageResult:
-    """Seed 001's optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times."""
+def _complex_restart(
+    problem: Problem, item: tuple[Array, Array, int, int], progress: Progress | None = None, t0: float = 0.0
+) -> tuple[Any, int]:
+    """One work item of the complex stage: one restart of the complex search; ``(result, evaluations)``."""
     from exoopt.optimize.complex import complex_search
 
-    t0 = time.perf_counter()
-    lo, hi = problem.lower.copy(), problem.upper.copy()
-    fixed = hi <= lo
-    hi = np.where(fixed, lo + 1e-9, hi)
-    history: list[dict[str, float]] = []
+    lo, hi, seed, max_iter = item
     count = {"n": 0}
-    best_x: Array | None = None
-    best_ev: Evaluation | None = None
-    statuses = []
-    ends = []
 
     def keys(X: Array) -> Array:
         ev = problem.evaluate(X)
@@ -482,45 +476,90 @@ def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> 
         big = np.where(ev.violation > 0, 1e6 + ev.violation, 0.0)
         return np.column_stack([big, ev.keys])
 
-    for r in range(int(s["starts"])):
+    def cb(it: int, pts: Array, k: Array) -> None:
+        if progress is not None:
+            progress(
+                "complex",
+                it,
+                float(-k[:, 1].min() if problem.sense == "maximize" else k[:, 1].min()),
+                count["n"] / max(time.perf_counter() - t0, 1e-9),
+            )
 
-        def cb(it: int, pts: Array, k: Array) -> None:
-            if progress is not None:
-                progress(
-                    "complex",
-                    it,
-                    float(-k[:, 1].min() if problem.sense == "maximize" else k[:, 1].min()),
-                    count["n"] / max(time.perf_counter() - t0, 1e-9),
+    res = complex_search(keys, lo, hi, seed=seed, max_iter=max_iter, callback=cb)
+    return res, count["n"]
+
+
+def _complex(
+    problem: Problem,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+    index: int = 0,
+) -> StageResult:
+    """Seed 001's optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times.
+
+    Each restart is one work item (in this process, with progress per iteration, when there is
+    one worker); the restarts are combined in order and checkpointed as they finish.
+    """
+    t0 = time.perf_counter()
+    lo, hi = problem.lower.copy(), problem.upper.copy()
+    fixed = hi <= lo
+    hi = np.where(fixed, lo + 1e-9, hi)
+    history: list[dict[str, float]] = []
+    n_eval = 0
+    best_x: Array | None = None
+    best_ev: Evaluation | None = None
+    statuses: list[str] = []
+    ends: list[Array] = []
+    n = int(s["starts"])
+    max_iter = int(s["population"]) * int(s["generations"]) // 4
+    items = [(lo, hi, int(s["seed"]) * 1000 + r, max_iter) for r in range(n)]
+    saved = ck.running(index, "complex") if ck is not None else None
+    done: dict[int, tuple[Any, int]] = dict(saved["done"]) if saved is not None else {}
+
+    def fold() -> None:
+        nonlocal n_eval, best_x, best_ev
+        while len(statuses) in done:
+            res, k = done[len(statuses)]
+            n_eval += k
+            statuses.append(res.status)
+            ev = problem.evaluate(res.x_best[None, :])
+            ends.append(res.x_best)
+            if best_ev is None or better(ev, best_ev):
+                best_x, best_ev = res.x_best, ev
+            sign = -1.0 if problem.sense == "maximize" else 1.0
+            for h in res.history:
+                history.append(
+                    {
+                        "generation": len(history) + 1,
+                        "n_evaluations": n_eval,
+                        "best": sign * float(h.f_best) if h.f_best < 1e5 else float("nan"),
+                        "mean": sign * float(h.f_mean) if h.f_mean < 1e5 else float("nan"),
+                        "n_feasible": -1,
+                        "best_violation": float(best_ev.violation[0]),
+                    }
                 )
 
-        res = complex_search(
-            keys,
-            lo,
-            hi,
-            seed=int(s["seed"]) * 1000 + r,
-            max_iter=int(s["population"]) * int(s["generations"]) // 4,
-            callback=cb,
-        )
-        statuses.append(res.status)
-        ev = problem.evaluate(res.x_best[None, :])
-        ends.append(res.x_best)
-        if best_ev is None or better(ev, best_ev):
-            best_x, best_ev = res.x_best, ev
-        for h in res.history:
-            sign = -1.0 if problem.sense == "maximize" else 1.0
-            history.append(
-                {
-                    "generation": len(history) + 1,
-                    "n_evaluations": count["n"],
-                    "best": sign * float(h.f_best) if h.f_best < 1e5 else float("nan"),
-                    "mean": sign * float(h.f_mean) if h.f_mean < 1e5 else float("nan"),
-                    "n_feasible": -1,
-                    "best_violation": float(best_ev.violation[0]),
-                }
-            )
+    def finished(r: int, out: tuple[Any, int]) -> None:
+        done[r] = out
+        fold()
+        if ck is not None:
+            ck.step({"index": index, "kind": "complex", "done": done})
+
+    fold()
+    todo = [r for r in range(n) if r not in done]
+    if executor is None or executor.n_workers <= 1:
+        for r in todo:
+            finished(r, _complex_restart(problem, items[r], progress, t0))
+    else:
+        for j, out in executor.imap(_complex_restart, problem, [items[r] for r in todo]):
+            finished(todo[j], out)
+            if progress is not None and best_ev is not None:
+                progress("complex", len(statuses), float(best_ev.objective[0]), n_eval / (time.perf_counter() - t0))
     assert best_x is not None and best_ev is not None
     return StageResult(
-        "complex", best_x, best_ev, count["n"], time.perf_counter() - t0, ",".join(statuses), history, np.array(ends)
+        "complex", best_x, best_ev, n_eval, time.perf_counter() - t0, ",".join(statuses), history, np.array(ends)
     )
 
 

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -177,3 +178,17 @@ def test_real_signals_then_resume(tmp_path):
         if ref.poll() is None:
             ref.kill()
             ref.wait()
+
+
+def test_cable_complex_restarts_resume_and_run_in_processes(tmp_path):
+    from exoopt.parallel import ProcessExecutor
+
+    f = Path(__file__).parent.parent.parent / "problems" / "seed001_3_3.toml"
+    p = Problem.from_toml(f)
+    kw = {"seed": 1, "population": 8, "generations": 4, "starts": 2, "refine": False}
+    ref = optimize(p, **kw)
+    got = _interrupted_then_resumed(p, f, tmp_path / "ck", kw, lambda stage, gen: stage == "complex" and gen == 2)
+    assert np.array_equal(got.x, ref.x) and got.history == ref.history and got.n_evaluations == ref.n_evaluations
+    with ProcessExecutor(2, explicit=True) as ex:
+        par = optimize(p, **kw, executor=ex)
+    assert np.array_equal(par.x, ref.x) and par.history == ref.history
