@@ -59,6 +59,7 @@ nav:
       - Optimise for my task from recorded orientations: howto/recorded-task.md
       - Add a constraint: howto/add-constraint.md
       - Minimal tensions for my load: howto/minimal-tensions.md
+      - Run on a cluster: cluster.md
   - Command line: cli.md
   - Pictures: gallery.md
   - Examples: examples.md

@@ -1,8 +1,16 @@
-"""``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1)."""
+"""``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1).
+
+The grid is evaluated in blocks of :data:`GRID_BLOCK` designs, the work items of
+``--scheduler``/``--workers`` (:mod:`exoopt.parallel`); with a problem file, ``--checkpoint DIR``
+saves every finished block and ``--resume DIR`` evaluates only the blocks not yet done.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
+import sys
 import time
 from typing import Any
 
@@ -13,12 +21,14 @@ from exoopt.cli.options import (
     add_collision_options,
     add_json_option,
     add_model_options,
+    add_parallel_options,
     add_problem_option,
     add_task_options,
     check_output_path,
     clearance_from_args,
     collision_from_args,
     eps_from_args,
+    executor_from_args,
     ignored_options,
     mode_from_args,
     note,
@@ -33,6 +43,8 @@ from exoopt.exo.design import PARAMETER_NAMES
 from exoopt.fileio import dumps_json
 
 NAME = "grid"
+#: Designs per work item (and per checkpointed block) of a grid.
+GRID_BLOCK = 20_000
 
 #: Model options of the Table 2 grid; a problem file brings its own, so typing them with one is refused.
 MODEL_OPTIONS = (
@@ -75,14 +87,40 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_collision_options(p)
     p.add_argument("--top", default="10", help="how many of the best designs to report")
     p.add_argument("--out", help="write every design's ROM as CSV a0x,a0y,a1,a2,a3,rom_percent (default: not written)")
+    p.add_argument(
+        "--checkpoint",
+        metavar="DIR",
+        help="with PROBLEM.toml: save every finished block to DIR/checkpoint.pkl (SIGINT/SIGTERM stop there; "
+        "default: none)",
+    )
+    p.add_argument(
+        "--resume",
+        metavar="DIR",
+        help="with PROBLEM.toml: continue the grid run checkpointed in DIR, block by block (default: none)",
+    )
+    add_parallel_options(p)
     add_json_option(p)
     add_problem_option(p)
     return p
 
 
+class GridModel:
+    """What every block of the built-in grid needs (sent to each worker once)."""
+
+    def __init__(self, samples: Any, mode: int, eps: float, collision: Any, clearance: float) -> None:
+        self.samples, self.mode, self.eps, self.collision, self.clearance = samples, mode, eps, collision, clearance
+
+
+def grid_block(m: GridModel, G: np.ndarray) -> np.ndarray:
+    """One work item: the ROM (percent) of a block of designs ``G`` ``(k, 5)`` in degrees."""
+    from exoopt.evaluate import rom_of_designs
+
+    return np.asarray(rom_of_designs(np.radians(G), m.samples, m.mode, m.eps, m.collision, clearance_deg=m.clearance))
+
+
 def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
-    from exoopt.evaluate import SampleSet, rom_of_designs
+    from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid
     from exoopt.sampling.so3 import rotation_set
 
@@ -92,6 +130,8 @@ def run(a: argparse.Namespace) -> int:
         a.problem_file = a.problem
     if a.problem_file is not None:
         return run_problem(a)
+    if a.checkpoint is not None or a.resume is not None:
+        raise InputError("--checkpoint and --resume take a PROBLEM.toml grid (exoopt grid PROBLEM.toml --step ...)")
     mode = mode_from_args(a)
     eps = eps_from_args(a)
     clearance = clearance_from_args(a)
@@ -102,20 +142,21 @@ def run(a: argparse.Namespace) -> int:
     collision = collision_from_args(a)
     task = task_from_args(a)
     check_output_path(a.out, "--out")
+    executor = executor_from_args(a)
     samples = SampleSet.from_quaternions(
         rotation_set(progress=note, tick=IterationBar(a, "repulsion")).quaternions, task
     )
     G = design_grid(step)
     rom = np.empty(len(G))
-    chunk = 20_000
+    chunk = GRID_BLOCK
     t0 = time.time()
-    note(f"grid: {len(G):,} designs")
-    with progress_bar(a, "grid", len(G), "design") as bar:
-        for i in range(0, len(G), chunk):
-            rom[i : i + chunk] = rom_of_designs(
-                np.radians(G[i : i + chunk]), samples, mode, eps, collision, clearance_deg=clearance
-            )
-            bar.update(min(chunk, len(G) - i))
+    model = GridModel(samples, mode, eps, collision, clearance)
+    starts = list(range(0, len(G), chunk))
+    note(f"grid: {len(G):,} designs in {len(starts)} blocks on {executor.describe()}")
+    with executor, progress_bar(a, "grid", len(G), "design") as bar:
+        for k, r in executor.imap(grid_block, model, [G[i : i + chunk] for i in starts]):
+            rom[starts[k] : starts[k] + chunk] = r
+            bar.update(len(r))
     note(f"grid: {len(G):,} designs in {time.time() - t0:.1f} s")
     order = np.argsort(-rom, kind="stable")[:top]
     if a.out is not None:
@@ -140,23 +181,25 @@ def run(a: argparse.Namespace) -> int:
         "collision": collision.to_dict(),
     }
     pub = published_text(a, {"rom_percent": float(rom[order[0]])}, "the grid's best design")
+    report = sys.stderr if a.out == "-" else sys.stdout  # the CSV on standard output: the report beside it
     if a.json:
         if pub is not None:
             out["published"] = getattr(a, "_published", {})
-        print(dumps_json(out))
+        print(dumps_json(out), file=report)
     else:
-        print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:")
-        print("  " + ",".join(PARAMETER_NAMES) + " (deg)  rom_percent")
+        print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:", file=report)
+        print("  " + ",".join(PARAMETER_NAMES) + " (deg)  rom_percent", file=report)
         for i in order:
-            print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %")
+            print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %", file=report)
         if pub is not None:
-            print(pub)
+            print(pub, file=report)
     return 0
 
 
 def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
     from exoopt.optimize import Problem, ProblemError
+    from exoopt.optimize.checkpoint import Checkpoint, CheckpointError, Interrupted, stop_on_signals
     from exoopt.optimize.schema import load_problem
     from exoopt.optimize.stages import grid_points, rank_order, run_sample
 
@@ -187,15 +230,45 @@ def run_problem(a: argparse.Namespace) -> int:
     G = grid_points(problem, step)
     if len(G) > 5_000_000:
         raise InputError(f"--step {step:g} gives {len(G):,} designs; use a larger step (at most 5,000,000 designs)")
-    note(f"grid: {len(G):,} designs over {', '.join(problem.free)}")
-    chunk = 20_000
-    with progress_bar(a, "grid", len(G), "design") as bar:
+    ck = None
+    folder = a.resume if a.resume is not None else a.checkpoint
+    if a.resume is not None and a.checkpoint is not None and os.path.abspath(a.resume) != os.path.abspath(a.checkpoint):
+        raise InputError(f"--resume {a.resume!r} continues that checkpoint; --checkpoint {a.checkpoint!r} is another")
+    if folder is not None:
+        if os.path.exists(folder) and not os.path.isdir(folder):
+            raise InputError(f"--checkpoint {folder!r} exists and is not a folder")
+        if a.resume is not None and not os.path.isdir(folder):
+            raise InputError(f"--resume {folder!r} is not a folder")
+        settings = {"command": "grid", "step": step, "top": top, "csv": a.out is not None}
+        try:
+            ck = Checkpoint.open(folder, a.problem_file, settings, resume=a.resume is not None)
+        except CheckpointError as exc:
+            raise InputError(str(exc)) from None
+    executor = executor_from_args(a)
+    n_blocks = -(-len(G) // GRID_BLOCK)
+    note(f"grid: {len(G):,} designs over {', '.join(problem.free)}, {n_blocks} blocks on {executor.describe()}")
 
-        def show(stage: str, gen: int, best_so_far: float, rate: float) -> None:
-            bar.update(min(gen * chunk, len(G)) - bar.n)
-            bar.set_postfix_str(f"best {best_so_far:.4g}")
+    try:
+        with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
 
-        res = run_sample(problem, G, "grid", n_elite=top, chunk=chunk, progress=show)
+            def progress(stage: str, block: int, best: float, rate: float) -> None:
+                bar.update(min(block * GRID_BLOCK, len(G)) - bar.n)
+                bar.set_postfix_str(f"best {best:.4g}")
+
+            res = run_sample(
+                problem,
+                G,
+                "grid",
+                n_elite=top,
+                chunk=GRID_BLOCK,
+                progress=progress,
+                executor=executor,
+                checkpoint=ck,
+                keep=a.out is not None,
+            )
+    except Interrupted as stop:
+        note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
+        return stop.exit_status
     note(f"grid: best {float(res.evaluation.objective[0]):.4g} after {res.n_evaluations:,} designs")
     ev = problem.evaluate(res.elite)
     order = rank_order(ev)
@@ -206,7 +279,7 @@ def run_problem(a: argparse.Namespace) -> int:
         row["meets_requirements"] = bool(ev.violation[i] <= 0)
         best.append(row)
     if a.out is not None:
-        full = problem.evaluate(G)
+        full = res.extra["evaluation"]
         cols = list(problem.free) + ["objective", *full.metrics]
         rows = [
             [*(f"{v:g}" for v in G[i]), f"{full.objective[i]:.6g}", *(f"{m[i]:.6g}" for m in full.metrics.values())]
@@ -224,16 +297,17 @@ def run_problem(a: argparse.Namespace) -> int:
     }
     first = best[0] if best else {}
     pub = published_text(a, {k: v for k, v in first.items() if isinstance(v, float)}, "the grid's best design")
+    report = sys.stderr if a.out == "-" else sys.stdout
     if a.json:
         if pub is not None:
             out["published"] = a._published
-        print(dumps_json(out))
+        print(dumps_json(out), file=report)
     else:
-        print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:")
-        print("  " + ",".join(problem.free) + f"  {out['objective']}")
+        print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:", file=report)
+        print("  " + ",".join(problem.free) + f"  {out['objective']}", file=report)
         for b in best:
             d = ",".join(f"{b['design'][n]:g}" for n in problem.free)
-            print(f"  {d}  {out['objective']}: {b['objective']:.6g}")
+            print(f"  {d}  {out['objective']}: {b['objective']:.6g}", file=report)
         if pub is not None:
-            print(pub)
+            print(pub, file=report)
     return 0

@@ -27,6 +27,7 @@ from exoopt.model_options import table1_limits
 if TYPE_CHECKING:
     from exoopt.cable.layout import CableLayout
     from exoopt.model_options import ModelOptions
+    from exoopt.parallel import Executor
     from exoopt.tasks import Region
 
 #: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
@@ -121,7 +122,8 @@ def parse_int(text: str, what: str, lo: int) -> int:
 
 
 def check_output_path(path: str | None, option: str) -> None:
-    """An output file must be a file name in an existing, writable directory (checked before any work).
+    """An output file must be ``-`` (standard output), an existing device or FIFO, or a file name
+    in an existing, writable directory (checked before any work; see :mod:`exoopt.fileio`).
 
     Parameters
     ----------
@@ -133,13 +135,22 @@ def check_output_path(path: str | None, option: str) -> None:
     Raises
     ------
     InputError
-        ``path`` is a directory, or its directory is missing or not writable.
+        ``path`` is a directory, a read-only file, or its directory is missing or not writable.
     """
-    if path is None:
+    from exoopt.fileio import is_stdout, resolve_output
+
+    if path is None or is_stdout(path):
         return
     if os.path.isdir(path):
         raise InputError(f"{option} {path!r} is a directory, not a file name")
-    d = os.path.dirname(os.path.abspath(path))
+    target = resolve_output(path)
+    if target.exists() and not target.is_file():
+        if not os.access(target, os.W_OK):
+            raise InputError(f"{option} {path!r} is not writable")
+        return
+    if target.is_file() and not target.stat().st_mode & 0o222:
+        raise InputError(f"{option} {path!r} is read-only")
+    d = os.path.dirname(os.path.abspath(target))
     if not os.path.isdir(d):
         raise InputError(f"{option} {path!r}: directory {d!r} does not exist")
     if not os.access(d, os.W_OK):
@@ -149,7 +160,7 @@ def check_output_path(path: str | None, option: str) -> None:
 def check_png_path(path: str | None, option: str) -> None:
     """:func:`check_output_path`, and the name must end in ``.png``."""
     check_output_path(path, option)
-    if path is not None and not path.lower().endswith(".png"):
+    if path is not None and path != "-" and not path.lower().endswith(".png"):
         raise InputError(f"{option} {path!r} must name a .png file")
 
 
@@ -700,3 +711,28 @@ def add_problem_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--problem", help="TOML problem file whose keys give these options' values (see problems/); typed options win"
     )
+
+
+def add_parallel_options(p: argparse.ArgumentParser) -> None:
+    """``--scheduler`` and ``--workers``: where the work runs (:mod:`exoopt.parallel`)."""
+    p.add_argument(
+        "--scheduler",
+        help="where the work runs: processes (local processes over this machine's cores; the default), serial "
+        "(this process), dask (a local Dask cluster) or tcp://HOST:PORT (a running Dask scheduler)",
+    )
+    p.add_argument(
+        "--workers",
+        help="start a local Dask cluster of this many workers (with --scheduler processes: this many local "
+        "processes; default: the cores)",
+    )
+
+
+def executor_from_args(a: argparse.Namespace) -> Executor:
+    """The :class:`~exoopt.parallel.Executor` of ``--scheduler``/``--workers`` (one-line error if unreachable)."""
+    from exoopt.parallel import SchedulerError, make_executor
+
+    workers = parse_int(a.workers, "--workers", 1) if a.workers is not None else None
+    try:
+        return make_executor(a.scheduler, workers)
+    except (ValueError, SchedulerError) as exc:
+        raise InputError(str(exc)) from None

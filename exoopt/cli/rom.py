@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 import numpy as np
@@ -13,6 +14,7 @@ from exoopt.cli.options import (
     add_human_options,
     add_json_option,
     add_model_options,
+    add_parallel_options,
     add_problem_option,
     add_sample_options,
     add_task_options,
@@ -20,6 +22,7 @@ from exoopt.cli.options import (
     check_png_path,
     collision_from_args,
     design_from_text,
+    executor_from_args,
     ignored_options,
     limits_from_args,
     model_options_from_args,
@@ -32,6 +35,7 @@ from exoopt.cli.options import (
 from exoopt.csvfiles import InputError, read_table, write_csv
 from exoopt.exo.design import PARAMETER_NAMES, Design
 from exoopt.fileio import dumps_json
+from exoopt.parallel import block_slices
 
 NAME = "rom"
 #: The mechanism a ``--problem`` file must describe.
@@ -61,9 +65,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_human_options(p)
     p.add_argument("--per-sample", help="write one CSV row per input sample here (default: not written)")
     p.add_argument("--plot", help="draw the ROM map to this PNG (default: no plot)")
+    add_parallel_options(p)
     add_json_option(p)
     add_problem_option(p)
     return p
+
+
+def designs_block(model: Any, designs: list[Design]) -> list[Any]:
+    """One work item of ``--designs``: the results of a block of designs (runs on a worker)."""
+    return list(model.evaluate_many(designs))
 
 
 def run(a: argparse.Namespace) -> int:
@@ -90,6 +100,10 @@ def run(a: argparse.Namespace) -> int:
             raise InputError("--per-sample and --plot take one --design, not a --designs file")
     check_output_path(a.per_sample, "--per-sample")
     check_png_path(a.plot, "--plot")
+    if a.per_sample == "-" and a.plot == "-":
+        raise InputError("--per-sample - and --plot - cannot both be standard output")
+    # with an output file on standard output, the report goes to standard error
+    report = sys.stderr if "-" in (a.per_sample, a.plot) else sys.stdout
     samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, opts.torso_model())
     try:
         model = opts.rom_model(samples)
@@ -110,12 +124,26 @@ def run(a: argparse.Namespace) -> int:
             )
 
     if designs is not None:
-        results = []
         chunk = 5000
+        chosen = a.scheduler is not None or a.workers is not None
+        executor = executor_from_args(a) if len(designs) > chunk or chosen else None
+        # blocks of at most 5,000 designs; a backend the user chose gets at least two per worker
+        size = min((b.stop - b.start for b in block_slices(len(designs), executor, chunk)), default=chunk)
+        size = max(1, min(chunk, size))
+        blocks = [designs[i : i + size] for i in range(0, len(designs), size)]
+        parts: list[Any] = [None] * len(blocks)
         with progress_bar(a, "designs", len(designs), "design") as bar:
-            for i in range(0, len(designs), chunk):
-                results += model.evaluate_many(designs[i : i + chunk])
-                bar.update(min(chunk, len(designs) - i))
+            if executor is None or len(blocks) == 1:
+                parts = [model.evaluate_many(blocks[0])] if blocks else []
+                if executor is not None:
+                    executor.close()
+                bar.update(len(designs))
+            else:
+                with executor:
+                    for k, r in executor.imap(designs_block, model, blocks):
+                        parts[k] = r
+                        bar.update(len(r))
+        results = [r for part in parts for r in part]
         if a.json:
             print(dumps_json([r.to_dict() for r in results]))
         else:
@@ -152,14 +180,15 @@ def run(a: argparse.Namespace) -> int:
         d = res.to_dict()
         if pub is not None:
             d["published"] = getattr(a, "_published", {})
-        print(dumps_json(d))
+        print(dumps_json(d), file=report)
     else:
         print(
             f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
             f"task {res.task}); unreachable {res.n_unreachable}, colliding {res.n_collision}, "
             f"singular {res.n_singular}; "
-            f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}"
+            f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}",
+            file=report,
         )
         if pub is not None:
-            print(pub)
+            print(pub, file=report)
     return 0

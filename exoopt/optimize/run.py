@@ -26,7 +26,7 @@ import math
 import platform
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +43,10 @@ from exoopt.optimize.stages import (
     sobol_points,
     take,
 )
+
+if TYPE_CHECKING:
+    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
 
@@ -266,6 +270,8 @@ def optimize(
     starts: int | None = None,
     refine: bool | None = None,
     progress: Progress | None = None,
+    executor: Executor | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> OptimizeResult:
     """Find the best design of ``problem`` (see the module docstring for the stages).
 
@@ -279,10 +285,25 @@ def optimize(
         Override the file's ``[optimizer]`` table.
     progress : callable, optional
         ``progress(stage, generation, best, designs_per_second)``.
+    executor : Executor, optional
+        Where the populations, grid blocks, multistart starts and IPOPT starts are
+        evaluated (:mod:`exoopt.parallel`; default: this process). Every backend gives the
+        same result.
+    checkpoint : Checkpoint, optional
+        Saved after every generation, block and start and after every stage
+        (:mod:`exoopt.optimize.checkpoint`); a resumed checkpoint's finished stages are
+        taken from it and its running stage continues where it stopped, so the result is
+        that of an uninterrupted run.
 
     Returns
     -------
     OptimizeResult
+
+    Raises
+    ------
+    Interrupted
+        A signal asked to stop (see :func:`~exoopt.optimize.checkpoint.stop_on_signals`),
+        after the checkpoint was written.
     """
     s = settings_for(
         problem,
@@ -297,36 +318,61 @@ def optimize(
     )
     t0 = time.perf_counter()
     stages: list[StageResult] = []
+    ck = checkpoint
+
+    def staged(run: Any) -> StageResult:
+        """Stage number ``len(stages)``: from the checkpoint when it finished there, else run."""
+        i = len(stages)
+        if ck is not None and i < len(ck.stages):
+            st: StageResult = ck.stages[i]
+        else:
+            st = run(i)
+            if ck is not None:
+                ck.stage_done(st)
+        stages.append(st)
+        return st
+
     if problem.is_pareto:
         from exoopt.optimize.pareto import run_nsga2
 
-        st, front = run_nsga2(
-            problem,
-            population=int(s["population"]),
-            generations=int(s["generations"]),
-            seed=int(s["seed"]),
-            progress=progress,
-        )
-        stages.append(st)
-        return _finish(problem, st.x, st.evaluation, stages, s, t0, pareto=front)
+        def pareto(i: int) -> StageResult:
+            st, front = run_nsga2(
+                problem,
+                population=int(s["population"]),
+                generations=int(s["generations"]),
+                seed=int(s["seed"]),
+                progress=progress,
+            )
+            st.extra["pareto_front"] = front
+            return st
 
-    glob = _global_stage(problem, s, progress)
-    stages.append(glob)
+        st = staged(pareto)
+        return _finish(problem, st.x, st.evaluation, stages, s, t0, pareto=st.extra["pareto_front"])
+
+    glob = staged(lambda i: _global_stage(problem, s, progress, executor, ck, i))
     x, ev = glob.x, glob.evaluation
 
     if s["refine"]:
-        for st in _refinements(problem, glob, s, progress):
-            stages.append(st)
+        for run_refinement in _refinements(problem, glob, s, progress, executor, ck):
+            st = staged(run_refinement)
             if better(st.evaluation, ev):
                 x, ev = st.x, st.evaluation
-    polish = pattern_search(problem, x, method="pattern", max_evaluations=POLISH_BUDGET[problem.mechanism])
-    stages.append(polish)
+    polish = staged(
+        lambda i: pattern_search(problem, x, method="pattern", max_evaluations=POLISH_BUDGET[problem.mechanism])
+    )
     if better(polish.evaluation, ev):
         x, ev = polish.x, polish.evaluation
     return _finish(problem, x, ev, stages, s, t0)
 
 
-def _global_stage(problem: Problem, s: dict[str, Any], progress: Progress | None) -> StageResult:
+def _global_stage(
+    problem: Problem,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+    index: int = 0,
+) -> StageResult:
     method = s["method"]
     seed = int(s["seed"])
     n_elite = int(s["elite"])
@@ -338,45 +384,77 @@ def _global_stage(problem: Problem, s: dict[str, Any], progress: Progress | None
             seed=seed,
             n_elite=n_elite,
             progress=progress,
+            executor=executor,
+            checkpoint=ck,
+            stage_index=index,
             algorithm=method,
         )
     if method == "grid":
         X = grid_points(problem, float(s["step"]))
-        return run_sample(problem, X, "grid", n_elite=n_elite, progress=progress)
+        return run_sample(
+            problem, X, "grid", n_elite=n_elite, progress=progress, executor=executor, checkpoint=ck, stage_index=index
+        )
     if method == "multistart":
-        return _multistart(problem, s, progress)
+        return _multistart(problem, s, progress, executor, ck, index)
     if method == "complex":
-        return _complex(problem, s, progress)
+        return _complex(problem, s, progress, executor, ck, index)
     raise ValueError(f"unknown method {method!r}")  # pragma: no cover - validated before
 
 
-def _multistart(problem: Problem, s: dict[str, Any], progress: Progress | None) -> StageResult:
-    """Scrambled Sobol starts, each polished by a compass search on the exact objective."""
+def _start(problem: Problem, x0: Array) -> StageResult:
+    """One work item of the multistart stage: a compass search from ``x0``."""
+    return pattern_search(problem, x0, step_fraction=0.1, max_evaluations=600, method="multistart")
+
+
+def _multistart(
+    problem: Problem,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+    index: int = 0,
+) -> StageResult:
+    """Scrambled Sobol starts, each polished by a compass search on the exact objective (one work item each)."""
+    from exoopt.parallel import SerialExecutor
+
     t0 = time.perf_counter()
     n = int(s["starts"])
     X0 = sobol_points(problem, n, int(s["seed"]))
-    runs = []
+    saved = ck.running(index, "multistart") if ck is not None else None
+    done: dict[int, StageResult] = dict(saved["done"]) if saved is not None else {}
+    runs: list[StageResult] = []
     n_eval = 0
     best: StageResult | None = None
     history: list[dict[str, float]] = []
-    for i, x0 in enumerate(X0, start=1):
-        r = pattern_search(problem, x0, step_fraction=0.1, max_evaluations=600, method="multistart")
-        n_eval += r.n_evaluations
-        runs.append(r)
-        if best is None or better(r.evaluation, best.evaluation):
-            best = r
-        history.append(
-            {
-                "generation": i,
-                "n_evaluations": n_eval,
-                "best": best.objective,
-                "mean": float(np.mean([q.objective for q in runs])),
-                "n_feasible": sum(q.violation <= 0 for q in runs),
-                "best_violation": best.violation,
-            }
-        )
-        if progress is not None:
-            progress("multistart", i, best.objective, n_eval / max(time.perf_counter() - t0, 1e-9))
+
+    def fold() -> None:
+        nonlocal n_eval, best
+        while len(runs) in done:
+            r = done[len(runs)]
+            n_eval += r.n_evaluations
+            runs.append(r)
+            if best is None or better(r.evaluation, best.evaluation):
+                best = r
+            history.append(
+                {
+                    "generation": len(runs),
+                    "n_evaluations": n_eval,
+                    "best": best.objective,
+                    "mean": float(np.mean([q.objective for q in runs])),
+                    "n_feasible": sum(q.violation <= 0 for q in runs),
+                    "best_violation": best.violation,
+                }
+            )
+            if progress is not None:
+                progress("multistart", len(runs), best.objective, n_eval / max(time.perf_counter() - t0, 1e-9))
+
+    fold()
+    todo = [i for i in range(n) if i not in done]
+    for k, r in (executor or SerialExecutor()).imap(_start, problem, [X0[i] for i in todo]):
+        done[todo[k]] = r
+        fold()
+        if ck is not None:
+            ck.step({"index": index, "kind": "multistart", "done": done})
     assert best is not None
     order = sorted(range(len(runs)), key=lambda i: (runs[i].violation, tuple(runs[i].evaluation.keys[0])))
     elite = np.array([runs[i].x for i in order[: int(s["elite"])]])
@@ -385,20 +463,14 @@ def _multistart(problem: Problem, s: dict[str, Any], progress: Progress | None) 
     )
 
 
-def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> StageResult:
-    """Seed 001's optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times."""
+def _complex_restart(
+    problem: Problem, item: tuple[Array, Array, int, int], progress: Progress | None = None, t0: float = 0.0
+) -> tuple[Any, int, list[dict[str, float]]]:
+    """One work item of the complex stage: one restart; ``(result, evaluations, history rows)``."""
     from exoopt.optimize.complex import complex_search, lex_order
 
-    t0 = time.perf_counter()
-    lo, hi = problem.lower.copy(), problem.upper.copy()
-    fixed = hi <= lo
-    hi = np.where(fixed, lo + 1e-9, hi)
-    history: list[dict[str, float]] = []
+    lo, hi, seed, max_iter = item
     count = {"n": 0}
-    best_x: Array | None = None
-    best_ev: Evaluation | None = None
-    statuses = []
-    ends = []
 
     def keys(X: Array) -> Array:
         ev = problem.evaluate(X)
@@ -406,62 +478,169 @@ def _complex(problem: Problem, s: dict[str, Any], progress: Progress | None) -> 
         big = np.where(ev.violation > 0, 1e6 + ev.violation, 0.0)
         return np.column_stack([big, ev.keys])
 
-    for r in range(int(s["starts"])):
+    sign = -1.0 if problem.sense == "maximize" else 1.0
+    rows: list[dict[str, float]] = []
 
-        def cb(it: int, pts: Array, k: Array) -> None:
-            # the history row of this iteration: column 0 of the keys is the penalty, 1 the objective
-            feasible = k[:, 0] == 0.0
-            sign = -1.0 if problem.sense == "maximize" else 1.0
-            b = lex_order(k)[0]
-            history.append(
-                {
-                    "generation": len(history) + 1,
-                    "n_evaluations": count["n"],
-                    "best": sign * float(k[b, 1]) if feasible[b] else float("nan"),
-                    "mean": sign * float(k[feasible, 1].mean()) if np.any(feasible) else float("nan"),
-                    "n_feasible": int(np.count_nonzero(feasible)),
-                    "best_violation": float(k[b, 0] - 1e6) if not feasible[b] else 0.0,
-                }
-            )
-            if progress is not None:
-                progress(
-                    "complex",
-                    it,
-                    float(-k[:, 1].min() if problem.sense == "maximize" else k[:, 1].min()),
-                    count["n"] / max(time.perf_counter() - t0, 1e-9),
-                )
-
-        res = complex_search(
-            keys,
-            lo,
-            hi,
-            seed=int(s["seed"]) * 1000 + r,
-            max_iter=int(s["population"]) * int(s["generations"]) // 4,
-            callback=cb,
+    def cb(it: int, pts: Array, k: Array) -> None:
+        # one history row per iteration: column 0 of the keys is the penalty, column 1 the objective
+        feasible = k[:, 0] == 0.0
+        b = lex_order(k)[0]
+        rows.append(
+            {
+                "n_evaluations": count["n"],
+                "best": sign * float(k[b, 1]) if feasible[b] else float("nan"),
+                "mean": sign * float(k[feasible, 1].mean()) if np.any(feasible) else float("nan"),
+                "n_feasible": int(np.count_nonzero(feasible)),
+                "best_violation": float(k[b, 0] - 1e6) if not feasible[b] else 0.0,
+            }
         )
-        statuses.append(res.status)
-        ev = problem.evaluate(res.x_best[None, :])
-        ends.append(res.x_best)
-        if best_ev is None or better(ev, best_ev):
-            best_x, best_ev = res.x_best, ev
+        if progress is not None:
+            progress(
+                "complex",
+                it,
+                float(-k[:, 1].min() if problem.sense == "maximize" else k[:, 1].min()),
+                count["n"] / max(time.perf_counter() - t0, 1e-9),
+            )
+
+    res = complex_search(keys, lo, hi, seed=seed, max_iter=max_iter, callback=cb)
+    return res, count["n"], rows
+
+
+def _complex(
+    problem: Problem,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+    index: int = 0,
+) -> StageResult:
+    """Seed 001's optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times.
+
+    Each restart is one work item (in this process, with progress per iteration, when there is
+    one worker); the restarts are combined in order and checkpointed as they finish.
+    """
+    t0 = time.perf_counter()
+    lo, hi = problem.lower.copy(), problem.upper.copy()
+    fixed = hi <= lo
+    hi = np.where(fixed, lo + 1e-9, hi)
+    history: list[dict[str, float]] = []
+    n_eval = 0
+    best_x: Array | None = None
+    best_ev: Evaluation | None = None
+    statuses: list[str] = []
+    ends: list[Array] = []
+    n = int(s["starts"])
+    max_iter = int(s["population"]) * int(s["generations"]) // 4
+    items = [(lo, hi, int(s["seed"]) * 1000 + r, max_iter) for r in range(n)]
+    saved = ck.running(index, "complex") if ck is not None else None
+    done: dict[int, tuple[Any, int, list[dict[str, float]]]] = dict(saved["done"]) if saved is not None else {}
+
+    def fold() -> None:
+        nonlocal n_eval, best_x, best_ev
+        while len(statuses) in done:
+            res, k, rows = done[len(statuses)]
+            for h in rows:  # this restart's iterations, counted after the restarts before it
+                history.append({"generation": len(history) + 1, **h, "n_evaluations": n_eval + h["n_evaluations"]})
+            n_eval += k
+            statuses.append(res.status)
+            ev = problem.evaluate(res.x_best[None, :])
+            ends.append(res.x_best)
+            if best_ev is None or better(ev, best_ev):
+                best_x, best_ev = res.x_best, ev
+
+    def finished(r: int, out: tuple[Any, int, list[dict[str, float]]]) -> None:
+        done[r] = out
+        fold()
+        if ck is not None:
+            ck.step({"index": index, "kind": "complex", "done": done})
+
+    fold()
+    todo = [r for r in range(n) if r not in done]
+    if executor is None or executor.n_workers <= 1:
+        for r in todo:
+            finished(r, _complex_restart(problem, items[r], progress, t0))
+    else:
+        for j, out in executor.imap(_complex_restart, problem, [items[r] for r in todo]):
+            finished(todo[j], out)
+            if progress is not None and best_ev is not None:
+                progress("complex", len(statuses), float(best_ev.objective[0]), n_eval / (time.perf_counter() - t0))
     assert best_x is not None and best_ev is not None
     return StageResult(
-        "complex", best_x, best_ev, count["n"], time.perf_counter() - t0, ",".join(statuses), history, np.array(ends)
+        "complex", best_x, best_ev, n_eval, time.perf_counter() - t0, ",".join(statuses), history, np.array(ends)
+    )
+
+
+def _refine_start(problem: Problem, item: tuple[Array, int]) -> StageResult:
+    """One work item of the ROM refinement: the IPOPT surrogate refinement from one elite design."""
+    from exoopt.optimize.exo_refine import refine_rom_stage
+
+    x0, seed = item
+    assert isinstance(problem, ExoProblem)
+    return refine_rom_stage(problem, x0[None, :], seed=seed)
+
+
+def _merge_refine_starts(results: list[StageResult], seconds: float) -> StageResult:
+    """The refinement stage from its starts: the first best start's design, every solve's status."""
+    from exoopt.optimize.refine import SUCCESS_STATUSES
+
+    best = results[0]
+    for r in results[1:]:
+        if better(r.evaluation, best.evaluation):
+            best = r
+    statuses = [st for r in results for st in r.extra["solver"]["statuses"]]
+    ok = sum(st in SUCCESS_STATUSES for st in statuses)
+    summary = f"{len(statuses)} IPOPT solves, {ok} succeeded"
+    if statuses:
+        summary += f" (most: {max(set(statuses), key=statuses.count)})"
+    solver = {"statuses": statuses, "feasible": all(bool(r.extra["solver"]["feasible"]) for r in results)}
+    return StageResult(
+        best.method,
+        best.x,
+        best.evaluation,
+        sum(r.n_evaluations for r in results),
+        seconds,
+        summary,
+        [],
+        best.x[None, :],
+        {"solver": solver},
     )
 
 
 def _refinements(
-    problem: Problem, glob: StageResult, s: dict[str, Any], progress: Progress | None
-) -> list[StageResult]:
+    problem: Problem,
+    glob: StageResult,
+    s: dict[str, Any],
+    progress: Progress | None,
+    executor: Executor | None = None,
+    ck: Checkpoint | None = None,
+) -> list[Any]:
+    """The refinement stages to run, each a function of its stage number returning its result."""
     if not isinstance(problem, ExoProblem) or "eps" in problem.free:
         return []
-    from exoopt.optimize.exo_refine import refine_hard_stage, refine_rom_stage
+    from exoopt.optimize.exo_refine import ROM_REFINE_STARTS, refine_hard_stage
 
     if problem.sense == "maximize":
-        return [refine_rom_stage(problem, glob.elite, seed=int(s["seed"]))]
+
+        def rom(index: int) -> StageResult:
+            """One IPOPT start per work item, checkpointed after each."""
+            from exoopt.parallel import SerialExecutor
+
+            t0 = time.perf_counter()
+            elite = glob.elite[:ROM_REFINE_STARTS]
+            saved = ck.running(index, "refine") if ck is not None else None
+            done: dict[int, StageResult] = dict(saved["done"]) if saved is not None else {}
+            todo = [k for k in range(len(elite)) if k not in done]
+            items = [(elite[k], int(s["seed"])) for k in todo]
+            for j, r in (executor or SerialExecutor()).imap(_refine_start, problem, items):
+                done[todo[j]] = r
+                if ck is not None:
+                    ck.step({"index": index, "kind": "refine", "done": done})
+            return _merge_refine_starts([done[k] for k in range(len(elite))], time.perf_counter() - t0)
+
+        return [rom]
     if problem.required_percent is not None and problem.required_percent >= 100.0:
         starts = np.vstack([glob.elite[:HARD_ELITE], sobol_points(problem, int(s["starts"]), int(s["seed"]) + 7)])
-        return [refine_hard_stage(problem, starts)]
+        return [lambda index: refine_hard_stage(problem, starts)]
     return []
 
 

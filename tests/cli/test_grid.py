@@ -50,3 +50,20 @@ def test_grid_progress_bar_on_a_terminal(capsys, monkeypatch):
     assert rc == 0 and "/256 [" in err and "design/s" in err
     rc, _, err = run(["grid", "--step", "45", "--json"], capsys)
     assert rc == 0 and "/256 [" not in err and "exoopt: grid: 256 designs" in err
+
+
+def test_grid_problem_checkpoint_and_resume(tmp_path, capsys):
+    from tests.test_parallel import small_problem
+
+    f = str(small_problem(tmp_path))
+    base = ["grid", f, "--step", "45", "--top", "2", "--json", "--scheduler", "serial"]
+    rc, plain, _ = run(base, capsys)
+    rc2, first, _ = run([*base, "--checkpoint", str(tmp_path / "ck"), "--out", str(tmp_path / "a.csv")], capsys)
+    assert rc == rc2 == 0 and (tmp_path / "ck" / "checkpoint.pkl").is_file()
+    rc, again, _ = run([*base, "--resume", str(tmp_path / "ck"), "--out", str(tmp_path / "b.csv")], capsys)
+    assert rc == 0 and json.loads(again)["best"] == json.loads(first)["best"] == json.loads(plain)["best"]
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    rc, _, err = run([*base, "--resume", str(tmp_path / "ck")], capsys)  # without --out: other settings
+    assert rc == 2 and "csv is True in the checkpoint, False here" in err and err.count("\n") == 1
+    rc, _, err = run(["grid", "--step", "60", "--checkpoint", str(tmp_path / "x")], capsys)
+    assert rc == 2 and "take a PROBLEM.toml grid" in err

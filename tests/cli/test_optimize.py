@@ -138,3 +138,13 @@ def test_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):
     assert rc == 0 and "exoopt: de" in err and "designs/s" in err and "gen" in err
     rc, _, err = run([*args, "--json"], capsys)
     assert rc == 0 and err == ""
+
+
+def test_resume_writes_into_its_own_folder(tmp_path, capsys):
+    rc, out, err = run(
+        ["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--resume", str(tmp_path), "--out", str(tmp_path / "x")],
+        capsys,
+    )
+    assert rc == 2 and "names another folder" in err and err.count("\n") == 1 and out == ""
+    rc, _, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--resume", str(tmp_path / "none")], capsys)
+    assert rc == 2 and "is not a folder" in err
