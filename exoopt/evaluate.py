@@ -303,6 +303,15 @@ class RomModel:
     # --- properties -----------------------------------------------------------------
 
     @property
+    def threaded(self) -> bool:
+        """Whether counting runs wholly in the threaded kernel (on every core already).
+
+        False when a constraint of the set has no kernel form (its numpy definition runs in
+        one thread).
+        """
+        return not self._plan.extra
+
+    @property
     def n_human(self) -> int:
         """Human-feasible samples inside the task (the denominator of eq. 10)."""
         return self.samples.n_human

@@ -147,6 +147,18 @@ def test_processes_give_the_serial_evaluation(tmp_path):
     assert st.history == serial.history and np.array_equal(st.elite, serial.elite)
 
 
+def test_default_backend_keeps_the_threaded_kernel_in_this_process(tmp_path, monkeypatch):
+    p = Problem.from_toml(small_problem(tmp_path))
+    assert p.threaded  # the built-in constraint set: every constraint has a kernel form
+    custom = Problem.from_toml(ROOT / "examples" / "custom_constraint.toml")
+    assert not custom.threaded  # a user constraint is evaluated by its numpy definition
+    X = np.random.default_rng(3).uniform(p.lower, p.upper, (20_000, p.n_free))
+    ex = ProcessExecutor(2)  # the default: not chosen by the user
+    monkeypatch.setattr(ex, "imap", lambda *a, **k: pytest.fail("the default backend sent threaded work to processes"))
+    ev = evaluate_population(p, X, ex)
+    assert np.array_equal(ev.keys, p.evaluate(X).keys)
+
+
 def test_a_problem_with_a_constraint_module_runs_in_worker_processes():
     p = Problem.from_toml(ROOT / "examples" / "custom_constraint.toml")
     X = np.random.default_rng(2).uniform(p.lower, p.upper, (6, p.n_free))

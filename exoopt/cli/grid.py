@@ -122,6 +122,7 @@ def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
     from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid
+    from exoopt.parallel import SerialExecutor
     from exoopt.sampling.so3 import rotation_set
 
     if a.problem is not None:
@@ -151,6 +152,8 @@ def run(a: argparse.Namespace) -> int:
     chunk = GRID_BLOCK
     t0 = time.time()
     model = GridModel(samples, mode, eps, collision, clearance)
+    if not executor.explicit:  # the default backend: the threaded kernel in this process beats worker processes
+        executor = SerialExecutor()
     starts = list(range(0, len(G), chunk))
     note(f"grid: {len(G):,} designs in {len(starts)} blocks on {executor.describe()}")
     with executor, progress_bar(a, "grid", len(G), "design") as bar:

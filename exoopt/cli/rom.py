@@ -126,7 +126,8 @@ def run(a: argparse.Namespace) -> int:
     if designs is not None:
         chunk = 5000
         chosen = a.scheduler is not None or a.workers is not None
-        executor = executor_from_args(a) if len(designs) > chunk or chosen else None
+        # the default backend keeps the threaded kernel in this process (faster than worker processes)
+        executor = executor_from_args(a) if chosen or (len(designs) > chunk and not model.threaded) else None
         # blocks of at most 5,000 designs; a backend the user chose gets at least two per worker
         size = min((b.stop - b.start for b in block_slices(len(designs), executor, chunk)), default=chunk)
         size = max(1, min(chunk, size))

@@ -117,6 +117,12 @@ class Problem:
     def is_pareto(self) -> bool:
         return self.sense == "maximize" and len(self.terms) == 2
 
+    @property
+    def threaded(self) -> bool:
+        """Whether :meth:`evaluate` already runs on every core of this process (then the default
+        backend keeps populations here rather than paying for worker processes)."""
+        return False
+
     def full(self, X: Array) -> dict[str, Array]:
         """Every variable's value per design: free columns from ``X`` ``(k, n_free)``, the rest held."""
         X = np.atleast_2d(np.asarray(X, float))
@@ -226,6 +232,10 @@ class ExoProblem(Problem):
     _validation: Any = None
 
     mechanism = "exo"
+
+    @property
+    def threaded(self) -> bool:
+        return bool(self.model.threaded)
 
     @classmethod
     def build(cls, spec: ProblemSpec) -> ExoProblem:

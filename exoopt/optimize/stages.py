@@ -152,8 +152,10 @@ def evaluate_population(problem: Problem, X: Array, executor: Executor | None = 
     from exoopt.parallel import block_slices
 
     X = np.atleast_2d(np.asarray(X, float))
+    if executor is None or (not executor.explicit and problem.threaded):
+        return problem.evaluate(X)  # the default backend: the threaded kernel is faster here than processes
     blocks = block_slices(len(X), executor, MIN_BLOCK.get(problem.mechanism, 1))
-    if executor is None or len(blocks) == 1:
+    if len(blocks) == 1:
         return problem.evaluate(X)
     return concat_evaluations(executor.map(_evaluate_block, problem, [X[b] for b in blocks]))
 
