@@ -8,13 +8,17 @@ evaluated during the run (not only the last population), sorted by the second ob
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.problem import Evaluation, Problem
-from exoopt.optimize.stages import Progress, StageResult, take
+from exoopt.optimize.stages import Progress, StageResult, _GAProblem, evaluate_population, take
+
+if TYPE_CHECKING:
+    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
 
@@ -44,71 +48,79 @@ def run_nsga2(
     generations: int = 100,
     seed: int = 0,
     progress: Progress | None = None,
+    executor: Executor | None = None,
+    checkpoint: Checkpoint | None = None,
+    stage_index: int = 0,
 ) -> tuple[StageResult, list[dict[str, float]]]:
     """NSGA-II over the problem's bounds; returns the stage and the front as rows
-    (the two objectives, then every variable, surface units)."""
+    (the two objectives, then every variable, surface units).
+
+    Populations are evaluated in blocks over ``executor``; with a ``checkpoint`` the algorithm
+    (with its random generator), every design seen and the history are saved after every
+    generation, and a saved state of stage ``stage_index`` is resumed from.
+    """
     from pymoo.algorithms.moo.nsga2 import NSGA2
-    from pymoo.core.callback import Callback
-    from pymoo.core.problem import Problem as PymooProblem
     from pymoo.operators.sampling.lhs import LHS
-    from pymoo.optimize import minimize
 
     t0 = time.perf_counter()
-    seen_X: list[Array] = []
-    seen_F: list[Array] = []
-    seen_V: list[Array] = []
+    state: dict[str, Any] = {"n": 0, "X": [], "F": [], "V": []}
     history: list[dict[str, float]] = []
-    state = {"n": 0}
 
-    class _P(PymooProblem):
-        def __init__(self) -> None:
-            super().__init__(n_var=problem.n_free, n_obj=2, n_ieq_constr=1, xl=problem.lower, xu=problem.upper)
+    def evaluate(X: Array, out: dict[str, Any]) -> None:
+        ev = evaluate_population(problem, X, executor)
+        state["n"] += len(X)
+        state["X"].append(X.copy())
+        state["F"].append(ev.keys[:, :2].copy())
+        state["V"].append(ev.violation.copy())
+        out["F"] = ev.keys[:, :2]
+        out["G"] = ev.violation[:, None]
 
-        def _evaluate(self, X: Array, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
-            ev = problem.evaluate(X)
-            state["n"] += len(X)
-            seen_X.append(X.copy())
-            seen_F.append(ev.keys[:, :2].copy())
-            seen_V.append(ev.violation.copy())
-            out["F"] = ev.keys[:, :2]
-            out["G"] = ev.violation[:, None]
+    def notify(algorithm: Any, gen: int) -> None:
+        F = algorithm.pop.get("F")
+        feas = algorithm.pop.get("G")[:, 0] <= 0
+        F = F[feas] if np.any(feas) else F
+        front = nondominated(F)
+        history.append(
+            {
+                "generation": gen,
+                "n_evaluations": state["n"],
+                "best": float(-F[:, 0].min()),
+                "mean": float(-F[:, 0].mean()),
+                "n_feasible": int(np.count_nonzero(feas)),
+                "best_violation": 0.0,
+                "front_size": int(front.size),
+            }
+        )
+        if progress is not None:
+            progress("nsga2", gen, float(-F[:, 0].min()), state["n"] / max(time.perf_counter() - t0, 1e-9))
 
-    class _CB(Callback):
-        def notify(self, algorithm: Any) -> None:
-            F = algorithm.pop.get("F")
-            feas = algorithm.pop.get("G")[:, 0] <= 0
-            F = F[feas] if np.any(feas) else F
-            front = nondominated(F)
-            history.append(
-                {
-                    "generation": algorithm.n_gen,
-                    "n_evaluations": state["n"],
-                    "best": float(-F[:, 0].min()),
-                    "mean": float(-F[:, 0].mean()),
-                    "n_feasible": int(np.count_nonzero(feas)),
-                    "best_violation": 0.0,
-                    "front_size": int(front.size),
-                }
+    saved = checkpoint.running(stage_index, "nsga2") if checkpoint is not None else None
+    algo: Any
+    if saved is not None:
+        assert checkpoint is not None
+        checkpoint.restore_random()
+        algo = saved["algorithm"]
+        state.update(saved["state"])
+        history = list(saved["history"])
+        algo.problem.fn = evaluate
+    else:
+        algo = NSGA2(pop_size=population, sampling=LHS())
+        algo.setup(
+            _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate, n_obj=2),
+            termination=("n_gen", generations),
+            seed=seed,
+            verbose=False,
+        )
+    while algo.has_next():  # pymoo's own loop, one generation at a time so that each can be checkpointed
+        algo.next()
+        notify(algo, int(algo.n_gen) - 1)
+        if checkpoint is not None:
+            checkpoint.step(
+                {"index": stage_index, "kind": "nsga2", "algorithm": algo, "state": state, "history": history}
             )
-            if progress is not None:
-                progress(
-                    "nsga2",
-                    int(algorithm.n_gen),
-                    float(-F[:, 0].min()),
-                    state["n"] / max(time.perf_counter() - t0, 1e-9),
-                )
-
-    minimize(
-        _P(),
-        NSGA2(pop_size=population, sampling=LHS()),
-        ("n_gen", generations),
-        seed=seed,
-        callback=_CB(),
-        verbose=False,
-    )
-    X = np.vstack(seen_X)
-    F = np.vstack(seen_F)
-    V = np.concatenate(seen_V)
+    X = np.vstack(state["X"])
+    F = np.vstack(state["F"])
+    V = np.concatenate(state["V"])
     feas = V <= 0
     if not np.any(feas):
         feas = V <= V.min()

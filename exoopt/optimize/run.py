@@ -342,6 +342,9 @@ def optimize(
                 generations=int(s["generations"]),
                 seed=int(s["seed"]),
                 progress=progress,
+                executor=executor,
+                checkpoint=ck,
+                stage_index=i,
             )
             st.extra["pareto_front"] = front
             return st

@@ -183,14 +183,16 @@ def _elite(X: Array, ev: Evaluation, k: int) -> Array:
 
 
 class _GAProblem(PymooProblem):
-    """The GA's view of a problem for pymoo: bounds, one objective, one constraint ``G = violation``.
+    """The GA's (and NSGA-II's) view of a problem for pymoo: bounds, ``n_obj`` objectives, one constraint.
 
     ``fn(X, out)`` evaluates; it is not pickled with a checkpoint (it holds the problem and the
     executor) and is attached again on resume.
     """
 
-    def __init__(self, n_var: int, xl: Array, xu: Array, fn: Callable[[Array, dict[str, Any]], None]) -> None:
-        super().__init__(n_var=n_var, n_obj=1, n_ieq_constr=1, xl=xl, xu=xu)
+    def __init__(
+        self, n_var: int, xl: Array, xu: Array, fn: Callable[[Array, dict[str, Any]], None], n_obj: int = 1
+    ) -> None:
+        super().__init__(n_var=n_var, n_obj=n_obj, n_ieq_constr=1, xl=xl, xu=xu)
         self.fn: Callable[[Array, dict[str, Any]], None] | None = fn
 
     def _evaluate(self, X: Array, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:

@@ -40,7 +40,7 @@ def _interrupted_then_resumed(problem, path, folder, kw, stop_when):
     return optimize(problem, **kw, checkpoint=again)
 
 
-@pytest.mark.parametrize("method", ["ga", "multistart", "grid"])
+@pytest.mark.parametrize("method", ["de", "ga", "multistart", "grid"])
 def test_resume_reaches_the_uninterrupted_result(method, tmp_path):
     f = small_problem(tmp_path)
     p = Problem.from_toml(f)
@@ -52,6 +52,30 @@ def test_resume_reaches_the_uninterrupted_result(method, tmp_path):
     got = _interrupted_then_resumed(p, f, tmp_path / "ck", kw, lambda stage, gen: gen == stop_at)
     assert np.array_equal(got.x, ref.x) and got.history == ref.history and got.n_evaluations == ref.n_evaluations
     assert [s.method for s in got.stages] == [s.method for s in ref.stages]
+
+
+def test_nsga2_resumes_by_generation(tmp_path):
+    text = (Path(__file__).parents[2] / "problems" / "seed000_pareto_mode2.toml").read_text()
+    f = tmp_path / "front.toml"
+    f.write_text('n_samples = 1500\nsampler = "random"\n' + text)  # top-level keys come before the tables
+    p = Problem.from_toml(f)
+    assert p.is_pareto
+    kw = {"seed": 3, "population": 12, "generations": 4}
+    ref = optimize(p, **kw)
+    s = settings_for(p, kw)
+    ck = Checkpoint.open(tmp_path / "ck", f, s, resume=False)
+
+    def progress(stage, gen, best, rate):
+        if gen == 2:
+            request_stop(signal.SIGTERM)
+
+    with stop_on_signals(), pytest.raises(Interrupted) as e:
+        optimize(p, **kw, checkpoint=ck, progress=progress)
+    again = Checkpoint.open(tmp_path / "ck", f, s, resume=True)
+    # stopped inside the stage, after its second generation, not at the stage's end
+    assert e.value.exit_status == 143 and again.current["kind"] == "nsga2" and len(again.current["history"]) == 2
+    got = optimize(p, **kw, checkpoint=again)
+    assert got.history == ref.history and got.pareto == ref.pareto and np.array_equal(got.x, ref.x)
 
 
 def test_resume_after_a_refinement_start(tmp_path):
