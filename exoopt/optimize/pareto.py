@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.problem import Evaluation, Problem
-from exoopt.optimize.stages import Progress, StageResult, _GAProblem, evaluate_population, take
+from exoopt.optimize.stages import Progress, StageResult, _GAProblem, evaluate_population, run_pymoo, take
 
 if TYPE_CHECKING:
     from exoopt.optimize.checkpoint import Checkpoint
@@ -94,30 +94,19 @@ def run_nsga2(
         if progress is not None:
             progress("nsga2", gen, float(-F[:, 0].min()), state["n"] / max(time.perf_counter() - t0, 1e-9))
 
-    saved = checkpoint.running(stage_index, "nsga2") if checkpoint is not None else None
-    algo: Any
-    if saved is not None:
-        assert checkpoint is not None
-        checkpoint.restore_random()
-        algo = saved["algorithm"]
-        state.update(saved["state"])
-        history = list(saved["history"])
-        algo.problem.fn = evaluate
-    else:
-        algo = NSGA2(pop_size=population, sampling=LHS())
-        algo.setup(
-            _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate, n_obj=2),
-            termination=("n_gen", generations),
-            seed=seed,
-            verbose=False,
-        )
-    while algo.has_next():  # pymoo's own loop, one generation at a time so that each can be checkpointed
-        algo.next()
-        notify(algo, int(algo.n_gen) - 1)
-        if checkpoint is not None:
-            checkpoint.step(
-                {"index": stage_index, "kind": "nsga2", "algorithm": algo, "state": state, "history": history}
-            )
+    run_pymoo(
+        "nsga2",
+        lambda: NSGA2(pop_size=population, sampling=LHS()),
+        _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate, n_obj=2),
+        generations,
+        seed,
+        evaluate,
+        notify,
+        state,
+        history,
+        checkpoint,
+        stage_index,
+    )
     X = np.vstack(state["X"])
     F = np.vstack(state["F"])
     V = np.concatenate(state["V"])

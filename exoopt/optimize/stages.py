@@ -205,6 +205,65 @@ class _GAProblem(PymooProblem):
         return d
 
 
+def run_pymoo(
+    kind: str,
+    make: Callable[[], Any],
+    pymoo_problem: Any,
+    generations: int,
+    seed: int,
+    evaluate: Callable[[Array, dict[str, Any]], None],
+    notify: Callable[[Any, int], None],
+    state: dict[str, Any],
+    history: list[dict[str, float]],
+    checkpoint: Checkpoint | None,
+    stage_index: int,
+) -> Any:
+    """Run a pymoo algorithm one generation at a time, with a checkpoint after each; or resume it.
+
+    Parameters
+    ----------
+    kind : str
+        The stage's name in the checkpoint (a saved state of another kind is not resumed).
+    make : callable
+        ``make()`` builds the algorithm of a fresh run.
+    pymoo_problem : _GAProblem
+        Set up with ``termination=("n_gen", generations)`` and ``seed``.
+    evaluate : callable
+        ``evaluate(X, out)``, attached again to a resumed algorithm's problem (it is not pickled).
+    notify : callable
+        ``notify(algorithm, generation)`` after every generation, as a pymoo callback.
+    state, history : dict, list
+        The caller's running state and history rows: saved with every checkpoint and, on
+        resume, updated in place from the saved ones.
+    checkpoint : Checkpoint or None
+    stage_index : int
+
+    Returns
+    -------
+    pymoo Algorithm
+        After its last generation.
+    """
+    saved = checkpoint.running(stage_index, kind) if checkpoint is not None else None
+    algo: Any
+    if saved is not None:
+        assert checkpoint is not None
+        checkpoint.restore_random()
+        algo = saved["algorithm"]
+        state.update(saved["state"])
+        history[:] = saved["history"]
+        algo.problem.fn = evaluate
+    else:
+        algo = make()
+        algo.setup(pymoo_problem, termination=("n_gen", generations), seed=seed, verbose=False)
+    # pymoo's own loop (Algorithm.run), one generation at a time so that each can be checkpointed
+    while algo.has_next():
+        algo.next()
+        notify(algo, int(algo.n_gen) - 1)  # the generation just finished, as a pymoo callback sees it
+        if checkpoint is not None:
+            checkpoint.step({"index": stage_index, "kind": kind, "algorithm": algo, "state": state, "history": history})
+    return algo
+
+
 def run_ga(
     problem: Problem,
     *,
@@ -246,7 +305,6 @@ def run_ga(
         raise ValueError(f"algorithm {algorithm!r} is not 'ga' or 'de'")
     name = "ga-pymoo-defaults" if defaults else algorithm
     t0 = time.perf_counter()
-    saved = checkpoint.running(stage_index, "ga") if checkpoint is not None else None
     state: dict[str, Any] = {"n": 0, "best": None, "bestx": None}
     history: list[dict[str, float]] = []
 
@@ -272,47 +330,32 @@ def run_ga(
             el = time.perf_counter() - t0
             progress(name, gen, float(state["best"].objective[0]), state["n"] / max(el, 1e-9))
 
-    algo: Any
-    if saved is not None:
-        assert checkpoint is not None
-        checkpoint.restore_random()
-        algo = saved["algorithm"]
-        state.update(saved["state"])
-        history = list(saved["history"])
-        algo.problem.fn = evaluate
-    else:
+    def make() -> Any:
         if defaults:
-            algo = GA(pop_size=population)
-        elif algorithm == "de":
-            algo = DE(pop_size=population, sampling=LHS(), variant="DE/rand/1/bin", CR=0.9, dither="vector")
-        else:
-            algo = GA(
-                pop_size=population,
-                sampling=LHS(),
-                crossover=SBX(prob=0.9, eta=10),
-                mutation=PM(eta=15),
-                eliminate_duplicates=True,
-            )
-        algo.setup(
-            _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate),
-            termination=("n_gen", generations),
-            seed=seed,
-            verbose=False,
+            return GA(pop_size=population)
+        if algorithm == "de":
+            return DE(pop_size=population, sampling=LHS(), variant="DE/rand/1/bin", CR=0.9, dither="vector")
+        return GA(
+            pop_size=population,
+            sampling=LHS(),
+            crossover=SBX(prob=0.9, eta=10),
+            mutation=PM(eta=15),
+            eliminate_duplicates=True,
         )
-    # pymoo's own loop (Algorithm.run), one generation at a time so that each can be checkpointed
-    while algo.has_next():
-        algo.next()
-        notify(algo, int(algo.n_gen) - 1)  # the generation just finished, as a pymoo callback sees it
-        if checkpoint is not None:
-            checkpoint.step(
-                {
-                    "index": stage_index,
-                    "kind": "ga",
-                    "algorithm": algo,
-                    "state": {k: state[k] for k in ("n", "best", "bestx")},
-                    "history": history,
-                }
-            )
+
+    algo = run_pymoo(
+        "ga",
+        make,
+        _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate),
+        generations,
+        seed,
+        evaluate,
+        notify,
+        state,
+        history,
+        checkpoint,
+        stage_index,
+    )
     res = algo.result()
     pop = res.pop if res.pop is not None else None
     X = pop.get("X") if pop is not None else state["bestx"][None, :]
