@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from typing import Any
 
 import numpy as np
@@ -97,7 +98,14 @@ def run(a: argparse.Namespace) -> int:
         raise InputError(f"--theta-max {tmax:g} deg: it looks like radians; give degrees ({math.degrees(tmax):.4g})")
     profile = None
     if a.profile is not None:
+        ignored_options(a, ["theta_max"], "with --profile (the profile gives the limit at every phi)")
         prof = read_table(a.profile, ("phi", "theta_max"), "profile")
+        bad = (prof[:, 1] <= 0) | (prof[:, 1] > 180)
+        if np.any(bad):
+            row = int(np.flatnonzero(bad)[0])
+            raise InputError(
+                f"profile file {a.profile!r} line {row + 2}: theta_max {prof[row, 1]:g} must be in (0, 180] degrees"
+            )
         if np.all(np.abs(prof) <= math.pi):
             raise InputError(
                 f"profile file {a.profile!r}: every angle lies within +-pi: it looks like radians; give degrees"
@@ -105,6 +113,8 @@ def run(a: argparse.Namespace) -> int:
         profile = (tuple(prof[:, 0]), tuple(prof[:, 1]))
     check_output_path(a.per_pose, "--per-pose")
     check_png_path(a.plot, "--plot")
+    if a.per_pose == "-" and a.plot == "-":
+        raise InputError("--per-pose - and --plot - cannot both be standard output")
     poses = poses_from_file(a.poses) if a.poses is not None else None
     limits = WorkspaceLimits(theta_max_deg=tmax, theta_max_profile=profile)
     load_kw: dict[str, Any] = {}
@@ -181,10 +191,11 @@ def run(a: argparse.Namespace) -> int:
         out["k_prime"] = load_kw["k_prime"]
     computed: dict[str, float] = {k: float(out[k]) for k in ("wmi", "gsci", "wfi", "sfi") if k in out}
     pub = published_text(a, computed)
+    report = sys.stderr if "-" in (a.per_pose, a.plot) else sys.stdout  # an output on stdout: the report beside it
     if a.json:
         if pub is not None:
             out["published"] = getattr(a, "_published", {})
-        print(dumps_json(out))
+        print(dumps_json(out), file=report)
     else:
         wfi = f", WFI {res.wfi:.3f} (wrench-feasible under the arm)" if res.wfi is not None else ""
         where = f"the {out['n_poses']} given" if poses is not None else f"{out['n_poses']} workspace"
@@ -192,8 +203,9 @@ def run(a: argparse.Namespace) -> int:
             wfi += f", sfi {res.sfi:.3f} (lambda_min >= {res.min_stiffness:g} N m/rad)"
         print(
             f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f}{wfi} ({layout.name}, {layout.m} cables, n = {n}); "
-            f"force closure at {out['n_force_closure']} of {where} poses"
+            f"force closure at {out['n_force_closure']} of {where} poses",
+            file=report,
         )
         if pub is not None:
-            print(pub)
+            print(pub, file=report)
     return 0

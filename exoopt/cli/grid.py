@@ -240,6 +240,9 @@ def run_problem(a: argparse.Namespace) -> int:
     if folder is not None:
         if os.path.exists(folder) and not os.path.isdir(folder):
             raise InputError(f"--checkpoint {folder!r} exists and is not a folder")
+        parent = os.path.dirname(os.path.abspath(folder))
+        if not os.path.isdir(parent):
+            raise InputError(f"--checkpoint {folder!r}: folder {parent!r} does not exist")
         if a.resume is not None and not os.path.isdir(folder):
             raise InputError(f"--resume {folder!r} is not a folder")
         settings = {"command": "grid", "step": step, "top": top, "csv": a.out is not None}

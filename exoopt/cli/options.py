@@ -160,7 +160,16 @@ def check_output_path(path: str | None, option: str) -> None:
 def check_png_path(path: str | None, option: str) -> None:
     """:func:`check_output_path`, and the name must end in ``.png``."""
     check_output_path(path, option)
-    if path is not None and path != "-" and not path.lower().endswith(".png"):
+    if path is None or path == "-":
+        return
+    import stat
+
+    try:  # a device or a named pipe is written directly, whatever its name
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            return
+    except OSError:
+        pass
+    if not path.lower().endswith(".png"):
         raise InputError(f"{option} {path!r} must name a .png file")
 
 
@@ -450,10 +459,23 @@ def model_options_from_args(a: argparse.Namespace) -> ModelOptions:
         torso_radius=one("torso_radius"),
         samples=getattr(a, "samples", None),
         sampler=getattr(a, "sampler", "repulsion"),
-        n_samples=parse_int(a.n_samples, "--n-samples", 2) if hasattr(a, "n_samples") else 30_000,
+        n_samples=_n_samples(a),
         seed=parse_int(a.seed, "--seed", 0) if hasattr(a, "seed") else 0,
         name=flag_name,
     )
+
+
+#: The largest built-in sample set (``--n-samples``).
+MAX_N_SAMPLES = 2_000_000
+
+
+def _n_samples(a: argparse.Namespace) -> int:
+    if not hasattr(a, "n_samples"):
+        return 30_000
+    n = parse_int(a.n_samples, "--n-samples", 2)
+    if n > MAX_N_SAMPLES:
+        raise InputError(f"--n-samples {n:,} is too many rotations for one set (at most {MAX_N_SAMPLES:,})")
+    return n
 
 
 def _built(make: Callable[[], Any]) -> Any:
@@ -669,6 +691,10 @@ def tension_bounds_from_args(a: argparse.Namespace) -> tuple[float, float]:
     """``(t_min, t_max)`` in N from ``--tmin`` and ``--tmax``, with ``t_min <= t_max``."""
     lo = parse_floats(a.tmin, 1, "--tmin")[0]
     hi = parse_floats(a.tmax, 1, "--tmax")[0]
+    if lo < 0:
+        raise InputError(f"--tmin {lo:g} N must not be negative: a cable can only pull")
+    if hi <= 0:
+        raise InputError(f"--tmax {hi:g} N must be positive: a cable can only pull")
     if lo > hi:
         raise InputError(f"--tmin {lo:g} N exceeds --tmax {hi:g} N")
     return lo, hi

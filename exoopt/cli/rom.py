@@ -98,6 +98,8 @@ def run(a: argparse.Namespace) -> int:
                 raise InputError(f"designs file {a.designs!r} line {i + 2}: {exc}") from None
         if a.per_sample or a.plot:
             raise InputError("--per-sample and --plot take one --design, not a --designs file")
+    else:
+        ignored_options(a, ["scheduler", "workers"], "without --designs (one design is evaluated in this process)")
     check_output_path(a.per_sample, "--per-sample")
     check_png_path(a.plot, "--plot")
     if a.per_sample == "-" and a.plot == "-":

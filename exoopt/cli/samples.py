@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from exoopt.cli.options import IterationBar, add_json_option, check_output_path, note, parse_int
@@ -10,6 +11,8 @@ from exoopt.csvfiles import InputError, write_csv
 from exoopt.fileio import dumps_json
 
 NAME = "samples"
+#: The largest rotation set built in one piece (about 100 MB of quaternions and frames).
+MAX_SAMPLES = 2_000_000
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -31,6 +34,8 @@ def run(a: argparse.Namespace) -> int:
     if a.method not in METHODS:
         raise InputError(f"method {a.method!r} must be one of {', '.join(METHODS)}")
     n = parse_int(a.n, "--n", 2)
+    if n > MAX_SAMPLES:
+        raise InputError(f"--n {n:,} is too many rotations for one set (at most {MAX_SAMPLES:,})")
     seed = parse_int(a.seed, "--seed", 0)
     check_output_path(a.out, "--out")
     rs: RotationSet = rotation_set(a.method, n, seed, progress=note, tick=IterationBar(a, "repulsion"))
@@ -47,13 +52,15 @@ def run(a: argparse.Namespace) -> int:
     }
     if a.out:
         write_csv(a.out, ["w", "x", "y", "z"], [[f"{v:.17g}" for v in q] for q in rs.quaternions])
+    report = sys.stderr if a.out == "-" else sys.stdout  # the CSV on standard output: the report beside it
     if a.json:
-        print(dumps_json(info))
+        print(dumps_json(info), file=report)
     else:
         print(
             f"{info['n']} rotations ({a.method}): "
             f"mean nearest-neighbour angle {info['mean_nearest_neighbour_deg']:.2f} deg, "
             f"covering radius ~{info['covering_radius_deg']:.2f} deg; human-feasible {info['n_human']} "
-            f"({100.0 * info['n_human'] / info['n']:.2f} %), humerus-torso removed {info['n_human_torso_collision']}"
+            f"({100.0 * info['n_human'] / info['n']:.2f} %), humerus-torso removed {info['n_human_torso_collision']}",
+            file=report,
         )
     return 0

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from typing import Any
 
 import numpy as np
@@ -17,6 +18,7 @@ from exoopt.cli.options import (
     add_layout_options,
     check_png_path,
     design_from_text,
+    ignored_options,
     layout_from_args,
     mode_from_args,
     parse_floats,
@@ -66,6 +68,8 @@ def exo_pose_from_text(text: str) -> tuple[np.ndarray, str]:
 
     v = parse_floats(text, None, "--pose")
     if len(v) == 4:
+        if max(abs(c) for c in v) > 1e100:
+            raise InputError(f"--pose {text!r}: quaternion components must be finite numbers of moderate size")
         try:
             q, _ = normalize_quaternions(np.array(v))
         except ValueError as exc:
@@ -73,6 +77,8 @@ def exo_pose_from_text(text: str) -> tuple[np.ndarray, str]:
         return matrix_from_quaternion(q), "R_H quaternion " + ", ".join(f"{c:.4g}" for c in q)
     if len(v) == 3:
         az, el, rot = v
+        if not -180.0 <= az <= 360.0:
+            raise InputError(f"--pose azimuth {az:g} deg must be in [-180, 360]")
         if not -90.0 <= el <= 90.0:
             raise InputError(f"--pose elevation {el:g} deg must be in [-90, 90]")
         if not -180.0 <= rot <= 180.0:
@@ -86,6 +92,8 @@ def exo_pose_from_text(text: str) -> tuple[np.ndarray, str]:
 def cable_pose_from_text(text: str) -> tuple[float, float, float]:
     """``(phi, theta, sigma)`` in radians from ``phi,theta,sigma`` in degrees."""
     phi, theta, sigma = parse_floats(text, 3, "--pose")
+    if not -180.0 <= phi <= 360.0:
+        raise InputError(f"--pose phi {phi:g} deg must be in [-180, 360]")
     if not 0.0 <= theta <= 180.0:
         raise InputError(f"--pose theta {theta:g} deg must be in [0, 180]")
     if not -180.0 <= sigma <= 180.0:
@@ -102,6 +110,7 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.render import cable_figure, cable_scene, exo_figure, exo_scene
 
     if a.design is not None:
+        ignored_options(a, ["r1", "r2", "d1", "d2", "twist"], "with --design (ring sizes draw a --layout)")
         design = design_from_text(a.design)
         mode = mode_from_args(a)
         R, text = exo_pose_from_text(a.pose if a.pose is not None else DEFAULT_EXO_POSE)
@@ -118,6 +127,7 @@ def run(a: argparse.Namespace) -> int:
     else:
         from exoopt.plotting import _layout_dimensions
 
+        ignored_options(a, ["mode"], "with --layout (the IK mode is the exoskeleton's)")
         layout = layout_from_args(a)
         phi, theta, sigma = cable_pose_from_text(a.pose if a.pose is not None else DEFAULT_CABLE_POSE)
         fig = cable_figure(layout, phi, theta, sigma, _layout_dimensions(layout))
@@ -131,5 +141,5 @@ def run(a: argparse.Namespace) -> int:
     with atomic_write(a.out, "wb") as fh:
         fig.savefig(fh, format="png")
     plt.close(fig)
-    print(f"{line}; wrote {a.out}")
+    print(f"{line}; wrote {a.out}", file=sys.stderr if a.out == "-" else sys.stdout)
     return 0

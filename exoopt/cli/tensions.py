@@ -8,6 +8,7 @@ the surface.
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 import numpy as np
@@ -168,10 +169,11 @@ def run(a: argparse.Namespace) -> int:
             for p, f, t, lm, c in zip(deg, feas, T, lam, sci, strict=True)
         ]
     pub = published_text(a, {})
+    report = sys.stderr if a.per_pose == "-" else sys.stdout  # the CSV on stdout: the report beside it
     if a.json:
         if pub is not None:
             out["published"] = getattr(a, "_published", {})
-        print(dumps_json(out))
+        print(dumps_json(out), file=report)
     else:
         tot = np.sum(T[feas], axis=1)
         extra = ""
@@ -180,7 +182,7 @@ def run(a: argparse.Namespace) -> int:
                 f"; total tension {tot.min():.1f}-{tot.max():.1f} N; lambda_min smallest "
                 f"{lam_f.min():.4g}, median {np.median(lam_f):.4g} N m/rad"
             )
-        print(f"{objective} tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}")
+        print(f"{objective} tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}", file=report)
         if pub is not None:
-            print(pub)
+            print(pub, file=report)
     return 0
