@@ -618,14 +618,35 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
 
     if a.layout.lower().endswith(".json"):
         ignored_options(a, [*RING_OPTIONS, "twist"], "with a JSON layout (the file gives every point)")
+        if os.path.isdir(a.layout):
+            raise InputError(f"layout file {a.layout!r} is a folder")
         try:
             with open(a.layout, encoding="utf-8") as fh:
                 spec = json.load(fh)
-        except (OSError, ValueError) as exc:
-            raise InputError(f"cannot read layout file {a.layout!r}: {exc}") from None
+        except OSError as exc:
+            raise InputError(f"cannot read layout file {a.layout!r}: {exc.strerror or exc}") from None
+        except ValueError as exc:
+            raise InputError(f"layout file {a.layout!r} is not valid JSON: {exc}") from None
+        form = '{"base": [[x, y, z], ...], "platform": [[x, y, z], ...], "cables": [[base index, platform index], ...]}'
+        if not isinstance(spec, dict) or not {"base", "platform", "cables"} <= set(spec):
+            raise InputError(f"layout file {a.layout!r} must be a JSON object {form} (mm)")
+        pts = {}
+        for key in ("base", "platform"):
+            try:
+                pts[key] = np.array(spec[key], float)
+            except (TypeError, ValueError):
+                pts[key] = np.zeros((0, 0))
+            if pts[key].ndim != 2 or pts[key].shape[1] != 3:
+                raise InputError(f"layout file {a.layout!r}: {key!r} must be a list of [x, y, z] points in mm")
+        cables = spec["cables"]
+        if not isinstance(cables, list) or not all(
+            isinstance(c, list) and len(c) == 2 and all(isinstance(i, int) and not isinstance(i, bool) for i in c)
+            for c in cables
+        ):
+            raise InputError(f"layout file {a.layout!r}: 'cables' must be a list of [base index, platform index] pairs")
         try:
-            return CableLayout(np.array(spec["base"], float), np.array(spec["platform"], float), spec["cables"])
-        except (KeyError, TypeError, ValueError) as exc:
+            return CableLayout(pts["base"], pts["platform"], tuple((int(b), int(p)) for b, p in cables))
+        except (KeyError, TypeError, ValueError, IndexError) as exc:
             raise InputError(f"layout file {a.layout!r}: {exc}") from None
     dims = {k: parse_floats(getattr(a, k), 1, f"--{k}")[0] for k in RING_OPTIONS}
     missing = [k for k in RING_OPTIONS if not given(a, k)]

@@ -76,3 +76,20 @@ def test_png_to_a_device_and_checkpoint_parent(capsys, tmp_path):
     problem = str(Path(__file__).parents[2] / "problems" / "seed000_task_B.toml")
     rc, _, err = run(["grid", problem, "--step", "60", "--checkpoint", str(tmp_path / "no" / "ck")], capsys)
     assert rc == 2 and "does not exist" in err and not (tmp_path / "no").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[1, 2]", "must be a JSON object"),
+        ('{"base": [[0, 0, 1]]}', "must be a JSON object"),
+        ('{"base": [[0, 0]], "platform": [[0, 0, 1]], "cables": [[0, 0]]}', "'base' must be a list of [x, y, z]"),
+        ('{"base": [[0, 0, 1]], "platform": [[0, 0, 1]], "cables": [["a", 0]]}', "'cables' must be a list"),
+        ("{bad", "is not valid JSON"),
+    ],
+)
+def test_layout_file_errors_name_the_format(text, message, capsys, tmp_path):
+    f = tmp_path / "layout.json"
+    f.write_text(text)
+    rc, out, err = run(["cable", "--layout", str(f), "--n", "3"], capsys)
+    assert rc == 2 and message in err and err.count("\n") == 1 and out == ""
