@@ -40,7 +40,8 @@ def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) 
     Raises
     ------
     InputError
-        Unreadable or empty file, a missing column, a non-numeric, NaN or infinite cell.
+        Unreadable or empty file, a missing column, a row with more cells than the header,
+        a non-numeric, NaN or infinite cell.
     """
     try:
         with open(path, newline="", encoding="utf-8-sig") as fh:
@@ -66,6 +67,10 @@ def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) 
     out = np.empty((len(body), len(columns)))
     for r, row in enumerate(body):
         line = r + 2
+        if len(row) > len(header) and any(c.strip() for c in row[len(header) :]):
+            raise InputError(
+                f"{what} file {str(path)!r} line {line} has {len(row)} cells; the header names {len(header)}"
+            )
         for j, (col, i) in enumerate(zip(columns, idx, strict=True)):
             cell = row[i].strip() if i < len(row) else ""
             out[r, j] = parse_number(cell, f"{what} file {str(path)!r} line {line}: {col}")

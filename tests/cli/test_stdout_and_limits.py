@@ -93,3 +93,10 @@ def test_layout_file_errors_name_the_format(text, message, capsys, tmp_path):
     f.write_text(text)
     rc, out, err = run(["cable", "--layout", str(f), "--n", "3"], capsys)
     assert rc == 2 and message in err and err.count("\n") == 1 and out == ""
+
+
+def test_a_row_longer_than_the_header_is_refused(capsys, tmp_path):
+    f = tmp_path / "poses.csv"
+    f.write_text("phi,theta,sigma\n0,30,0\n0,30,0,5\n")
+    rc, out, err = run(["cable", "--n", "3", *RING, "--poses", str(f)], capsys)
+    assert rc == 2 and "line 3 has 4 cells; the header names 3" in err and out == ""
