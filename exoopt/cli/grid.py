@@ -1,8 +1,9 @@
 """``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1).
 
 The grid is evaluated in blocks of :data:`GRID_BLOCK` designs, the work items of
-``--scheduler``/``--workers`` (:mod:`exoopt.parallel`); with a problem file, ``--checkpoint DIR``
-saves every finished block and ``--resume DIR`` evaluates only the blocks not yet done.
+``--scheduler``/``--workers`` (:mod:`exoopt.parallel`); ``--checkpoint DIR`` saves every
+finished block and ``--resume DIR`` evaluates only the blocks not yet done (the built-in grid
+and a problem file's alike).
 """
 
 from __future__ import annotations
@@ -90,13 +91,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--checkpoint",
         metavar="DIR",
-        help="with PROBLEM.toml: save every finished block to DIR/checkpoint.pkl (SIGINT/SIGTERM stop there; "
-        "default: none)",
+        help="save every finished block to DIR/checkpoint.pkl (SIGINT/SIGTERM stop there; default: none)",
     )
     p.add_argument(
         "--resume",
         metavar="DIR",
-        help="with PROBLEM.toml: continue the grid run checkpointed in DIR, block by block (default: none)",
+        help="continue the grid run checkpointed in DIR, block by block (default: none)",
     )
     add_parallel_options(p)
     add_json_option(p)
@@ -118,10 +118,39 @@ def grid_block(m: GridModel, G: np.ndarray) -> np.ndarray:
     return np.asarray(rom_of_designs(np.radians(G), m.samples, m.mode, m.eps, m.collision, clearance_deg=m.clearance))
 
 
+def open_checkpoint(
+    a: argparse.Namespace, settings: dict[str, Any], problem_file: str | None
+) -> tuple[Any, str | None]:
+    """The checkpoint of ``--checkpoint DIR`` or ``--resume DIR`` (None without either) and its folder.
+
+    ``settings`` (with the problem file's content, if any) identify the run: a checkpoint of
+    other settings is refused with one line.
+    """
+    from exoopt.optimize.checkpoint import Checkpoint, CheckpointError
+
+    folder = a.resume if a.resume is not None else a.checkpoint
+    if a.resume is not None and a.checkpoint is not None and os.path.abspath(a.resume) != os.path.abspath(a.checkpoint):
+        raise InputError(f"--resume {a.resume!r} continues that checkpoint; --checkpoint {a.checkpoint!r} is another")
+    if folder is None:
+        return None, None
+    if os.path.exists(folder) and not os.path.isdir(folder):
+        raise InputError(f"--checkpoint {folder!r} exists and is not a folder")
+    parent = os.path.dirname(os.path.abspath(folder))
+    if not os.path.isdir(parent):
+        raise InputError(f"--checkpoint {folder!r}: folder {parent!r} does not exist")
+    if a.resume is not None and not os.path.isdir(folder):
+        raise InputError(f"--resume {folder!r} is not a folder")
+    try:
+        return Checkpoint.open(folder, problem_file, settings, resume=a.resume is not None), folder
+    except CheckpointError as exc:
+        raise InputError(str(exc)) from None
+
+
 def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
     from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid
+    from exoopt.optimize.checkpoint import Interrupted, stop_on_signals
     from exoopt.parallel import SerialExecutor
     from exoopt.sampling.so3 import rotation_set
 
@@ -131,8 +160,6 @@ def run(a: argparse.Namespace) -> int:
         a.problem_file = a.problem
     if a.problem_file is not None:
         return run_problem(a)
-    if a.checkpoint is not None or a.resume is not None:
-        raise InputError("--checkpoint and --resume take a PROBLEM.toml grid (exoopt grid PROBLEM.toml --step ...)")
     mode = mode_from_args(a)
     eps = eps_from_args(a)
     clearance = clearance_from_args(a)
@@ -155,11 +182,35 @@ def run(a: argparse.Namespace) -> int:
     if not executor.explicit:  # the default backend: the threaded kernel in this process beats worker processes
         executor = SerialExecutor()
     starts = list(range(0, len(G), chunk))
-    note(f"grid: {len(G):,} designs in {len(starts)} blocks on {executor.describe()}")
-    with executor, progress_bar(a, "grid", len(G), "design") as bar:
-        for k, r in executor.imap(grid_block, model, [G[i : i + chunk] for i in starts]):
-            rom[starts[k] : starts[k] + chunk] = r
-            bar.update(len(r))
+    # the run's identity: a checkpoint of another grid, model or sample set is refused
+    settings = {
+        "command": "grid",
+        "step": step,
+        "top": top,
+        "csv": a.out is not None,
+        "model": {k: getattr(a, k, None) for k in MODEL_OPTIONS},
+        "n_human": samples.n_human,
+    }
+    ck, folder = open_checkpoint(a, settings, None)
+    saved = ck.running(0, "grid") if ck is not None else None
+    done: dict[int, np.ndarray] = dict(saved["done"]) if saved is not None else {}
+    for k, r in done.items():
+        rom[starts[k] : starts[k] + chunk] = r
+    todo = [k for k in range(len(starts)) if k not in done]
+    note(f"grid: {len(G):,} designs in {len(starts)} blocks ({len(todo)} to do) on {executor.describe()}")
+    try:
+        with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
+            bar.update(sum(len(r) for r in done.values()))
+            for j, r in executor.imap(grid_block, model, [G[starts[k] : starts[k] + chunk] for k in todo]):
+                k = todo[j]
+                rom[starts[k] : starts[k] + chunk] = r
+                done[k] = np.asarray(r)
+                bar.update(len(r))
+                if ck is not None:
+                    ck.step({"index": 0, "kind": "grid", "done": done})
+    except Interrupted as stop:
+        note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
+        return stop.exit_status
     note(f"grid: {len(G):,} designs in {time.time() - t0:.1f} s")
     order = np.argsort(-rom, kind="stable")[:top]
     if a.out is not None:
@@ -202,7 +253,7 @@ def run(a: argparse.Namespace) -> int:
 def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
     from exoopt.optimize import Problem, ProblemError
-    from exoopt.optimize.checkpoint import Checkpoint, CheckpointError, Interrupted, stop_on_signals
+    from exoopt.optimize.checkpoint import Interrupted, stop_on_signals
     from exoopt.optimize.schema import load_problem
     from exoopt.optimize.stages import grid_points, rank_order, run_sample
 
@@ -233,23 +284,8 @@ def run_problem(a: argparse.Namespace) -> int:
     G = grid_points(problem, step)
     if len(G) > 5_000_000:
         raise InputError(f"--step {step:g} gives {len(G):,} designs; use a larger step (at most 5,000,000 designs)")
-    ck = None
-    folder = a.resume if a.resume is not None else a.checkpoint
-    if a.resume is not None and a.checkpoint is not None and os.path.abspath(a.resume) != os.path.abspath(a.checkpoint):
-        raise InputError(f"--resume {a.resume!r} continues that checkpoint; --checkpoint {a.checkpoint!r} is another")
-    if folder is not None:
-        if os.path.exists(folder) and not os.path.isdir(folder):
-            raise InputError(f"--checkpoint {folder!r} exists and is not a folder")
-        parent = os.path.dirname(os.path.abspath(folder))
-        if not os.path.isdir(parent):
-            raise InputError(f"--checkpoint {folder!r}: folder {parent!r} does not exist")
-        if a.resume is not None and not os.path.isdir(folder):
-            raise InputError(f"--resume {folder!r} is not a folder")
-        settings = {"command": "grid", "step": step, "top": top, "csv": a.out is not None}
-        try:
-            ck = Checkpoint.open(folder, a.problem_file, settings, resume=a.resume is not None)
-        except CheckpointError as exc:
-            raise InputError(str(exc)) from None
+    settings = {"command": "grid", "step": step, "top": top, "csv": a.out is not None}
+    ck, folder = open_checkpoint(a, settings, a.problem_file)
     executor = executor_from_args(a)
     n_blocks = -(-len(G) // GRID_BLOCK)
     note(f"grid: {len(G):,} designs over {', '.join(problem.free)}, {n_blocks} blocks on {executor.describe()}")

@@ -65,5 +65,32 @@ def test_grid_problem_checkpoint_and_resume(tmp_path, capsys):
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
     rc, _, err = run([*base, "--resume", str(tmp_path / "ck")], capsys)  # without --out: other settings
     assert rc == 2 and "csv is True in the checkpoint, False here" in err and err.count("\n") == 1
-    rc, _, err = run(["grid", "--step", "60", "--checkpoint", str(tmp_path / "x")], capsys)
-    assert rc == 2 and "take a PROBLEM.toml grid" in err
+
+
+def test_builtin_grid_stops_and_resumes_by_block(tmp_path, capsys, monkeypatch):
+    import signal
+
+    import exoopt.cli.grid as grid
+    from exoopt.optimize.checkpoint import request_stop
+
+    monkeypatch.setattr(grid, "GRID_BLOCK", 50)  # the 256 designs of the 45 deg grid in 6 blocks
+    real, calls = grid.grid_block, []
+
+    def block(model, G):
+        calls.append(len(G))
+        if len(calls) == 2:
+            request_stop(signal.SIGINT)  # as Ctrl-C after the second block
+        return real(model, G)
+
+    base = ["grid", "--step", "45", "--top", "3", "--json"]
+    rc, plain, _ = run(base, capsys)
+    ck = str(tmp_path / "ck")
+    monkeypatch.setattr(grid, "grid_block", block)
+    rc, out, err = run([*base, "--checkpoint", ck], capsys)
+    assert rc == 130 and out == "" and f"continue with --resume {ck}" in err and len(calls) == 2
+    monkeypatch.setattr(grid, "grid_block", lambda model, G: calls.append(len(G)) or real(model, G))
+    rc, again, _ = run([*base, "--resume", ck], capsys)
+    assert rc == 0 and json.loads(again)["best"] == json.loads(plain)["best"]
+    assert len(calls) == 6 and sum(calls) == 256  # the remaining four blocks only, none twice
+    rc, _, err = run([*base, "--resume", ck, "--eps", "0.1"], capsys)
+    assert rc == 2 and "in the checkpoint" in err and err.count("\n") == 1
