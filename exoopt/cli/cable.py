@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from typing import Any
 
 import numpy as np
@@ -26,11 +25,10 @@ from exoopt.cli.options import (
     parse_floats,
     parse_int,
     poses_from_file,
-    published_text,
+    print_result,
     tension_bounds_from_args,
 )
 from exoopt.csvfiles import InputError, read_table, write_csv
-from exoopt.fileio import dumps_json
 
 NAME = "cable"
 #: The mechanism a ``--problem`` file must describe.
@@ -190,22 +188,13 @@ def run(a: argparse.Namespace) -> int:
         out["min_stiffness"] = res.min_stiffness
         out["k_prime"] = load_kw["k_prime"]
     computed: dict[str, float] = {k: float(out[k]) for k in ("wmi", "gsci", "wfi", "sfi") if k in out}
-    pub = published_text(a, computed)
-    report = sys.stderr if "-" in (a.per_pose, a.plot) else sys.stdout  # an output on stdout: the report beside it
-    if a.json:
-        if pub is not None:
-            out["published"] = getattr(a, "_published", {})
-        print(dumps_json(out), file=report)
-    else:
-        wfi = f", WFI {res.wfi:.3f} (wrench-feasible under the arm)" if res.wfi is not None else ""
-        where = f"the {out['n_poses']} given" if poses is not None else f"{out['n_poses']} workspace"
-        if res.sfi is not None:
-            wfi += f", sfi {res.sfi:.3f} (lambda_min >= {res.min_stiffness:g} N m/rad)"
-        print(
-            f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f}{wfi} ({layout.name}, {layout.m} cables, n = {n}); "
-            f"force closure at {out['n_force_closure']} of {where} poses",
-            file=report,
-        )
-        if pub is not None:
-            print(pub, file=report)
+    wfi = f", WFI {res.wfi:.3f} (wrench-feasible under the arm)" if res.wfi is not None else ""
+    where = f"the {out['n_poses']} given" if poses is not None else f"{out['n_poses']} workspace"
+    if res.sfi is not None:
+        wfi += f", sfi {res.sfi:.3f} (lambda_min >= {res.min_stiffness:g} N m/rad)"
+    line = (
+        f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f}{wfi} ({layout.name}, {layout.m} cables, n = {n}); "
+        f"force closure at {out['n_force_closure']} of {where} poses"
+    )
+    print_result(a, out, [line], computed, (a.per_pose, a.plot))
     return 0

@@ -11,7 +11,6 @@ from __future__ import annotations
 import argparse
 import os
 import signal
-import sys
 import time
 from typing import Any
 
@@ -35,13 +34,12 @@ from exoopt.cli.options import (
     note,
     parse_floats,
     parse_int,
+    print_result,
     progress_bar,
-    published_text,
     task_from_args,
 )
 from exoopt.csvfiles import InputError, write_csv
 from exoopt.exo.design import PARAMETER_NAMES
-from exoopt.fileio import dumps_json
 
 NAME = "grid"
 #: Designs per work item (and per checkpointed block) of a grid.
@@ -234,19 +232,13 @@ def run(a: argparse.Namespace) -> int:
         "best": best,
         "collision": collision.to_dict(),
     }
-    pub = published_text(a, {"rom_percent": float(rom[order[0]])}, "the grid's best design")
-    report = sys.stderr if a.out == "-" else sys.stdout  # the CSV on standard output: the report beside it
-    if a.json:
-        if pub is not None:
-            out["published"] = getattr(a, "_published", {})
-        print(dumps_json(out), file=report)
-    else:
-        print(f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:", file=report)
-        print("  " + ",".join(PARAMETER_NAMES) + " (deg)  rom_percent", file=report)
-        for i in order:
-            print("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %", file=report)
-        if pub is not None:
-            print(pub, file=report)
+    lines = [
+        f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:",
+        "  " + ",".join(PARAMETER_NAMES) + " (deg)  rom_percent",
+        *("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %" for i in order),
+    ]
+    computed = {"rom_percent": float(rom[order[0]])}
+    print_result(a, out, lines, computed, (a.out,), "the grid's best design")
     return 0
 
 
@@ -338,18 +330,14 @@ def run_problem(a: argparse.Namespace) -> int:
         "seconds": round(res.seconds, 3),
     }
     first = best[0] if best else {}
-    pub = published_text(a, {k: v for k, v in first.items() if isinstance(v, float)}, "the grid's best design")
-    report = sys.stderr if a.out == "-" else sys.stdout
-    if a.json:
-        if pub is not None:
-            out["published"] = a._published
-        print(dumps_json(out), file=report)
-    else:
-        print(f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:", file=report)
-        print("  " + ",".join(problem.free) + f"  {out['objective']}", file=report)
-        for b in best:
-            d = ",".join(f"{b['design'][n]:g}" for n in problem.free)
-            print(f"  {d}  {out['objective']}: {b['objective']:.6g}", file=report)
-        if pub is not None:
-            print(pub, file=report)
+    lines = [
+        f"{len(G):,} designs evaluated ({', '.join(problem.free)} in {step:g} steps); best:",
+        "  " + ",".join(problem.free) + f"  {out['objective']}",
+        *(
+            "  " + ",".join(f"{b['design'][n]:g}" for n in problem.free) + f"  {out['objective']}: {b['objective']:.6g}"
+            for b in best
+        ),
+    ]
+    computed = {k: v for k, v in first.items() if isinstance(v, float)}
+    print_result(a, out, lines, computed, (a.out,), "the grid's best design")
     return 0

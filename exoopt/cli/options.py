@@ -347,6 +347,33 @@ def published_text(a: argparse.Namespace, computed: dict[str, float], label: str
     return f"published by the paper: {', '.join(parts)}; why the figures differ: docs/reproduction.md"
 
 
+def print_result(
+    a: argparse.Namespace,
+    out: dict[str, Any],
+    lines: Sequence[str],
+    computed: dict[str, float],
+    outputs: Sequence[str | None] = (),
+    label: str = "computed here",
+) -> None:
+    """Print a command's result: ``out`` as JSON under ``--json``, else the text ``lines``.
+
+    The problem file's published figures go beside the computed ones (:func:`published_text`;
+    in the JSON as ``published``). When one of ``outputs`` (the command's output files) is
+    ``-``, standard output carries that file and the result goes to standard error.
+    """
+    from exoopt.fileio import dumps_json
+
+    stream = sys.stderr if "-" in outputs else sys.stdout
+    pub = published_text(a, computed, label)
+    if a.json:
+        print(dumps_json({**out, "published": published(a)} if pub is not None else out), file=stream)
+        return
+    for line in lines:
+        print(line, file=stream)
+    if pub is not None:
+        print(pub, file=stream)
+
+
 # ---------------------------------------------------------------- 3R exoskeleton
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 import numpy as np
@@ -26,8 +25,8 @@ from exoopt.cli.options import (
     ignored_options,
     limits_from_args,
     model_options_from_args,
+    print_result,
     progress_bar,
-    published_text,
     quaternions_from_args,
     task_from_args,
     warn,
@@ -104,8 +103,6 @@ def run(a: argparse.Namespace) -> int:
     check_png_path(a.plot, "--plot")
     if a.per_sample == "-" and a.plot == "-":
         raise InputError("--per-sample - and --plot - cannot both be standard output")
-    # with an output file on standard output, the report goes to standard error
-    report = sys.stderr if "-" in (a.per_sample, a.plot) else sys.stdout
     samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, opts.torso_model())
     try:
         model = opts.rom_model(samples)
@@ -178,20 +175,11 @@ def run(a: argparse.Namespace) -> int:
                 plot_rom_map(samples, ps, res, a.plot)
             except ValueError as exc:  # an empty human range has no ROM map
                 raise InputError(str(exc)) from None
-    pub = published_text(a, {"rom_percent": res.rom_percent})
-    if a.json:
-        d = res.to_dict()
-        if pub is not None:
-            d["published"] = getattr(a, "_published", {})
-        print(dumps_json(d), file=report)
-    else:
-        print(
-            f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
-            f"task {res.task}); unreachable {res.n_unreachable}, colliding {res.n_collision}, "
-            f"singular {res.n_singular}; "
-            f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}",
-            file=report,
-        )
-        if pub is not None:
-            print(pub, file=report)
+    line = (
+        f"ROM {res.rom_percent:.2f} % of the human range ({res.n_reached} of {res.n_human} human-feasible samples, "
+        f"task {res.task}); unreachable {res.n_unreachable}, colliding {res.n_collision}, "
+        f"singular {res.n_singular}; "
+        f"design {','.join(f'{v:g}' for v in design.degrees())} deg, mode {mode}, eps {eps:g}"
+    )
+    print_result(a, res.to_dict(), [line], {"rom_percent": res.rom_percent}, (a.per_sample, a.plot))
     return 0

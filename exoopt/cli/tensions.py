@@ -8,7 +8,6 @@ the surface.
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 import numpy as np
@@ -25,11 +24,10 @@ from exoopt.cli.options import (
     layout_from_args,
     parse_floats,
     poses_from_file,
-    published_text,
+    print_result,
     tension_bounds_from_args,
 )
 from exoopt.csvfiles import InputError, write_csv
-from exoopt.fileio import dumps_json
 
 NAME = "tensions"
 #: The mechanism a ``--problem`` file must describe.
@@ -168,21 +166,13 @@ def run(a: argparse.Namespace) -> int:
             }
             for p, f, t, lm, c in zip(deg, feas, T, lam, sci, strict=True)
         ]
-    pub = published_text(a, {})
-    report = sys.stderr if a.per_pose == "-" else sys.stdout  # the CSV on stdout: the report beside it
-    if a.json:
-        if pub is not None:
-            out["published"] = getattr(a, "_published", {})
-        print(dumps_json(out), file=report)
-    else:
-        tot = np.sum(T[feas], axis=1)
-        extra = ""
-        if tot.size:
-            extra = (
-                f"; total tension {tot.min():.1f}-{tot.max():.1f} N; lambda_min smallest "
-                f"{lam_f.min():.4g}, median {np.median(lam_f):.4g} N m/rad"
-            )
-        print(f"{objective} tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}", file=report)
-        if pub is not None:
-            print(pub, file=report)
+    tot = np.sum(T[feas], axis=1)
+    extra = ""
+    if tot.size:
+        extra = (
+            f"; total tension {tot.min():.1f}-{tot.max():.1f} N; lambda_min smallest "
+            f"{lam_f.min():.4g}, median {np.median(lam_f):.4g} N m/rad"
+        )
+    line = f"{objective} tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}"
+    print_result(a, out, [line], {}, (a.per_pose,))
     return 0
