@@ -6,7 +6,8 @@
 - ``history.csv`` -- one row per generation of every stage:
   ``stage,generation,n_evaluations,best,mean,n_feasible,best_violation``;
 - ``convergence.png`` -- best and mean objective per generation;
-- ``rom-map.png`` (exoskeleton) or ``workspace.png`` (cable) -- the best design;
+- ``rom-map.png`` (exoskeleton) or ``workspace.png`` (cable) -- the best design
+  (the problem's ``plot_design``);
 - ``pareto.csv`` and ``pareto.png`` for a Pareto objective.
 """
 
@@ -37,9 +38,7 @@ def write_history(result: Any, path: str | os.PathLike[str]) -> None:
 
 def pareto_columns(result: Any) -> list[str]:
     """``eps, rom_percent`` then the design variables (exoskeleton); ``wmi, gsci`` then them (cable)."""
-    p = result.problem
-    first = ["eps", "rom_percent"] if p.mechanism == "exo" else ["wmi", "gsci"]
-    return first + [n for n in p.names if n not in first]
+    return list(result.problem.pareto_columns())
 
 
 def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = True) -> list[Path]:
@@ -68,57 +67,8 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
     plot_convergence(result.history, out / "convergence.png", name, title=p.describe())
     written.append(out / "convergence.png")
     if result.pareto:
-        x, y = ("eps", "rom_percent") if p.mechanism == "exo" else ("gsci", "wmi")
-        plot_pareto(result.pareto, x, y, out / "pareto.png", _reference_points(result), title=p.describe())
+        x, y = p.pareto_axes()
+        plot_pareto(result.pareto, x, y, out / "pareto.png", p.pareto_reference_points(), title=p.describe())
         written.append(out / "pareto.png")
-    if p.mechanism == "exo":
-        written.append(_rom_map(result, out / "rom-map.png"))
-    else:
-        written.append(_workspace(result, out / "workspace.png"))
+    written.append(p.plot_design(result.x, out / p.design_picture))
     return written
-
-
-def _reference_points(result: Any) -> list[tuple[float, float, str]]:
-    """Seed 000's Table 3 designs of the problem's mode under the same model (exoskeleton fronts)."""
-    p = result.problem
-    if p.mechanism != "exo":
-        x = np.array([p.reference[n] for n in p.free])
-        ev = p.evaluate(x[None, :])
-        return [(float(ev.metrics["gsci"][0]), float(ev.metrics["wmi"][0]), "reference")]
-    from exoopt.published import seed000_cases
-
-    pts = []
-    for c in seed000_cases():
-        if c["task"] != "full" or c["mode"] != p.model.mode:
-            continue
-        rom = p.model.rom_of_designs(np.radians([c["design"]]), eps=np.array([c["eps"]]))[0]
-        pts.append((float(c["eps"]), float(rom), f"Table 3 ε {c['eps']:g}"))
-    return pts
-
-
-def _rom_map(result: Any, path: Path) -> Path:
-    from exoopt.exo.design import Design
-    from exoopt.plotting import plot_rom_map
-
-    p = result.problem
-    D, eps = p.designs_rad(result.x[None, :])
-    m = p.model.replace(eps=float(eps[0])) if "eps" in p.free else p.model
-    design = Design(*D[0])
-    plot_rom_map(m.samples, m.per_sample(design), m.evaluate(design), path)
-    return path
-
-
-def _workspace(result: Any, path: Path) -> Path:
-    from exoopt.cable.design_eval import layout_builder
-    from exoopt.cable.workspace import arm_load, evaluate_workspace
-    from exoopt.plotting import plot_cable_workspace
-
-    p = result.problem
-    v = result.design
-    layout = layout_builder(p.family)(v["r1"], v["r2"], v["d1"], v["d2"])
-    kw: dict[str, Any] = {}
-    if p.load is not None:
-        kw = {"load": arm_load(p.load.mass_kg, p.load.com_mm), "t_min": p.load.t_min, "t_max": p.load.t_max}
-    res = evaluate_workspace(layout, p.n, p.limits, **kw)
-    plot_cable_workspace(res, path, layout=layout, limits=p.limits)
-    return path

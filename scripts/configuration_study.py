@@ -18,8 +18,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numba
 
-from exoopt.cable.configurations import ConfigurationOptimum, enumerate_configurations, mobility, optimise_configuration
+from exoopt.cable.configurations import enumerate_configurations, mobility
 from exoopt.cable.design_eval import evaluate_designs
+from exoopt.optimize.configurations import ConfigurationOptimum, optimise_configuration
 
 PUBLISHED_3_3 = (398.0, 103.0, 148.0, 96.0)  # mm; paper: WMI 0.707, GSCI 0.294
 

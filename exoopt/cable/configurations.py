@@ -39,6 +39,10 @@ With the default rule the 13 configurations are 2-2, 2-4, 4-2, 4-4 (4 cables),
 
 Mobility (:func:`mobility`): seed 001's modified Grübler-Kutzbach criterion, eq. (1),
 for the "cable equivalent" rigid-link model (m SPS legs and the shoulder's S joint).
+
+The study's optimisation of each configuration is
+:func:`exoopt.optimize.configurations.optimise_configuration` (the optimisation layer; this
+module only describes the layouts).
 """
 
 from __future__ import annotations
@@ -50,11 +54,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.cable.layout import CableLayout, check_dimensions, layout_3_3, layout_n_n
-from exoopt.cable.workspace import WorkspaceLimits
 
 Array = NDArray[np.float64]
 RULES = ("per-ring", "per-point")
-WorkspaceLimitsLike = WorkspaceLimits | None
 
 
 @dataclass(frozen=True)
@@ -222,81 +224,3 @@ def mobility(m_or_layout: int | CableLayout | Configuration) -> Mobility:
     if m < 1:
         raise ValueError(f"m={m} cables")
     return Mobility(lam=6, n_links=2 * m + 2, n_joints=3 * m + 1, sum_joint_dof=m * (3 + 3 + 1) + 3, passive_dof=m)
-
-
-@dataclass(frozen=True)
-class ConfigurationOptimum:
-    """Best design of one configuration found by the complex search (mm; WMI, GSCI).
-
-    ``start_*`` describe the best point of the first search's initial complex;
-    ``statuses`` the stopping reason of each restart.
-    """
-
-    name: str
-    m: int
-    design_mm: tuple[float, float, float, float]
-    wmi: float
-    gsci: float
-    start_design_mm: tuple[float, float, float, float]
-    start_wmi: float
-    start_gsci: float
-    n_evaluations: int
-    seconds: float
-    statuses: tuple[str, ...]
-
-
-def optimise_configuration(
-    config: Configuration | str,
-    n: int = 25,
-    *,
-    seed: int = 0,
-    restarts: int = 3,
-    max_iter: int = 300,
-    x_tol: float = 1e-3,
-    limits: WorkspaceLimitsLike = None,
-) -> ConfigurationOptimum:
-    """Maximise WMI, then GSCI, over r1, r2, d1, d2 within seed 001's bounds (§4).
-
-    ``restarts`` independent complex searches (:func:`~exoopt.optimize.complex.complex_search`,
-    seeds spawned from ``seed``) on the partition of resolution ``n``; the
-    lexicographically best result is returned. Deterministic for a seed.
-    """
-    import time
-
-    from exoopt.cable.design_eval import CableDesignProblem
-    from exoopt.optimize.complex import complex_search, lex_less
-
-    cfg = configuration(config) if isinstance(config, str) else config
-    prob = CableDesignProblem(cfg, n, limits)
-    t0 = time.perf_counter()
-    best = None
-    statuses = []
-    first = None
-    for child in np.random.SeedSequence(seed).spawn(restarts):
-        r = complex_search(
-            prob, prob.lower, prob.upper, seed=np.random.default_rng(child), max_iter=max_iter, x_tol=x_tol
-        )
-        statuses.append(r.status)
-        if first is None:
-            first = r
-        if best is None or lex_less(r.f_best, best.f_best):
-            best = r
-    assert best is not None and first is not None
-    return ConfigurationOptimum(
-        name=cfg.name,
-        m=cfg.m,
-        design_mm=_as4(best.x_best),
-        wmi=float(-best.f_best[0]),
-        gsci=float(-best.f_best[1]),
-        start_design_mm=_as4(first.x_initial_best),
-        start_wmi=float(-first.f_initial_best[0]),
-        start_gsci=float(-first.f_initial_best[1]),
-        n_evaluations=prob.n_evaluations,
-        seconds=time.perf_counter() - t0,
-        statuses=tuple(statuses),
-    )
-
-
-def _as4(x: Array) -> tuple[float, float, float, float]:
-    a, b, c, d = (float(v) for v in x)
-    return a, b, c, d

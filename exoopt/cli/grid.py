@@ -149,6 +149,7 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid
     from exoopt.optimize.checkpoint import Interrupted, stop_on_signals
+    from exoopt.optimize.resumable import run_resumable
     from exoopt.parallel import SerialExecutor
     from exoopt.sampling.so3 import rotation_set
 
@@ -190,22 +191,30 @@ def run(a: argparse.Namespace) -> int:
         "n_human": samples.n_human,
     }
     ck, folder = open_checkpoint(a, settings, None)
-    saved = ck.running(0, "grid") if ck is not None else None
-    done: dict[int, np.ndarray] = dict(saved["done"]) if saved is not None else {}
-    for k, r in done.items():
-        rom[starts[k] : starts[k] + chunk] = r
-    todo = [k for k in range(len(starts)) if k not in done]
-    note(f"grid: {len(G):,} designs in {len(starts)} blocks ({len(todo)} to do) on {executor.describe()}")
+    blocks = [G[s : s + chunk] for s in starts]
     try:
         with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
-            bar.update(sum(len(r) for r in done.values()))
-            for j, r in executor.imap(grid_block, model, [G[starts[k] : starts[k] + chunk] for k in todo]):
-                k = todo[j]
+
+            def begin(done: dict[int, np.ndarray]) -> None:
+                todo = len(starts) - len(done)
+                note(f"grid: {len(G):,} designs in {len(starts)} blocks ({todo} to do) on {executor.describe()}")
+                bar.update(sum(len(r) for r in done.values()))
+
+            def fold(k: int, r: np.ndarray) -> None:
                 rom[starts[k] : starts[k] + chunk] = r
-                done[k] = np.asarray(r)
-                bar.update(len(r))
-                if ck is not None:
-                    ck.step({"index": 0, "kind": "grid", "done": done})
+
+            run_resumable(
+                grid_block,
+                model,
+                blocks,
+                kind="grid",
+                executor=executor,
+                checkpoint=ck,
+                fold=fold,
+                begin=begin,
+                arrived=lambda k, r: bar.update(len(r)),
+                restore=lambda k, r: np.asarray(r),
+            )
     except Interrupted as stop:
         note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
         return stop.exit_status

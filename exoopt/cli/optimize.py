@@ -124,7 +124,7 @@ def run(a: argparse.Namespace) -> int:
     try:
         problem = Problem.from_toml(a.problem_file)
         settings = settings_for(problem, over)
-        ck = Checkpoint.open(out, a.problem_file, settings, resume=a.resume is not None)
+        ck = Checkpoint.open(out, a.problem_file, dict(settings), resume=a.resume is not None)
     except (ProblemError, ValueError) as exc:
         raise InputError(str(exc).splitlines()[0]) from None
     executor = executor_from_args(a)

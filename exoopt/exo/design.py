@@ -20,6 +20,9 @@ BOUNDS_DEG: dict[str, tuple[float, float]] = {
     "a2": (20.0, 160.0),
     "a3": (-60.0, 0.0),
 }
+#: Carmichael & Liu's best design (Table 3, IK mode 2, eps 0), degrees in Table 2's order: the
+#: reference design of a problem file that gives none, and ``exoopt rom``'s default design.
+REFERENCE_DESIGN_DEG = (71.5, 32.3, 63.8, 71.1, -25.7)
 
 
 @dataclass(frozen=True)

@@ -3,12 +3,20 @@
 This layer sits above both mechanisms' evaluation layers and is imported by none of them.
 
 - :mod:`~exoopt.optimize.schema` -- the problem-file schema (strict, one module);
-- :mod:`~exoopt.optimize.problem` / :mod:`~exoopt.optimize.cable_problem` -- the problem
-  object every optimiser takes;
+- :mod:`~exoopt.optimize.problem` -- the problem object every optimiser takes (the base, with
+  what differs between mechanisms as methods), one kind per module:
+  :mod:`~exoopt.optimize.exo_problem`, :mod:`~exoopt.optimize.cable_problem`;
+- :mod:`~exoopt.optimize.settings` -- the typed ``[optimizer]`` settings and their defaults;
+- :mod:`~exoopt.optimize.pipeline` / :mod:`~exoopt.optimize.registry` -- the shape of a stage
+  and the table of every stage (how to add one: :mod:`~exoopt.optimize.pipeline`);
+- :mod:`~exoopt.optimize.resumable` -- the one resumable loop over work items;
 - :mod:`~exoopt.optimize.stages` -- GA (pymoo), Sobol starts, grid and compass search;
+- :mod:`~exoopt.optimize.global_stages` -- the global stages built on them;
 - :mod:`~exoopt.optimize.complex` -- Box's complex method as modified by Deb (1998);
+- :mod:`~exoopt.optimize.configurations` -- the configuration study's optimisation;
 - :mod:`~exoopt.optimize.refine` / :mod:`~exoopt.optimize.exo_refine` -- IPOPT refinement;
 - :mod:`~exoopt.optimize.pareto` -- NSGA-II fronts;
+- :mod:`~exoopt.optimize.finishing` -- the compass-search polish and the validation;
 - :mod:`~exoopt.optimize.run` -- :func:`optimize`, the front door.
 
 Example
@@ -18,11 +26,14 @@ Example
 >>> result.design, result.objective, result.to_dict()["validation_rom_percent"]
 """
 
-from exoopt.optimize.problem import Evaluation, ExoProblem, Problem
+from exoopt.optimize.cable_problem import CableProblem
+from exoopt.optimize.exo_problem import ExoProblem
+from exoopt.optimize.problem import Evaluation, Problem
 from exoopt.optimize.run import OptimizeResult, optimize
 from exoopt.optimize.schema import ProblemError, ProblemSpec, load_problem
 
 __all__ = [
+    "CableProblem",
     "Evaluation",
     "ExoProblem",
     "OptimizeResult",

@@ -5,17 +5,20 @@ stiffness, the stiffness-feasible share ``sfi`` (docs/cable-stiffness.md)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import CABLE_DEFAULT_DESIGN, Evaluation, Problem
+from exoopt.optimize.problem import Evaluation, Problem
 from exoopt.optimize.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
+#: The reference design of a problem file that gives none (mm).
+CABLE_DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
 
 
 @dataclass
@@ -29,6 +32,8 @@ class CableProblem(Problem):
     expression: Expression | None = None
 
     mechanism = "cable"
+    polish_budget = 160  # a cable design costs ~500 times an exoskeleton design
+    design_picture = "workspace.png"
 
     @classmethod
     def build(cls, spec: ProblemSpec) -> CableProblem:
@@ -165,3 +170,22 @@ class CableProblem(Problem):
                 "k_prime": self.load.k_prime if self.load.min_stiffness is not None else None,
             },
         }
+
+    def plot_design(self, x: Array, path: Path) -> Path:
+        """The workspace of design ``x`` (under the arm's load when the problem has one)."""
+        from exoopt.cable.design_eval import layout_builder
+        from exoopt.cable.workspace import arm_load, evaluate_workspace
+        from exoopt.plotting import plot_cable_workspace
+
+        v = self.design_dict(x)
+        layout = layout_builder(self.family)(v["r1"], v["r2"], v["d1"], v["d2"])
+        kw: dict[str, Any] = {}
+        if self.load is not None:
+            load = arm_load(self.load.mass_kg, self.load.com_mm)
+            kw = {"load": load, "t_min": self.load.t_min, "t_max": self.load.t_max}
+        res = evaluate_workspace(layout, self.n, self.limits, **kw)
+        plot_cable_workspace(res, path, layout=layout, limits=self.limits)
+        return path
+
+
+__all__ = ["CABLE_DEFAULT_DESIGN", "DIMENSIONS", "CableProblem"]

@@ -1,8 +1,10 @@
-"""IPOPT refinement stages of exoskeleton problems, and the margin report of a design.
+"""IPOPT refinement stages of exoskeleton problems.
 
-Adapters between an :class:`~exoopt.optimize.problem.ExoProblem` (free variables in degrees)
-and :mod:`exoopt.optimize.refine` (five design angles in radians, the model's symbolic
-margins from :meth:`~exoopt.evaluate.RomModel.margins_function`).
+Adapters between an [`ExoProblem`][exoopt.optimize.exo_problem.ExoProblem] (free variables in degrees)
+and [`exoopt.optimize.refine`][exoopt.optimize.refine] (five design angles in radians, the model's symbolic
+margins from [`margins_function`][exoopt.evaluate.RomModel.margins_function]), and the two refinement
+stages of the pipeline: ``refine-rom`` (`RomRefineStage`) and ``refine-hard``
+(`HardRefineStage`).
 """
 
 from __future__ import annotations
@@ -14,8 +16,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.exo.design import PARAMETER_NAMES
-from exoopt.optimize.problem import ExoProblem
-from exoopt.optimize.stages import StageResult
+from exoopt.optimize.exo_problem import ExoProblem
+from exoopt.optimize.pipeline import Context, State
+from exoopt.optimize.problem import Problem
+from exoopt.optimize.resumable import run_resumable
+from exoopt.optimize.settings import Settings
+from exoopt.optimize.stages import StageResult, better, sobol_points
 
 Array = NDArray[np.float64]
 
@@ -134,47 +140,80 @@ def refine_hard_stage(problem: ExoProblem, starts: Array) -> StageResult:
     return _stage(problem, "ipopt-exchange", res, t0)
 
 
-def margin_report(problem: ExoProblem, x: Array) -> tuple[dict[str, float], dict[str, str]]:
-    """Smallest margin per constraint over the samples the design reaches, or, when every
-    sample is required (``reached_percent = 100``), over all of them.
-
-    Margins in degrees for angular constraints (``unit == "rad"``), unitless otherwise;
-    NaN (``null`` in JSON) when there is no such sample.
-    """
-    m = problem.model
-    D, eps = problem.designs_rad(np.asarray(x)[None, :])
-    e = float(eps[0]) if "eps" in problem.free else None
-    g = m.margins(D[0], eps=e)
-    if problem.required_percent is not None and problem.required_percent >= 100.0:
-        sel = np.ones(m.samples.cols.shape[1], bool)
-    else:
-        sel = _reached_mask(problem, D[0], e)
-    out: dict[str, float] = {}
-    units: dict[str, str] = {}
-    for c in m.constraints:
-        v = np.asarray(g[c.name], float)[sel]
-        deg = c.unit == "rad"
-        val = float(np.min(v)) if v.size else float("nan")
-        out[c.name] = float(np.degrees(val)) if deg else val
-        units[c.name] = "deg" if deg else c.unit
-    return out, units
+#: Global-stage designs that start the hard-margin refinement (beside ``starts`` Sobol points).
+HARD_ELITE = 3
 
 
-def _reached_mask(problem: ExoProblem, d: Array, eps: float | None) -> NDArray[np.bool_]:
-    m = problem.model if eps is None else problem.model.replace(eps=eps)
-    from exoopt.exo.design import Design
+def _refine_start(problem: ExoProblem, item: tuple[Array, int]) -> StageResult:
+    """One work item of the ROM refinement: the IPOPT surrogate refinement from one elite design."""
+    x0, seed = item
+    return refine_rom_stage(problem, x0[None, :], seed=seed)
 
-    return np.asarray(m.classify(Design(*d)) == 0)
+
+def _merge_refine_starts(results: list[StageResult], seconds: float) -> StageResult:
+    """The refinement stage from its starts: the first best start's design, every solve's status."""
+    from exoopt.optimize.refine import SUCCESS_STATUSES
+
+    best = results[0]
+    for r in results[1:]:
+        if better(r.evaluation, best.evaluation):
+            best = r
+    statuses = [st for r in results for st in r.extra["solver"]["statuses"]]
+    ok = sum(st in SUCCESS_STATUSES for st in statuses)
+    summary = f"{len(statuses)} IPOPT solves, {ok} succeeded"
+    if statuses:
+        summary += f" (most: {max(set(statuses), key=statuses.count)})"
+    solver = {"statuses": statuses, "feasible": all(bool(r.extra["solver"]["feasible"]) for r in results)}
+    return StageResult(
+        best.method,
+        best.x,
+        best.evaluation,
+        sum(r.n_evaluations for r in results),
+        seconds,
+        summary,
+        [],
+        best.x[None, :],
+        {"solver": solver},
+    )
 
 
-def violation_report(problem: ExoProblem, x: Array) -> dict[str, Any]:
-    """What a design that misses ``reached_percent`` violates: the shortfall and, per constraint,
-    how many required samples fail it."""
-    from exoopt.exo.design import Design
+def _exo(problem: Problem) -> ExoProblem:
+    if not isinstance(problem, ExoProblem):  # pragma: no cover - only exoskeleton pipelines name these stages
+        raise TypeError(f"an IPOPT refinement of the exoskeleton does not apply to a {problem.mechanism} problem")
+    return problem
 
-    D, _ = problem.designs_rad(np.asarray(x)[None, :])
-    res = problem.model.evaluate(Design(*D[0]))
-    return {
-        "reached_percent": {"required": problem.required_percent, "achieved": float(res.rom_percent)},
-        "failures_by_constraint": res.failures_by_constraint,
-    }
+
+class RomRefineStage:
+    """IPOPT on a smooth surrogate of the ROM from the global stage's best designs, one start per work item."""
+
+    name = "refine-rom"
+    record = True
+
+    def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
+        exo = _exo(problem)
+        t0 = time.perf_counter()
+        elite = state.global_stage.elite[:ROM_REFINE_STARTS]
+        done = run_resumable(
+            _refine_start,
+            exo,
+            [(e, settings.seed) for e in elite],
+            kind="refine",
+            index=context.index,
+            executor=context.executor,
+            checkpoint=context.checkpoint,
+        )
+        return _merge_refine_starts(done, time.perf_counter() - t0)
+
+
+class HardRefineStage:
+    """The exchange method on every margin of every required sample (``reached_percent = 100``)."""
+
+    name = "refine-hard"
+    record = True
+
+    def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
+        exo = _exo(problem)
+        starts = np.vstack(
+            [state.global_stage.elite[:HARD_ELITE], sobol_points(exo, settings.starts, settings.seed + 7)]
+        )
+        return refine_hard_stage(exo, starts)

@@ -13,7 +13,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.pipeline import Context, State
 from exoopt.optimize.problem import Evaluation, Problem
+from exoopt.optimize.settings import Settings
 from exoopt.optimize.stages import Progress, StageResult, _GAProblem, evaluate_population, run_pymoo, take
 
 if TYPE_CHECKING:
@@ -138,3 +140,24 @@ def run_nsga2(
         Xf[idx],
     )
     return st, rows
+
+
+class Nsga2Stage:
+    """The Pareto front of a two-objective problem (`run_nsga2`); the front is in ``extra["pareto_front"]``."""
+
+    name = "nsga2"
+    record = True
+
+    def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
+        st, front = run_nsga2(
+            problem,
+            population=settings.population,
+            generations=settings.generations,
+            seed=settings.seed,
+            progress=context.progress,
+            executor=context.executor,
+            checkpoint=context.checkpoint,
+            stage_index=context.index,
+        )
+        st.extra["pareto_front"] = front
+        return st

@@ -1,12 +1,21 @@
 """The problem object every optimiser takes: variables, bounds, objective, requirements and model.
 
-A :class:`Problem` is built once from a validated :class:`~exoopt.optimize.schema.ProblemSpec`
+A `Problem` is built once from a validated [`ProblemSpec`][exoopt.optimize.schema.ProblemSpec]
 (``Problem.from_toml(path)``). It holds the evaluation model (an
-:class:`~exoopt.evaluate.RomModel` for the exoskeleton, a cable design evaluator for the
+[`RomModel`][exoopt.evaluate.RomModel] for the exoskeleton, a cable design evaluator for the
 rehabilitator), the free variables with their bounds in surface units (degrees, mm; ``eps``
 unitless) and the reference design, and evaluates a whole population at once
-(:meth:`Problem.evaluate`): every optimiser minimises the lexicographic keys it returns,
+(`Problem.evaluate`): every optimiser minimises the lexicographic keys it returns,
 subject to ``violation <= 0``.
+
+Each kind of problem is a subclass in its own module
+([`ExoProblem`][exoopt.optimize.exo_problem.ExoProblem],
+[`CableProblem`][exoopt.optimize.cable_problem.CableProblem]) and carries what differs between the
+mechanisms as methods: its default settings (`Problem.settings_kind`), the stages it
+allows and runs (`Problem.allowed_methods`, `Problem.stage_names`), its model,
+reference and margin reports, and its finishing pictures. A subclass registers itself by its
+``mechanism`` when it is defined (`Problem.from_spec` looks it up there), so this module
+imports no kind of problem and no kind imports another.
 """
 
 from __future__ import annotations
@@ -14,22 +23,19 @@ from __future__ import annotations
 import importlib.util
 import math
 import sys
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.schema import CABLE_VARIABLES, EXO_VARIABLES, ProblemError, ProblemSpec, load_problem
+from exoopt.optimize.schema import CABLE_VARIABLES, METHODS, ProblemError, ProblemSpec, load_problem
+
+if TYPE_CHECKING:
+    from exoopt.optimize.settings import Settings
 
 Array = NDArray[np.float64]
-
-#: Default reference designs when a file gives none (seed 000 Table 3 mode 2 eps 0; seed 001's optimum).
-EXO_DEFAULT_DESIGN = (71.5, 32.3, 63.8, 71.1, -25.7)
-CABLE_DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
 
 
 @dataclass
@@ -84,7 +90,18 @@ class Problem:
     upper: Array
     reference: dict[str, float]
 
-    mechanism = "base"
+    mechanism: ClassVar[str] = "base"
+    #: Evaluations of the final compass search (the polish stage) of this kind of problem.
+    polish_budget: ClassVar[int] = 4000
+    #: File name of the best design's picture in a result folder.
+    design_picture: ClassVar[str] = "design.png"
+    #: The kinds of problem, by mechanism (each subclass adds itself when it is defined).
+    kinds: ClassVar[dict[str, type[Problem]]] = {}
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "mechanism" in cls.__dict__:
+            Problem.kinds[cls.mechanism] = cls
 
     # -- construction ---------------------------------------------------------------------------
     @staticmethod
@@ -94,11 +111,16 @@ class Problem:
 
     @staticmethod
     def from_spec(spec: ProblemSpec) -> Problem:
-        if spec.mechanism == "exo":
-            return ExoProblem.build(spec)
-        from exoopt.optimize.cable_problem import CableProblem
+        """The problem of a validated spec, built by the kind of its ``mechanism``.
 
-        return CableProblem.build(spec)
+        The kinds are registered when their modules are imported, which the package
+        [`exoopt.optimize`][exoopt.optimize] does before any of its modules can be used.
+        """
+        return Problem.kinds[spec.mechanism].build(spec)
+
+    @classmethod
+    def build(cls, spec: ProblemSpec) -> Problem:  # pragma: no cover - every kind has its own
+        raise NotImplementedError
 
     # -- variables -----------------------------------------------------------------------------
     @property
@@ -119,7 +141,7 @@ class Problem:
 
     @property
     def threaded(self) -> bool:
-        """Whether :meth:`evaluate` already runs on every core of this process (then the default
+        """Whether `evaluate` already runs on every core of this process (then the default
         backend keeps populations here rather than paying for worker processes)."""
         return False
 
@@ -153,11 +175,110 @@ class Problem:
     def describe(self) -> str:
         return self.spec.description or (str(self.spec.path) if self.spec.path else "problem")
 
+    # -- what differs between kinds (the optimiser asks; it never tests the class) ---------------
+    def settings_kind(self) -> str:
+        """The row of `DEFAULTS` that gives this problem's defaults."""
+        return "pareto" if self.is_pareto else self.mechanism
+
+    def allowed_methods(self) -> tuple[str, ...]:
+        """The global stages this problem takes (``[optimizer] method``)."""
+        return tuple(METHODS[self.mechanism])
+
+    def refinement_stages(self) -> list[str]:
+        """Names of the refinement stages run after the global stage when ``refine`` is on."""
+        return []
+
+    def final_stages(self) -> list[str]:
+        """Names of the stages run on the final design without changing it (validation)."""
+        return []
+
+    def stage_names(self, settings: Settings) -> list[str]:
+        """The pipeline of this problem: keys of `STAGES`, in order.
+
+        A Pareto objective: the global stage alone; otherwise the global stage, the
+        refinements (``refine`` on), the compass search (``polish``); then the final stages.
+        """
+        if self.is_pareto:
+            return [settings.method, *self.final_stages()]
+        refine = self.refinement_stages() if settings.refine else []
+        return [settings.method, *refine, "polish", *self.final_stages()]
+
+    def model_dict(self) -> dict[str, Any]:  # pragma: no cover - every kind has its own
+        """The model in effect, as ``result.json`` reports it."""
+        raise NotImplementedError
+
+    def validation_report(self, x: Array) -> dict[str, Any]:
+        """Figures of design ``x`` on an independent evaluation (none here)."""
+        return {}
+
+    def reference_report(self) -> dict[str, Any]:
+        """The file's design under the same model, with the same figures (``result.json``'s ``reference``)."""
+        v = self.full(np.zeros((1, self.n_free)))
+        x = np.array([self.reference[n] for n in self.free])
+        ev = self.evaluate(x[None, :])
+        out: dict[str, Any] = {
+            "design": rounded({n: float(v[n][0]) for n in self.names}),
+            "objective": float(ev.objective[0]),
+            "in_bounds": self.reference_in_bounds(),
+            "meets_requirements": bool(ev.violation[0] <= 0),
+        }
+        out["design"].update(rounded(self.design_dict(x)))
+        out.update({k: float(m[0]) for k, m in ev.metrics.items()})
+        out.update(self.validation_report(x))
+        if not math.isfinite(out["objective"]):  # pragma: no cover
+            out["objective"] = None
+        return out
+
+    def margins_report(self, x: Array, ev: Evaluation, feasible: bool) -> dict[str, Any]:
+        """What the result reports of its design beside the metrics: ``violations`` (what a design
+        that misses a requirement misses) and, for kinds that have them, ``min_margins`` and
+        ``margin_units``."""
+        if feasible:
+            return {}
+        return {
+            "violations": {
+                k: {"required": v, "achieved": float(ev.metrics[k][0])}
+                for k, v in self.spec.require.items()
+                if k in ev.metrics
+            }
+        }
+
+    def result_fields(self, result: Any) -> dict[str, Any]:
+        """Entries of ``result.json`` only this kind reports (after ``reference``)."""
+        return {}
+
+    # -- finishing pictures ------------------------------------------------------------------------
+    def pareto_columns(self) -> list[str]:
+        """Columns of ``pareto.csv``: the two objectives, then the variables."""
+        first = list(self.pareto_axes()[::-1])
+        return first + [n for n in self.names if n not in first]
+
+    def pareto_axes(self) -> tuple[str, str]:
+        """``(x, y)`` metrics of the Pareto picture."""
+        t = [str(v) for v in self.terms]
+        return t[1], t[0]
+
+    def pareto_reference_points(self) -> list[tuple[float, float, str]]:
+        """Points drawn beside a Pareto front: the file's design."""
+        x_name, y_name = self.pareto_axes()
+        x = np.array([self.reference[n] for n in self.free])
+        ev = self.evaluate(x[None, :])
+        return [(float(ev.metrics[x_name][0]), float(ev.metrics[y_name][0]), "reference")]
+
+    def plot_design(self, x: Array, path: Path) -> Path:  # pragma: no cover - every kind has its own
+        """Draw design ``x`` (free variables) into ``path``."""
+        raise NotImplementedError
+
+
+def rounded(d: dict[str, float]) -> dict[str, float]:
+    """Values rounded to 10 decimals (the designs of ``result.json``)."""
+    return {k: round(float(v), 10) for k, v in d.items()}
+
 
 def load_user_constraints(spec: ProblemSpec) -> list[Any]:
     """The ``constraints = ["module:function"]`` of a problem, resolved from the file's folder.
 
-    A referenced object that is a :class:`~exoopt.constraints.core.Constraint` is used as it
+    A referenced object that is a [`Constraint`][exoopt.constraints.core.Constraint] is used as it
     is; a function ``margin(geometry, ops)`` becomes a constraint of group ``"user"`` named
     after the function.
     """
@@ -197,9 +318,9 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
 
 
 def build_rom_model(spec: ProblemSpec, validation: bool = False) -> Any:
-    """The :class:`~exoopt.evaluate.RomModel` a problem file describes.
+    """The [`RomModel`][exoopt.evaluate.RomModel] a problem file describes.
 
-    Built by :class:`~exoopt.model_options.ModelOptions`, the builder the command line uses
+    Built by `ModelOptions`, the builder the command line uses
     too. With ``validation`` the sample set is an independent one of the same size and method
     (the next seed), for the optimiser's optimism; ``None`` when the samples come from a file.
     """
@@ -223,97 +344,4 @@ def build_rom_model(spec: ProblemSpec, validation: bool = False) -> Any:
         raise ProblemError(f"{where}: {str(exc).splitlines()[0]}") from None
 
 
-@dataclass
-class ExoProblem(Problem):
-    """A 3R exoskeleton problem over the five design angles (degrees) and optionally ``eps``."""
-
-    model: Any = None
-    expression: Expression | None = None
-    _validation: Any = None
-
-    mechanism = "exo"
-
-    @property
-    def threaded(self) -> bool:
-        return bool(self.model.threaded)
-
-    @classmethod
-    def build(cls, spec: ProblemSpec) -> ExoProblem:
-        o = spec.options
-        names: tuple[str, ...] = (*EXO_VARIABLES, "eps")
-        ref = dict(zip(EXO_VARIABLES, o.get("design", EXO_DEFAULT_DESIGN), strict=True))
-        ref["eps"] = float(o.get("eps", 0.0))
-        bounds = dict(spec.bounds)
-        if not spec.objective:
-            spec.objective = {"sense": "maximize", "terms": ["rom"]}
-        free = tuple(n for n in names if n in bounds)
-        if not free:
-            raise ProblemError(
-                f"problem file {str(spec.path)!r}: [bounds] names no variable, so there is nothing to optimise"
-            )
-        expr = None
-        if spec.objective["sense"] == "minimize":
-            expr = parse_expression(spec.objective["terms"], list(EXO_VARIABLES))
-        model = build_rom_model(spec)
-        return cls(
-            spec,
-            names,
-            free,
-            np.array([bounds[n][0] for n in free]),
-            np.array([bounds[n][1] for n in free]),
-            ref,
-            model=model,
-            expression=expr,
-        )
-
-    @property
-    def required_percent(self) -> float | None:
-        return self.spec.require.get("reached_percent")
-
-    def validation_model(self) -> Any:
-        """The model over an independent sample set (built on first use; None for file samples)."""
-        if self._validation is None:
-            self._validation = build_rom_model(self.spec, validation=True) or False
-        return self._validation or None
-
-    def designs_rad(self, X: Array) -> tuple[Array, Array]:
-        """``(designs (k, 5) rad, eps (k,))`` of a population of free variables."""
-        v = self.full(X)
-        D = np.radians(np.stack([v[n] for n in EXO_VARIABLES], axis=1))
-        return D, v["eps"]
-
-    def rom(self, X: Array, model: Any = None) -> Array:
-        """ROM (percent) of each design, shape ``(k,)``."""
-        D, eps = self.designs_rad(X)
-        m = model if model is not None else self.model
-        return np.asarray(m.rom_of_designs(D, eps=eps if "eps" in self.free else None), float)
-
-    def evaluate(self, X: Array) -> Evaluation:
-        X = np.atleast_2d(np.asarray(X, float))
-        rom = self.rom(X)
-        req = self.required_percent
-        viol = np.maximum(0.0, req - rom) if req is not None else np.zeros(len(rom))
-        metrics = {"rom_percent": rom}
-        if self.is_pareto:
-            eps = self.full(X)["eps"]
-            return Evaluation(np.stack([-rom, -eps], 1), viol, rom, {**metrics, "eps": eps})
-        if self.expression is not None:
-            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(rom))
-            # ties (equal cost) go to the larger ROM
-            return Evaluation(np.stack([val, -rom], 1), viol, val, metrics)
-        return Evaluation(-rom[:, None], viol, rom, metrics)
-
-    def objective_casadi(self) -> Callable[[Any], Any] | None:
-        """The minimised expression as a function of the five design angles in radians (CasADi)."""
-        if self.expression is None:
-            return None
-        expr = self.expression
-
-        def f(d: Any) -> Any:
-            values = {n: d[i] * (180.0 / math.pi) for i, n in enumerate(EXO_VARIABLES)}
-            return expr.casadi(values)
-
-        return f
-
-
-__all__ = ["CABLE_VARIABLES", "Evaluation", "ExoProblem", "Problem", "build_rom_model", "load_user_constraints"]
+__all__ = ["CABLE_VARIABLES", "Evaluation", "Problem", "build_rom_model", "load_user_constraints", "rounded"]

@@ -443,15 +443,10 @@ def run_sample(
     import pickle
 
     from exoopt.fileio import atomic_write
-    from exoopt.parallel import SerialExecutor
+    from exoopt.optimize.resumable import run_resumable
 
     t0 = time.perf_counter()
     n_blocks = max(1, math.ceil(len(X) / chunk))
-    saved = checkpoint.running(stage_index, "sample") if checkpoint is not None else None
-    done: dict[int, dict[str, Any]] = dict(saved["done"]) if saved is not None else {}
-    if keep and checkpoint is not None:
-        for b in done:
-            done[b] = {**done[b], "all": pickle.loads(_block_file(checkpoint.folder, b).read_bytes())}
     best_x: Array | None = None
     best: Evaluation | None = None
     elites: list[Array] = []
@@ -459,39 +454,47 @@ def run_sample(
     history: list[dict[str, float]] = []
     parts: list[Evaluation] = []
     n = 0
-    folded = 0
 
-    def fold() -> None:
-        nonlocal best, best_x, elite_ev, n, folded
-        while folded in done:
-            r = done[folded]
-            n += r["n"]
-            if best is None or better(r["cand"], best):
-                best, best_x = r["cand"], r["x"]
-            elites.append(r["top_x"])
-            elite_ev = r["top_ev"] if elite_ev is None else _concat(elite_ev, r["top_ev"])
-            if keep:
-                parts.append(r["all"])
-            folded += 1
-            _record(history, folded, n, r["cand"], best, stats=r["stats"])
-            if progress is not None:
-                progress(method, folded, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
+    def fold(b: int, r: dict[str, Any]) -> None:
+        nonlocal best, best_x, elite_ev, n
+        n += r["n"]
+        if best is None or better(r["cand"], best):
+            best, best_x = r["cand"], r["x"]
+        elites.append(r["top_x"])
+        elite_ev = r["top_ev"] if elite_ev is None else _concat(elite_ev, r["top_ev"])
+        if keep:
+            parts.append(r["all"])
+        _record(history, b + 1, n, r["cand"], best, stats=r["stats"])
+        if progress is not None:
+            progress(method, b + 1, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
 
-    fold()
-    todo = [b for b in range(n_blocks) if b not in done]
-    items = [(X[b * chunk : (b + 1) * chunk], n_elite * 4, keep) for b in todo]
-    for k, r in (executor or SerialExecutor()).imap(_sample_block, problem, items):
-        b = todo[k]
+    def restore(b: int, r: dict[str, Any]) -> dict[str, Any]:
+        """A block from the checkpoint, with its evaluation read back from its file when kept."""
+        if keep and checkpoint is not None:
+            return {**r, "all": pickle.loads(_block_file(checkpoint.folder, b).read_bytes())}
+        return r
+
+    def arrived(b: int, r: dict[str, Any]) -> None:
+        """A kept block's evaluation goes to its own file (the checkpoint holds the rest)."""
         if checkpoint is not None and keep:
             path = _block_file(checkpoint.folder, b)
             path.parent.mkdir(parents=True, exist_ok=True)
             with atomic_write(path, "wb") as fh:
                 fh.write(pickle.dumps(r["all"], protocol=pickle.HIGHEST_PROTOCOL))
-        done[b] = r
-        fold()
-        if checkpoint is not None:
-            slim = {i: {**v, "all": None} for i, v in done.items()}
-            checkpoint.step({"index": stage_index, "kind": "sample", "done": slim})
+
+    run_resumable(
+        _sample_block,
+        problem,
+        [(X[b * chunk : (b + 1) * chunk], n_elite * 4, keep) for b in range(n_blocks)],
+        kind="sample",
+        index=stage_index,
+        executor=executor,
+        checkpoint=checkpoint,
+        fold=fold,
+        restore=restore,
+        arrived=arrived,
+        saved=lambda done: {i: {**v, "all": None} for i, v in done.items()},
+    )
     assert best is not None and best_x is not None and elite_ev is not None
     elite = _elite(np.vstack(elites), elite_ev, n_elite)
     extra = {"evaluation": concat_evaluations(parts)} if keep else {}

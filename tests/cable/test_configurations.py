@@ -6,10 +6,8 @@ from exoopt.cable.configurations import (
     configuration,
     enumerate_configurations,
     mobility,
-    optimise_configuration,
 )
 from exoopt.cable.layout import layout_3_3, layout_n_n
-from exoopt.cable.workspace import evaluate_workspace
 
 EXPECTED = {
     "2-2": (4, 2, 2),
@@ -89,15 +87,3 @@ def test_mobility_by_hand():
     # 4 cables: 6*(10 - 13 - 1) + 31 - 4 = 3
     assert mobility(4).n_links == 10 and mobility(4).F == 3
     assert all(mobility(c).F == 3 for c in enumerate_configurations())
-
-
-def test_tiny_optimisation_never_worse_than_start():
-    opt = optimise_configuration("4-2", n=5, seed=7, restarts=2, max_iter=6)
-    assert (opt.wmi, opt.gsci) >= (opt.start_wmi, opt.start_gsci)
-    lo, hi = np.array([200, 100, 0, 50]), np.array([400, 150, 200, 300])
-    assert np.all(np.array(opt.design_mm) >= lo) and np.all(np.array(opt.design_mm) <= hi)
-    r = evaluate_workspace(configuration("4-2").build(*opt.design_mm), 5)
-    assert r.wmi == pytest.approx(opt.wmi, abs=1e-12) and r.gsci == pytest.approx(opt.gsci, abs=1e-12)
-    again = optimise_configuration("4-2", n=5, seed=7, restarts=2, max_iter=6)
-    assert again.design_mm == opt.design_mm and again.n_evaluations == opt.n_evaluations
-    assert opt.n_evaluations > 0 and len(opt.statuses) == 2

@@ -1,0 +1,255 @@
+"""Exoskeleton problems: the five design angles of the 3R exoskeleton (degrees) and optionally ``eps``,
+scored by the ROM of a [`RomModel`][exoopt.evaluate.RomModel] (or an expression of the angles under
+a ROM requirement)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.exo.design import REFERENCE_DESIGN_DEG
+from exoopt.optimize.expression import Expression, parse_expression
+from exoopt.optimize.problem import Evaluation, Problem, build_rom_model
+from exoopt.optimize.schema import EXO_VARIABLES, ProblemError, ProblemSpec
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class ExoProblem(Problem):
+    """A 3R exoskeleton problem over the five design angles (degrees) and optionally ``eps``."""
+
+    model: Any = None
+    expression: Expression | None = None
+    _validation: Any = None
+
+    mechanism = "exo"
+    polish_budget = 4000
+    design_picture = "rom-map.png"
+
+    @property
+    def threaded(self) -> bool:
+        return bool(self.model.threaded)
+
+    @classmethod
+    def build(cls, spec: ProblemSpec) -> ExoProblem:
+        o = spec.options
+        names: tuple[str, ...] = (*EXO_VARIABLES, "eps")
+        ref = dict(zip(EXO_VARIABLES, o.get("design", REFERENCE_DESIGN_DEG), strict=True))
+        ref["eps"] = float(o.get("eps", 0.0))
+        bounds = dict(spec.bounds)
+        if not spec.objective:
+            spec.objective = {"sense": "maximize", "terms": ["rom"]}
+        free = tuple(n for n in names if n in bounds)
+        if not free:
+            raise ProblemError(
+                f"problem file {str(spec.path)!r}: [bounds] names no variable, so there is nothing to optimise"
+            )
+        expr = None
+        if spec.objective["sense"] == "minimize":
+            expr = parse_expression(spec.objective["terms"], list(EXO_VARIABLES))
+        model = build_rom_model(spec)
+        return cls(
+            spec,
+            names,
+            free,
+            np.array([bounds[n][0] for n in free]),
+            np.array([bounds[n][1] for n in free]),
+            ref,
+            model=model,
+            expression=expr,
+        )
+
+    @property
+    def required_percent(self) -> float | None:
+        return self.spec.require.get("reached_percent")
+
+    def validation_model(self) -> Any:
+        """The model over an independent sample set (built on first use; None for file samples)."""
+        if self._validation is None:
+            self._validation = build_rom_model(self.spec, validation=True) or False
+        return self._validation or None
+
+    def designs_rad(self, X: Array) -> tuple[Array, Array]:
+        """``(designs (k, 5) rad, eps (k,))`` of a population of free variables."""
+        v = self.full(X)
+        D = np.radians(np.stack([v[n] for n in EXO_VARIABLES], axis=1))
+        return D, v["eps"]
+
+    def rom(self, X: Array, model: Any = None) -> Array:
+        """ROM (percent) of each design, shape ``(k,)``."""
+        D, eps = self.designs_rad(X)
+        m = model if model is not None else self.model
+        return np.asarray(m.rom_of_designs(D, eps=eps if "eps" in self.free else None), float)
+
+    def evaluate(self, X: Array) -> Evaluation:
+        X = np.atleast_2d(np.asarray(X, float))
+        rom = self.rom(X)
+        req = self.required_percent
+        viol = np.maximum(0.0, req - rom) if req is not None else np.zeros(len(rom))
+        metrics = {"rom_percent": rom}
+        if self.is_pareto:
+            eps = self.full(X)["eps"]
+            return Evaluation(np.stack([-rom, -eps], 1), viol, rom, {**metrics, "eps": eps})
+        if self.expression is not None:
+            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(rom))
+            # ties (equal cost) go to the larger ROM
+            return Evaluation(np.stack([val, -rom], 1), viol, val, metrics)
+        return Evaluation(-rom[:, None], viol, rom, metrics)
+
+    def objective_casadi(self) -> Callable[[Any], Any] | None:
+        """The minimised expression as a function of the five design angles in radians (CasADi)."""
+        if self.expression is None:
+            return None
+        expr = self.expression
+
+        def f(d: Any) -> Any:
+            values = {n: d[i] * (180.0 / math.pi) for i, n in enumerate(EXO_VARIABLES)}
+            return expr.casadi(values)
+
+        return f
+
+
+
+    # -- what differs from a cable problem -----------------------------------------------------------
+    def settings_kind(self) -> str:
+        if self.is_pareto:
+            return "pareto"
+        return "exo-minimize" if self.sense == "minimize" else "exo-maximize"
+
+    def refinement_stages(self) -> list[str]:
+        """IPOPT on the ROM surrogate (maximise ROM), or the exchange method on every margin of
+        every required sample (``reached_percent = 100``); none when ``eps`` is searched."""
+        if "eps" in self.free:
+            return []
+        if self.sense == "maximize":
+            return ["refine-rom"]
+        if self.required_percent is not None and self.required_percent >= 100.0:
+            return ["refine-hard"]
+        return []
+
+    def final_stages(self) -> list[str]:
+        """The validation on an independent sample set (not when ``eps`` is searched)."""
+        return [] if "eps" in self.free else ["validate"]
+
+    def validation_report(self, x: Array) -> dict[str, Any]:
+        """``validation_rom_percent``: the ROM of ``x`` on an independent sample set (empty when
+        ``eps`` is searched or the samples come from a file)."""
+        if "eps" in self.free:
+            return {}
+        vm = self.validation_model()
+        if vm is None:
+            return {}
+        return {"validation_rom_percent": float(self.rom(np.asarray(x)[None, :], vm)[0])}
+
+    def model_dict(self) -> dict[str, Any]:
+        m = self.model
+        return {
+            "mechanism": "exo",
+            "mode": m.mode,
+            "eps": None if "eps" in self.free else m.eps,
+            "clearance": m.clearance_deg,
+            "task": m.samples.task_name,
+            "n_samples": m.samples.n_samples,
+            "n_human": m.samples.n_human,
+            "collision": m.collision.to_dict(),
+            "constraints": list(m.constraints.names) if m.constraints is not None else None,
+        }
+
+    def margins_report(self, x: Array, ev: Evaluation, feasible: bool) -> dict[str, Any]:
+        """``min_margins`` and ``margin_units`` of the design, and its ``violations`` when infeasible."""
+        margins, units = self.min_margins(x)
+        out: dict[str, Any] = {"min_margins": margins, "margin_units": units}
+        if not feasible:
+            out["violations"] = self.violation_report(x)
+        return out
+
+    def result_fields(self, result: Any) -> dict[str, Any]:
+        return {
+            "validation_rom_percent": result.validation_rom_percent,
+            "min_margins": result.min_margins,
+            "margin_units": result.margin_units,
+        }
+
+    def min_margins(self, x: Array) -> tuple[dict[str, float], dict[str, str]]:
+        """Smallest margin per constraint over the samples the design reaches, or, when every
+        sample is required (``reached_percent = 100``), over all of them.
+
+        Margins in degrees for angular constraints (``unit == "rad"``), unitless otherwise;
+        NaN (``null`` in JSON) when there is no such sample.
+        """
+        m = self.model
+        D, eps = self.designs_rad(np.asarray(x)[None, :])
+        e = float(eps[0]) if "eps" in self.free else None
+        g = m.margins(D[0], eps=e)
+        if self.required_percent is not None and self.required_percent >= 100.0:
+            sel = np.ones(m.samples.cols.shape[1], bool)
+        else:
+            sel = self._reached_mask(D[0], e)
+        out: dict[str, float] = {}
+        units: dict[str, str] = {}
+        for c in m.constraints:
+            v = np.asarray(g[c.name], float)[sel]
+            deg = c.unit == "rad"
+            val = float(np.min(v)) if v.size else float("nan")
+            out[c.name] = float(np.degrees(val)) if deg else val
+            units[c.name] = "deg" if deg else c.unit
+        return out, units
+
+    def _reached_mask(self, d: Array, eps: float | None) -> NDArray[np.bool_]:
+        from exoopt.exo.design import Design
+
+        m = self.model if eps is None else self.model.replace(eps=eps)
+        return np.asarray(m.classify(Design(*d)) == 0)
+
+    def violation_report(self, x: Array) -> dict[str, Any]:
+        """What a design that misses ``reached_percent`` violates: the shortfall and, per constraint,
+        how many required samples fail it."""
+        from exoopt.exo.design import Design
+
+        D, _ = self.designs_rad(np.asarray(x)[None, :])
+        res = self.model.evaluate(Design(*D[0]))
+        return {
+            "reached_percent": {"required": self.required_percent, "achieved": float(res.rom_percent)},
+            "failures_by_constraint": res.failures_by_constraint,
+        }
+
+    # -- finishing pictures ------------------------------------------------------------------------
+    def pareto_columns(self) -> list[str]:
+        first = ["eps", "rom_percent"]
+        return first + [n for n in self.names if n not in first]
+
+    def pareto_axes(self) -> tuple[str, str]:
+        return "eps", "rom_percent"
+
+    def pareto_reference_points(self) -> list[tuple[float, float, str]]:
+        """Carmichael & Liu's Table 3 designs of the problem's mode under the same model."""
+        from exoopt.published import seed000_cases
+
+        pts = []
+        for c in seed000_cases():
+            if c["task"] != "full" or c["mode"] != self.model.mode:
+                continue
+            rom = self.model.rom_of_designs(np.radians([c["design"]]), eps=np.array([c["eps"]]))[0]
+            pts.append((float(c["eps"]), float(rom), f"Table 3 ε {c['eps']:g}"))
+        return pts
+
+    def plot_design(self, x: Array, path: Path) -> Path:
+        """The ROM map of design ``x``."""
+        from exoopt.exo.design import Design
+        from exoopt.plotting import plot_rom_map
+
+        D, eps = self.designs_rad(np.asarray(x)[None, :])
+        m = self.model.replace(eps=float(eps[0])) if "eps" in self.free else self.model
+        design = Design(*D[0])
+        plot_rom_map(m.samples, m.per_sample(design), m.evaluate(design), path)
+        return path
+
+
+__all__ = ["ExoProblem"]

@@ -1,0 +1,41 @@
+"""Every stage of the optimiser, by name: the one table [`optimize`][exoopt.optimize.run.optimize] runs from.
+
+A new stage is one file (its class, see [`exoopt.optimize.pipeline`][exoopt.optimize.pipeline]) and one line here.
+"""
+
+from __future__ import annotations
+
+from exoopt.optimize.exo_refine import HardRefineStage, RomRefineStage
+from exoopt.optimize.finishing import PolishStage, ValidationStage
+from exoopt.optimize.global_stages import ComplexStage, EvolutionStage, GridStage, MultistartStage
+from exoopt.optimize.pareto import Nsga2Stage
+from exoopt.optimize.pipeline import Stage
+
+#: Stage name -> stage. Global searches are chosen by ``[optimizer] method``; the others are
+#: named by the problem's pipeline ([`stage_names`][exoopt.optimize.problem.Problem.stage_names]).
+STAGES: dict[str, Stage] = {
+    # global searches
+    "de": EvolutionStage("de"),
+    "ga": EvolutionStage("ga"),
+    "grid": GridStage(),
+    "multistart": MultistartStage(),
+    "complex": ComplexStage(),
+    "nsga2": Nsga2Stage(),
+    # refinements
+    "refine-rom": RomRefineStage(),
+    "refine-hard": HardRefineStage(),
+    # finishing
+    "polish": PolishStage(),
+    "validate": ValidationStage(),
+}
+
+
+def stage(name: str) -> Stage:
+    """The stage registered as ``name`` (ValueError naming the known ones otherwise)."""
+    try:
+        return STAGES[name]
+    except KeyError:
+        raise ValueError(f"unknown stage {name!r} (known: {', '.join(STAGES)})") from None
+
+
+__all__ = ["STAGES", "stage"]

@@ -1,0 +1,152 @@
+"""The optimiser's settings: one typed, validated record, with defaults per kind of problem as one table.
+
+`settings_for` layers, in order: the defaults of the problem's kind (`DEFAULTS`,
+chosen by [`settings_kind`][exoopt.optimize.problem.Problem.settings_kind]), the problem file's
+``[optimizer]`` table, and the overrides (the command line, [`optimize`][exoopt.optimize.run.optimize]'s
+keywords); then it checks the method against the problem's allowed stages and every count
+against its minimum.
+
+A `Settings` reads like the mapping ``result.json`` reports as ``optimizer``
+(``settings["population"]``, ``dict(settings)``), so that the checkpoint's identity and the
+report stay what they were.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from exoopt.optimize.problem import Problem
+
+#: Smallest value of each count (the problem-file schema checks the same minima).
+MINIMA = {"population": 4, "generations": 1, "starts": 1, "seed": 0, "elite": 1}
+
+
+@dataclass(frozen=True, eq=False)
+class Settings(Mapping[str, Any]):
+    """The ``[optimizer]`` settings of one run.
+
+    Attributes
+    ----------
+    method : str
+        The global stage (a key of `STAGES`).
+    population, generations : int
+        Of DE, GA and NSGA-II; the complex search runs ``population * generations // 4``
+        iterations per restart.
+    refine : bool
+        Whether the refinement stages of the problem run.
+    seed : int
+    elite : int
+        Distinct best designs a global stage hands on.
+    starts : int
+        Multistart starts, complex restarts, Sobol starts of the hard-margin refinement.
+    step : float
+        Grid step (surface units: degrees, mm).
+    """
+
+    method: str
+    population: int
+    generations: int
+    refine: bool
+    seed: int
+    elite: int
+    starts: int
+    step: float
+
+    # -- the mapping view (the order of the fields, as result.json lists them) --------------------
+    def __getitem__(self, key: str) -> Any:
+        if key not in _NAMES:
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_NAMES)
+
+    def __len__(self) -> int:
+        return len(_NAMES)
+
+    def __repr__(self) -> str:
+        return f"Settings({', '.join(f'{k}={v!r}' for k, v in self.items())})"
+
+    def updated(self, values: Mapping[str, Any]) -> Settings:
+        """A copy with ``values`` (``None`` values ignored), each checked for its type."""
+        out: dict[str, Any] = {}
+        for k, v in values.items():
+            if v is None:
+                continue
+            if k not in _NAMES:
+                raise ValueError(f"unknown optimizer setting {k!r} (known: {', '.join(_NAMES)})")
+            out[k] = _typed(k, v)
+        return replace(self, **out)
+
+
+_NAMES = tuple(f.name for f in fields(Settings))
+_INTS = ("population", "generations", "seed", "elite", "starts")
+
+
+def _typed(key: str, v: Any) -> Any:
+    """A setting's value in its type (integers stay integers, a step stays as given), or ValueError."""
+    if key == "method":
+        if not isinstance(v, str):
+            raise ValueError(f"method {v!r} is not a name")
+        return v
+    if key == "refine":
+        return bool(v)
+    if key == "step":
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise ValueError(f"step {v!r} is not a finite number")
+        return v
+    if isinstance(v, bool):
+        raise ValueError(f"{key} {v!r} is not an integer")
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{key} {v!r} is not an integer") from None
+    if not f.is_integer():
+        raise ValueError(f"{key} {v!r} is not an integer")
+    return int(v)
+
+
+#: The defaults per kind of problem ([`settings_kind`][exoopt.optimize.problem.Problem.settings_kind]).
+DEFAULTS: dict[str, Settings] = {
+    # Pareto fronts: NSGA-II
+    "pareto": Settings("nsga2", 100, 100, False, 0, 10, 1, 10.0),
+    # cable rehabilitators: Mustafa et al.'s modified complex search, four restarts
+    "cable": Settings("complex", 40, 25, True, 0, 4, 4, 25.0),
+    # exoskeleton, minimise an expression: a GA with the requirement as a constraint
+    "exo-minimize": Settings("ga", 200, 50, True, 0, 6, 3, 10.0),
+    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs
+    "exo-maximize": Settings("de", 100, 500, True, 0, 5, 32, 10.0),
+}
+
+
+def default_settings(problem: Problem) -> Settings:
+    """The ``[optimizer]`` defaults for a problem's kind (a row of `DEFAULTS`)."""
+    return DEFAULTS[problem.settings_kind()]
+
+
+def settings_for(problem: Problem, overrides: Mapping[str, Any] | None = None) -> Settings:
+    """Defaults, then the file's ``[optimizer]``, then ``overrides`` (``None`` values ignored), validated.
+
+    Raises
+    ------
+    ValueError
+        A method the problem does not take, a Pareto objective without NSGA-II (or NSGA-II
+        without one), a count below its minimum (one line).
+    """
+    s = default_settings(problem).updated(problem.spec.optimizer).updated(overrides or {})
+    allowed = problem.allowed_methods()
+    if s.method not in allowed:
+        raise ValueError(f"method {s.method!r} is not one of {', '.join(allowed)}")
+    if problem.is_pareto != (s.method == "nsga2"):
+        raise ValueError(f"method {s.method!r}: a Pareto objective takes nsga2 and only it takes nsga2")
+    for k, lo in MINIMA.items():
+        if s[k] < lo:
+            raise ValueError(f"{k} {s[k]} must be at least {lo}")
+    return s
+
+
+__all__ = ["DEFAULTS", "MINIMA", "Settings", "default_settings", "settings_for"]
