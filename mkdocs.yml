@@ -34,12 +34,20 @@ plugins:
             docstring_options:
               warn_unknown_params: false
               warn_missing_types: false
+            docstring_section_style: table
             show_source: false
             show_root_heading: true
-            show_root_full_path: true
+            show_root_full_path: false
+            show_root_toc_entry: true
+            show_symbol_type_heading: true
+            show_symbol_type_toc: true
+            heading_level: 3
             members_order: source
             show_submodules: false
             merge_init_into_class: true
+            separate_signature: true
+            show_signature_annotations: true
+            signature_crossrefs: true
             filters: ["!^_"]
 
 nav:

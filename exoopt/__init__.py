@@ -6,17 +6,18 @@ surface (command line, files, plots), radians inside.
 
 Packages
 --------
-- :mod:`exoopt.exo` -- the 3R exoskeleton: :class:`~exoopt.exo.design.Design`, kinematics, collision model;
-- :mod:`exoopt.human` -- the human shoulder's range of motion;
-- :mod:`exoopt.constraints` -- named constraints (reach, collision, singularity, user) and their kernels;
-- :mod:`exoopt.sampling` -- rotation sample sets on SO(3);
-- :mod:`exoopt.cable` -- the cable-driven rehabilitator: layouts, statics, tensions, workspace indices;
-- :mod:`exoopt.optimize` -- problem files, optimisers and refinement;
-- :mod:`exoopt.cli` -- the ``exoopt`` command line.
+- [`exoopt.exo`][exoopt.exo] -- the 3R exoskeleton: [`Design`][exoopt.exo.Design], kinematics, collision model;
+- [`exoopt.human`][exoopt.human] -- the human shoulder's range of motion;
+- [`exoopt.constraints`][exoopt.constraints] -- named constraints (reach, collision, singularity, user) and their
+  kernels;
+- [`exoopt.sampling`][exoopt.sampling] -- rotation sample sets on SO(3);
+- [`exoopt.cable`][exoopt.cable] -- the cable-driven rehabilitator: layouts, statics, tensions, workspace indices;
+- [`exoopt.optimize`][exoopt.optimize] -- problem files, optimisers and refinement;
+- `exoopt.cli` -- the ``exoopt`` command line.
 
-Modules: :mod:`exoopt.evaluate` (ROM of designs, :func:`~exoopt.evaluate.evaluate`),
-:mod:`exoopt.tasks`, :mod:`exoopt.frames`, :mod:`exoopt.rotations`, :mod:`exoopt.spherical`,
-:mod:`exoopt.plotting`, :mod:`exoopt.results`, :mod:`exoopt.fileio`, :mod:`exoopt.csvfiles`.
+Modules: [`exoopt.evaluate`][exoopt.evaluate] (ROM of designs, [`evaluate()`][exoopt.evaluate.evaluate]),
+`exoopt.tasks`, `exoopt.frames`, `exoopt.rotations`, `exoopt.spherical`,
+`exoopt.plotting`, `exoopt.results`, `exoopt.fileio`, `exoopt.csvfiles`.
 """
 
 from __future__ import annotations

@@ -20,7 +20,7 @@ class InputError(ValueError):
 
 
 def parse_number(text: str, label: str) -> float:
-    """A finite float from ``text``; else :class:`InputError` ``"{label}={text!r} is not ..."``."""
+    """A finite float from ``text``; else `InputError` ``"{label}={text!r} is not ..."``."""
     try:
         v = float(text)
     except ValueError:

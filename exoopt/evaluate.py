@@ -1,6 +1,6 @@
 """Exoskeleton range of motion (seed 000 eqs. (9)-(11)) for one design or many.
 
-:class:`RomModel` holds everything an evaluation depends on (samples, IK mode,
+[`RomModel`][exoopt.evaluate.RomModel] holds everything an evaluation depends on (samples, IK mode,
 ``eps``, clearance, collision model, constraint set), validated once. Counts are
 exclusive, in this order, among the human-feasible samples of the task:
 unreachable (reach group fails, eq. 5), then colliding (collision group, eq. 6),
@@ -8,10 +8,10 @@ then singular (singularity group, eq. 8), then other (a user group fails).
 ``ROM = 100 % * n_reached / n_human`` (eq. 10).
 
 Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular, 4 other
-(fails only user-group constraints); :func:`per_sample` gives -1 to samples
+(fails only user-group constraints); [`per_sample()`][exoopt.evaluate.per_sample] gives -1 to samples
 that are not human-feasible or lie outside the task.
 
-The counting kernel (:mod:`exoopt.constraints.kernels`) evaluates the built-in
+The counting kernel (`exoopt.constraints.kernels`) evaluates the built-in
 groups a set holds in full; every other constraint is evaluated by its numpy
 definition, per design and vectorised over samples, and combined with the
 kernel's codes, so every path counts the same constraint set the same way.
@@ -55,6 +55,20 @@ from exoopt.ops import NUMPY
 from exoopt.rotations import matrix_from_quaternion, normalize_quaternions
 from exoopt.sampling.so3 import rotation_set
 from exoopt.tasks import FULL, Region
+
+__all__ = [
+    "PerSample",
+    "RomModel",
+    "RomResult",
+    "SampleSet",
+    "as_design",
+    "classify",
+    "evaluate",
+    "evaluate_many",
+    "failures_by_constraint",
+    "per_sample",
+    "rom_of_designs",
+]
 
 Array = NDArray[np.float64]
 
@@ -226,11 +240,11 @@ def _check_eps(eps: float) -> None:
 
 
 def as_design(design: Any, what: str = "design") -> Design:
-    """``design`` itself when it is a :class:`Design`; else a clear :class:`TypeError`.
+    """``design`` itself when it is a [`Design`][exoopt.exo.Design]; else a clear `TypeError`.
 
     A bare sequence of five numbers is refused because it cannot say whether it holds
     degrees or radians: build ``Design.from_degrees([...])`` or ``Design(*radians)``; a
-    sequence of designs belongs to :meth:`RomModel.evaluate_many`.
+    sequence of designs belongs to [`RomModel.evaluate_many()`][exoopt.evaluate.RomModel.evaluate_many].
     """
     if isinstance(design, Design):
         return design
@@ -428,13 +442,13 @@ class RomModel:
     def rom_of_designs(self, designs_rad: ArrayLike, eps: float | ArrayLike | None = None) -> Array:
         """ROM (percent), shape ``(m,)``, of ``(m, 5)`` radian designs; the optimisers' fast path.
 
-        ``eps`` as in :meth:`counts`.
+        ``eps`` as in [`counts()`][exoopt.evaluate.RomModel.counts].
         """
         return 100.0 * self.counts(designs_rad, eps)[:, REACHED] / self.samples.n_human
 
     def evaluate(self, design: Design, per_constraint: bool = True) -> RomResult:
         """ROM and exclusive failure counts of one design; with ``per_constraint`` (default)
-        also :meth:`failures_by_constraint`."""
+        also [`failures_by_constraint()`][exoopt.evaluate.RomModel.failures_by_constraint]."""
         design = as_design(design)
         res = self._result(design, self.counts(design.as_array())[0])
         if per_constraint:
@@ -509,7 +523,7 @@ class RomModel:
         """Every check on every input sample, from the numpy margin definitions.
 
         ``reached`` is ``human_feasible & in_task`` and every group satisfied; ``code``
-        the exclusive outcome (see :class:`PerSample`).
+        the exclusive outcome (see [`PerSample`][exoopt.evaluate.PerSample]).
         """
         design = as_design(design)
         s = self.samples
@@ -554,10 +568,10 @@ def evaluate(
     constraints: ConstraintSet | None = None,
     clearance_deg: float = 0.0,
 ) -> RomResult:
-    """ROM and exclusive failure counts of one design; see :meth:`RomModel.evaluate`.
+    """ROM and exclusive failure counts of one design; see [`RomModel.evaluate()`][exoopt.evaluate.RomModel.evaluate].
 
     With ``per_constraint`` the result also holds, for every named constraint, how
-    many samples violate it (:meth:`RomModel.failures_by_constraint`).
+    many samples violate it ([`RomModel.failures_by_constraint()`][exoopt.evaluate.RomModel.failures_by_constraint]).
     """
     design = as_design(design)
     model = RomModel(samples, mode, eps, clearance_deg, collision, constraints)
@@ -574,7 +588,7 @@ def evaluate_many(
     constraints: ConstraintSet | None = None,
     clearance_deg: float = 0.0,
 ) -> list[RomResult]:
-    """ROM of many designs; see :meth:`RomModel.evaluate_many`."""
+    """ROM of many designs; see [`RomModel.evaluate_many()`][exoopt.evaluate.RomModel.evaluate_many]."""
     return RomModel(samples, mode, eps, clearance_deg, collision, constraints).evaluate_many(designs)
 
 
@@ -589,7 +603,7 @@ def rom_of_designs(
     clearance_deg: float = 0.0,
 ) -> Array:
     """ROM (percent) of ``(m, 5)`` radian designs, ``eps`` a number or ``(m,)``; see
-    :meth:`RomModel.rom_of_designs`."""
+    [`RomModel.rom_of_designs()`][exoopt.evaluate.RomModel.rom_of_designs]."""
     scalar = np.ndim(eps) == 0
     model = RomModel(samples, mode, float(eps) if scalar else 0.0, clearance_deg, collision, constraints)  # type: ignore[arg-type]
     return model.rom_of_designs(designs_rad, None if scalar else eps)
@@ -605,7 +619,7 @@ def per_sample(
     *,
     clearance_deg: float = 0.0,
 ) -> PerSample:
-    """Every check on every input sample; see :meth:`RomModel.per_sample`."""
+    """Every check on every input sample; see [`RomModel.per_sample()`][exoopt.evaluate.RomModel.per_sample]."""
     design = as_design(design)
     return RomModel(samples, mode, eps, clearance_deg, collision, constraints).per_sample(design)
 
@@ -621,7 +635,8 @@ def failures_by_constraint(
     clearance_deg: float = 0.0,
 ) -> dict[str, int]:
     """Per named constraint, its violations (reach over all active samples, every other
-    constraint over those that pass reach); see :meth:`RomModel.failures_by_constraint`."""
+    constraint over those that pass reach); see
+    [`RomModel.failures_by_constraint()`][exoopt.evaluate.RomModel.failures_by_constraint]."""
     design = as_design(design)
     return RomModel(samples, mode, eps, clearance_deg, collision, constraints).failures_by_constraint(design)
 
@@ -636,6 +651,6 @@ def classify(
     constraints: ConstraintSet | None = None,
     clearance_deg: float = 0.0,
 ) -> NDArray[np.int8]:
-    """Exclusive codes (0-4) of the active samples; see :meth:`RomModel.classify`."""
+    """Exclusive codes (0-4) of the active samples; see [`RomModel.classify()`][exoopt.evaluate.RomModel.classify]."""
     design = as_design(design)
     return RomModel(samples, mode, eps, clearance_deg, collision, constraints).classify(design)

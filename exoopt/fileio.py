@@ -1,6 +1,6 @@
 """Output files that never hurt what they replace.
 
-:func:`atomic_write` is the one way exoopt writes a file:
+`atomic_write()` is the one way exoopt writes a file:
 
 - a regular file (or a new name) is written to a temporary file beside it and renamed into
   place on success, so it is either complete or untouched; the new file gets the permissions
@@ -10,7 +10,7 @@
   directly, never replaced by a regular file;
 - ``-`` is standard output;
 - an existing regular file without any write permission bit is not replaced (``PermissionError``);
-- a write error (a full disk: ``ENOSPC``) propagates as :class:`OSError` after the temporary
+- a write error (a full disk: ``ENOSPC``) propagates as `OSError` after the temporary
   file is removed, so no partial file is left and the old file is untouched.
 """
 
@@ -80,7 +80,7 @@ def atomic_write(path: str | os.PathLike[str], mode: str = "w", **kwargs: object
     mode : str
         ``"w"`` (text) or ``"wb"`` (binary).
     **kwargs
-        Passed to :func:`open` (``encoding``, ``newline``).
+        Passed to `open()` (``encoding``, ``newline``).
 
     Raises
     ------

@@ -1,10 +1,10 @@
-"""The exoskeleton evaluation model's options, and the one builder from them to a :class:`RomModel`.
+"""The exoskeleton evaluation model's options, and the one builder from them to a `RomModel`.
 
-Both the command line (``exoopt rom``, ``exoopt grid``; text parsed in :mod:`exoopt.cli.options`)
-and problem files (:func:`exoopt.optimize.problem.build_rom_model`) describe the model by the
-same options in surface units (degrees); :class:`ModelOptions` holds them and builds the task
-region, the human model, the collision model, the sample set and the :class:`RomModel`, so
-every check and default lives here once. Errors are :class:`ValueError` with one line naming
+Both the command line (``exoopt rom``, ``exoopt grid``; text parsed in `exoopt.cli.options`)
+and problem files (`exoopt.optimize.problem.build_rom_model()`) describe the model by the
+same options in surface units (degrees); `ModelOptions` holds them and builds the task
+region, the human model, the collision model, the sample set and the `RomModel`, so
+every check and default lives here once. Errors are `ValueError` with one line naming
 the option as the caller spells it (``--task-radius`` on the command line, ``task_radius`` in a
 file).
 """
@@ -84,7 +84,7 @@ class ModelOptions:
     n_samples, seed : int
         Size and seed of the built-in set.
     name : callable
-        How messages spell an option key (:func:`key_name` or :func:`flag_name`).
+        How messages spell an option key (`key_name()` or `flag_name()`).
     """
 
     mode: int = 2
@@ -170,7 +170,7 @@ class ModelOptions:
 
         With ``validation`` an independent set of the same size and method (the next seed;
         a random set for the deterministic super-Fibonacci one), or None for file samples.
-        ``progress`` and ``tick`` are passed to :func:`~exoopt.sampling.so3.rotation_set`.
+        ``progress`` and ``tick`` are passed to [`rotation_set()`][exoopt.sampling.rotation_set].
         """
         from exoopt.csvfiles import read_quaternions
         from exoopt.sampling.so3 import METHODS, rotation_set
@@ -192,13 +192,13 @@ class ModelOptions:
         return rotation_set(method, n, seed, progress=progress, tick=tick).quaternions
 
     def sample_set(self, q: Array) -> SampleSet:
-        """The :class:`~exoopt.evaluate.SampleSet` of rotations ``q`` under this task and human model."""
+        """The [`SampleSet`][exoopt.evaluate.SampleSet] of rotations ``q`` under this task and human model."""
         from exoopt.evaluate import SampleSet
 
         return SampleSet.from_quaternions(q, self.task_region(), self.shoulder_limits(), self.torso_model())
 
     def rom_model(self, samples: SampleSet, constraints: ConstraintSet | None = None) -> RomModel:
-        """The :class:`~exoopt.evaluate.RomModel` over ``samples`` (default constraint set when None)."""
+        """The [`RomModel`][exoopt.evaluate.RomModel] over ``samples`` (default constraint set when None)."""
         from exoopt.evaluate import RomModel
 
         return RomModel(

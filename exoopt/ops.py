@@ -1,8 +1,8 @@
 """Array back-ends that let one formula run on numbers and on CasADi symbols.
 
 Every constraint in exoopt is written once against the small interface below.
-:class:`NumpyOps` evaluates it on float arrays, vectorised over samples (vectors
-have shape ``(3, ...)``); :class:`CasadiOps` evaluates it on CasADi ``SX``/``MX``
+`NumpyOps` evaluates it on float arrays, vectorised over samples (vectors
+have shape ``(3, ...)``); `CasadiOps` evaluates it on CasADi ``SX``/``MX``
 expressions (vectors are ``3x1`` columns), which is the symbolic source of truth
 used for derivatives and IPOPT.
 """

@@ -1,24 +1,24 @@
 """Where evaluations run: in this process, in local worker processes, or on a Dask cluster.
 
-An :class:`Executor` runs ``fn(payload, item)`` for a list of coarse work items (a block of a
+An `Executor` runs ``fn(payload, item)`` for a list of coarse work items (a block of a
 population or of a grid, one IPOPT start) and returns the results in the items' order, so a
 run gives the same designs, counts and history on every backend. The payload (the problem
 with its sample set and model) goes to each worker once, not with every task:
 
-- :class:`SerialExecutor` -- this process;
-- :class:`ProcessExecutor` -- a pool of local processes, the payload pickled once and handed
+- `SerialExecutor` -- this process;
+- `ProcessExecutor` -- a pool of local processes, the payload pickled once and handed
   to each process when the pool starts (``cloudpickle``: problems hold closures);
-- :class:`DaskExecutor` -- a Dask distributed scheduler (``tcp://HOST:PORT``) or a local Dask
+- `DaskExecutor` -- a Dask distributed scheduler (``tcp://HOST:PORT``) or a local Dask
   cluster of ``N`` workers; the payload is scattered to every worker with
   ``broadcast=True`` and tasks refer to it. A worker lost mid-run: the scheduler re-runs its
   unfinished tasks elsewhere; results are taken once per item, so nothing is lost or counted
   twice.
 
-:func:`make_executor` turns the ``--scheduler``/``--workers`` options into an executor: by
+`make_executor()` turns the ``--scheduler``/``--workers`` options into an executor: by
 default local processes over the machine's cores; ``--workers N`` a local Dask cluster of ``N``
 workers; ``--scheduler tcp://HOST:PORT`` an existing Dask scheduler.
 Work items are functions at module level (picklable by reference). Local processes are
-started with ``spawn``: a script that makes a :class:`ProcessExecutor` itself needs the usual
+started with ``spawn``: a script that makes a `ProcessExecutor` itself needs the usual
 ``if __name__ == "__main__":`` guard (the ``exoopt`` command has it).
 """
 
@@ -44,7 +44,7 @@ class SchedulerError(RuntimeError):
     """The Dask scheduler cannot be reached or the cluster cannot start (one line)."""
 
 
-#: Package name under which problem files' constraint modules are imported (:mod:`exoopt.optimize.problem`).
+#: Package name under which problem files' constraint modules are imported (`exoopt.optimize.problem`).
 USER_MODULES = "exoopt_user_constraints."
 
 
@@ -165,7 +165,7 @@ class ProcessExecutor(Executor):
     threads : int, optional
         Kernel threads per process (default: cores / workers, at least 1).
     explicit : bool
-        Whether the user asked for this backend (see :class:`Executor`).
+        Whether the user asked for this backend (see `Executor`).
     """
 
     def __init__(self, n_workers: int | None = None, threads: int | None = None, explicit: bool = False) -> None:

@@ -9,6 +9,19 @@ import numpy as np
 
 from exoopt.fileio import atomic_write
 
+__all__ = [
+    "OUTCOMES",
+    "cable_workspace_figure",
+    "lambert_lateral",
+    "plot_cable_poses",
+    "plot_cable_workspace",
+    "plot_convergence",
+    "plot_pareto",
+    "plot_rom_map",
+    "plot_rom_maps",
+    "rom_map_figure",
+]
+
 #: Outcome styles of the ROM map: code -> (colour, marker, size, label). The markers differ in
 #: shape as well as colour, so a greyscale print still tells the outcomes apart.
 OUTCOMES = {
@@ -118,7 +131,7 @@ def _disc_decorations(ax: Any) -> None:
 
 
 def plot_rom_map(samples: Any, ps: Any, result: Any, path: str | os.PathLike[str]) -> None:
-    """Write :func:`rom_map_figure` to the PNG ``path`` (atomically)."""
+    """Write [`rom_map_figure()`][exoopt.plotting.rom_map_figure] to the PNG ``path`` (atomically)."""
     _save(rom_map_figure(samples, ps, result), path)
 
 
@@ -247,7 +260,8 @@ def plot_rom_maps(items: list[tuple[str, Any, Any]], samples: Any, path: str | o
     """Several designs' share-reached fields side by side, on one colour scale, for comparison.
 
     ``items`` is ``[(label, per_sample, result), ...]`` over the same ``samples``; each panel is
-    the right panel of :func:`rom_map_figure` for one design, titled with its label and ROM.
+    the right panel of [`rom_map_figure()`][exoopt.plotting.rom_map_figure] for one design, titled with its label and
+    ROM.
     For two designs a third panel shows the difference, second minus first, per elbow
     direction (percentage points; red where the second reaches more).
     """
@@ -332,7 +346,7 @@ def plot_cable_workspace(
     limits: Any = None,
     n_slices: int = 5,
 ) -> None:
-    """Write :func:`cable_workspace_figure` to the PNG ``path`` (atomically)."""
+    """Write [`cable_workspace_figure()`][exoopt.plotting.cable_workspace_figure] to the PNG ``path`` (atomically)."""
     _save(cable_workspace_figure(result, title, layout, limits, n_slices), path)
 
 

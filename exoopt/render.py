@@ -1,15 +1,18 @@
-"""Pictures of the mechanisms themselves (top floor, like :mod:`exoopt.plotting`).
+"""Pictures of the mechanisms themselves (top floor, like `exoopt.plotting`).
 
-- :func:`exo_scene` / :func:`exo_figure`: a 3R exoskeleton design on the shoulder sphere at
+- [`exo_scene()`][exoopt.render.exo_scene] / [`exo_figure()`][exoopt.render.exo_figure]: a 3R exoskeleton design on the
+  shoulder sphere at
   one humerus orientation -- the torso frame, the humerus (and the forearm direction, which
   shows the humeral rotation), the three joint axes and the three arc links -- from
-  :mod:`exoopt.exo.kinematics` (inverse kinematics, joint axes);
-- :func:`cable_scene` / :func:`cable_figure`: a cable layout at one tilt-and-torsion pose --
-  both rings, the attachment points and the cables -- from :mod:`exoopt.cable.layout` and
-  :mod:`exoopt.cable.pose`;
-- :func:`humerus_from_angles`: a humerus orientation from the elbow's azimuth and elevation and
+  `exoopt.exo.kinematics` (inverse kinematics, joint axes);
+- [`cable_scene()`][exoopt.render.cable_scene] / [`cable_figure()`][exoopt.render.cable_figure]: a cable layout at one
+  tilt-and-torsion pose --
+  both rings, the attachment points and the cables -- from `exoopt.cable.layout` and
+  `exoopt.cable.pose`;
+- [`humerus_from_angles()`][exoopt.render.humerus_from_angles]: a humerus orientation from the elbow's azimuth and
+  elevation and
   the humeral rotation (degrees), through seed 000's humerus angles
-  (:func:`exoopt.human.rom.humerus_matrix`).
+  ([`exoopt.human.rom.humerus_matrix()`][exoopt.human.humerus_matrix]).
 
 Frames: seed 000's torso frame G (x lateral, y anterior, z superior) for the exoskeleton, seed
 001's base frame B (x anterior, y superior, z lateral) for the cable mechanism; see
@@ -32,6 +35,16 @@ from exoopt.exo.collision import direction_from_angles
 from exoopt.exo.design import Design
 from exoopt.exo.kinematics import inverse_kinematics, joint_axes
 from exoopt.human.rom import human_feasibility, humerus_angles, humerus_matrix
+
+__all__ = [
+    "CableScene",
+    "ExoScene",
+    "cable_figure",
+    "cable_scene",
+    "exo_figure",
+    "exo_scene",
+    "humerus_from_angles",
+]
 
 Array = NDArray[np.float64]
 
@@ -87,7 +100,7 @@ def _arc(a: Array, b: Array, n: int = 40) -> Array:
 
 @dataclass(frozen=True)
 class ExoScene:
-    """What :func:`exo_figure` draws (torso frame, unit vectors from the shoulder centre).
+    """What [`exo_figure()`][exoopt.render.exo_figure] draws (torso frame, unit vectors from the shoulder centre).
 
     Attributes
     ----------
@@ -179,7 +192,7 @@ def _line(ax: Any, a: ArrayLike, b: ArrayLike, gid: str | None = None, **kw: Any
 
 
 def exo_figure(design: Design, R_H: ArrayLike, mode: int, pose_text: str = "") -> Any:
-    """3-D picture of :func:`exo_scene` (a matplotlib Figure; lines carry gids ``humerus``,
+    """3-D picture of [`exo_scene()`][exoopt.render.exo_scene] (a matplotlib Figure; lines carry gids ``humerus``,
     ``forearm``, ``axis-z0`` …, ``link-1`` …, for tests and re-use)."""
     sc = exo_scene(design, R_H, mode)
     plt = _pyplot()
@@ -240,7 +253,7 @@ def exo_figure(design: Design, R_H: ArrayLike, mode: int, pose_text: str = "") -
 
 @dataclass(frozen=True)
 class CableScene:
-    """What :func:`cable_figure` draws (base frame, mm).
+    """What [`cable_figure()`][exoopt.render.cable_figure] draws (base frame, mm).
 
     Attributes
     ----------
@@ -251,7 +264,7 @@ class CableScene:
     platform : ndarray, shape (m, 3)
         Platform attachment point of each cable at the pose, ``R P``.
     force_closed : bool
-        The cables force-close the pose (:func:`exoopt.cable.kernels.fc_sci_batch`).
+        The cables force-close the pose (`exoopt.cable.kernels.fc_sci_batch()`).
     sci : float
         Its stiffness conditioning index, eq. (3) (0 when not force-closed).
     """
@@ -274,7 +287,7 @@ def cable_scene(layout: CableLayout, phi: float, theta: float, sigma: float) -> 
 
 
 def cable_figure(layout: CableLayout, phi: float, theta: float, sigma: float, title: str = "") -> Any:
-    """3-D picture of :func:`cable_scene` with the rings, attachment points and cables
+    """3-D picture of [`cable_scene()`][exoopt.render.cable_scene] with the rings, attachment points and cables
     (cable lines carry gids ``cable-1`` …); the title gives the pose's force closure and SCI."""
     from matplotlib.ticker import MaxNLocator
 

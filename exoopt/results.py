@@ -2,7 +2,7 @@
 
 ``write_result_dir(result, folder)`` writes, each file atomically:
 
-- ``result.json`` -- :meth:`~exoopt.optimize.run.OptimizeResult.to_dict`;
+- ``result.json`` -- `to_dict()`;
 - ``history.csv`` -- one row per generation of every stage:
   ``stage,generation,n_evaluations,best,mean,n_feasible,best_violation``;
 - ``convergence.png`` -- best and mean objective per generation;
@@ -20,6 +20,13 @@ import numpy as np
 
 from exoopt.csvfiles import write_csv
 from exoopt.fileio import atomic_write, dumps_json
+
+__all__ = [
+    "HISTORY_COLUMNS",
+    "pareto_columns",
+    "write_history",
+    "write_result_dir",
+]
 
 HISTORY_COLUMNS = ("stage", "generation", "n_evaluations", "best", "mean", "n_feasible", "best_violation")
 

@@ -27,7 +27,8 @@ def arc_distance(p: Any, a: Any, b: Any, ops: Ops = NUMPY) -> Any:
 
     Parameters
     ----------
-    p : unit vectors, shape ``(3, ...)`` (numpy) or a ``3x1`` CasADi column.
+    p : ndarray, shape (3, ...), or a 3x1 CasADi column
+        Unit vectors.
     a, b : array_like, shape (3,)
         Fixed, distinct, non-antipodal unit vectors (the arc's ends).
 

@@ -17,6 +17,15 @@ from scipy.spatial import cKDTree
 
 from exoopt.rotations import quaternion_from_matrix
 
+__all__ = [
+    "FULL",
+    "TASKS",
+    "TASK_A",
+    "TASK_B",
+    "DirectionRegion",
+    "RecordedRegion",
+]
+
 Array = NDArray[np.float64]
 
 

@@ -3,16 +3,17 @@
 Lengths in mm, angles in radians inside (degrees at the command line), moments in N m,
 tensions in N.
 
-Modules
--------
-- :mod:`exoopt.cable.layout` -- cable layouts (3-3, N-N, any points and cables): :class:`CableLayout`;
-- :mod:`exoopt.cable.pose` -- tilt-and-torsion orientations ``R = Rz(phi) Ry(theta) Rz(-phi) Rz(sigma)``;
-- :mod:`exoopt.cable.statics` -- structure matrix, stiffness and arm moment (eqs. (2)-(4));
-- :mod:`exoopt.cable.tensions` -- force closure and minimal tensions as convex programs (cvxpy, clarabel);
-- :mod:`exoopt.cable.kernels` -- the fast exact batch methods (numba) the workspace uses;
-- :mod:`exoopt.cable.workspace` -- the shoulder workspace partition, WMI, GSCI and WFI;
-- :mod:`exoopt.cable.design_eval` -- batch evaluation of ``(r1, r2, d1, d2)`` designs for optimisers;
-- :mod:`exoopt.cable.configurations` -- seed 001's study of symmetric layouts with 4 to 6 cables.
+Its modules:
+
+- `exoopt.cable.layout` -- cable layouts (3-3, N-N, any points and cables):
+  [`CableLayout`][exoopt.cable.layout.CableLayout];
+- `exoopt.cable.pose` -- tilt-and-torsion orientations ``R = Rz(phi) Ry(theta) Rz(-phi) Rz(sigma)``;
+- `exoopt.cable.statics` -- structure matrix, stiffness and arm moment (eqs. (2)-(4));
+- `exoopt.cable.tensions` -- force closure and minimal tensions as convex programs (cvxpy, clarabel);
+- `exoopt.cable.kernels` -- the fast exact batch methods (numba) the workspace uses;
+- `exoopt.cable.workspace` -- the shoulder workspace partition, WMI, GSCI and WFI;
+- `exoopt.cable.design_eval` -- batch evaluation of ``(r1, r2, d1, d2)`` designs for optimisers;
+- `exoopt.cable.configurations` -- seed 001's study of symmetric layouts with 4 to 6 cables.
 
 The names below are imported on first use, so ``import exoopt.cable`` stays light (cvxpy and
 numba load only when a solver or kernel is needed).

@@ -7,7 +7,7 @@ to 2n for n = 3 rotational freedoms, Caratheodory and Steinitz). Their Fig. 11
 (not reproduced in the text we have) shows the 4-, 5- and 6-cable configurations;
 they pick 3-3.
 
-The rule, as enumerated here (:func:`enumerate_configurations`):
+The rule, as enumerated here (`enumerate_configurations()`):
 
 - ``nb`` base points on a regular polygon of radius r1 (plane z = -d1) and ``np``
   platform points on a regular polygon of radius r2 (plane z' = d2), ``nb, np >= 2``
@@ -24,7 +24,7 @@ The rule, as enumerated here (:func:`enumerate_configurations`):
 The name is ``"nb-np"`` (unique within 4-6 cables). Cables and angles:
 
 - ``nb == np`` with one cable per point is the existing N-N family
-  (:func:`~exoopt.cable.layout.layout_n_n`): base k at ``360 k / N``, platform k at
+  ([`layout_n_n()`][exoopt.cable.layout.layout_n_n]): base k at ``360 k / N``, platform k at
   ``360 k / N + 180 / N``, joined one to one.
 - Otherwise the ring with fewer points (the base on a tie) is the *coarse* ring; its
   points are at ``360 k / n_coarse`` on the base, or offset as below on the platform;
@@ -37,7 +37,7 @@ The name is ``"nb-np"`` (unique within 4-6 cables). Cables and angles:
 With the default rule the 13 configurations are 2-2, 2-4, 4-2, 4-4 (4 cables),
 5-5 (5 cables) and 2-3, 3-2, 2-6, 6-2, 3-3, 3-6, 6-3, 6-6 (6 cables).
 
-Mobility (:func:`mobility`): seed 001's modified Grübler-Kutzbach criterion, eq. (1),
+Mobility (`mobility()`): seed 001's modified Grübler-Kutzbach criterion, eq. (1),
 for the "cable equivalent" rigid-link model (m SPS legs and the shoulder's S joint).
 """
 
@@ -257,7 +257,7 @@ def optimise_configuration(
 ) -> ConfigurationOptimum:
     """Maximise WMI, then GSCI, over r1, r2, d1, d2 within seed 001's bounds (§4).
 
-    ``restarts`` independent complex searches (:func:`~exoopt.optimize.complex.complex_search`,
+    ``restarts`` independent complex searches (`exoopt.optimize.complex.complex_search()`,
     seeds spawned from ``seed``) on the partition of resolution ``n``; the
     lexicographically best result is returned. Deterministic for a seed.
     """

@@ -2,13 +2,13 @@
 
 A *design* is the four dimensions ``(r1, r2, d1, d2)`` in mm of a layout family
 (``"3-3"``, ``"N-N"`` such as ``"4-4"``, or any
-:class:`~exoopt.cable.configurations.Configuration`). :class:`CableDesignProblem`
+`exoopt.cable.configurations.Configuration`). `CableDesignProblem`
 fixes the family, the partition resolution, the workspace limits, an optional arm
 load and which dimensions are free; it computes the partition, the workspace mask,
 the poses' rotation matrices and the load moments once and then scores ``(k, n_free)``
 arrays of designs: WMI (eq. 7), GSCI (eq. 8) and, with a load, the wrench-feasible
 share ``wfi`` and (with a minimum stiffness) the stiffness-feasible share ``sfi``. The
-numbers equal :func:`~exoopt.cable.workspace.evaluate_workspace` design by design
+numbers equal [`evaluate_workspace()`][exoopt.cable.workspace.evaluate_workspace] design by design
 (tested); only the partition's elements inside the shoulder workspace are evaluated,
 since WMI and GSCI count no others.
 """
@@ -45,7 +45,7 @@ class ArmLoad:
     """The arm's weight and the admissible cable tensions.
 
     ``mass_kg`` at ``com_mm`` along the humerus axis (gravity along -y of the base
-    frame, :func:`~exoopt.cable.statics.arm_moment`); tensions within
+    frame, [`arm_moment()`][exoopt.cable.statics.arm_moment]); tensions within
     ``[t_min, t_max]`` N. With ``min_stiffness`` (N m/rad) the stiffness-feasible share
     ``sfi`` is scored too, with cables of axial stiffness ``k_prime`` (N).
     """
@@ -78,7 +78,7 @@ def layout_builder(family: LayoutFamily) -> Callable[[float, float, float, float
     """A function ``(r1, r2, d1, d2) -> CableLayout`` (mm) for a family name or configuration.
 
     Names: ``"3-3"``, any ``"N-N"`` (one cable per point pair, twist ``180/N``), or the
-    name of a 4-6 cable configuration of :mod:`exoopt.cable.configurations` (``"2-4"`` ...).
+    name of a 4-6 cable configuration of `exoopt.cable.configurations` (``"2-4"`` ...).
     """
     if isinstance(family, Configuration):
         return family.build
@@ -100,7 +100,7 @@ class CableDesignProblem:
     Parameters
     ----------
     family : str, Configuration or callable
-        See :func:`layout_builder`.
+        See `layout_builder()`.
     n : int
         Partition resolution (``4 n^3`` elements; seed 001's n = 25).
     limits : WorkspaceLimits, optional
@@ -113,7 +113,7 @@ class CableDesignProblem:
         With a load, ``wfi`` is computed too (minimal tensions per pose; much slower), and
         ``sfi`` when the load names a minimum stiffness (stiffness-optimal tensions per pose).
     bounds : mapping, optional
-        ``name -> (lower, upper)`` mm, default :data:`~exoopt.cable.layout.DESIGN_BOUNDS_MM`.
+        ``name -> (lower, upper)`` mm, default `exoopt.cable.layout.DESIGN_BOUNDS_MM`.
     """
 
     def __init__(
@@ -196,7 +196,7 @@ class CableDesignProblem:
         return DesignScores(full, wmi, gsci, wfi, sfi)
 
     def __call__(self, x: ArrayLike) -> Array:
-        """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for :func:`~exoopt.optimize.complex.complex_search`."""
+        """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for `exoopt.optimize.complex.complex_search()`."""
         return self.evaluate(x).keys()
 
 

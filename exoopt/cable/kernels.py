@@ -1,8 +1,8 @@
 """Fast exact batch methods for the cable mechanism (numba).
 
-- :func:`fc_sci_batch`: force closure by the strict induced-vector test and the
+- `fc_sci_batch()`: force closure by the strict induced-vector test and the
   stiffness condition index of eq. (3), per pose, from tilt-and-torsion angles.
-- :func:`min_tensions_batch`: exact minimal tensions. The feasible set
+- `min_tensions_batch()`: exact minimal tensions. The feasible set
   ``{A T = -w, t_min <= T <= t_max}`` is a polytope in at most ``m - 3``
   dimensions. For ``sum T`` (LP) the optimum is a vertex: 3 basic tensions solve
   a 3x3 system, the others sit at a bound; all ``C(m,3) 2^(m-3)`` vertices are
@@ -10,8 +10,8 @@
   face (some tensions at bounds, the free ones the least-norm solution of the
   remaining equations); all faces with at least three free tensions are
   enumerated. Both are tested against clarabel.
-- :func:`max_stiffness_batch`: exact stiffness-optimal tensions (the SDP of
-  :mod:`exoopt.cable.stiffness`) over the null space of ``A``, by a barrier method with a
+- `max_stiffness_batch()`: exact stiffness-optimal tensions (the SDP of
+  `exoopt.cable.stiffness`) over the null space of ``A``, by a barrier method with a
   certified duality gap; tested against clarabel and a dual certificate.
 """
 
@@ -209,13 +209,23 @@ def min_tensions_batch(A, w, lo, hi, faces, norm):
 
     Parameters
     ----------
-    A : (n, 3, m) structure matrices (m); w : (n, 3) external moments (N m).
-    lo, hi : tension bounds (N). faces : :func:`face_table` (vertices only, i.e.
-    exactly three free tensions, suffice for ``norm == 1``). norm : 1 or 2.
+    A : ndarray, shape (n, 3, m)
+        Structure matrices (m).
+    w : ndarray, shape (n, 3)
+        External moments (N m).
+    lo, hi : float
+        Tension bounds (N).
+    faces : ndarray of int
+        `face_table()` (vertices only, i.e. exactly three free tensions, suffice for ``norm == 1``).
+    norm : {1, 2}
+        Minimise the sum (1) or the Euclidean norm (2) of the tensions.
 
     Returns
     -------
-    feasible : (n,) bool; T : (n, m) tensions (N, NaN where infeasible).
+    feasible : ndarray of bool, shape (n,)
+        Whether tensions within the bounds balance the moment.
+    T : ndarray, shape (n, m)
+        Tensions (N, NaN where infeasible).
     """
     n = A.shape[0]
     m = A.shape[2]
@@ -252,7 +262,7 @@ def tension_faces(m: int, norm: int) -> NDArray[np.int8]:
 # with one 3x3 LMI and 2m linear inequalities, solved by a primal barrier (path-following)
 # method with Newton centring; the duality gap bound of the barrier certifies the optimum.
 
-#: Status codes of :func:`max_stiffness_batch`.
+#: Status codes of `max_stiffness_batch()`.
 SDP_INFEASIBLE, SDP_OPTIMAL, SDP_FALLBACK, SDP_ABOVE, SDP_BELOW = 0, 1, 2, 3, 4
 
 
@@ -369,9 +379,9 @@ def _barrier_value(x, C, Hz, Nn, h, F, Finv, s):
 def _max_stiffness_pose(C, Hz, Nn, h, rtol, threshold, max_newton, x):
     """Barrier method for one pose; ``x`` holds ``(z, t)`` on entry (strictly feasible) and exit.
 
-    Returns ``(status, upper_bound)``: :data:`SDP_OPTIMAL` with the certified bound on the
-    optimum, :data:`SDP_ABOVE` / :data:`SDP_BELOW` when ``threshold`` is decided first, or
-    :data:`SDP_FALLBACK` when the iteration limit is hit.
+    Returns ``(status, upper_bound)``: `SDP_OPTIMAL` with the certified bound on the
+    optimum, `SDP_ABOVE` / `SDP_BELOW` when ``threshold`` is decided first, or
+    `SDP_FALLBACK` when the iteration limit is hit.
     """
     d = Nn.shape[1]
     m = Nn.shape[0]
@@ -484,20 +494,36 @@ def max_stiffness_batch(A, w, K0, G, lo, hi, vertices, rtol, threshold, max_newt
 
     Parameters
     ----------
-    A : (n, 3, m) structure matrices (m). w : (n, 3) external moments (N m).
-    K0 : (n, 3, 3) symmetric ``k' A diag(1/L) A^T`` (N m/rad).
-    G : (n, m, 3, 3) symmetric parts of the per-tension stiffness terms (m/rad), so that
+    A : ndarray, shape (n, 3, m)
+        Structure matrices (m).
+    w : ndarray, shape (n, 3)
+        External moments (N m).
+    K0 : ndarray, shape (n, 3, 3)
+        Symmetric ``k' A diag(1/L) A^T`` (N m/rad).
+    G : ndarray, shape (n, m, 3, 3)
+        Symmetric parts of the per-tension stiffness terms (m/rad), so that
         ``sym K(T) = K0 + sum_i T_i G_i``.
-    lo, hi : tension bounds (N), ``hi`` finite. vertices : the vertex codes ``tension_faces(m, 1)``.
-    rtol : relative tolerance of the certified optimum. threshold : stop as soon as the
-        optimum is known to be above or below it (``-inf``: solve to ``rtol``).
-    max_newton : Newton steps allowed per pose before the pose is handed back.
+    lo, hi : float
+        Tension bounds (N), ``hi`` finite.
+    vertices : ndarray of int
+        The vertex codes ``tension_faces(m, 1)``.
+    rtol : float
+        Relative tolerance of the certified optimum.
+    threshold : float
+        Stop as soon as the optimum is known to be above or below it (``-inf``: solve to ``rtol``).
+    max_newton : int
+        Newton steps allowed per pose before the pose is handed back.
 
     Returns
     -------
-    status : (n,) int8, one of ``SDP_*``. T : (n, m) tensions (N; NaN unless the status is
-    optimal, above or below). lam : (n,) smallest eigenvalue of ``sym K(T)`` at ``T``.
-    ub : (n,) certified upper bound on the optimal ``t`` (inf when not certified).
+    status : ndarray of int8, shape (n,)
+        One of ``SDP_*``.
+    T : ndarray, shape (n, m)
+        Tensions (N; NaN unless the status is optimal, above or below).
+    lam : ndarray, shape (n,)
+        Smallest eigenvalue of ``sym K(T)`` at ``T``.
+    ub : ndarray, shape (n,)
+        Certified upper bound on the optimal ``t`` (inf when not certified).
     """
     n = A.shape[0]
     m = A.shape[2]

@@ -17,7 +17,7 @@ def tilt_torsion_matrix(phi: ArrayLike, theta: ArrayLike, sigma: ArrayLike) -> A
 
 
 def tilt_torsion_angles(R: ArrayLike) -> tuple[Array, Array, Array]:
-    """Inverse of :func:`tilt_torsion_matrix`: ``(phi, theta, sigma)`` in radians.
+    """Inverse of [`tilt_torsion_matrix()`][exoopt.cable.pose.tilt_torsion_matrix]: ``(phi, theta, sigma)`` in radians.
 
     ``theta`` in ``[0, pi]``; ``phi`` and ``sigma`` in ``(-pi, pi]``. At ``theta = 0``
     ``phi`` is undefined and returned as 0.

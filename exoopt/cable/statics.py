@@ -1,9 +1,9 @@
 """Statics of the cable-driven spherical mechanism (seed 001 eqs. (2)-(4)), one definition each.
 
-:func:`cable_column` is the single definition of a cable's moment arm and length; the
-numerical batch form (:func:`structure_matrix`), the symbolic CasADi form
-(:func:`structure_matrix_function`) are evaluations of it, and the numba kernel in
-:mod:`exoopt.cable.kernels` is tested against it.
+`cable_column()` is the single definition of a cable's moment arm and length; the
+numerical batch form ([`structure_matrix()`][exoopt.cable.statics.structure_matrix]), the symbolic CasADi form
+(`structure_matrix_function()`) are evaluations of it, and the numba kernel in
+`exoopt.cable.kernels` is tested against it.
 
 Cable i runs from platform point ``p_i = R P_i`` to base point ``B_i``; its unit
 vector is ``l_i = (B_i - p_i) / L_i`` and its column of the structure matrix is
@@ -33,13 +33,19 @@ def cable_column(p: Any, b: Any, ops: Ops = NUMPY) -> tuple[Any, Any]:
 
     Parameters
     ----------
-    p : platform attachment point in the base frame (mm): ``(3, ...)`` array or ``3x1`` symbol.
-    b : base attachment point (mm), same shapes (broadcasting).
+    p : ndarray, shape (3, ...), or a 3x1 CasADi symbol
+        Platform attachment point in the base frame (mm).
+    b : ndarray, shape (3, ...), or a 3x1 CasADi symbol
+        Base attachment point (mm), same shapes (broadcasting).
+    ops : Ops
+        The numpy or CasADi operations.
 
     Returns
     -------
-    a : ``p x l`` with ``l = (b - p)/|b - p|``, in m (N m per N of tension).
-    L : ``|b - p|`` in mm.
+    a : ndarray, shape (3, ...), or a 3x1 CasADi expression
+        ``p x l`` with ``l = (b - p)/|b - p|``, in m (N m per N of tension).
+    L : ndarray, shape (...), or a CasADi expression
+        ``|b - p|`` in mm.
     """
     d = b - p
     L = ops.sqrt(ops.dot(d, d))
@@ -71,7 +77,7 @@ def structure_matrix(R: Array, layout: CableLayout) -> tuple[Array, Array]:
 
 
 def structure_matrix_function(layout: CableLayout) -> ca.Function:
-    """CasADi function ``(phi, theta, sigma) -> (A[3 x m], L[m])`` of :func:`cable_column` (rad, m, mm)."""
+    """CasADi function ``(phi, theta, sigma) -> (A[3 x m], L[m])`` of `cable_column()` (rad, m, mm)."""
     phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")
 
     def rz(t: Any) -> Any:
@@ -167,7 +173,7 @@ def cable_rotation_derivatives(R: Array, layout: CableLayout) -> Array:
 def geometric_stiffness(R: Array, layout: CableLayout, T: Array) -> Array:
     """Tension-induced stiffness term that eq. (3) drops, ``(..., 3, 3)`` in N m per rad.
 
-    With ``da_i/dw`` of :func:`cable_rotation_derivatives`, the full stiffness is
+    With ``da_i/dw`` of `cable_rotation_derivatives()`, the full stiffness is
     ``K = A diag(k_i) A^T - sum_i T_i da_i/dw``, ``k_i = k'/L_i``. ``T`` is ``(..., m)`` in N.
     """
     dadw = cable_rotation_derivatives(R, layout)

@@ -4,15 +4,15 @@ The full rotational stiffness of the cable mechanism at tensions ``T`` (N) is
 
 ``K(T) = k' A diag(1/L) A^T - sum_i T_i da_i/dw = K0 + sum_i T_i G_i``
 
-(:func:`~exoopt.cable.statics.stiffness_matrix` plus
-:func:`~exoopt.cable.statics.geometric_stiffness`), affine in ``T``. The tensions that make
+(`exoopt.cable.statics.stiffness_matrix()` plus
+`exoopt.cable.statics.geometric_stiffness()`), affine in ``T``. The tensions that make
 the mechanism stiffest in its weakest direction solve the SDP
 
 ``max t  s.t.  sym(K(T)) >= t I,  A T + w = 0,  t_min <= T <= t_max``.
 
-:class:`MaxStiffnessSDP` poses it once in cvxpy with Parameters (DPP, so re-solves skip the
-canonicalisation) and solves it per pose with clarabel; :func:`max_stiffness_tensions` runs
-the fast exact batch method :func:`~exoopt.cable.kernels.max_stiffness_batch` (the
+`MaxStiffnessSDP` poses it once in cvxpy with Parameters (DPP, so re-solves skip the
+canonicalisation) and solves it per pose with clarabel; `max_stiffness_tensions()` runs
+the fast exact batch method `exoopt.cable.kernels.max_stiffness_batch()` (the
 ``m - 3``-dimensional null space of ``A`` parametrises the tensions, leaving a tiny SDP over
 a polytope, solved by a barrier method with a certified duality gap), handing the rare poses
 it cannot treat (a flat tension polytope, a rank-deficient ``A``) to clarabel.
@@ -200,13 +200,13 @@ def max_stiffness_tensions(
     w : ndarray, shape (n, 3)
         External moments (N m).
     K0, G : ndarray, shapes (n, 3, 3) and (n, m, 3, 3)
-        :func:`stiffness_terms`.
+        `stiffness_terms()`.
     t_min, t_max : float
         Tension bounds (N); ``t_max`` must be finite.
     method : str
-        ``"fast"`` (:func:`~exoopt.cable.kernels.max_stiffness_batch`, clarabel for the
-        poses it hands back), ``"clarabel"`` (:class:`MaxStiffnessSDP` per pose) or
-        ``"auto"`` (fast up to :data:`MAX_FAST_CABLES` cables).
+        ``"fast"`` (`exoopt.cable.kernels.max_stiffness_batch()`, clarabel for the
+        poses it hands back), ``"clarabel"`` (`MaxStiffnessSDP` per pose) or
+        ``"auto"`` (fast up to `MAX_FAST_CABLES` cables).
     threshold : float, optional
         Only decide whether the optimal ``lambda_min`` reaches ``threshold`` (N m/rad): the
         fast method stops as soon as a feasible ``T`` with ``lambda_min >= threshold`` is
@@ -275,12 +275,12 @@ def pose_tensions(
     t_min, t_max : float
         Tension bounds (N).
     objective : str
-        One of :data:`OBJECTIVES`: ``min-sum`` (LP), ``min-norm`` (QP) or ``max-stiffness`` (SDP).
+        One of `OBJECTIVES`: ``min-sum`` (LP), ``min-norm`` (QP) or ``max-stiffness`` (SDP).
     k_prime : float
         Cables' axial stiffness k' (N).
     method : str
-        ``auto``, ``fast`` or ``clarabel`` (:func:`~exoopt.cable.tensions.minimal_tensions`,
-        :func:`max_stiffness_tensions`).
+        ``auto``, ``fast`` or ``clarabel`` ([`minimal_tensions()`][exoopt.cable.tensions.minimal_tensions],
+        `max_stiffness_tensions()`).
 
     Returns
     -------
@@ -322,14 +322,24 @@ def stiffness_feasible(
 
     Parameters
     ----------
-    R : (n, 3, 3) orientations; w : (n, 3) moments (N m); bounds N; ``k_prime`` N;
-    ``min_stiffness`` N m/rad.
+    R : ndarray, shape (n, 3, 3)
+        Orientations.
+    layout : CableLayout
+        The attachment points and cables.
+    w : ndarray, shape (n, 3)
+        External moments (N m).
+    t_min, t_max : float
+        Tension bounds (N).
+    k_prime : float
+        Axial stiffness of the cables (N).
+    min_stiffness : float
+        The smallest eigenvalue of ``sym K(T)`` required (N m/rad).
 
     Returns
     -------
-    stiff : (n,) bool
+    stiff : ndarray of bool, shape (n,)
         Stiffness-feasible poses.
-    wrench : (n,) bool
+    wrench : ndarray of bool, shape (n,)
         Wrench-feasible poses (some tensions within the bounds hold ``w``).
     """
     if not (np.isfinite(k_prime) and k_prime > 0):

@@ -2,7 +2,7 @@
 
 Each program is posed once with cvxpy ``Parameter`` objects and re-solved per
 pose with clarabel. They are the reference for the fast exact batch methods in
-:mod:`exoopt.cable.kernels`, which the workspace and the optimisers use.
+`exoopt.cable.kernels`, which the workspace and the optimisers use.
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ class MinimalTensions:
         return TensionResult(False, np.full(self.m, np.nan), st)
 
 
-#: Largest cable count for which the exact enumeration is used by :func:`minimal_tensions`.
+#: Largest cable count [`minimal_tensions()`][exoopt.cable.tensions.minimal_tensions] solves by exact enumeration.
 MAX_ENUMERATED_CABLES = 10
 
 
@@ -93,9 +93,9 @@ def minimal_tensions(
 ) -> tuple[NDArray[np.bool_], Array]:
     """Minimal tensions for many poses: ``A`` ``(n, 3, m)``, ``w`` ``(n, 3)``.
 
-    ``method``: ``"fast"`` (exact enumeration, :func:`exoopt.cable.kernels.min_tensions_batch`),
+    ``method``: ``"fast"`` (exact enumeration, `exoopt.cable.kernels.min_tensions_batch()`),
     ``"clarabel"`` (one cvxpy solve per pose) or ``"auto"`` (fast up to
-    :data:`MAX_ENUMERATED_CABLES` cables, whose enumeration grows as ``C(m,3) 2^(m-3)``).
+    `MAX_ENUMERATED_CABLES` cables, whose enumeration grows as ``C(m,3) 2^(m-3)``).
 
     Returns ``feasible`` ``(n,)`` and ``T`` ``(n, m)`` in N (NaN where infeasible).
     """

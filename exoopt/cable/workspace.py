@@ -138,7 +138,7 @@ def evaluate_workspace(
     ``wfi`` is its volume-weighted share (the WMI of wrench feasibility).
 
     With ``tension_stiffness`` the SCI of the force-closed poses includes the
-    tension-induced term that eq. (3) drops (:func:`~exoopt.cable.statics.geometric_stiffness`):
+    tension-induced term that eq. (3) drops (`exoopt.cable.statics.geometric_stiffness()`):
     ``K = k' A diag(1/L) A^T + K_g(T)`` with the minimal tensions ``T`` (sum) that hold
     ``load`` (zero when not given) within ``[t_min, t_max]``, and ``k'`` the cables' axial
     stiffness (N); the SCI is that of K's symmetric part. Poses without such tensions keep
@@ -147,7 +147,7 @@ def evaluate_workspace(
     With ``min_stiffness`` (N m/rad; needs ``load``) the stiffness-feasible workspace is also
     computed: poses inside the shoulder workspace where some tensions within
     ``[t_min, t_max]`` hold the load with ``lambda_min(sym K(T)) >= min_stiffness``
-    (:func:`~exoopt.cable.stiffness.stiffness_feasible`, ``k'`` = ``k_prime``); ``sfi`` is its
+    (`exoopt.cable.stiffness.stiffness_feasible()`, ``k'`` = ``k_prime``); ``sfi`` is its
     volume-weighted share.
     """
     part = partition(n)
@@ -216,7 +216,8 @@ def tension_sci(
 
 
 def arm_load(mass_kg: float, com_mm: float) -> Callable[[Array], Array]:
-    """Load function for :func:`evaluate_workspace`: the arm's weight (see :func:`arm_moment`)."""
+    """Load function for [`evaluate_workspace()`][exoopt.cable.workspace.evaluate_workspace]: the arm's weight
+    (see [`arm_moment()`][exoopt.cable.statics.arm_moment])."""
     return lambda R: arm_moment(R, mass_kg, com_mm)
 
 
@@ -226,10 +227,10 @@ def human_theta_max_profile(
     """An irregular workspace boundary taken from seed 000's healthy shoulder model.
 
     Uniform rotations are filtered by eq. (1) and the humerus-torso check; their
-    elbow directions are expressed in seed 001's base frame (:mod:`exoopt.frames`)
+    elbow directions are expressed in seed 001's base frame (`exoopt.frames`)
     and, per ``bin_deg`` bin of tilt azimuth phi, the largest tilt theta reached is
     the boundary ``theta_max(phi)``. Returns ``(phi_deg knots, theta_max_deg)`` for
-    :class:`WorkspaceLimits`.
+    [`WorkspaceLimits`][exoopt.cable.workspace.WorkspaceLimits].
     """
     from exoopt.frames import seed000_to_seed001
     from exoopt.human.rom import human_feasibility

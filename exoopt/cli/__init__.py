@@ -6,15 +6,15 @@ stderr naming the value, exit status 2, and no output file written; a closed std
 
 Package layout
 --------------
-- :mod:`exoopt.cli.options` -- options shared by several commands (``add_model_options``,
+- `exoopt.cli.options` -- options shared by several commands (``add_model_options``,
   ``add_task_options``, ``add_collision_options``, ``add_sample_options``,
   ``add_layout_options``, ...) and the converters from their text to model objects
   (``design_from_text``, ``task_from_args``, ``collision_from_args``, ``layout_from_args``, ...);
-  the exoskeleton model's options go through :class:`exoopt.model_options.ModelOptions`, the
+  the exoskeleton model's options go through `exoopt.model_options.ModelOptions`, the
   builder problem files use too (``model_options_from_args``);
-- :mod:`exoopt.cli.problem` -- ``--problem`` TOML files giving option defaults;
-- one module per command: :mod:`~exoopt.cli.rom`, :mod:`~exoopt.cli.samples`,
-  :mod:`~exoopt.cli.grid`, :mod:`~exoopt.cli.cable`, :mod:`~exoopt.cli.tensions`.
+- `exoopt.cli.problem` -- ``--problem`` TOML files giving option defaults;
+- one module per command: `exoopt.cli.rom`, `exoopt.cli.samples`,
+  `exoopt.cli.grid`, `exoopt.cli.cable`, `exoopt.cli.tensions`.
 
 Adding a command
 ----------------
@@ -24,12 +24,12 @@ Write ``exoopt/cli/<name>.py`` defining
 - optionally ``MECHANISM = "exo"`` or ``"cable"``: a ``--problem`` file describing the other
   mechanism is refused;
 - ``add_parser(subparsers) -> ArgumentParser``: ``p = subparsers.add_parser(NAME, help=…)``,
-  then the shared option groups from :mod:`exoopt.cli.options` and the command's own options
+  then the shared option groups from `exoopt.cli.options` and the command's own options
   (give every option a help text: its default is shown after it), and ``return p``;
-- ``run(args) -> int``: check every value first (raise :class:`~exoopt.csvfiles.InputError`),
+- ``run(args) -> int``: check every value first (raise `exoopt.csvfiles.InputError`),
   then work, print the result on stdout and return the exit status;
 
-then import the module below and add it to :data:`COMMANDS`. That is all: parsing,
+then import the module below and add it to `COMMANDS`. That is all: parsing,
 ``--problem`` files, error messages and exit statuses are handled here.
 """
 
@@ -72,7 +72,7 @@ def _build() -> tuple[Parser, dict[str, argparse.ArgumentParser]]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``exoopt`` argument parser with every command of :data:`COMMANDS`."""
+    """The ``exoopt`` argument parser with every command of `COMMANDS`."""
     return _build()[0]
 
 
@@ -103,7 +103,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv : sequence of str, optional
         The arguments after the program name; ``sys.argv[1:]`` by default, and
         ``[DEFAULT_COMMAND]`` when empty. ``--help`` and ``--version`` print and raise
-        :class:`SystemExit` (status 0), as argparse does.
+        `SystemExit` (status 0), as argparse does.
     """
     parser, subparsers = _build()
     runs = {c.NAME: c.run for c in COMMANDS}

@@ -1,7 +1,7 @@
 """``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1).
 
-The grid is evaluated in blocks of :data:`GRID_BLOCK` designs, the work items of
-``--scheduler``/``--workers`` (:mod:`exoopt.parallel`); ``--checkpoint DIR`` saves every
+The grid is evaluated in blocks of `GRID_BLOCK` designs, the work items of
+``--scheduler``/``--workers`` (`exoopt.parallel`); ``--checkpoint DIR`` saves every
 finished block and ``--resume DIR`` evaluates only the blocks not yet done (the built-in grid
 and a problem file's alike).
 """

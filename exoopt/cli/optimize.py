@@ -8,7 +8,7 @@ found (the least-violating design is reported, with what it violates), 2 on bad 
 The run's state is saved atomically to ``checkpoint.pkl`` in the folder after every
 generation, block and start; SIGINT or SIGTERM stops the run there (exit status 130 or
 143) and ``--resume DIR`` continues it to the result an uninterrupted run gives.
-``--scheduler``/``--workers`` choose where the work runs (:mod:`exoopt.parallel`).
+``--scheduler``/``--workers`` choose where the work runs (`exoopt.parallel`).
 """
 
 from __future__ import annotations

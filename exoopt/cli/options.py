@@ -1,7 +1,7 @@
 """Options shared by several commands, declared once, and the converters from their text to model objects.
 
 Each ``add_*_options(p)`` adds a group of options to a sub-command's parser; the matching
-``*_from_args(a)`` turns the parsed text into the model object, raising :class:`InputError`
+``*_from_args(a)`` turns the parsed text into the model object, raising `InputError`
 with a one-line message that names the value. Degrees at the surface, radians inside.
 """
 
@@ -35,7 +35,7 @@ DEFAULT_DESIGN = "71.5,32.3,63.8,71.1,-25.7"
 
 
 class Parser(argparse.ArgumentParser):
-    """Argument parser whose errors are :class:`InputError` (one line, exit status 2), which reads
+    """Argument parser whose errors are `InputError` (one line, exit status 2), which reads
     values such as ``-45,0,90,90,0`` or ``-1,0,0`` as values, not options, and whose help shows
     every option's default.
 
@@ -51,7 +51,7 @@ class Parser(argparse.ArgumentParser):
         self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
-        """:meth:`argparse.ArgumentParser.add_argument`, with the default shown in the help text and recorded."""
+        """`argparse.ArgumentParser.add_argument()`, with the default shown in the help text and recorded."""
         default = kwargs.get("default")
         help_ = kwargs.get("help")
         shown = default is not None and default is not False and default is not argparse.SUPPRESS
@@ -111,7 +111,7 @@ def parse_floats(text: str, n: int | None, what: str) -> list[float]:
 
 
 def parse_int(text: str, what: str, lo: int) -> int:
-    """An integer at least ``lo`` from ``text``; else :class:`InputError` naming ``what``."""
+    """An integer at least ``lo`` from ``text``; else `InputError` naming ``what``."""
     try:
         v = int(text)
     except ValueError:
@@ -123,7 +123,7 @@ def parse_int(text: str, what: str, lo: int) -> int:
 
 def check_output_path(path: str | None, option: str) -> None:
     """An output file must be ``-`` (standard output), an existing device or FIFO, or a file name
-    in an existing, writable directory (checked before any work; see :mod:`exoopt.fileio`).
+    in an existing, writable directory (checked before any work; see `exoopt.fileio`).
 
     Parameters
     ----------
@@ -158,7 +158,7 @@ def check_output_path(path: str | None, option: str) -> None:
 
 
 def check_png_path(path: str | None, option: str) -> None:
-    """:func:`check_output_path`, and the name must end in ``.png``."""
+    """`check_output_path()`, and the name must end in ``.png``."""
     check_output_path(path, option)
     if path is None or path == "-":
         return
@@ -209,7 +209,7 @@ def quiet(a: argparse.Namespace) -> bool:
 
 
 def progress_bar(a: argparse.Namespace, desc: str, total: int | None, unit: str) -> Any:
-    """A tqdm progress bar on stderr (``exoopt: desc``), disabled when :func:`quiet`.
+    """A tqdm progress bar on stderr (``exoopt: desc``), disabled when `quiet()`.
 
     Parameters
     ----------
@@ -240,9 +240,9 @@ def progress_bar(a: argparse.Namespace, desc: str, total: int | None, unit: str)
 
 
 class IterationBar:
-    """``tick(done, total)`` callback drawing a :func:`progress_bar`, opened on the first tick.
+    """``tick(done, total)`` callback drawing a `progress_bar()`, opened on the first tick.
 
-    Given to :func:`~exoopt.sampling.so3.rotation_set`, it shows the repulsion iterations of a
+    Given to [`rotation_set()`][exoopt.sampling.rotation_set], it shows the repulsion iterations of a
     set that is being built (a cached set never ticks, so no bar appears).
     """
 
@@ -269,7 +269,7 @@ class IterationBar:
 def given(a: argparse.Namespace, dest: str) -> bool:
     """Whether the option ``dest`` was given, on the command line or by the ``--problem`` file.
 
-    :func:`exoopt.cli.main` records both (``a._cmdline``, ``a._given``); a namespace built
+    `exoopt.cli.main()` records both (``a._cmdline``, ``a._given``); a namespace built
     another way counts every option whose value is not ``None`` as given.
     """
     g = getattr(a, "_given", None)
@@ -328,7 +328,7 @@ def published_text(a: argparse.Namespace, computed: dict[str, float], label: str
     Parameters
     ----------
     a : Namespace
-        The parsed options (``a._published`` from :func:`exoopt.cli.problem.apply_problem`).
+        The parsed options (``a._published`` from `exoopt.cli.problem.apply_problem()`).
     computed : dict of str to float
         The command's figures under the names a ``[published]`` table uses
         (``rom_percent``, ``wmi``, ``gsci``, ...).
@@ -357,7 +357,7 @@ def print_result(
 ) -> None:
     """Print a command's result: ``out`` as JSON under ``--json``, else the text ``lines``.
 
-    The problem file's published figures go beside the computed ones (:func:`published_text`;
+    The problem file's published figures go beside the computed ones (`published_text()`;
     in the JSON as ``published``). When one of ``outputs`` (the command's output files) is
     ``-``, standard output carries that file and the result goes to standard error.
     """
@@ -424,7 +424,7 @@ def eps_from_args(a: argparse.Namespace) -> float:
 
 
 def design_from_text(text: str) -> Design:
-    """A :class:`Design` from ``a0x,a0y,a1,a2,a3`` in degrees (Table 2 order and bounds)."""
+    """A [`Design`][exoopt.exo.Design] from ``a0x,a0y,a1,a2,a3`` in degrees (Table 2 order and bounds)."""
     parts = [p.strip() for p in text.split(",")]
     try:
         return Design.from_degrees(parts)
@@ -451,10 +451,10 @@ def add_task_options(p: argparse.ArgumentParser) -> None:
 
 
 def model_options_from_args(a: argparse.Namespace) -> ModelOptions:
-    """The :class:`~exoopt.model_options.ModelOptions` of the parsed text (degrees), for the shared builder.
+    """The `exoopt.model_options.ModelOptions` of the parsed text (degrees), for the shared builder.
 
     Options a command does not declare take the builder's defaults. Numbers are parsed here
-    (a one-line :class:`InputError` naming the option); everything else is checked by the
+    (a one-line `InputError` naming the option); everything else is checked by the
     builder, the same code that reads problem files.
     """
     from exoopt.model_options import ModelOptions, flag_name
@@ -506,7 +506,7 @@ def _n_samples(a: argparse.Namespace) -> int:
 
 
 def _built(make: Callable[[], Any]) -> Any:
-    """``make()``, its :class:`ValueError` turned into an :class:`InputError` (one line, exit 2)."""
+    """``make()``, its `ValueError` turned into an `InputError` (one line, exit 2)."""
     try:
         return make()
     except InputError:
@@ -518,7 +518,7 @@ def _built(make: Callable[[], Any]) -> Any:
 def task_from_args(a: argparse.Namespace) -> Region:
     """The task region: a ``--task-file`` region, a custom ``--azimuth/--elevation`` box or a named ``--task``.
 
-    Options the chosen region ignores are refused (see :func:`ignored_options`): ``--task``
+    Options the chosen region ignores are refused (see `ignored_options()`): ``--task``
     and ``--azimuth/--elevation`` with ``--task-file``, ``--task`` other than ``custom`` with
     ``--azimuth/--elevation``, ``--task-radius`` without ``--task-file``.
     """
@@ -560,7 +560,7 @@ def _vec(v: Sequence[float]) -> str:
 
 
 def collision_from_args(a: argparse.Namespace) -> CollisionModel:
-    """The :class:`CollisionModel`: the fitted defaults, with the options given replacing them.
+    """The [`CollisionModel`][exoopt.exo.CollisionModel]: the fitted defaults, with the options given replacing them.
 
     Collision parameters given with ``--no-collision`` are named in a warning (they are kept
     in the model but not checked).
@@ -612,7 +612,7 @@ def add_human_options(p: argparse.ArgumentParser) -> None:
 
 
 def limits_from_args(a: argparse.Namespace) -> ShoulderLimits:
-    """The :class:`ShoulderLimits` of ``--limits``, or Table 1's (six values all within +-pi are
+    """The [`ShoulderLimits`][exoopt.human.ShoulderLimits] of ``--limits``, or Table 1's (six values all within +-pi are
     refused as radians: no human joint range is that narrow in degrees)."""
     return _built(model_options_from_args(a).shoulder_limits)  # type: ignore[no-any-return]
 
@@ -635,10 +635,10 @@ RING_OPTIONS = ("r1", "r2", "d1", "d2")
 
 
 def layout_from_args(a: argparse.Namespace) -> CableLayout:
-    """The :class:`CableLayout` of ``--layout`` (a JSON file, ``3-3`` or ``N-N``) and the ring dimensions.
+    """The `CableLayout` of ``--layout`` (a JSON file, ``3-3`` or ``N-N``) and the ring dimensions.
 
     Ring dimensions or ``--twist`` with a JSON layout, and ``--twist`` on a 3-3 layout, are
-    refused (see :func:`ignored_options`); a built-in layout with some of ``--r1 --r2 --d1
+    refused (see `ignored_options()`); a built-in layout with some of ``--r1 --r2 --d1
     --d2`` not given names the defaults it used in a warning.
     """
     from exoopt.cable.layout import CableLayout, build_layout, layout_n_n
@@ -788,7 +788,7 @@ def add_problem_option(p: argparse.ArgumentParser) -> None:
 
 
 def add_parallel_options(p: argparse.ArgumentParser) -> None:
-    """``--scheduler`` and ``--workers``: where the work runs (:mod:`exoopt.parallel`)."""
+    """``--scheduler`` and ``--workers``: where the work runs (`exoopt.parallel`)."""
     p.add_argument(
         "--scheduler",
         help="where the work runs: processes (local processes over this machine's cores; the default), serial "
@@ -802,7 +802,7 @@ def add_parallel_options(p: argparse.ArgumentParser) -> None:
 
 
 def executor_from_args(a: argparse.Namespace) -> Executor:
-    """The :class:`~exoopt.parallel.Executor` of ``--scheduler``/``--workers`` (one-line error if unreachable)."""
+    """The `exoopt.parallel.Executor` of ``--scheduler``/``--workers`` (one-line error if unreachable)."""
     from exoopt.parallel import SchedulerError, make_executor
 
     workers = parse_int(a.workers, "--workers", 1) if a.workers is not None else None

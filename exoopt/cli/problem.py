@@ -2,7 +2,7 @@
 
 Keys are option names with ``-`` or ``_`` (``design``, ``mode``, ``eps``, ``task``,
 ``no-collision``, ``arm-radius``, ``layout``, ``r1``, ...); lists become comma-separated
-values; ``description`` is free text. The tables and keys of :data:`OPTIMISATION_KEYS`
+values; ``description`` is free text. The tables and keys of `OPTIMISATION_KEYS`
 describe an optimisation problem; commands that take no such option skip them, so one file
 serves both evaluation and optimisation. Any other unknown key is an error naming the file
 and the key.
@@ -118,7 +118,7 @@ def apply_problem(
     path : str
         The problem file.
     elsewhere : set of str, optional
-        Every command's option destinations (see :func:`option_defaults`).
+        Every command's option destinations (see `option_defaults()`).
     mechanism : {"exo", "cable"}, optional
         The mechanism the command evaluates: a file describing the other one is refused.
 

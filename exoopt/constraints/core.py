@@ -1,6 +1,6 @@
 """The constraint object: a named, unit-carrying per-sample margin.
 
-A :class:`Constraint` wraps one definition ``margin(geometry, ops) -> g`` that is
+A [`Constraint`][exoopt.constraints.Constraint] wraps one definition ``margin(geometry, ops) -> g`` that is
 satisfied when ``g >= 0`` (or ``g > 0`` when ``strict``). The same definition is
 evaluated numerically (``ops=NUMPY``, vectorised over samples) and symbolically
 (``ops=CASADI``) for derivatives and IPOPT; exoopt's fast counting kernel is
@@ -31,7 +31,7 @@ class Constraint:
         Failure class it belongs to (``"reach"``, ``"collision"``, ``"singularity"``
         or a user group); evaluation counts failures per group, in group order.
     margin : callable
-        ``margin(geometry, ops) -> g``; ``geometry`` is an :class:`~exoopt.constraints.exo.ExoGeometry`.
+        ``margin(geometry, ops) -> g``; ``geometry`` is an [`ExoGeometry`][exoopt.constraints.ExoGeometry].
     unit : str
         Unit of the margin (``"rad"`` or ``"1"``).
     strict : bool

@@ -2,7 +2,7 @@
 
 Every margin is a function of the design, one humerus orientation ``R_H``
 (through its first and third columns), the IK mode and the model parameters,
-and is evaluated on numpy arrays or CasADi symbols through :mod:`exoopt.ops`.
+and is evaluated on numpy arrays or CasADi symbols through `exoopt.ops`.
 
 Geometry (radians). With ``c = z0 . z2`` the middle axis is
 ``z1 = a z0 + b z2 + s k (z0 x z2)``, where ``a``, ``b`` solve
@@ -72,9 +72,10 @@ def exo_geometry(
     ----------
     design : sequence of 5
         ``a0x, a0y, a1, a2, a3`` (rad), numbers or symbols.
-    col1, col3 : ``(3, n)`` arrays or ``3x1`` symbols
+    col1, col3 : ndarray, shape (3, n), or 3x1 CasADi symbols
         First and third columns of ``R_H`` (torso frame).
     mode : {1, 2}
+        The inverse-kinematics solution (Carmichael & Liu's IK mode).
     eps : float
         Singularity threshold on ``sigma_min(J)``.
     collision : CollisionModel

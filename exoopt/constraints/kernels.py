@@ -1,6 +1,6 @@
 """Fast counting kernel for seed 000's built-in checks (numba).
 
-This is a second form of the definitions in :mod:`exoopt.constraints.exo`, not a
+This is a second form of the definitions in `exoopt.constraints.exo`, not a
 second definition: each test below is the sign of the corresponding symbolic
 margin rewritten without inverse trigonometry, and ``tests/constraints`` checks
 that both forms classify random samples and designs identically.
@@ -15,9 +15,9 @@ that both forms classify random samples and designs identically.
   definite, by Sylvester's criterion on its leading minors.
 
 Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular (4, failing only
-a user group, is given by :mod:`exoopt.evaluate`). A check can be switched off per
+a user group, is given by [`exoopt.evaluate`][exoopt.evaluate]). A check can be switched off per
 call: collision by ``CollisionModel.enabled``, reach by bounds of -inf/+inf,
-singularity by a huge diagonal (see :func:`design_vectors`).
+singularity by a huge diagonal (see `design_vectors()`).
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ N_PARAMS = 34
 
 REACHED, UNREACHABLE, COLLIDING, SINGULAR = 0, 1, 2, 3
 #: Code of a sample that passes the kernel's groups but fails another (user) group;
-#: given by :mod:`exoopt.evaluate`, never by the kernel.
+#: given by [`exoopt.evaluate`][exoopt.evaluate], never by the kernel.
 OTHER = 4
 #: Value of ``S_DIAG`` that makes every sample nonsingular (the singularity check off):
 #: ``det = d^3 + ...`` stays finite and positive.
@@ -86,7 +86,7 @@ def _model_template(mode: int, collision: CollisionModel, clearance: float) -> N
 
 @numba.njit(cache=True)
 def _fill_designs(D, template, diag, reach):
-    """Per-design slots of the constant vectors (see :func:`design_vectors`); ``diag`` is
+    """Per-design slots of the constant vectors (see `design_vectors()`); ``diag`` is
     ``(m,)`` with each design's ``1 - eps^2``; ``reach`` False makes every sample reachable."""
     m = D.shape[0]
     V = np.empty((m, N_PARAMS))
@@ -139,6 +139,8 @@ def design_vectors(
     reach, singularity : bool
         False turns that check off (every sample reachable, or nonsingular).
 
+    Notes
+    -----
     The slots are the ``S_*`` constants of this module.
     """
     D = np.ascontiguousarray(np.atleast_2d(np.asarray(designs_rad, float)))

@@ -26,10 +26,10 @@ BOUNDS_DEG: dict[str, tuple[float, float]] = {
 class Design:
     """One exoskeleton design ``DP = {a0x, a0y, a1, a2, a3}``, stored in radians.
 
-    Build it from degrees with :meth:`from_degrees`, which checks Table 2's bounds. The
+    Build it from degrees with [`from_degrees()`][exoopt.exo.Design.from_degrees], which checks Table 2's bounds. The
     constructor takes radians and refuses a value beyond 2 pi in magnitude (such as
     ``Design(71.5, 32.3, 63.8, 71.1, -25.7)``, degrees given to it), naming
-    :meth:`from_degrees`.
+    [`from_degrees()`][exoopt.exo.Design.from_degrees].
 
     Raises
     ------

@@ -2,7 +2,7 @@
 
 ``G_R0 = Rx(a0x) Ry(a0y)`` (eq. 2), ``i-1_R_i = Rz(theta_i) Rx(a_i)`` (eq. 3),
 and link 3 is fixed to the humerus: ``G_R3 = R_H C`` with the constant
-:data:`CLOSING` ``C``, the cyclic permutation for which joint 3's axis is
+[`CLOSING`][exoopt.exo.CLOSING] ``C``, the cyclic permutation for which joint 3's axis is
 ``z2 = R_H (cos a3, 0, sin a3)`` (eq. 4) for every ``a3``. Radians throughout.
 """
 
@@ -84,7 +84,7 @@ def inverse_kinematics(design: Design, R_H: ArrayLike, mode: int) -> tuple[Array
     reachable : ndarray of bool, shape (...)
         Eq. (5): ``|a1 - a2| < acos(z0 . z2) < min(a1 + a2, 2 pi - a1 - a2)`` (the
         second upper bound matters only when ``a1 + a2 > pi``; see
-        :func:`exoopt.constraints.exo.reach_margin`).
+        `exoopt.constraints.exo.reach_margin()`).
     """
     if mode not in (1, 2):
         raise ValueError(f"mode {mode} must be 1 or 2")

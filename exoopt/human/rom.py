@@ -75,7 +75,7 @@ def joint_limit_margins(
 ) -> list[Any]:
     """The six margins (rad) of eq. (1); the angles are inside the limits when all are >= 0.
 
-    Works on numbers, arrays and CasADi symbols (``ops``). Order: :data:`LIMIT_NAMES`.
+    Works on numbers, arrays and CasADi symbols (``ops``). Order: `LIMIT_NAMES`.
     """
     am, aM, fm, fM, rm, rM = limits.radians()
     pi = np.pi

@@ -2,14 +2,14 @@
 
 This layer sits above both mechanisms' evaluation layers and is imported by none of them.
 
-- :mod:`~exoopt.optimize.schema` -- the problem-file schema (strict, one module);
-- :mod:`~exoopt.optimize.problem` / :mod:`~exoopt.optimize.cable_problem` -- the problem
+- `exoopt.optimize.schema` -- the problem-file schema (strict, one module);
+- `exoopt.optimize.problem` / `exoopt.optimize.cable_problem` -- the problem
   object every optimiser takes;
-- :mod:`~exoopt.optimize.stages` -- GA (pymoo), Sobol starts, grid and compass search;
-- :mod:`~exoopt.optimize.complex` -- Box's complex method as modified by Deb (1998);
-- :mod:`~exoopt.optimize.refine` / :mod:`~exoopt.optimize.exo_refine` -- IPOPT refinement;
-- :mod:`~exoopt.optimize.pareto` -- NSGA-II fronts;
-- :mod:`~exoopt.optimize.run` -- :func:`optimize`, the front door.
+- `exoopt.optimize.stages` -- GA (pymoo), Sobol starts, grid and compass search;
+- `exoopt.optimize.complex` -- Box's complex method as modified by Deb (1998);
+- `exoopt.optimize.refine` / `exoopt.optimize.exo_refine` -- IPOPT refinement;
+- `exoopt.optimize.pareto` -- NSGA-II fronts;
+- `exoopt.optimize.run` -- [`optimize()`][exoopt.optimize.optimize], the front door.
 
 Example
 -------

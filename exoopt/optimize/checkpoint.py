@@ -5,11 +5,11 @@ generation, every grid block, every multistart start and refinement start, and e
 finished stage. It holds the finished stages, the running stage's state (the pymoo
 algorithm object with its random generator, the incumbent, the history so far; finished
 blocks or starts) and the identity of the run: the problem file's content hash, the exoopt
-version and the settings. :meth:`Checkpoint.open` refuses a checkpoint of another problem
-file, exoopt version or settings with a one-line :class:`CheckpointError`.
+version and the settings. `Checkpoint.open()` refuses a checkpoint of another problem
+file, exoopt version or settings with a one-line `CheckpointError`.
 
-:func:`stop_on_signals` turns SIGINT and SIGTERM into a request to stop: the run stops at
-the next checkpoint, after writing it, by raising :class:`Interrupted` (exit status 130 or
+`stop_on_signals()` turns SIGINT and SIGTERM into a request to stop: the run stops at
+the next checkpoint, after writing it, by raising `Interrupted` (exit status 130 or
 143 at the command line). A second signal stops at once.
 """
 
@@ -103,7 +103,7 @@ class Checkpoint:
     identity : dict
         ``problem`` (file name), ``problem_sha256``, ``exoopt`` (version), ``settings``.
     stages : list
-        Finished stages (:class:`~exoopt.optimize.stages.StageResult`), in order.
+        Finished stages (`exoopt.optimize.stages.StageResult`), in order.
     current : dict or None
         The running stage's state: ``{"index": i, "kind": ..., ...}``.
     resumed : bool

@@ -58,7 +58,7 @@ class ComplexIteration:
 
 @dataclass
 class ComplexResult:
-    """Outcome of :func:`complex_search`.
+    """Outcome of `complex_search()`.
 
     Attributes
     ----------

@@ -1,8 +1,8 @@
 """IPOPT refinement stages of exoskeleton problems, and the margin report of a design.
 
-Adapters between an :class:`~exoopt.optimize.problem.ExoProblem` (free variables in degrees)
-and :mod:`exoopt.optimize.refine` (five design angles in radians, the model's symbolic
-margins from :meth:`~exoopt.evaluate.RomModel.margins_function`).
+Adapters between an [`ExoProblem`][exoopt.optimize.ExoProblem] (free variables in degrees)
+and `exoopt.optimize.refine` (five design angles in radians, the model's symbolic
+margins from [`margins_function()`][exoopt.evaluate.RomModel.margins_function]).
 """
 
 from __future__ import annotations

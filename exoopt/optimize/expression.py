@@ -1,9 +1,9 @@
 """Objective expressions over design-variable names, e.g. ``"a1 + a2"``.
 
 An expression is parsed once into a small syntax tree (numbers, variable names,
-``+ - * / **``, unary minus and the functions listed in :data:`FUNCTIONS`) and
+``+ - * / **``, unary minus and the functions listed in `FUNCTIONS`) and
 evaluated on numpy arrays (a whole population at once) or on CasADi symbols
-(for IPOPT) through :mod:`exoopt.ops`, so that the objective is written once.
+(for IPOPT) through `exoopt.ops`, so that the objective is written once.
 Variables take the value they have in the problem file's units (degrees for
 angles, mm for lengths).
 """
@@ -17,7 +17,7 @@ from typing import Any
 
 from exoopt.ops import CASADI, NUMPY, Ops
 
-#: Functions an expression may call, by name -> the :class:`~exoopt.ops.Ops` attribute.
+#: Functions an expression may call, by name -> the `exoopt.ops.Ops` attribute.
 FUNCTIONS = {"sin": "sin", "cos": "cos", "sqrt": "sqrt", "abs": "fabs"}
 
 _BINARY: dict[type, Callable[[Any, Any], Any]] = {
@@ -61,7 +61,7 @@ class Expression:
 
 
 def parse_expression(text: str, allowed: tuple[str, ...] | list[str]) -> Expression:
-    """Parse ``text``; raises :class:`ExpressionError` naming what is not allowed.
+    """Parse ``text``; raises `ExpressionError` naming what is not allowed.
 
     Parameters
     ----------

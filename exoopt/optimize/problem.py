@@ -1,11 +1,11 @@
 """The problem object every optimiser takes: variables, bounds, objective, requirements and model.
 
-A :class:`Problem` is built once from a validated :class:`~exoopt.optimize.schema.ProblemSpec`
+A [`Problem`][exoopt.optimize.Problem] is built once from a validated [`ProblemSpec`][exoopt.optimize.ProblemSpec]
 (``Problem.from_toml(path)``). It holds the evaluation model (an
-:class:`~exoopt.evaluate.RomModel` for the exoskeleton, a cable design evaluator for the
+[`RomModel`][exoopt.evaluate.RomModel] for the exoskeleton, a cable design evaluator for the
 rehabilitator), the free variables with their bounds in surface units (degrees, mm; ``eps``
 unitless) and the reference design, and evaluates a whole population at once
-(:meth:`Problem.evaluate`): every optimiser minimises the lexicographic keys it returns,
+(`Problem.evaluate()`): every optimiser minimises the lexicographic keys it returns,
 subject to ``violation <= 0``.
 """
 
@@ -119,7 +119,8 @@ class Problem:
 
     @property
     def threaded(self) -> bool:
-        """Whether :meth:`evaluate` already runs on every core of this process (then the default
+        """Whether `evaluate()` already runs on every core of this process
+        (then the default
         backend keeps populations here rather than paying for worker processes)."""
         return False
 
@@ -157,7 +158,7 @@ class Problem:
 def load_user_constraints(spec: ProblemSpec) -> list[Any]:
     """The ``constraints = ["module:function"]`` of a problem, resolved from the file's folder.
 
-    A referenced object that is a :class:`~exoopt.constraints.core.Constraint` is used as it
+    A referenced object that is a [`Constraint`][exoopt.constraints.Constraint] is used as it
     is; a function ``margin(geometry, ops)`` becomes a constraint of group ``"user"`` named
     after the function.
     """
@@ -197,9 +198,9 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
 
 
 def build_rom_model(spec: ProblemSpec, validation: bool = False) -> Any:
-    """The :class:`~exoopt.evaluate.RomModel` a problem file describes.
+    """The [`RomModel`][exoopt.evaluate.RomModel] a problem file describes.
 
-    Built by :class:`~exoopt.model_options.ModelOptions`, the builder the command line uses
+    Built by `exoopt.model_options.ModelOptions`, the builder the command line uses
     too. With ``validation`` the sample set is an independent one of the same size and method
     (the next seed), for the optimiser's optimism; ``None`` when the samples come from a file.
     """

@@ -2,15 +2,15 @@
 
 Both refinements work on the constraints' source of truth, the CasADi function
 ``margins(design[5], col1[3], col3[3]) -> margins[m]`` (each margin satisfied when
-``>= 0``; see :func:`exoopt.constraints.margins_function`), mapped over the samples,
+``>= 0``; see [`exoopt.constraints.margins_function()`][exoopt.constraints.margins_function]), mapped over the samples,
 never on a black-box count:
 
-- :func:`refine_rom` raises the range of motion (a count of reached samples,
+- `refine_rom()` raises the range of motion (a count of reached samples,
   piecewise constant in the design) through a smooth surrogate, a sum over samples of
   a sigmoid of the sample's smooth smallest normalised margin, at a temperature that
   shrinks over a few solves. A refined design is kept only when its exact count (the
   caller's fast kernel) is at least the incumbent's.
-- :func:`refine_hard` minimises an objective subject to every margin of every
+- `refine_hard()` minimises an objective subject to every margin of every
   required sample, ``g_ij(x) >= floor_i``, a semi-infinite-like program solved by an
   exchange (active-set) method (Hettich & Kortanek, SIAM Review 35, 1993): solve on
   the active samples, add every required sample the new design violates, repeat until
@@ -24,7 +24,7 @@ samples are far too slow and not needed with five variables.
 Undefined margins: where the gate margin (``reach``, the first output of the built-in
 and extended constraint sets) fails, the middle axis ``z1`` does not exist and the
 derivatives of the margins that depend on it are NaN. Inside the NLP each margin of
-such a sample is replaced by the gate's own margin (see :func:`_slack_function`); with
+such a sample is replaced by the gate's own margin (see `_slack_function()`); with
 a positive gate floor this leaves the feasible set unchanged, since the sample is
 infeasible either way.
 """
@@ -63,12 +63,12 @@ class SolveRecord:
     start : int
         Index of the start (row of ``x0s``).
     stage : int
-        Temperature index (:func:`refine_rom`) or exchange round, from 0
-        (:func:`refine_hard`).
+        Temperature index (`refine_rom()`) or exchange round, from 0
+        (`refine_hard()`).
     status : str
         IPOPT's ``stats()['return_status']`` (or ``"exception: ..."`` if CasADi raised).
     success : bool
-        ``status`` in :data:`SUCCESS_STATUSES`.
+        ``status`` in `SUCCESS_STATUSES`.
     iterations : int
     seconds : float
         Wall time of the solve (s).
@@ -77,11 +77,11 @@ class SolveRecord:
     n_active : int
         Samples in the NLP.
     temperature : float or None
-        :func:`refine_rom` only (normalised-margin units).
+        `refine_rom()` only (normalised-margin units).
     n_reached : int or None
-        Exact count of the returned design (:func:`refine_rom`).
+        Exact count of the returned design (`refine_rom()`).
     n_violated : int or None
-        Required samples the returned design violates (:func:`refine_hard`).
+        Required samples the returned design violates (`refine_hard()`).
     accepted : bool
         Whether the returned design became the start's incumbent.
     """
@@ -111,14 +111,14 @@ class StartRecord:
     x : ndarray, shape (5,)
         The start's incumbent at the end (rad).
     objective0, objective : float
-        Objective at ``x0`` and at ``x`` (:func:`refine_rom`: the exact count).
+        Objective at ``x0`` and at ``x`` (`refine_rom()`: the exact count).
     n_reached0, n_reached : int or None
-        Exact count at ``x0`` and ``x`` (:func:`refine_rom`).
+        Exact count at ``x0`` and ``x`` (`refine_rom()`).
     n_violated0, n_violated : int or None
-        Violated required samples at ``x0`` and ``x`` (:func:`refine_hard`).
+        Violated required samples at ``x0`` and ``x`` (`refine_hard()`).
     feasible : bool
     rounds : int
-        Exchange rounds (:func:`refine_hard`) or temperature stages run.
+        Exchange rounds (`refine_hard()`) or temperature stages run.
     active_sizes : list of int
         Samples in each solve's NLP.
     statuses : list of str
@@ -146,19 +146,19 @@ class RefineResult:
     Attributes
     ----------
     x : ndarray, shape (5,)
-        Best design (rad): largest exact count (:func:`refine_rom`), or the feasible
-        design with the smallest objective (:func:`refine_hard`; if no start is
+        Best design (rad): largest exact count (`refine_rom()`), or the feasible
+        design with the smallest objective (`refine_hard()`; if no start is
         feasible, the one with the fewest violated samples).
     objective : float
-        :func:`refine_rom`: the exact count ``n_reached``; :func:`refine_hard`: ``f(x)``.
+        `refine_rom()`: the exact count ``n_reached``; `refine_hard()`: ``f(x)``.
     n_reached : int
-        Exact number of reached samples (:func:`refine_rom`: by ``count``;
-        :func:`refine_hard`: required samples satisfying every margin and floor).
+        Exact number of reached samples (`refine_rom()`: by ``count``;
+        `refine_hard()`: required samples satisfying every margin and floor).
     feasible : bool
-        :func:`refine_rom`: always True (designs stay in the bounds);
-        :func:`refine_hard`: no required sample violated, checked numerically on all.
+        `refine_rom()`: always True (designs stay in the bounds);
+        `refine_hard()`: no required sample violated, checked numerically on all.
     n_violated : int or None
-        :func:`refine_hard`: required samples ``x`` violates.
+        `refine_hard()`: required samples ``x`` violates.
     start : int
         Index of the start that gave ``x``.
     starts : list of StartRecord
@@ -236,7 +236,7 @@ def _slack_function(margins: ca.Function, scales: Array, floors: Array, gate: in
     With a ``gate``, a sample whose gate margin is ``<= 0`` gets ``u_i = u_gate`` for every
     ``i``. Masking alone is not enough: the masked margins' partial derivatives are
     infinite there (``sqrt`` at a clamped zero), and zero adjoints times infinity give NaN
-    gradients. So the masked branch is evaluated at :data:`SAFE_A12` (``a1 = a2 = 90 deg``,
+    gradients. So the masked branch is evaluated at `SAFE_A12` (``a1 = a2 = 90 deg``,
     where every orientation with ``|z0 . z2| < 1`` is reachable and the geometry is
     smooth), which gives finite values and derivatives that the mask then discards.
     """
@@ -334,7 +334,7 @@ def refine_rom(
         The surrogate uses at most this many samples (a seeded random subset); the
         acceptance always uses the exact count on all.
     floors : array_like, shape (m,), optional
-        Margin floors (margin units); default :data:`DEFAULT_FLOOR` times ``scales``.
+        Margin floors (margin units); default `DEFAULT_FLOOR` times ``scales``.
     gate : int or None
         Index of the margin where the others are undefined when it fails (``reach``: 0).
     tol : float
@@ -500,7 +500,7 @@ def refine_hard(
         ``objective(x: casadi.SX (5,)) -> casadi.SX`` scalar, minimised.
     floors : array_like, shape (m,), optional
         Smallest accepted margin of each constraint (margin units); default
-        :data:`DEFAULT_FLOOR` times ``scales``, which makes the strict ``reach`` and
+        `DEFAULT_FLOOR` times ``scales``, which makes the strict ``reach`` and
         ``singularity`` margins strictly positive.
     tol : float
         A sample is violated when some ``(g_ij - floor_i) / s_i < -tol``; also IPOPT's

@@ -125,7 +125,7 @@ def settings_for(problem: Problem, overrides: dict[str, Any] | None = None) -> d
 
 @dataclass
 class OptimizeResult:
-    """What :func:`optimize` found (surface units throughout; see ``to_dict`` for the JSON)."""
+    """What [`optimize()`][exoopt.optimize.optimize] found (surface units throughout; see ``to_dict`` for the JSON)."""
 
     problem: Problem
     status: str
@@ -278,7 +278,7 @@ def optimize(
     Parameters
     ----------
     problem : Problem
-        From :meth:`Problem.from_toml`.
+        From [`Problem.from_toml()`][exoopt.optimize.Problem.from_toml].
     seed : int, optional
         Overrides ``[optimizer] seed``; the same problem and seed give the same result.
     method, population, generations, starts, refine : optional
@@ -287,11 +287,11 @@ def optimize(
         ``progress(stage, generation, best, designs_per_second)``.
     executor : Executor, optional
         Where the populations, grid blocks, multistart starts and IPOPT starts are
-        evaluated (:mod:`exoopt.parallel`; default: this process). Every backend gives the
+        evaluated (`exoopt.parallel`; default: this process). Every backend gives the
         same result.
     checkpoint : Checkpoint, optional
         Saved after every generation, block and start and after every stage
-        (:mod:`exoopt.optimize.checkpoint`); a resumed checkpoint's finished stages are
+        (`exoopt.optimize.checkpoint`); a resumed checkpoint's finished stages are
         taken from it and its running stage continues where it stopped, so the result is
         that of an uninterrupted run.
 
@@ -302,7 +302,7 @@ def optimize(
     Raises
     ------
     Interrupted
-        A signal asked to stop (see :func:`~exoopt.optimize.checkpoint.stop_on_signals`),
+        A signal asked to stop (see `exoopt.optimize.checkpoint.stop_on_signals()`),
         after the checkpoint was written.
     """
     s = settings_for(

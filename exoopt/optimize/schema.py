@@ -19,7 +19,7 @@ A problem file (TOML) describes one design problem:
 
 Every violation (an unknown table or key, a wrong type, a lower bound above the upper, a
 bound outside the mechanism's valid range, an unknown variable, objective or constraint
-name) raises :class:`ProblemError` with one line naming the file and the key.
+name) raises [`ProblemError`][exoopt.optimize.ProblemError] with one line naming the file and the key.
 Keys may be spelt with ``-`` or ``_``.
 """
 

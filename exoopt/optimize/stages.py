@@ -1,8 +1,8 @@
-"""Search stages over a :class:`~exoopt.optimize.problem.Problem`: GA, multistart points, grid, pattern search.
+"""Search stages over a [`Problem`][exoopt.optimize.Problem]: GA, multistart points, grid, pattern search.
 
 Each stage takes the problem, minimises its lexicographic keys subject to
 ``violation <= 0`` (infeasible designs rank behind every feasible one, by violation),
-evaluates whole populations at once, and returns a :class:`StageResult` with its
+evaluates whole populations at once, and returns a `StageResult` with its
 per-generation history. Randomness comes only from the ``seed`` argument.
 """
 
@@ -291,7 +291,7 @@ def run_ga(
     default operators instead (the generic baseline of the documentation's comparison).
 
     Each generation's population is evaluated in blocks over ``executor``
-    (:func:`evaluate_population`); with a ``checkpoint``, the algorithm object (with its
+    (`evaluate_population()`); with a ``checkpoint``, the algorithm object (with its
     random generator), the incumbent and the history are saved after every generation, and a
     saved state of stage ``stage_index`` is resumed from.
     """
@@ -396,7 +396,7 @@ def sobol_points(problem: Problem, n: int, seed: int) -> Array:
 
 
 def _sample_block(problem: Problem, item: tuple[Array, int, bool]) -> dict[str, Any]:
-    """One work item of :func:`run_sample`: a block's best design, its ``n_top`` best and its statistics."""
+    """One work item of `run_sample()`: a block's best design, its ``n_top`` best and its statistics."""
     X, n_top, keep = item
     ev = problem.evaluate(X)
     order = rank_order(ev)

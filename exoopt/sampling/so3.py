@@ -24,7 +24,7 @@ Array = NDArray[np.float64]
 
 #: Version of the repulsion algorithm; part of the cache key.
 REPULSION_VERSION = 1
-#: Methods accepted by :func:`rotation_set`.
+#: Methods accepted by [`rotation_set()`][exoopt.sampling.rotation_set].
 METHODS = ("repulsion", "super-fibonacci", "random")
 
 
@@ -143,7 +143,7 @@ class RotationSet:
     quaternions : ndarray, shape (n, 4)
         Unit quaternions ``(w, x, y, z)``, ``w >= 0``.
     method : str
-        One of :data:`METHODS` or ``"file"``.
+        One of `METHODS` or ``"file"``.
     """
 
     quaternions: Array
@@ -159,7 +159,7 @@ class RotationSet:
         return float(np.degrees(mean_nearest_neighbour_angle(self.quaternions)))
 
     def covering_radius_deg(self, n_probe: int = 200_000) -> float:
-        """Estimated covering radius in degrees (see :func:`covering_radius`)."""
+        """Estimated covering radius in degrees (see [`covering_radius()`][exoopt.sampling.covering_radius])."""
         return float(np.degrees(covering_radius(self.quaternions, n_probe)))
 
 
@@ -181,12 +181,12 @@ def rotation_set(
     seed : int
         Seed of the random start (ignored by ``"super-fibonacci"``).
     use_cache : bool
-        Cache slow sets (repulsion) under :func:`cache_dir`, keyed by their parameters.
+        Cache slow sets (repulsion) under `cache_dir()`, keyed by their parameters.
     progress : callable, optional
         Called with a message before a slow set is built.
     tick : callable, optional
         ``tick(done, total)`` after each iteration of a set being built (see
-        :func:`repulsion_rotations`); never called for a cached or a fast set.
+        [`repulsion_rotations()`][exoopt.sampling.repulsion_rotations]); never called for a cached or a fast set.
     """
     if method not in METHODS:
         raise ValueError(f"unknown sample method {method!r}; choose one of {', '.join(METHODS)}")
