@@ -20,8 +20,14 @@ class InputError(ValueError):
 
 
 def parse_number(text: str, label: str) -> float:
-    """A finite float from ``text``; else :class:`InputError` ``"{label}={text!r} is not ..."``."""
+    """A finite float from ``text``; else :class:`InputError` ``"{label}={text!r} is not ..."``.
+
+    Python's digit separators (``7_1.5``, read by ``float`` as 71.5) are refused: a stray
+    ``_`` in a number is a typo, not a thousands mark.
+    """
     try:
+        if "_" in text:
+            raise ValueError(text)
         v = float(text)
     except ValueError:
         raise InputError(f"{label}={text!r} is not a number") from None
@@ -78,9 +84,14 @@ def read_table(path: str | os.PathLike[str], columns: Sequence[str], what: str) 
 
 
 def read_quaternions(path: str | os.PathLike[str], what: str = "samples") -> Array:
-    """Quaternions ``(n, 4)`` from a CSV with columns ``w,x,y,z`` (scalar first); zero rows rejected."""
+    """Quaternions ``(n, 4)`` from a CSV with columns ``w,x,y,z`` (scalar first); zero rows rejected.
+
+    A row of four zeros is refused; any other row is a direction, however small its norm
+    (``1e-300,0,0,1e-300`` is normalised, by :func:`~exoopt.rotations.normalize_quaternions`,
+    without underflow).
+    """
     q = read_table(path, ("w", "x", "y", "z"), what)
-    zero = np.flatnonzero(np.linalg.norm(q, axis=1) == 0.0)
+    zero = np.flatnonzero(np.all(q == 0.0, axis=1))
     if zero.size:
         raise InputError(f"{what} file {str(path)!r} line {zero[0] + 2}: zero quaternion (0,0,0,0) is not a rotation")
     return q

@@ -113,6 +113,8 @@ def parse_floats(text: str, n: int | None, what: str) -> list[float]:
 def parse_int(text: str, what: str, lo: int) -> int:
     """An integer at least ``lo`` from ``text``; else :class:`InputError` naming ``what``."""
     try:
+        if "_" in text:  # Python's digit separators: 1_0 is a typo, not 10
+            raise ValueError(text)
         v = int(text)
     except ValueError:
         raise InputError(f"{what} {text!r} is not an integer") from None
@@ -410,6 +412,8 @@ def eps_from_args(a: argparse.Namespace) -> float:
     would count as reached.
     """
     try:
+        if "_" in a.eps:
+            raise ValueError(a.eps)
         v = float(a.eps)
     except ValueError:
         raise InputError(f"eps {a.eps!r} is not a number") from None

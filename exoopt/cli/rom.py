@@ -40,6 +40,9 @@ NAME = "rom"
 #: The mechanism a ``--problem`` file must describe.
 MECHANISM = "exo"
 
+#: Designs per work item of ``--designs`` (evaluated one block after another on the default backend).
+DESIGNS_BLOCK = 5000
+
 #: Fewer human-feasible samples than this make a ROM figure too coarse to trust: a warning names its error.
 FEW_SAMPLES = 1000
 
@@ -70,6 +73,23 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
+def exact_number(v: float) -> str:
+    """The shortest text that reads back as exactly ``v`` (``71.234567``, ``10``, ``1e-07``)."""
+    text = repr(float(v))
+    return text[:-2] if text.endswith(".0") else text
+
+
+def design_blocks(designs: list[Design], executor: Any, block: int) -> list[list[Design]]:
+    """The work items of ``--designs``: consecutive blocks of at most ``block`` designs, in order.
+
+    A backend the user chose gets at least two blocks per worker
+    (:func:`~exoopt.parallel.block_slices`); joined, the blocks are ``designs``.
+    """
+    size = min((b.stop - b.start for b in block_slices(len(designs), executor, block)), default=block)
+    size = max(1, min(block, size))
+    return [designs[i : i + size] for i in range(0, len(designs), size)]
+
+
 def designs_block(model: Any, designs: list[Design]) -> list[Any]:
     """One work item of ``--designs``: the results of a block of designs (runs on a worker)."""
     return list(model.evaluate_many(designs))
@@ -88,9 +108,9 @@ def run(a: argparse.Namespace) -> int:
     designs = None
     if a.designs is not None:
         ignored_options(a, ["design"], "with --designs (every row of the file is evaluated)")
-        rows = read_table(a.designs, PARAMETER_NAMES, "designs")
+        table = read_table(a.designs, PARAMETER_NAMES, "designs")
         designs = []
-        for i, row in enumerate(rows):
+        for i, row in enumerate(table):
             try:
                 designs.append(Design.from_degrees(row))
             except ValueError as exc:
@@ -123,35 +143,39 @@ def run(a: argparse.Namespace) -> int:
             )
 
     if designs is not None:
-        chunk = 5000
+        chunk = DESIGNS_BLOCK  # read at call time: tests make it small to cross block boundaries cheaply
         chosen = a.scheduler is not None or a.workers is not None
         # the default backend keeps the threaded kernel in this process (faster than worker processes)
         executor = executor_from_args(a) if chosen or (len(designs) > chunk and not model.threaded) else None
-        # blocks of at most 5,000 designs; a backend the user chose gets at least two per worker
-        size = min((b.stop - b.start for b in block_slices(len(designs), executor, chunk)), default=chunk)
-        size = max(1, min(chunk, size))
-        blocks = [designs[i : i + size] for i in range(0, len(designs), size)]
+        blocks = design_blocks(designs, executor, chunk)
         parts: list[Any] = [None] * len(blocks)
         with progress_bar(a, "designs", len(designs), "design") as bar:
             if executor is None or len(blocks) == 1:
-                parts = [model.evaluate_many(blocks[0])] if blocks else []
                 if executor is not None:
                     executor.close()
-                bar.update(len(designs))
+                for k, block in enumerate(blocks):  # every block, one after the other, in this process
+                    parts[k] = model.evaluate_many(block)
+                    bar.update(len(block))
             else:
                 with executor:
                     for k, r in executor.imap(designs_block, model, blocks):
                         parts[k] = r
                         bar.update(len(r))
         results = [r for part in parts for r in part]
+        if len(results) != len(designs):  # never a silent truncation
+            raise RuntimeError(f"--designs: {len(results)} results for {len(designs)} designs")
         if a.json:
-            print(dumps_json([r.to_dict() for r in results]))
+            dicts = []
+            for r, row in zip(results, table, strict=True):
+                d = r.to_dict()
+                d["design"] = dict(zip(PARAMETER_NAMES, map(float, row), strict=True))  # the input's values, exactly
+                dicts.append(d)
+            print(dumps_json(dicts))
         else:
             print("a0x,a0y,a1,a2,a3,rom_percent,n_reached,n_unreachable,n_collision,n_singular,mode,eps,task")
-            for r in results:
-                d = r.design_deg
+            for r, row in zip(results, table, strict=True):
                 print(
-                    ",".join(f"{d[k]:g}" for k in PARAMETER_NAMES) + f",{r.rom_percent:.2f},{r.n_reached},"
+                    ",".join(exact_number(v) for v in row) + f",{r.rom_percent:.2f},{r.n_reached},"
                     f"{r.n_unreachable},{r.n_collision},{r.n_singular},{mode},{eps:g},{task.name}"
                 )
         return 0

@@ -78,6 +78,8 @@ class Design:
         out = []
         for name, v in zip(PARAMETER_NAMES, vals, strict=True):
             try:
+                if isinstance(v, str) and "_" in v:  # Python's digit separators: 7_1.5 is a typo, not 71.5
+                    raise ValueError(v)
                 x = float(v)
             except (TypeError, ValueError):
                 raise ValueError(f"design {name}={v!r} is not a number") from None

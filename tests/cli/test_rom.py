@@ -224,3 +224,80 @@ def test_designs_file_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):
     assert rc == 0 and "exoopt: designs" in err and "/13 [" in err
     rc, _, err = run(["rom", "--designs", f, "--json"], capsys)
     assert rc == 0 and "exoopt: designs" not in err
+
+
+def _designs_file(path, n, seed):
+    """``n`` random designs inside Table 2's bounds, written with every digit, and the array written."""
+    rng = np.random.default_rng(seed)
+    D = rng.uniform([-45, 0, 20, 20, -60], [90, 45, 160, 160, 0], (n, 5))
+    write(path, "a0x,a0y,a1,a2,a3\n" + "\n".join(",".join(repr(float(v)) for v in r) for r in D) + "\n")
+    return str(path), D
+
+
+def test_designs_past_the_real_block_size_default_backend(tmp_path, capsys):
+    """More rows than one block (5,000) on the default backend: every row comes back, in order."""
+    from exoopt.cli.rom import DESIGNS_BLOCK
+
+    f, D = _designs_file(tmp_path / "d.csv", DESIGNS_BLOCK + 3, 11)
+    rc, out, _ = run(["rom", "--designs", f, "--n-samples", "2000", "--json"], capsys)
+    assert rc == 0
+    lst = json.loads(out)
+    assert len(lst) == len(D)
+    assert [[x["design"][k] for k in ("a0x", "a0y", "a1", "a2", "a3")] for x in lst] == D.tolist()
+    rc, out, _ = run(["rom", "--designs", f, "--n-samples", "2000"], capsys)
+    rows = list(csv.DictReader(out.splitlines()))
+    assert rc == 0 and len(rows) == len(D)
+    assert [r["n_reached"] for r in rows] == [str(x["n_reached"]) for x in lst]
+    # the last row against a one-design run
+    last = ",".join(repr(float(v)) for v in D[-1])
+    rc, one, _ = run(["rom", f"--design={last}", "--n-samples", "2000", "--json"], capsys)
+    assert json.loads(one)["n_reached"] == lst[-1]["n_reached"]
+
+
+def test_designs_csv_echoes_every_digit(tmp_path, capsys):
+    """The CSV and JSON rows of --designs carry the input's values exactly, so they join back by value."""
+    f = write(
+        tmp_path / "d.csv",
+        "a0x,a0y,a1,a2,a3\n71.234567,32.30000000000001,63.8,71.123456789012,-25.7\n10,20,30,40,-1e-07\n",
+    )
+    rc, out, _ = run(["rom", "--designs", f, "--n-samples", "2000"], capsys)
+    assert rc == 0
+    rows = list(csv.reader(out.splitlines()))[1:]
+    assert [r[:5] for r in rows] == [
+        ["71.234567", "32.30000000000001", "63.8", "71.123456789012", "-25.7"],
+        ["10", "20", "30", "40", "-1e-07"],
+    ]
+    rc, out, _ = run(["rom", "--designs", f, "--n-samples", "2000", "--json"], capsys)
+    assert [list(x["design"].values()) for x in json.loads(out)] == [
+        [71.234567, 32.30000000000001, 63.8, 71.123456789012, -25.7],
+        [10.0, 20.0, 30.0, 40.0, -1e-07],
+    ]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["--design=7_1.5,32.3,63.8,71.1,-25.7"],
+        ["--eps", "0_1"],
+        ["--n-samples", "2_000"],
+        ["--seed", "1_0"],
+    ],
+)
+def test_digit_separators_refused(args, capsys):
+    rc, _, err = run(["rom", *args], capsys)
+    assert rc == 2 and "is not a" in err and "_" in err and len(err.strip().splitlines()) == 1
+
+
+def test_tiny_quaternion_is_a_direction_not_zero(tmp_path, capsys):
+    """A row 1e-300,0,0,1e-300 is the rotation (1,0,0,1)/sqrt(2), not a zero quaternion."""
+    tiny = write(tmp_path / "t.csv", "w,x,y,z\n1e-300,0,0,1e-300\n1,0,0,0\n")
+    plain = write(tmp_path / "p.csv", "w,x,y,z\n1,0,0,1\n1,0,0,0\n")
+    rc, a, err = run(["rom", "--samples", tiny, "--json", "--no-collision"], capsys)
+    assert rc == 0, err
+    rc, b, _ = run(["rom", "--samples", plain, "--json", "--no-collision"], capsys)
+    da, db = json.loads(a), json.loads(b)
+    assert da["n_normalised"] == db["n_normalised"] == 1
+    assert {k: da[k] for k in ("n_human", "n_reached")} == {k: db[k] for k in ("n_human", "n_reached")}
+    zero = write(tmp_path / "z.csv", "w,x,y,z\n1,0,0,0\n0,0,0,0\n")
+    rc, _, err = run(["rom", "--samples", zero], capsys)
+    assert rc == 2 and "line 3: zero quaternion" in err
