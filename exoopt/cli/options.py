@@ -652,7 +652,7 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
         if os.path.isdir(a.layout):
             raise InputError(f"layout file {a.layout!r} is a folder")
         try:
-            with open(a.layout, encoding="utf-8") as fh:
+            with open(a.layout, encoding="utf-8-sig") as fh:
                 spec = json.load(fh)
         except OSError as exc:
             raise InputError(f"cannot read layout file {a.layout!r}: {exc.strerror or exc}") from None

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -36,15 +35,15 @@ def read_problem(path: str) -> dict[str, Any]:
     Raises
     ------
     InputError
-        The file cannot be read or is not valid TOML.
+        The file cannot be read, is binary or not UTF-8 (a byte-order mark is accepted), or is
+        not valid TOML.
     """
+    from exoopt.optimize.schema import ProblemError, read_toml
+
     try:
-        with open(path, "rb") as fh:
-            return tomllib.load(fh)
-    except OSError as exc:
-        raise InputError(f"cannot read problem file {path!r}: {exc.strerror}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"problem file {path!r} is not valid TOML: {exc}") from None
+        return read_toml(path)
+    except ProblemError as exc:
+        raise InputError(str(exc)) from None
 
 
 def option_defaults(

@@ -25,6 +25,7 @@ Keys may be spelt with ``-`` or ``_``.
 
 from __future__ import annotations
 
+import codecs
 import math
 import os
 import tomllib
@@ -229,18 +230,40 @@ def mechanism_of(raw: dict[str, Any], where: str = "problem") -> str:
     return "cable" if cable else "exo"
 
 
-def load_problem(path: str | os.PathLike[str]) -> ProblemSpec:
-    """Read and validate a problem file (see the module docstring for the schema)."""
+def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The parsed TOML of a problem file: UTF-8 text, with or without a byte-order mark.
+
+    Raises
+    ------
+    ProblemError
+        One line naming the file: it cannot be read, is binary (holds a NUL byte), is not
+        UTF-8 (the first bad byte's offset), or is not valid TOML.
+    """
     p = Path(path)
     where = _where(p)
     try:
-        with open(p, "rb") as fh:
-            raw = tomllib.load(fh)
+        data = p.read_bytes()
     except OSError as exc:
-        raise ProblemError(f"cannot read problem file {str(p)!r}: {exc.strerror}") from None
+        raise ProblemError(f"cannot read problem file {str(p)!r}: {exc.strerror or exc}") from None
+    if data.startswith(codecs.BOM_UTF8):  # written by some Windows editors; TOML itself has no BOM
+        data = data[len(codecs.BOM_UTF8) :]
+    if b"\x00" in data:
+        raise ProblemError(f"{where} is a binary file, not TOML text")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProblemError(
+            f"{where} is not UTF-8 text (byte {exc.start} is 0x{data[exc.start]:02x}); save it as UTF-8"
+        ) from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProblemError(f"{where} is not valid TOML: {exc}") from None
-    return validate(raw, p)
+
+
+def load_problem(path: str | os.PathLike[str]) -> ProblemSpec:
+    """Read and validate a problem file (see the module docstring for the schema)."""
+    return validate(read_toml(path), Path(path))
 
 
 def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:

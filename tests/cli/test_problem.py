@@ -151,3 +151,19 @@ def test_problem_of_the_other_mechanism_refused(capsys):
     assert "describes the cable mechanism, but exoopt rom" in capsys.readouterr().err
     assert main(["tensions", "--problem", str(PROBLEMS / "seed000_task_A.toml"), "--moment", "0,0,0"]) == 2
     assert "describes the 3R exoskeleton" in capsys.readouterr().err
+
+
+def test_problem_file_with_a_byte_order_mark(tmp_path, capsys):
+    """A UTF-8 byte-order mark (as some Windows editors write) is accepted: the same answer as without."""
+    text = (PROBLEMS / "seed000_task_A.toml").read_text(encoding="utf-8")
+    plain, bom = tmp_path / "plain.toml", tmp_path / "bom.toml"
+    plain.write_text(text, encoding="utf-8")
+    bom.write_bytes(b"\xef\xbb\xbf" + text.encode("utf-8"))
+    assert main(["rom", "--problem", str(plain), "--n-samples", "2000", "--json"]) == 0
+    a = json.loads(capsys.readouterr().out)
+    assert main(["rom", "--problem", str(bom), "--n-samples", "2000", "--json"]) == 0
+    b = json.loads(capsys.readouterr().out)
+    assert a["task"] == "A" and a == b
+    from exoopt.optimize.schema import load_problem
+
+    assert load_problem(bom).options == load_problem(plain).options
