@@ -1,0 +1,244 @@
+"""Cable interference margins: exact segment distance, numpy/CasADi/numba agreement, smooth form."""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from exoopt.cable.configurations import configuration
+from exoopt.cable.interference import (
+    Interference,
+    cable_margins,
+    closest_parameters,
+    disjoint_pairs,
+    interference_constraints,
+    margins_batch,
+    pose_margins,
+    segment_distance,
+    separation_constraints,
+    separation_start,
+)
+from exoopt.cable.layout import CableLayout
+from exoopt.cable.pose import tilt_torsion_matrix
+from exoopt.ops import CASADI
+from exoopt.ops import NUMPY as NUMPY_OPS
+
+
+def brute_distance(p0, p1, q0, q1, k=1501):
+    """Smallest distance over k x k points on the two segments, and the grid's error bound."""
+    s = np.linspace(0.0, 1.0, k)
+    a = p0[None] + s[:, None] * (p1 - p0)[None]
+    b = q0[None] + s[:, None] * (q1 - q0)[None]
+    d = np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(-1)).min()
+    h = (np.linalg.norm(p1 - p0) + np.linalg.norm(q1 - q0)) / (2 * (k - 1))
+    return d, h
+
+
+def dist(p0, p1, q0, q1):
+    return float(segment_distance(*(np.asarray(v, float) for v in (p0, p1, q0, q1))))
+
+
+def special_cases():
+    rng = np.random.default_rng(3)
+    x, y, z = np.eye(3)
+    o = np.zeros(3)
+    cases = {
+        "crossing at height 2": (-x, x, -y + 2 * z, y + 2 * z),
+        "crossing, touching": (-x, x, -y, y),
+        "T touching at an end": (-x, x, o, y),
+        "parallel overlapping": (o, 4 * x, x + 3 * y, 6 * x + 3 * y),
+        "parallel disjoint": (o, x, 3 * x + 4 * y, 5 * x + 4 * y),
+        "collinear disjoint": (o, x, 3 * x, 5 * x),
+        "collinear overlapping": (o, 3 * x, x, 5 * x),
+        "antiparallel": (o, 4 * x, 6 * x + y, 2 * x + y),
+        "shared end point": (o, x, o, y),
+        "both degenerate": (x, x, 2 * y, 2 * y),
+        "first degenerate": (2 * z, 2 * z, -x, x),
+        "second degenerate": (-x, x, 3 * y, 3 * y),
+        "point beyond the end": (-x, x, 3 * x + y, 3 * x + y),
+        "nearly parallel": (o, 10 * x, y, 10 * x + y + 1e-9 * z),
+    }
+    for k in range(12):
+        cases[f"random {k}"] = tuple(rng.normal(size=(4, 3)) * rng.uniform(0.1, 300))
+    return cases
+
+
+@pytest.mark.parametrize("name", list(special_cases()))
+def test_segment_distance_against_brute_force(name):
+    p0, p1, q0, q1 = (np.asarray(v, float) for v in special_cases()[name])
+    exact = dist(p0, p1, q0, q1)
+    brute, h = brute_distance(p0, p1, q0, q1)
+    assert exact <= brute + 1e-9 * (1 + brute)
+    assert brute - exact <= h + 1e-9
+    # the returned parameters are in [0, 1] and their points are at that distance
+    s, t = (float(v) for v in closest_parameters(p0, p1, q0, q1))
+    assert 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0
+    assert np.linalg.norm(p0 + s * (p1 - p0) - q0 - t * (q1 - q0)) == pytest.approx(exact, abs=1e-12)
+
+
+def test_segment_distance_hand_values():
+    x, y, z = np.eye(3)
+    assert dist(-x, x, -y + 2 * z, y + 2 * z) == pytest.approx(2.0, abs=1e-15)  # crossing, 2 apart
+    assert dist(-x, x, -y, y) == 0.0
+    assert dist(np.zeros(3), x, 3 * x + 4 * y, 5 * x + 4 * y) == pytest.approx(np.hypot(2, 4))
+    assert dist(np.zeros(3), 4 * x, x + 3 * y, 6 * x + 3 * y) == pytest.approx(3.0)
+    assert dist(x, x, 2 * y, 2 * y) == pytest.approx(np.sqrt(5))
+
+
+def test_segment_distance_invariants():
+    """Symmetry, reversal, rigid motions and the end-point bound on many random segments."""
+    rng = np.random.default_rng(11)
+    P = rng.normal(size=(4, 3, 2000)) * rng.uniform(0.01, 100, size=2000)
+    d = segment_distance(*P)
+    assert np.allclose(d, segment_distance(P[2], P[3], P[0], P[1]), rtol=1e-12, atol=1e-12)
+    assert np.allclose(d, segment_distance(P[1], P[0], P[3], P[2]), rtol=1e-9, atol=1e-12)
+    Q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    shift = rng.normal(size=(3, 1)) * 50
+    moved = [Q @ v + shift for v in P]
+    assert np.allclose(d, segment_distance(*moved), rtol=1e-9, atol=1e-9)
+    ends = [np.linalg.norm(P[i] - P[j], axis=0) for i in (0, 1) for j in (2, 3)]
+    assert np.all(d <= np.min(ends, axis=0) + 1e-12)
+    assert np.all(d >= 0)
+
+
+def test_casadi_distance_matches_numpy():
+    rng = np.random.default_rng(5)
+    sym = [ca.SX.sym(k, 3) for k in "abcd"]
+    f = ca.Function("d", sym, [segment_distance(*sym, CASADI)])
+    pts = rng.normal(size=(40, 4, 3)) * 100
+    pts[::7, 1] = pts[::7, 0]  # degenerate first segment
+    pts[3::7, 3] = pts[3::7, 2] + 2 * (pts[3::7, 1] - pts[3::7, 0])  # parallel
+    for p in pts:
+        assert float(f(*p)) == pytest.approx(dist(*p), rel=1e-12, abs=1e-12)
+
+
+def hand_layout():
+    """At R = I: cable 1 crosses the humerus axis at z = 150; cable 2 passes it 60 mm away;
+    cables 3 and 4 touch (cable 4 ends on cable 3)."""
+    base = [[-100, 0, 150], [-100, 60, 150], [50, -100, -50], [-50, 3, -50], [150, 150, 150]]
+    plat = [[100, 0, 150], [100, 60, 150], [50, 100, -50], [50, 3, -50], [160, 150, 150]]
+    return CableLayout(np.array(base, float), np.array(plat, float), ((0, 0), (1, 1), (2, 2), (3, 3)))
+
+
+def test_hand_case_cable_through_the_arm_and_crossing_cables():
+    lay = hand_layout()
+    arm, cab = pose_margins(np.eye(3), lay, Interference(300, 40, 5))
+    # cable 1 through the arm: distance 0; cable 2: 60 mm from the axis
+    assert arm[0, 0] == pytest.approx(-40.0)
+    assert arm[0, 1] == pytest.approx(20.0)
+    pairs = disjoint_pairs(lay.cables)
+    assert pairs == ((0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3))
+    # cables 3 (x = 50, along y at z = -50) and 4 (y = 3, along x at z = -50) meet: distance 0
+    assert cab[0, pairs.index((2, 3))] == pytest.approx(-5.0)
+    # cable 1 (z = 150) and cable 3 (z = -50): 200 mm apart
+    assert cab[0, pairs.index((0, 2))] == pytest.approx(195.0)
+    # the arm axis ends at humerus_length: a shorter arm no longer reaches cable 1 at z = 150
+    arm2, _ = pose_margins(np.eye(3), lay, Interference(100, 40, 5))
+    assert arm2[0, 0] == pytest.approx(50.0 - 40.0)
+
+
+def test_disjoint_pairs_exclude_shared_points():
+    assert disjoint_pairs(((0, 0), (0, 1), (1, 0), (1, 1))) == ((0, 3), (1, 2))
+    # 3-3: cables (0,0) (0,2) (1,0) (1,1) (2,1) (2,2), listed by hand
+    c33 = configuration("3-3").cables()
+    assert c33 == ((0, 0), (0, 2), (1, 0), (1, 1), (2, 1), (2, 2))
+    assert disjoint_pairs(c33) == ((0, 3), (0, 4), (0, 5), (1, 2), (1, 3), (1, 4), (2, 4), (2, 5), (3, 5))
+    assert len(disjoint_pairs(configuration("6-6").cables())) == 15
+
+
+@pytest.mark.parametrize("name", ["3-2", "3-3", "6-6", "2-2", "4-2"])
+def test_numpy_casadi_and_kernel_agree_on_random_poses(name):
+    rng = np.random.default_rng(7)
+    lay = configuration(name).build(*rng.uniform([200, 100, 0, 50], [400, 150, 200, 300]))
+    n = 300
+    phi, theta, sigma = rng.uniform(-np.pi, np.pi, n), rng.uniform(0, 2.5, n), rng.uniform(-1.6, 1.6, n)
+    R = tilt_torsion_matrix(phi, theta, sigma)
+    geo = Interference(280.0, 35.0, 7.0)
+    arm, cab = pose_margins(R, lay, geo)
+    ka, kc = margins_batch(phi, theta, sigma, lay, geo)
+    assert np.allclose(ka, arm.min(1), atol=1e-9)
+    assert np.allclose(kc, cab.min(1) if cab.shape[1] else np.inf, atol=1e-9)
+    Rs = ca.SX.sym("R", 3, 3)
+    bs = [ca.SX.sym(f"b{i}", 3) for i in range(len(lay.base))]
+    ps = [ca.SX.sym(f"p{i}", 3) for i in range(len(lay.platform))]
+    sa, sc = cable_margins(Rs, bs, ps, lay.cables, geo, CASADI)
+    f = ca.Function("m", [Rs, *bs, *ps], [ca.vertcat(*sa, *sc)])
+    for k in range(0, n, 37):
+        got = np.array(f(R[k], *lay.base, *lay.platform)).ravel()
+        assert np.allclose(got, np.concatenate([arm[k], cab[k]]), atol=1e-9)
+        na, nc = cable_margins(R[k], list(lay.base), list(lay.platform), lay.cables, geo, NUMPY_OPS)
+        assert np.allclose(np.concatenate([na, nc]), got, atol=1e-9)
+
+
+def test_kernel_without_disjoint_pairs_gives_infinite_cable_margin():
+    base = np.array([[300.0, 0, -50], [-150, 260, -50], [-150, -260, -50]])
+    plat = np.array([[100.0, 0, 200], [-50, 87, 200], [-50, -87, 200], [0, -100, 150]])
+    lay = CableLayout(base, plat, ((0, 0), (0, 1), (0, 2), (0, 3)))
+    assert disjoint_pairs(lay.cables) == ()
+    a, c = margins_batch(np.zeros(3), np.array([0.1, 0.5, 1.0]), np.zeros(3), lay)
+    assert np.all(np.isinf(c)) and np.all(np.isfinite(a))
+
+
+def test_separation_form_recovers_the_exact_distance():
+    """max gap s.t. separation_constraints(n, c, gap) >= 0 equals the exact segment distance."""
+    rng = np.random.default_rng(2)
+    x = ca.MX.sym("x", 5)  # n, c, gap
+    pts = [ca.MX.sym(k, 3) for k in "abcd"]
+    g = ca.vertcat(*separation_constraints(*pts, x[0:3], x[3], x[4]))
+    solver = ca.nlpsol(
+        "s",
+        "ipopt",
+        {"x": x, "p": ca.vertcat(*pts), "f": -x[4], "g": g},
+        {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-10},
+    )
+    cases = [rng.normal(size=(4, 3)) * 100 for _ in range(8)]
+    x_, y_, z_ = np.eye(3)
+    cases.append(np.array([-x_, x_, -y_ + 2 * z_, y_ + 2 * z_]) * 50)  # crossing, 100 apart
+    cases.append(np.array([0 * x_, 4 * x_, x_ + 3 * y_, 6 * x_ + 3 * y_]) * 10)  # parallel, 30 apart
+    for p in cases:
+        exact = dist(*p)
+        n0, c0 = separation_start(*p)
+        # the start from the closest points is feasible for gap = exact distance
+        assert np.min(separation_constraints(*p, n0, c0, exact)) >= -1e-9 * (1 + exact)
+        r = solver(
+            x0=[*n0, c0, 0.0], p=p.ravel(), lbx=[-1, -1, -1, -1e4, 0], ubx=[1, 1, 1, 1e4, 1e4], lbg=0, ubg=np.inf
+        )
+        assert float(r["x"][4]) == pytest.approx(exact, rel=1e-6, abs=1e-6)
+        # and no plane separates them by more
+        assert np.min(separation_constraints(*p, n0, c0, 1.01 * exact + 1e-3)) < 0
+
+
+@pytest.mark.parametrize("design", [(400, 100, 0.3, 93.3), (398, 103, 148, 96)])
+def test_interference_constraints_feasible_exactly_when_margins_are(design):
+    """At the closest-point start values, g >= 0 holds for the margins that are >= 0 and fails
+    (for every (n, c), since the start is then the best plane) for those that are not."""
+    name = "3-2" if design[2] < 1 else "3-3"
+    lay = configuration(name).build(*design)
+    geo = Interference()
+    Rs = ca.MX.sym("R", 3, 3)
+    con = interference_constraints(Rs, list(lay.base), list(lay.platform), lay.cables, geo)
+    assert con.n_margins == lay.m + len(disjoint_pairs(lay.cables))
+    assert con.g.shape[0] == 5 * con.n_margins and con.x.shape[0] == 4 * con.n_margins
+    f = ca.Function("g", [Rs, con.x], [con.g])
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        R = tilt_torsion_matrix(rng.uniform(-np.pi, np.pi), rng.uniform(0, 2.4), rng.uniform(-1.5, 1.5))
+        arm, cab = pose_margins(R, lay, geo)
+        margins = np.concatenate([arm[0], cab[0]])
+        g = np.array(f(R, con.start(R, lay, geo))).reshape(-1, 5)
+        worst = g.min(axis=1)
+        for mg, w in zip(margins, worst, strict=True):
+            if mg > 1e-6:
+                assert w >= -1e-9
+            elif mg < -1e-6:
+                assert w < 0
+
+
+def test_interference_geometry_is_checked():
+    with pytest.raises(ValueError, match="humerus_length"):
+        Interference(humerus_length=0)
+    with pytest.raises(ValueError, match="cable_clearance"):
+        Interference(cable_clearance=-1)
+    with pytest.raises(ValueError, match="not finite"):
+        Interference(humerus_radius=float("nan"))
