@@ -47,25 +47,40 @@ def documented_objects(api_dir: Path) -> dict[int, str]:
     sys.path.insert(0, str(ROOT))
     shown: dict[int, str] = {}
     for page in sorted(api_dir.glob("*.md")):
-        for ident in re.findall(r"^::: ([\w.]+)", page.read_text(encoding="utf-8"), flags=re.M):
+        entries = re.findall(r"^::: ([\w.]+)((?:\n    .*)*)", page.read_text(encoding="utf-8"), flags=re.M)
+        for ident, options in entries:
             obj = resolve_path(ident)
             if obj is None:
                 raise SystemExit(f"{page}: cannot import {ident}")
-            if isinstance(obj, ModuleType):
-                shown.setdefault(id(obj), ident)
-                continue
             shown.setdefault(id(obj), ident)
+            if isinstance(obj, ModuleType):
+                if "members: false" in options:
+                    continue
+                # a whole module: its public names (``__all__``, else those it defines)
+                names = getattr(obj, "__all__", None) or [
+                    n for n, v in vars(obj).items()
+                    if not n.startswith("_") and getattr(v, "__module__", None) == obj.__name__]
+                for name in names:
+                    member = getattr(obj, name)
+                    shown.setdefault(id(member), f"{ident}.{name}")
+                    if inspect.isclass(member):
+                        add_members(member, f"{ident}.{name}", shown)
+                continue
             if inspect.isclass(obj):
-                for name, member in vars(obj).items():
-                    if name.startswith("_") and name != "__init__":
-                        continue
-                    target = getattr(member, "__func__", member)
-                    if isinstance(target, property):
-                        target = target.fget
-                    # mkdocstrings shows members with a docstring only
-                    if (callable(target) or isinstance(member, property)) and getattr(target, "__doc__", None):
-                        shown.setdefault(id(target), f"{ident}.{name}")
+                add_members(obj, ident, shown)
     return shown
+
+
+def add_members(obj: type, ident: str, shown: dict[int, str]) -> None:
+    """The public members with a docstring of a class shown at ``ident`` (mkdocstrings shows those)."""
+    for name, member in vars(obj).items():
+        if name.startswith("_") and name != "__init__":
+            continue
+        target = getattr(member, "__func__", member)
+        if isinstance(target, property):
+            target = target.fget
+        if (callable(target) or isinstance(member, property)) and getattr(target, "__doc__", None):
+            shown.setdefault(id(target), f"{ident}.{name}")
 
 
 def resolve_path(path: str) -> Any:
