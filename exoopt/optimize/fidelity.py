@@ -1,0 +1,266 @@
+"""Large independent sample sets for choosing and checking a ROM design, and the stage that uses them.
+
+The global search counts reached samples on the problem's own (training) set — 30,000
+rotations by default, about 5,200 of them human-feasible — because it evaluates tens of
+thousands of designs. A design picked as the best of so many on one set is fitted to that set:
+its ROM on other rotations is lower (the optimiser's *optimism*). Two further sets, each many
+times larger and drawn independently of the training set and of each other, correct for it:
+
+- the **selection set** re-ranks the global stage's elite and every refined candidate, the best
+  few are polished there by a compass search, and the design returned is the best on it
+  (:func:`select_stage`);
+- the **validation set**, never used to choose anything, gives ``validation_rom_percent`` and
+  its binomial standard error (:func:`binomial_se`).
+
+Both are uniformly random rotations (:func:`~exoopt.sampling.so3.random_rotations`) with seeds
+derived from the training set's seed (:func:`large_set_seed`), so they are deterministic for a
+problem and seed and share no rotation with the training set (a built-in repulsion or
+super-Fibonacci set, or a random one with another seed). Building one takes a fraction of a
+second, so nothing is cached on disk. The task, human model, IK mode, ``eps``, clearance,
+collision model and constraint set are the problem's: a task problem (A, B, a recorded task)
+keeps the rotations in its own region, so its region is sampled at the same density as the
+full space. Problems whose samples come from a file have no large sets (the file's rotations
+are the data).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.optimize.stages import StageResult, pattern_search, rank_order, take
+
+if TYPE_CHECKING:
+    from exoopt.evaluate import RomModel
+    from exoopt.optimize.problem import ExoProblem
+
+Array = NDArray[np.float64]
+
+#: Default size (rotations over the whole space) of the selection and of the validation set.
+DEFAULT_LARGE_SAMPLES = 150_000
+#: Seeds of the large sets are these plus the training set's seed.
+SEED_BASE = {"selection": 1_000_003, "validation": 2_000_029}
+#: Distinct candidates re-ranked on the selection set, and how many of the best are polished there.
+SELECT_POLISH = 3
+#: The polish on the selection set: compass search from this fraction of each range, down to ``POLISH_MIN``.
+POLISH_STEP = 0.02
+POLISH_MIN = 1e-3
+POLISH_BUDGET = 1500
+
+
+def large_set_seed(role: str, training_seed: int) -> int:
+    """The seed of the ``role`` (``"selection"`` or ``"validation"``) set of a training set's seed."""
+    if role not in SEED_BASE:
+        raise ValueError(f"large sample set role {role!r} is not selection or validation")
+    return SEED_BASE[role] + int(training_seed)
+
+
+def binomial_se(rom_percent: float | Array, n_human: int) -> Any:
+    """Standard error (percentage points) of a ROM counted on ``n_human`` independent samples.
+
+    ``100 * sqrt(p (1 - p) / n)`` with ``p = rom_percent / 100`` (the count is binomial).
+    """
+    if n_human < 1:
+        raise ValueError(f"n_human {n_human} must be at least 1")
+    p = np.asarray(rom_percent, float) / 100.0
+    se = 100.0 * np.sqrt(p * (1.0 - p) / n_human)
+    return float(se) if se.ndim == 0 else se
+
+
+@dataclass(frozen=True)
+class LargeSet:
+    """One large sample set and the ROM model over it.
+
+    Attributes
+    ----------
+    role : str
+        ``"selection"`` or ``"validation"``.
+    method : str
+        How its rotations were drawn (``"random"``).
+    seed : int
+    n_samples : int
+        Rotations drawn over the whole space.
+    model : RomModel
+        The problem's model with these samples.
+    """
+
+    role: str
+    method: str
+    seed: int
+    n_samples: int
+    model: RomModel
+
+    @property
+    def n_human(self) -> int:
+        """Human-feasible samples in the task (the ROM's denominator)."""
+        return int(self.model.n_human)
+
+    def info(self) -> dict[str, Any]:
+        """``method``, ``seed``, ``n_samples``, ``n_human`` (as recorded in ``result.json``)."""
+        return {"method": self.method, "seed": self.seed, "n_samples": self.n_samples, "n_human": self.n_human}
+
+
+def training_info(problem: ExoProblem) -> dict[str, Any]:
+    """The problem's own sample set as :meth:`LargeSet.info` describes a large one."""
+    o = problem.spec.options
+    s = problem.model.samples
+    if "samples" in o:
+        return {"method": "file", "seed": None, "n_samples": s.n_samples, "n_human": s.n_human}
+    return {
+        "method": str(o.get("sampler", "repulsion")),
+        "seed": int(o.get("seed", 0)),
+        "n_samples": s.n_samples,
+        "n_human": s.n_human,
+    }
+
+
+def build_large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet | None:
+    """The ``role`` set of ``n_samples`` random rotations for ``problem`` (None when its samples
+    come from a file or ``n_samples`` is 0).
+
+    Raises
+    ------
+    ValueError
+        ``n_samples`` negative or 1, or no human-feasible sample in the problem's task.
+    """
+    from exoopt.model_options import ModelOptions
+    from exoopt.sampling.so3 import random_rotations
+
+    if n_samples < 0 or n_samples == 1:
+        raise ValueError(f"{role}_samples {n_samples} must be 0 (off) or at least 2")
+    o = problem.spec.options
+    if n_samples == 0 or "samples" in o:
+        return None
+    seed = large_set_seed(role, int(o.get("seed", 0)))
+    opts = ModelOptions.from_mapping({k: v for k, v in o.items() if k not in ("task_file",)})
+    if "task_file" in o:
+        opts = dataclasses.replace(opts, task_file=str(problem.spec.resolve(o["task_file"])))
+    samples = opts.sample_set(random_rotations(int(n_samples), seed))
+    if samples.n_human == 0:
+        raise ValueError(f"the {role} set of {n_samples} rotations holds no human-feasible sample of the task")
+    model = problem.model.replace(samples=samples)
+    return LargeSet(role, "random", seed, int(n_samples), model)
+
+
+def on_model(problem: ExoProblem, model: RomModel) -> ExoProblem:
+    """The same problem counted on another model's samples (for searches on a large set)."""
+    return dataclasses.replace(problem, model=model, _validation=None)
+
+
+def distinct(X: Array, atol: float = 1e-9) -> Array:
+    """The rows of ``X`` with repeats (within ``atol`` in every column) removed, first kept."""
+    out: list[Array] = []
+    for x in np.atleast_2d(np.asarray(X, float)):
+        if not any(np.allclose(x, e, rtol=0, atol=atol) for e in out):
+            out.append(x)
+    return np.array(out).reshape(-1, np.atleast_2d(X).shape[1])
+
+
+def select_stage(
+    problem: ExoProblem,
+    candidates: Array,
+    selection: LargeSet,
+    *,
+    n_polish: int = SELECT_POLISH,
+    polish: bool = True,
+) -> StageResult:
+    """Re-rank ``candidates`` on the selection set, polish the best ``n_polish`` there, return the best.
+
+    Parameters
+    ----------
+    problem : ExoProblem
+        A maximise-ROM problem (its training model is not used here).
+    candidates : ndarray, shape (k, n_free)
+        Free variables (surface units), e.g. the global stage's elite and every refined design.
+    selection : LargeSet
+    n_polish : int
+        Best candidates polished by a compass search on the selection set's exact count
+        (steps from 2 % of each range down to 0.1 %).
+    polish : bool
+        False: re-rank only.
+
+    Returns
+    -------
+    StageResult
+        Method ``"select"``; ``x`` the best design on the selection set among the candidates
+        and their polished versions, ``evaluation`` its evaluation *on the selection set*,
+        ``elite`` every design ranked (best first), ``extra["selection_rom"]`` their ROMs.
+    """
+    t0 = time.perf_counter()
+    sel = on_model(problem, selection.model)
+    C = distinct(candidates)
+    ev = sel.evaluate(C)
+    n_eval = len(C)
+    order = rank_order(ev)
+    X = [C[i] for i in order]
+    roms = [float(ev.objective[i]) for i in order]
+    history: list[dict[str, float]] = []
+    if polish:
+        for k, i in enumerate(order[:n_polish]):
+            st = pattern_search(
+                sel,
+                C[i],
+                step_fraction=POLISH_STEP,
+                min_fraction=POLISH_MIN,
+                max_evaluations=POLISH_BUDGET,
+                method="select",
+            )
+            n_eval += st.n_evaluations
+            X.append(st.x)
+            roms.append(st.objective)
+            history.append(
+                {
+                    "generation": k + 1,
+                    "n_evaluations": n_eval,
+                    "best": max(roms),
+                    "mean": float(np.mean(roms)),
+                    "n_feasible": len(roms),
+                    "best_violation": 0.0,
+                }
+            )
+    R = np.array(X)
+    final = sel.evaluate(R)
+    order2 = rank_order(final)
+    best = int(order2[0])
+    return StageResult(
+        "select",
+        R[best],
+        take(final, [best]),
+        n_eval,
+        time.perf_counter() - t0,
+        f"{len(C)} candidates on {selection.n_human} samples, best {n_polish if polish else 0} polished",
+        history,
+        R[order2],
+        {"selection_rom": [float(final.objective[i]) for i in order2], "n_candidates": len(C)},
+    )
+
+
+def rom_on(problem: ExoProblem, x: Array, large: LargeSet) -> tuple[float, float]:
+    """ROM (percent) of one design on a large set and its binomial standard error."""
+    r = float(problem.rom(np.asarray(x, float)[None, :], large.model)[0])
+    return r, binomial_se(r, large.n_human)
+
+
+def se_of(rom_percent: float, n_human: int) -> float:
+    """:func:`binomial_se` of one ROM, as a float (NaN for ``n_human`` 0)."""
+    return math.nan if n_human < 1 else float(binomial_se(rom_percent, n_human))
+
+
+__all__ = [
+    "DEFAULT_LARGE_SAMPLES",
+    "LargeSet",
+    "binomial_se",
+    "build_large_set",
+    "distinct",
+    "large_set_seed",
+    "on_model",
+    "rom_on",
+    "select_stage",
+    "training_info",
+]

@@ -1,0 +1,128 @@
+"""The selection and validation sets, the selection stage and the validation figures of a ROM run."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from exoopt.optimize import Problem
+from exoopt.optimize.fidelity import (
+    SEED_BASE,
+    binomial_se,
+    build_large_set,
+    distinct,
+    large_set_seed,
+    on_model,
+    select_stage,
+)
+
+ROOT = Path(__file__).parent.parent.parent
+PROBLEMS = ROOT / "problems"
+
+
+def _problem(tmp_path, name="seed000_table3_mode2_eps0.1.toml", top=""):
+    text = (PROBLEMS / name).read_text()
+    f = tmp_path / "p.toml"
+    f.write_text(top + text)
+    return Problem.from_toml(f)
+
+
+def _min_distance(qa, qb):
+    """Smallest chord between the rotations of two sets (q and -q one rotation)."""
+    d, _ = cKDTree(np.vstack([qb, -qb])).query(qa, k=1)
+    return float(d.min())
+
+
+@pytest.mark.parametrize(
+    "top", ['n_samples = 3000\nsampler = "random"\n', 'n_samples = 3000\nsampler = "random"\nseed = 7\n']
+)
+def test_large_sets_share_no_rotation_with_the_training_set_and_each_other(tmp_path, top):
+    p = _problem(tmp_path, top=top)
+    sel = build_large_set(p, "selection", 20_000)
+    val = build_large_set(p, "validation", 20_000)
+    qt = p.model.samples.quaternions
+    qs, qv = sel.model.samples.quaternions, val.model.samples.quaternions
+    assert qs.shape == qv.shape == (20_000, 4)
+    for a, b in ((qs, qt), (qv, qt), (qs, qv)):
+        assert _min_distance(a, b) > 1e-9
+    seed = p.spec.options.get("seed", 0)
+    assert sel.seed == SEED_BASE["selection"] + seed and val.seed == SEED_BASE["validation"] + seed
+    assert sel.info() == {"method": "random", "seed": sel.seed, "n_samples": 20_000, "n_human": sel.n_human}
+    # the problem's model otherwise: mode, eps, clearance, collision, constraints
+    assert (sel.model.mode, sel.model.eps, sel.model.clearance_deg) == (
+        p.model.mode,
+        p.model.eps,
+        p.model.clearance_deg,
+    )
+    assert sel.model.collision == p.model.collision
+
+
+def test_large_sets_are_deterministic_for_a_seed_and_change_with_it(tmp_path):
+    p = _problem(tmp_path, top='n_samples = 2000\nsampler = "random"\n')
+    a = build_large_set(p, "selection", 5000).model.samples.quaternions
+    b = build_large_set(p, "selection", 5000).model.samples.quaternions
+    assert np.array_equal(a, b)
+    q = _problem(tmp_path, top='n_samples = 2000\nsampler = "random"\nseed = 3\n')
+    c = build_large_set(q, "selection", 5000).model.samples.quaternions
+    assert _min_distance(a, c) > 1e-9
+    assert large_set_seed("validation", 3) == SEED_BASE["validation"] + 3
+    with pytest.raises(ValueError, match="role"):
+        large_set_seed("training", 0)
+    with pytest.raises(ValueError, match="selection_samples 1"):
+        build_large_set(p, "selection", 1)
+    assert build_large_set(p, "selection", 0) is None
+
+
+def test_a_task_problem_samples_its_own_region_at_the_same_density(tmp_path):
+    p = _problem(tmp_path, "seed000_task_A.toml", top='n_samples = 20000\nsampler = "random"\n')
+    sel = build_large_set(p, "selection", 60_000)
+    s = sel.model.samples
+    # every counted sample lies in task A and is human-feasible
+    assert np.all(s.in_task[s.active]) and np.all(s.human.feasible[s.active])
+    # the same share of the space as the training set's (binomial tolerance, 5 sigma)
+    f_train = p.model.n_human / p.model.samples.n_samples
+    f_sel = sel.n_human / sel.n_samples
+    sigma = math.sqrt(f_train * (1 - f_train) / p.model.samples.n_samples)
+    assert abs(f_sel - f_train) < 5 * sigma
+
+
+def test_file_samples_have_no_large_sets():
+    p = Problem.from_toml(PROBLEMS / "seed000_hard_margin_reaching.toml")
+    assert build_large_set(p, "validation", 10_000) is None
+
+
+def test_binomial_standard_error_by_hand():
+    assert binomial_se(80.0, 10_000) == pytest.approx(0.4, abs=1e-12)  # 100 sqrt(0.8 * 0.2 / 1e4)
+    assert binomial_se(50.0, 2500) == pytest.approx(1.0, abs=1e-12)
+    assert binomial_se(100.0, 7) == 0.0
+    np.testing.assert_allclose(binomial_se(np.array([80.0, 50.0]), 2500), [0.8, 1.0])
+    with pytest.raises(ValueError, match="n_human"):
+        binomial_se(50.0, 0)
+
+
+def test_distinct_keeps_first_of_repeats():
+    X = np.array([[1.0, 2.0], [1.0, 2.0 + 1e-12], [3.0, 4.0], [1.0, 2.0]])
+    np.testing.assert_array_equal(distinct(X), [[1.0, 2.0], [3.0, 4.0]])
+
+
+def test_selection_stage_returns_the_best_candidate_on_the_selection_set(tmp_path):
+    p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
+    sel = build_large_set(p, "selection", 30_000)
+    rng = np.random.default_rng(11)
+    C = rng.uniform(p.lower, p.upper, (12, p.n_free))
+    C[3] = [70.0, 33.0, 64.0, 70.0, -26.0]  # a good design among random ones
+    st = select_stage(p, np.vstack([C, C[:2]]), sel, polish=False)
+    roms = p.rom(C, sel.model)
+    assert st.extra["n_candidates"] == 12
+    assert st.objective == pytest.approx(roms.max(), abs=1e-12)
+    assert np.array_equal(st.x, C[int(np.argmax(roms))])
+    assert st.extra["selection_rom"] == sorted(st.extra["selection_rom"], reverse=True)
+    # polished: at least the best candidate, and the best of every design it ranked
+    st2 = select_stage(p, C, sel, n_polish=2)
+    assert st2.objective >= roms.max()
+    ranked = p.rom(st2.elite, sel.model)
+    assert st2.objective == pytest.approx(ranked.max(), abs=1e-12)
+    assert float(p.rom(st2.x[None, :], sel.model)[0]) == pytest.approx(st2.objective, abs=1e-12)
+    assert on_model(p, sel.model).model is sel.model and p.model is not sel.model
