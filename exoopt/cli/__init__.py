@@ -23,6 +23,9 @@ Write ``exoopt/cli/<name>.py`` defining
 - ``NAME = "<name>"``;
 - optionally ``MECHANISM = "exo"`` or ``"cable"``: a ``--problem`` file describing the other
   mechanism is refused;
+- optionally ``INPUT_FILES`` and ``OUTPUT_FILES``, tuples of the destinations of the options
+  naming files read and written: an output that is an input of the same run, or two outputs
+  naming one file, is refused before the command runs;
 - ``add_parser(subparsers) -> ArgumentParser``: ``p = subparsers.add_parser(NAME, help=…)``,
   then the shared option groups from :mod:`exoopt.cli.options` and the command's own options
   (give every option a help text: its default is shown after it), and ``return p``;
@@ -42,7 +45,7 @@ from typing import Any, Protocol
 
 from exoopt import __version__
 from exoopt.cli import cable, grid, optimize, rom, samples, show, tensions
-from exoopt.cli.options import Parser, drop_warnings, flush_warnings
+from exoopt.cli.options import Parser, drop_warnings, flush_warnings, refuse_overwriting_inputs
 from exoopt.cli.problem import apply_problem
 from exoopt.csvfiles import InputError
 
@@ -122,6 +125,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         a._cmdline = cmdline
         a._given = cmdline | from_file
         if a.command in runs:
+            command = next(c for c in COMMANDS if c.NAME == a.command)
+            refuse_overwriting_inputs(a, getattr(command, "INPUT_FILES", ()), getattr(command, "OUTPUT_FILES", ()))
             status = runs[a.command](a)
             flush_warnings()
             return status

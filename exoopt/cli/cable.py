@@ -31,6 +31,9 @@ from exoopt.cli.options import (
 from exoopt.csvfiles import InputError, read_table, write_csv
 
 NAME = "cable"
+#: Options naming files read, and files written: an output that is an input is refused.
+INPUT_FILES = ("problem", "layout", "poses", "profile")
+OUTPUT_FILES = ("per_pose", "plot")
 #: The mechanism a ``--problem`` file must describe.
 MECHANISM = "cable"
 

@@ -42,6 +42,9 @@ from exoopt.csvfiles import InputError, write_csv
 from exoopt.exo.design import PARAMETER_NAMES
 
 NAME = "grid"
+#: Options naming files read, and files written: an output that is an input is refused.
+INPUT_FILES = ("problem", "problem_file", "task_file")
+OUTPUT_FILES = ("out",)
 #: Designs per work item (and per checkpointed block) of a grid.
 GRID_BLOCK = 20_000
 

@@ -159,6 +159,64 @@ def check_output_path(path: str | None, option: str) -> None:
         raise InputError(f"{option} {path!r}: directory {d!r} is not writable")
 
 
+def same_file(first: str, second: str) -> bool:
+    """Whether two names reach the same file (links and hard links followed; a name not yet
+    there is compared by its real path)."""
+    try:
+        return os.path.samefile(first, second)
+    except OSError:
+        return os.path.realpath(first) == os.path.realpath(second)
+
+
+def refuse_overwriting_inputs(a: argparse.Namespace, inputs: Sequence[str], outputs: Sequence[str]) -> None:
+    """Refuse an output file that is an input of the same run, or two outputs naming one file.
+
+    Checked before any work, so ``tensions --poses P.csv --per-pose P.csv`` never replaces
+    its own poses.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options.
+    inputs : sequence of str
+        Destinations of the options naming files read (``layout`` counts only as a ``.json``
+        name); an input that does not exist is left to the command (it cannot be overwritten
+        before it is read, since reading it fails first).
+    outputs : sequence of str
+        Destinations of the options naming files written; ``-`` (standard output), a device
+        and a named pipe are never replaced, so they are not compared.
+
+    Raises
+    ------
+    InputError
+        One line naming both options and the file.
+    """
+    import stat
+
+    def written(path: str) -> bool:
+        if path == "-":
+            return False
+        try:
+            return stat.S_ISREG(os.stat(path).st_mode)
+        except OSError:
+            return True  # a new file
+
+    outs = [(d, getattr(a, d)) for d in outputs if isinstance(getattr(a, d, None), str) and getattr(a, d)]
+    outs = [(d, v) for d, v in outs if written(v)]
+    ins = [(d, getattr(a, d)) for d in inputs if isinstance(getattr(a, d, None), str) and getattr(a, d)]
+    ins = [(d, v) for d, v in ins if os.path.isfile(v) and (d != "layout" or v.lower().endswith(".json"))]
+    for i, (d_out, out) in enumerate(outs):
+        for d_in, inp in ins:
+            if same_file(out, inp):
+                what = "the problem file" if d_in in ("problem", "problem_file") else f"the {_flag(d_in)} file"
+                raise InputError(
+                    f"{_flag(d_out)} {out!r} is {what} of this run: writing it would destroy an input; write elsewhere"
+                )
+        for d_other, other in outs[i + 1 :]:
+            if same_file(out, other):
+                raise InputError(f"{_flag(d_out)} and {_flag(d_other)} name the same file {out!r}; give two names")
+
+
 def check_png_path(path: str | None, option: str) -> None:
     """:func:`check_output_path`, and the name must end in ``.png``."""
     check_output_path(path, option)

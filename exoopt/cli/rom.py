@@ -37,6 +37,9 @@ from exoopt.fileio import dumps_json
 from exoopt.parallel import block_slices
 
 NAME = "rom"
+#: Options naming files read, and files written: an output that is an input is refused.
+INPUT_FILES = ("problem", "samples", "task_file", "designs")
+OUTPUT_FILES = ("per_sample", "plot")
 #: The mechanism a ``--problem`` file must describe.
 MECHANISM = "exo"
 

@@ -26,6 +26,9 @@ from exoopt.cli.options import (
 from exoopt.csvfiles import InputError
 
 NAME = "show"
+#: Options naming files read, and files written: an output that is an input is refused.
+INPUT_FILES = ("layout",)
+OUTPUT_FILES = ("out",)
 
 #: The default arm orientation of a 3R design: elbow azimuth, elevation, humeral rotation (deg).
 DEFAULT_EXO_POSE = "90,-20,0"

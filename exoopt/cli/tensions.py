@@ -30,6 +30,9 @@ from exoopt.cli.options import (
 from exoopt.csvfiles import InputError, write_csv
 
 NAME = "tensions"
+#: Options naming files read, and files written: an output that is an input is refused.
+INPUT_FILES = ("problem", "layout", "poses")
+OUTPUT_FILES = ("per_pose",)
 #: The mechanism a ``--problem`` file must describe.
 MECHANISM = "cable"
 

@@ -178,3 +178,24 @@ def test_tiny_radii_warned(tmp_path, quats, capsys):
     assert rc == 0 and "--task-radius 0.17 deg is a tiny radius" in err
     rc, _, err = run(["rom", *SMALL, "--arm-radius", "20"], capsys)
     assert rc == 0 and "tiny" not in err
+
+
+def test_output_through_a_link_to_an_input_is_refused(tmp_path, capsys):
+    """A symbolic or a hard link to an input is that input: writing through it is refused, the input kept."""
+    import os
+
+    poses = write(tmp_path / "p.csv", "phi,theta,sigma\n0,30,0\n")
+    os.symlink(poses, tmp_path / "sym.csv")
+    os.link(poses, tmp_path / "hard.csv")
+    for out in ("sym.csv", "hard.csv"):
+        rc, _, err = run(
+            ["tensions", "--poses", poses, "--per-pose", str(tmp_path / out), "--arm-mass", "2", *RING], capsys
+        )
+        assert rc == 2 and "is the --poses file of this run" in err
+    assert (tmp_path / "p.csv").read_text() == "phi,theta,sigma\n0,30,0\n"
+    # a different file is written as before
+    rc, _, err = run(
+        ["tensions", "--poses", poses, "--per-pose", str(tmp_path / "new.csv"), "--arm-mass", "2", *RING], capsys
+    )
+    assert rc == 0, err
+    assert (tmp_path / "new.csv").read_text().startswith("phi,theta,sigma,feasible")
