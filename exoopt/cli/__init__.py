@@ -36,6 +36,7 @@ then import the module below and add it to :data:`COMMANDS`. That is all: parsin
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Sequence
 from typing import Any, Protocol
@@ -128,6 +129,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     except InputError as exc:
+        drop_warnings()
+        print(f"exoopt: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as exc:  # a second SIGINT/SIGTERM (or one outside a checkpointed run)
+        drop_warnings()
+        signum = int(getattr(exc, "signum", signal.SIGINT))
+        print(f"exoopt: stopped at once by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + signum
+    except ValueError as exc:  # a damaged checkpoint found while the run reads it: one line, status 2
+        from exoopt.optimize.checkpoint import CheckpointError
+
+        if not isinstance(exc, CheckpointError):
+            raise
         drop_warnings()
         print(f"exoopt: error: {exc}", file=sys.stderr)
         return 2

@@ -89,7 +89,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument(
         "--checkpoint",
         metavar="DIR",
-        help="save every finished block to DIR/checkpoint.pkl (SIGINT/SIGTERM stop there; default: none)",
+        help="save every finished block to DIR/checkpoint.json (SIGINT/SIGTERM stop there; default: none)",
     )
     p.add_argument(
         "--resume",

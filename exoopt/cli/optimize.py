@@ -5,9 +5,10 @@ Writes ``result.json``, ``history.csv``, ``convergence.png`` and the best design
 Pareto objective. Exit status 0 when a design meets every requirement, 1 when none was
 found (the least-violating design is reported, with what it violates), 2 on bad input.
 
-The run's state is saved atomically to ``checkpoint.pkl`` in the folder after every
-generation, block and start; SIGINT or SIGTERM stops the run there (exit status 130 or
-143) and ``--resume DIR`` continues it to the result an uninterrupted run gives.
+The run's state is saved atomically to ``checkpoint.json`` (data only: a JSON manifest and
+``.npz`` arrays) in the folder after every generation, block and start; SIGINT or SIGTERM
+stops the run there (exit status 130 or 143) and ``--resume DIR`` continues it to the result
+an uninterrupted run gives.
 ``--scheduler``/``--workers`` choose where the work runs (:mod:`exoopt.parallel`).
 """
 
@@ -37,12 +38,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--seed", help="seed of the search (overrides [optimizer] seed; default: the file's, else 0)")
     p.add_argument(
         "--out",
-        help="folder for result.json, history.csv, the pictures and checkpoint.pkl (default: exoopt-result)",
+        help="folder for result.json, history.csv, the pictures and checkpoint.json (default: exoopt-result)",
     )
     p.add_argument(
         "--resume",
         metavar="DIR",
-        help="continue the run whose checkpoint.pkl is in DIR (same problem file and options); results go to DIR",
+        help="continue the run whose checkpoint.json is in DIR (same problem file and options); results go to DIR",
     )
     p.add_argument("--json", action="store_true", help="print result.json on stdout and nothing else")
     p.add_argument("--method", help="de, ga, multistart, complex, grid or nsga2 (default: the file's [optimizer])")

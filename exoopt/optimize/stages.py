@@ -185,8 +185,8 @@ def _elite(X: Array, ev: Evaluation, k: int) -> Array:
 class _GAProblem(PymooProblem):
     """The GA's (and NSGA-II's) view of a problem for pymoo: bounds, ``n_obj`` objectives, one constraint.
 
-    ``fn(X, out)`` evaluates; it is not pickled with a checkpoint (it holds the problem and the
-    executor) and is attached again on resume.
+    ``fn(X, out)`` evaluates (it holds the problem and the executor; it is never saved with a
+    checkpoint, which holds the algorithm's state as data).
     """
 
     def __init__(
@@ -198,11 +198,6 @@ class _GAProblem(PymooProblem):
     def _evaluate(self, X: Array, out: dict[str, Any], *args: Any, **kwargs: Any) -> None:
         assert self.fn is not None
         self.fn(X, out)
-
-    def __getstate__(self) -> dict[str, Any]:
-        d = dict(self.__dict__)
-        d["fn"] = None
-        return d
 
 
 def run_pymoo(
@@ -229,7 +224,7 @@ def run_pymoo(
     pymoo_problem : _GAProblem
         Set up with ``termination=("n_gen", generations)`` and ``seed``.
     evaluate : callable
-        ``evaluate(X, out)``, attached again to a resumed algorithm's problem (it is not pickled).
+        ``evaluate(X, out)`` (the one ``pymoo_problem`` calls; never saved with a checkpoint).
     notify : callable
         ``notify(algorithm, generation)`` after every generation, as a pymoo callback.
     state, history : dict, list
@@ -243,24 +238,31 @@ def run_pymoo(
     pymoo Algorithm
         After its last generation.
     """
+    from exoopt.optimize import pymoo_state
+
     saved = checkpoint.running(stage_index, kind) if checkpoint is not None else None
-    algo: Any
+    algo: Any = make()
+    algo.setup(pymoo_problem, termination=("n_gen", generations), seed=seed, verbose=False)
     if saved is not None:
         assert checkpoint is not None
         checkpoint.restore_random()
-        algo = saved["algorithm"]
+        pymoo_state.restore(algo, saved["algorithm"])  # data only: the population, counters, random state
         state.update(saved["state"])
         history[:] = saved["history"]
-        algo.problem.fn = evaluate
-    else:
-        algo = make()
-        algo.setup(pymoo_problem, termination=("n_gen", generations), seed=seed, verbose=False)
     # pymoo's own loop (Algorithm.run), one generation at a time so that each can be checkpointed
     while algo.has_next():
         algo.next()
         notify(algo, int(algo.n_gen) - 1)  # the generation just finished, as a pymoo callback sees it
         if checkpoint is not None:
-            checkpoint.step({"index": stage_index, "kind": kind, "algorithm": algo, "state": state, "history": history})
+            checkpoint.step(
+                {
+                    "index": stage_index,
+                    "kind": kind,
+                    "algorithm": pymoo_state.capture(algo),
+                    "state": state,
+                    "history": history,
+                }
+            )
     return algo
 
 
@@ -413,12 +415,6 @@ def _sample_block(problem: Problem, item: tuple[Array, int, bool]) -> dict[str, 
     }
 
 
-def _block_file(folder: Any, b: int) -> Any:
-    from pathlib import Path
-
-    return Path(folder) / "blocks" / f"{b:06d}.pkl"
-
-
 def run_sample(
     problem: Problem,
     X: Array,
@@ -440,9 +436,6 @@ def run_sample(
     blocks not yet done. ``keep=True`` also returns every design's evaluation, in
     ``extra["evaluation"]`` (with a checkpoint, each block's is saved beside it).
     """
-    import pickle
-
-    from exoopt.fileio import atomic_write
     from exoopt.parallel import SerialExecutor
 
     t0 = time.perf_counter()
@@ -451,7 +444,7 @@ def run_sample(
     done: dict[int, dict[str, Any]] = dict(saved["done"]) if saved is not None else {}
     if keep and checkpoint is not None:
         for b in done:
-            done[b] = {**done[b], "all": pickle.loads(_block_file(checkpoint.folder, b).read_bytes())}
+            done[b] = {**done[b], "all": checkpoint.load_block(b)}
     best_x: Array | None = None
     best: Evaluation | None = None
     elites: list[Array] = []
@@ -483,10 +476,7 @@ def run_sample(
     for k, r in (executor or SerialExecutor()).imap(_sample_block, problem, items):
         b = todo[k]
         if checkpoint is not None and keep:
-            path = _block_file(checkpoint.folder, b)
-            path.parent.mkdir(parents=True, exist_ok=True)
-            with atomic_write(path, "wb") as fh:
-                fh.write(pickle.dumps(r["all"], protocol=pickle.HIGHEST_PROTOCOL))
+            checkpoint.save_block(b, r["all"])
         done[b] = r
         fold()
         if checkpoint is not None:

@@ -59,7 +59,7 @@ def test_grid_problem_checkpoint_and_resume(tmp_path, capsys):
     base = ["grid", f, "--step", "45", "--top", "2", "--json", "--scheduler", "serial"]
     rc, plain, _ = run(base, capsys)
     rc2, first, _ = run([*base, "--checkpoint", str(tmp_path / "ck"), "--out", str(tmp_path / "a.csv")], capsys)
-    assert rc == rc2 == 0 and (tmp_path / "ck" / "checkpoint.pkl").is_file()
+    assert rc == rc2 == 0 and (tmp_path / "ck" / "checkpoint.json").is_file()
     rc, again, _ = run([*base, "--resume", str(tmp_path / "ck"), "--out", str(tmp_path / "b.csv")], capsys)
     assert rc == 0 and json.loads(again)["best"] == json.loads(first)["best"] == json.loads(plain)["best"]
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()

@@ -34,7 +34,7 @@ def _interrupted_then_resumed(problem, path, folder, kw, stop_when):
 
     with stop_on_signals(), pytest.raises(Interrupted) as e:
         optimize(problem, **kw, checkpoint=ck, progress=progress)
-    assert e.value.exit_status == 130 and (folder / "checkpoint.pkl").is_file()
+    assert e.value.exit_status == 130 and (folder / "checkpoint.json").is_file()
     again = Checkpoint.open(folder, path, s, resume=True)
     assert again.resumed
     return optimize(problem, **kw, checkpoint=again)
@@ -134,7 +134,7 @@ def test_a_checkpoint_of_another_problem_version_or_settings_is_refused(tmp_path
     out = tmp_path / "r"
     small = ["--population", "8", "--generations", "2", "--no-refine", "--no-plots", "--scheduler", "serial"]
     rc, _, _ = run(["optimize", str(f), "--out", str(out), "--json", *small], capsys)
-    assert rc == 0 and (out / "checkpoint.pkl").is_file()
+    assert rc == 0 and (out / "checkpoint.json").is_file()
     other = tmp_path / "other.toml"
     other.write_text(f.read_text().replace("seed = 0", "seed = 1"))
     rc, o, err = run(["optimize", str(other), "--resume", str(out), *small], capsys)
@@ -146,9 +146,9 @@ def test_a_checkpoint_of_another_problem_version_or_settings_is_refused(tmp_path
     assert rc == 2 and "written by exoopt" in err and "this is 99.0" in err and err.count("\n") == 1
     monkeypatch.undo()
     rc, _, err = run(["optimize", str(f), "--resume", str(tmp_path), *small], capsys)
-    assert rc == 2 and "no checkpoint.pkl" in err
+    assert rc == 2 and "no checkpoint.json" in err
     (tmp_path / "bad").mkdir()
-    (tmp_path / "bad" / "checkpoint.pkl").write_bytes(b"not a pickle")
+    (tmp_path / "bad" / "checkpoint.json").write_bytes(b"\x80 not json")
     with pytest.raises(CheckpointError, match="cannot be read"):
         Checkpoint.open(tmp_path / "bad", f, {}, resume=True)
     rc, o, _ = run(["optimize", str(f), "--resume", str(out), "--json", *small], capsys)  # a finished run resumes
@@ -184,9 +184,16 @@ def test_real_signals_then_resume(tmp_path):
         for sig in (signal.SIGINT, signal.SIGTERM):
             d = tmp_path / sig.name
             proc = _exoopt("optimize", str(f), "--out", str(d), "--scheduler", "serial", *args)
-            out, err = _stop_when_checkpointed(proc, d / "checkpoint.pkl", sig)
+            out, err = _stop_when_checkpointed(proc, d / "checkpoint.json", sig)
             assert proc.returncode == 128 + sig, err
-            assert out == b"" and f"stopped by {sig.name}".encode() in err and err.decode().count("\n") == 1
+            # one line when the signal arrives, one when the run has stopped at its checkpoint
+            lines = err.decode().splitlines()
+            assert out == b"" and len(lines) == 2, err
+            assert (
+                lines[0]
+                == f"exoopt: {sig.name} received: stopping at the next checkpoint (send it again to stop at once)"
+            )
+            assert lines[1].startswith(f"exoopt: stopped by {sig.name}; checkpoint in ")
             assert b"continue with --resume" in err and not (d / "result.json").exists()
             res = _exoopt("optimize", str(f), "--resume", str(d), *args)
             out, err = res.communicate(timeout=300)
@@ -216,3 +223,189 @@ def test_cable_complex_restarts_resume_and_run_in_processes(tmp_path):
     with ProcessExecutor(2, explicit=True) as ex:
         par = optimize(p, **kw, executor=ex)
     assert np.array_equal(par.x, ref.x) and par.history == ref.history
+
+
+# --- a checkpoint is data: the codec, damaged folders and crafted ones ------------------------
+def test_the_codec_round_trips_every_kind_of_value_it_holds():
+    from exoopt.optimize.checkpoint import decode, encode
+    from exoopt.optimize.complex import ComplexIteration, ComplexResult
+    from exoopt.optimize.problem import Evaluation
+    from exoopt.optimize.stages import StageResult
+
+    rng = np.random.default_rng(5)
+    ev = Evaluation(
+        rng.random((3, 2)), np.array([0.0, 1.5, np.inf]), np.array([np.nan, 2.0, -3.0]), {"wmi": rng.random(3)}
+    )
+    cres = ComplexResult(rng.random(4), rng.random(2), 7, 3, [ComplexIteration(0, 1.0, 2.0, 5)], "converged-x")
+    st = StageResult(
+        "ga",
+        rng.random(4),
+        ev,
+        10,
+        0.5,
+        "done",
+        [{"generation": 1, "best": float("-inf")}],
+        rng.random((2, 4)),
+        {"solver": {"statuses": ["a"], "feasible": True}},
+    )
+    value = {
+        "done": {0: st, 3: (cres, 12, [{"n": 1}])},
+        "t": (1, "x", None, False, np.int64(2**40), np.float32(0.25)),
+        "big": 2**127 + 1,  # the PCG64 state's 128-bit integers
+        "u32": np.arange(5, dtype=np.uint32),
+        "nested": [[np.zeros((0, 3))], {"k": np.array(["a", "bc"])}],
+    }
+    arrays = {}
+    tree = encode(value, arrays)
+    text = json.dumps(tree, allow_nan=False)  # plain JSON: no NaN literals, no objects
+    got = decode(json.loads(text), arrays)
+    assert list(got["done"]) == [0, 3] and got["t"] == (1, "x", None, False, 2**40, 0.25)
+    assert got["big"] == 2**127 + 1 and got["u32"].dtype == np.uint32 and got["nested"][1]["k"].tolist() == ["a", "bc"]
+    g = got["done"][0]
+    assert isinstance(g, StageResult) and g.extra == st.extra and g.history[0]["best"] == float("-inf")
+    for a, b in (
+        (g.x, st.x),
+        (g.elite, st.elite),
+        (g.evaluation.keys, ev.keys),
+        (g.evaluation.metrics["wmi"], ev.metrics["wmi"]),
+    ):
+        assert np.array_equal(a, b)
+    assert np.array_equal(g.evaluation.objective, ev.objective, equal_nan=True) and g.evaluation.violation[2] == np.inf
+    c, n, rows = got["done"][3]
+    assert isinstance(c, ComplexResult) and c.history == cres.history and n == 12 and rows == [{"n": 1}]
+
+
+def test_the_codec_refuses_objects():
+    from exoopt.optimize.checkpoint import encode
+
+    for bad in (object(), {1, 2}, np.array([object()]), lambda: 0, Path(".")):
+        with pytest.raises(TypeError, match="a checkpoint cannot hold"):
+            encode({"x": [bad]}, {})
+
+
+def _finished_grid_checkpoint(tmp_path):
+    """A problem file and a grid checkpoint with saved blocks, as ``exoopt grid ... --checkpoint`` leaves it."""
+    f = small_problem(tmp_path)
+    args = ["grid", str(f), "--step", "30", "--json", "--checkpoint", str(tmp_path / "ck"), "--scheduler", "serial"]
+    return f, args
+
+
+def test_a_damaged_checkpoint_is_one_line_and_exit_2(tmp_path, capsys, monkeypatch):
+    import exoopt.cli.grid as grid_cli
+
+    monkeypatch.setattr(grid_cli, "GRID_BLOCK", 100)  # 750 designs: 8 blocks
+    f, args = _finished_grid_checkpoint(tmp_path)
+    out_csv = str(tmp_path / "all.csv")
+    rc, first, _ = run([*args, "--out", out_csv], capsys)
+    ck = tmp_path / "ck"
+    assert rc == 0 and len(list((ck / "blocks").glob("*.npz"))) == 8 and not list(ck.rglob("*.pkl"))
+    resume = ["grid", str(f), "--step", "30", "--json", "--resume", str(ck), "--scheduler", "serial", "--out", out_csv]
+    rc, again, _ = run(resume, capsys)
+    a, b = json.loads(again), json.loads(first)
+    assert rc == 0 and a.pop("seconds") >= 0 and b.pop("seconds") >= 0 and a == b
+    manifest = json.loads((ck / "checkpoint.json").read_text())
+    saved = {p: p.read_bytes() for p in ck.rglob("*") if p.is_file()}
+
+    def refused(needle):
+        before = Path(out_csv).read_bytes()
+        rc, o, err = run(resume, capsys)
+        assert rc == 2 and o == "" and err.count("\n") == 1 and needle in err and "Traceback" not in err, err
+        assert Path(out_csv).read_bytes() == before  # no output written
+        for p, b in saved.items():  # put the folder back
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_bytes(b)
+
+    block = ck / "blocks" / "000003.npz"
+    block.write_bytes(np.random.default_rng(0).bytes(500))
+    refused("block blocks/000003.npz has been changed or damaged")
+    block.unlink()
+    refused("block blocks/000003.npz is missing")
+    for field in ("stages", "identity", "current", "arrays", "blocks", "numpy_random"):
+        (ck / "checkpoint.json").write_text(json.dumps({k: v for k, v in manifest.items() if k != field}))
+        refused(f"no field {field!r}")
+    (ck / "checkpoint.json").write_text(json.dumps({**manifest, "current": {"index": 0, "kind": "sample"}}))
+    refused("the running sample stage's state has no 'done'")
+    arrays = ck / manifest["arrays"]["file"]
+    arrays.write_bytes(arrays.read_bytes()[:-10])
+    refused("has been changed or damaged")
+    (ck / "checkpoint.json").write_text(json.dumps({**manifest, "format": 1}))
+    refused("is not an exoopt checkpoint of this format")
+
+
+def test_a_stage_record_with_a_missing_or_mistyped_field_is_refused(tmp_path):
+    f = small_problem(tmp_path)
+    p = Problem.from_toml(f)
+    kw = {**KW, "method": "multistart", "starts": 2}
+    s = settings_for(p, kw)
+    optimize(p, **kw, checkpoint=Checkpoint.open(tmp_path / "ck", f, s, resume=False))
+    path = tmp_path / "ck" / "checkpoint.json"
+    good = json.loads(path.read_text())
+    assert good["stages"][0]["$type"] == "StageResult"
+    m = json.loads(path.read_text())
+    del m["stages"][0]["fields"]["evaluation"]
+    path.write_text(json.dumps(m))
+    with pytest.raises(CheckpointError, match="a StageResult with missing field 'evaluation'"):
+        Checkpoint.open(tmp_path / "ck", f, s, resume=True)
+    m = json.loads(json.dumps(good))
+    m["stages"][0]["fields"]["method"] = 3
+    path.write_text(json.dumps(m))
+    with pytest.raises(CheckpointError, match="field 'method' of a StageResult is a int, not str"):
+        Checkpoint.open(tmp_path / "ck", f, s, resume=True)
+    m = json.loads(json.dumps(good))
+    m["stages"][0]["$type"] = "Problem"
+    path.write_text(json.dumps(m))
+    with pytest.raises(CheckpointError, match="unknown type 'Problem'"):
+        Checkpoint.open(tmp_path / "ck", f, s, resume=True)
+
+
+class _Payload:
+    """Unpickling this runs ``touch MARK`` (what a crafted checkpoint would do)."""
+
+    def __init__(self, mark):
+        self.mark = str(mark)
+
+    def __reduce__(self):
+        return (os.system, (f"touch {self.mark}",))
+
+
+def test_a_crafted_checkpoint_never_runs_its_code(tmp_path, capsys):
+    """A folder with pickles in every place exoopt ever read one from, and a manifest whose arrays
+    file holds a pickled object array: resuming refuses it and the payload never runs."""
+    import pickle
+
+    f = small_problem(tmp_path)
+    small = ["--population", "8", "--generations", "2", "--no-refine", "--no-plots", "--scheduler", "serial"]
+    mark = tmp_path / "pwned"
+    evil = tmp_path / "evil"
+    (evil / "blocks").mkdir(parents=True)
+    blob = pickle.dumps(_Payload(mark))
+    pickle.loads(pickle.dumps(_Payload(tmp_path / "canary")))  # the payload does run when unpickled
+    assert (tmp_path / "canary").exists()
+    (evil / "checkpoint.pkl").write_bytes(blob)
+    (evil / "blocks" / "000000.pkl").write_bytes(blob)
+    rc, _, err = run(["optimize", str(f), "--resume", str(evil), *small], capsys)
+    assert rc == 2 and err.count("\n") == 1 and "checkpoint.pkl is of an earlier exoopt; it is not read" in err
+    rc, _, err = run(["grid", str(f), "--step", "30", "--resume", str(evil)], capsys)
+    assert rc == 2 and err.count("\n") == 1 and "not read" in err
+    # a manifest of this format naming an .npz whose array is a pickle (numpy's object arrays)
+    out = tmp_path / "r"
+    rc, _, _ = run(["optimize", str(f), "--out", str(out), "--json", *small], capsys)
+    manifest = json.loads((out / "checkpoint.json").read_text())
+    npz = out / manifest["arrays"]["file"]
+    import io
+
+    buf = io.BytesIO()
+    np.savez(buf, a0=np.array([_Payload(mark)], dtype=object), allow_pickle=True)
+    npz.write_bytes(buf.getvalue())
+    import hashlib
+
+    manifest["arrays"]["sha256"] = hashlib.sha256(buf.getvalue()).hexdigest()
+    (out / "checkpoint.json").write_text(json.dumps(manifest))
+    rc, _, err = run(["optimize", str(f), "--resume", str(out), *small], capsys)
+    assert rc == 2 and err.count("\n") == 1 and "cannot be read" in err, err
+    # a manifest naming a file outside the folder, or a type that is not one of exoopt's records
+    manifest["arrays"]["file"] = "../r/" + npz.name
+    (out / "checkpoint.json").write_text(json.dumps(manifest))
+    rc, _, err = run(["optimize", str(f), "--resume", str(out), *small], capsys)
+    assert rc == 2 and "is not a checkpoint-*.npz of this folder" in err
+    assert not mark.exists()

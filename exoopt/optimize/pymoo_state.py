@@ -1,0 +1,104 @@
+"""A pymoo algorithm's state as data, for a checkpoint, and back.
+
+:func:`capture` takes what a running DE, GA or NSGA-II needs to continue after its last
+generation — the generation counter, how far its termination is, the evaluation count, the
+random generator's bit-generator state, and the population: every design's ``X``, ``F``,
+``G``, ``H`` and ``CV``, the per-design data pymoo keeps (``rank``, ``crowding``,
+``n_gen``, ...) and which of its values were evaluated — as arrays, numbers and strings.
+:func:`restore` puts it into an algorithm built and set up afresh (same operators, problem,
+termination and seed), so that its next generations are those of the uninterrupted run.
+No pymoo object is ever saved.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from exoopt.optimize.checkpoint import PYMOO_KEYS, CheckpointError
+
+_VALUES = ("X", "F", "G", "H", "CV")
+
+
+def _stack(values: list[Any]) -> np.ndarray | None:
+    if any(v is None for v in values):
+        return None
+    return np.array([np.asarray(v, float) for v in values], float)
+
+
+def _column(values: list[Any]) -> Any:
+    """One data key over the population: an array when every value is a number, else a list."""
+    if values and all(isinstance(v, bool | int | float | np.number | np.bool_) for v in values):
+        return np.asarray(values)
+    return [v.tolist() if isinstance(v, np.ndarray) else v for v in values]
+
+
+def capture(algo: Any) -> dict[str, Any]:
+    """The state of a set-up pymoo algorithm after a generation (see the module docstring)."""
+    pop = list(algo.pop) if algo.pop is not None else []
+    keys = sorted({k for ind in pop for k in ind.data})
+    state: dict[str, Any] = {
+        "n_iter": int(algo.n_iter),
+        "perc": float(algo.termination.perc),
+        "n_eval": int(algo.evaluator.n_eval),
+        "random": algo.random_state.bit_generator.state,
+        "data": {k: _column([ind.data.get(k) for ind in pop]) for k in keys},
+        "evaluated": [sorted(ind.evaluated) for ind in pop],
+    }
+    for name in _VALUES:
+        state[name] = _stack([getattr(ind, "_" + name) for ind in pop])
+    return state
+
+
+def restore(algo: Any, state: dict[str, Any]) -> None:
+    """Put a :func:`capture`\\ d state into ``algo``, built and ``setup`` as the original was.
+
+    Raises
+    ------
+    CheckpointError
+        The state does not fit this algorithm (another population size or number of variables).
+    """
+    from pymoo.core.population import Population
+
+    for key in PYMOO_KEYS:
+        if key not in state:
+            raise CheckpointError(f"the algorithm state has no {key!r}")
+    X = state["X"]
+    n_var = int(algo.problem.n_var)
+    if not (isinstance(X, np.ndarray) and X.ndim == 2 and X.shape[1] == n_var and np.all(np.isfinite(X))):
+        raise CheckpointError(f"the saved population is not finite designs of {n_var} variables")
+    n = len(X)
+    for name in _VALUES[1:]:
+        v = state[name]
+        if v is not None and not (isinstance(v, np.ndarray) and v.ndim == 2 and len(v) == n):
+            raise CheckpointError(f"the saved population's {name} does not have {n} rows")
+    data = state["data"]
+    if not isinstance(data, dict) or any(len(v) != n for v in data.values()):
+        raise CheckpointError(f"the saved population's data does not have {n} entries")
+    if not (isinstance(state["evaluated"], list) and len(state["evaluated"]) == n):
+        raise CheckpointError(f"the saved population's 'evaluated' does not have {n} entries")
+    pop = Population.new(X=X)
+    for i, ind in enumerate(pop):
+        for name in _VALUES[1:]:
+            if state[name] is not None:
+                setattr(ind, "_" + name, np.array(state[name][i], float))
+        for k, col in data.items():
+            ind.data[k] = col[i]
+        ind.evaluated = {str(e) for e in state["evaluated"][i]}
+    algo.pop = pop
+    algo.off = None
+    algo.n_iter = int(state["n_iter"])
+    algo.is_initialized = True
+    algo.start_time = time.time()
+    algo.termination.perc = float(state["perc"])
+    algo.evaluator.n_eval = int(state["n_eval"])
+    try:
+        algo.random_state.bit_generator.state = state["random"]
+    except (TypeError, ValueError, KeyError) as exc:
+        raise CheckpointError(f"the saved random state cannot be used ({type(exc).__name__})") from None
+    algo._set_optimum()
+
+
+__all__ = ["capture", "restore"]
