@@ -113,6 +113,8 @@ def parse_floats(text: str, n: int | None, what: str) -> list[float]:
 def parse_int(text: str, what: str, lo: int) -> int:
     """An integer at least ``lo`` from ``text``; else :class:`InputError` naming ``what``."""
     try:
+        if "_" in text:  # Python's digit separators: 1_0 is a typo, not 10
+            raise ValueError(text)
         v = int(text)
     except ValueError:
         raise InputError(f"{what} {text!r} is not an integer") from None
@@ -155,6 +157,64 @@ def check_output_path(path: str | None, option: str) -> None:
         raise InputError(f"{option} {path!r}: directory {d!r} does not exist")
     if not os.access(d, os.W_OK):
         raise InputError(f"{option} {path!r}: directory {d!r} is not writable")
+
+
+def same_file(first: str, second: str) -> bool:
+    """Whether two names reach the same file (links and hard links followed; a name not yet
+    there is compared by its real path)."""
+    try:
+        return os.path.samefile(first, second)
+    except OSError:
+        return os.path.realpath(first) == os.path.realpath(second)
+
+
+def refuse_overwriting_inputs(a: argparse.Namespace, inputs: Sequence[str], outputs: Sequence[str]) -> None:
+    """Refuse an output file that is an input of the same run, or two outputs naming one file.
+
+    Checked before any work, so ``tensions --poses P.csv --per-pose P.csv`` never replaces
+    its own poses.
+
+    Parameters
+    ----------
+    a : Namespace
+        The parsed options.
+    inputs : sequence of str
+        Destinations of the options naming files read (``layout`` counts only as a ``.json``
+        name); an input that does not exist is left to the command (it cannot be overwritten
+        before it is read, since reading it fails first).
+    outputs : sequence of str
+        Destinations of the options naming files written; ``-`` (standard output), a device
+        and a named pipe are never replaced, so they are not compared.
+
+    Raises
+    ------
+    InputError
+        One line naming both options and the file.
+    """
+    import stat
+
+    def written(path: str) -> bool:
+        if path == "-":
+            return False
+        try:
+            return stat.S_ISREG(os.stat(path).st_mode)
+        except OSError:
+            return True  # a new file
+
+    outs = [(d, getattr(a, d)) for d in outputs if isinstance(getattr(a, d, None), str) and getattr(a, d)]
+    outs = [(d, v) for d, v in outs if written(v)]
+    ins = [(d, getattr(a, d)) for d in inputs if isinstance(getattr(a, d, None), str) and getattr(a, d)]
+    ins = [(d, v) for d, v in ins if os.path.isfile(v) and (d != "layout" or v.lower().endswith(".json"))]
+    for i, (d_out, out) in enumerate(outs):
+        for d_in, inp in ins:
+            if same_file(out, inp):
+                what = "the problem file" if d_in in ("problem", "problem_file") else f"the {_flag(d_in)} file"
+                raise InputError(
+                    f"{_flag(d_out)} {out!r} is {what} of this run: writing it would destroy an input; write elsewhere"
+                )
+        for d_other, other in outs[i + 1 :]:
+            if same_file(out, other):
+                raise InputError(f"{_flag(d_out)} and {_flag(d_other)} name the same file {out!r}; give two names")
 
 
 def check_png_path(path: str | None, option: str) -> None:
@@ -410,6 +470,8 @@ def eps_from_args(a: argparse.Namespace) -> float:
     would count as reached.
     """
     try:
+        if "_" in a.eps:
+            raise ValueError(a.eps)
         v = float(a.eps)
     except ValueError:
         raise InputError(f"eps {a.eps!r} is not a number") from None
@@ -648,7 +710,7 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
         if os.path.isdir(a.layout):
             raise InputError(f"layout file {a.layout!r} is a folder")
         try:
-            with open(a.layout, encoding="utf-8") as fh:
+            with open(a.layout, encoding="utf-8-sig") as fh:
                 spec = json.load(fh)
         except OSError as exc:
             raise InputError(f"cannot read layout file {a.layout!r}: {exc.strerror or exc}") from None
