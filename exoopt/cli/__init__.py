@@ -23,6 +23,9 @@ Write ``exoopt/cli/<name>.py`` defining
 - ``NAME = "<name>"``;
 - optionally ``MECHANISM = "exo"`` or ``"cable"``: a ``--problem`` file describing the other
   mechanism is refused;
+- optionally ``INPUT_FILES`` and ``OUTPUT_FILES``, tuples of the destinations of the options
+  naming files read and written: an output that is an input of the same run, or two outputs
+  naming one file, is refused before the command runs;
 - ``add_parser(subparsers) -> ArgumentParser``: ``p = subparsers.add_parser(NAME, help=…)``,
   then the shared option groups from `exoopt.cli.options` and the command's own options
   (give every option a help text: its default is shown after it), and ``return p``;
@@ -36,13 +39,14 @@ then import the module below and add it to `COMMANDS`. That is all: parsing,
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Sequence
 from typing import Any, Protocol
 
 from exoopt import __version__
 from exoopt.cli import cable, grid, optimize, rom, samples, show, tensions
-from exoopt.cli.options import Parser, drop_warnings, flush_warnings
+from exoopt.cli.options import Parser, drop_warnings, flush_warnings, refuse_overwriting_inputs
 from exoopt.cli.problem import apply_problem
 from exoopt.csvfiles import InputError
 
@@ -122,12 +126,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         a._cmdline = cmdline
         a._given = cmdline | from_file
         if a.command in runs:
+            command = next(c for c in COMMANDS if c.NAME == a.command)
+            refuse_overwriting_inputs(a, getattr(command, "INPUT_FILES", ()), getattr(command, "OUTPUT_FILES", ()))
             status = runs[a.command](a)
             flush_warnings()
             return status
         parser.print_help()
         return 2
     except InputError as exc:
+        drop_warnings()
+        print(f"exoopt: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as exc:  # a second SIGINT/SIGTERM (or one outside a checkpointed run)
+        drop_warnings()
+        signum = int(getattr(exc, "signum", signal.SIGINT))
+        print(f"exoopt: stopped at once by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + signum
+    except ValueError as exc:  # a damaged checkpoint found while the run reads it: one line, status 2
+        from exoopt.optimize.checkpoint import CheckpointError
+
+        if not isinstance(exc, CheckpointError):
+            raise
         drop_warnings()
         print(f"exoopt: error: {exc}", file=sys.stderr)
         return 2
