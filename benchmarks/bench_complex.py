@@ -1,4 +1,4 @@
-"""Complex search for seed 001's 3-3 layout at n = 25 within the §4 bounds.
+"""Complex search for Mustafa et al.'s 3-3 layout at n = 25 within the §4 bounds.
 
 Target: one modified complex search (Deb 1998; 2N = 8 points, alpha 1.3) over
 r1, r2, d1, d2, maximising WMI then GSCI on the n = 25 partition (62,500 poses,

@@ -1,6 +1,6 @@
 """Speed-up of the exhaustive 10° grid over local workers, and the 5° grid's time (reported, not asserted).
 
-- the 10° grid (110,250 designs, seed 000 §4.1, 30,000 built-in samples) on 1 and on 2 local
+- the 10° grid (110,250 designs, Carmichael & Liu §4.1, 30,000 built-in samples) on 1 and on 2 local
   worker processes of one kernel thread each, blocks of 20,000 designs (target: at least
   1.8 times faster on 2 workers on a 2-core machine); the pool is started and warmed first,
   so the figures are the evaluation alone (the start-up time is printed beside them), with

@@ -5,7 +5,7 @@
 - a whole ``optimize`` run of a Table 3 problem: global stage, refinement, polish, validation
   (target <= 30 s; plots are written by the command line, timed separately here);
 - the hard-margin solve (IPOPT exchange method) over the 150 recorded orientations (target <= 5 s);
-- seed 001's complex search at n = 25 (target <= 60 s).
+- Mustafa et al.'s complex search at n = 25 (target <= 60 s).
 
 Run: ``python benchmarks/bench_optimize.py``.
 """

@@ -1,7 +1,7 @@
 """Stiffness-optimal tensions: the SDP through cvxpy + clarabel per pose against the fast exact batch method.
 
 Target (issue): max-stiffness tensions for 6 cables >= 2,000 poses/s, so that ``sfi`` at
-n = 25 takes seconds. Poses: the n = 25 partition inside seed 001's box workspace, the
+n = 25 takes seconds. Poses: the n = 25 partition inside Mustafa et al.'s box workspace, the
 optimised 3-3 design (398, 103, 148, 96 mm) holding a 2 kg arm (centre of mass 150 mm out)
 with tensions of 5-300 N and cables of k' = 10 kN. Run: ``python benchmarks/bench_stiffness.py``.
 """

@@ -1,4 +1,4 @@
-"""Seed 001's optimised 3-3 rehabilitator: workspace indices, and minimal tensions holding a 2 kg arm."""
+"""Mustafa et al.'s optimised 3-3 rehabilitator: workspace indices, and minimal tensions holding a 2 kg arm."""
 
 import numpy as np
 

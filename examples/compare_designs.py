@@ -1,4 +1,4 @@
-"""Compare two 3R designs on one ROM map: seed 000's mode 2 designs for ε = 0 and for ε = 0.3.
+"""Compare two 3R designs on one ROM map: Carmichael & Liu's mode 2 designs for ε = 0 and for ε = 0.3.
 
 Both are evaluated with the margin ε = 0.3 on the same samples; the picture shows, per elbow
 direction, the share of the human-feasible humeral rotations each reaches (one colour scale),

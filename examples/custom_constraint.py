@@ -8,7 +8,7 @@ from exoopt.exo import Design
 from exoopt.optimize import Problem, optimize
 
 problem = Problem.from_toml(Path(__file__).with_name("custom_constraint.toml"))
-model = problem.model  # the RomModel with the user's constraint appended to seed 000's checks
+model = problem.model  # the RomModel with the user's constraint appended to Carmichael & Liu's checks
 base = model.replace(constraints=None)
 design = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])
 

@@ -1,6 +1,6 @@
 """Evaluate one 3R exoskeleton design: its ROM, why the other samples fail, and its ROM map.
 
-The design is seed 000's best (Table 3, IK mode 2, singularity margin ε = 0). The same design
+The design is Carmichael & Liu's best (Table 3, IK mode 2, singularity margin ε = 0). The same design
 is then evaluated with the stricter margin ε = 0.3 and on the paper's two tasks: that is the
 same design under other requirements, not the paper's best design for them (Table 3 lists
 another design for ε = 0.3). Writes ``rom-map.png``.
@@ -17,7 +17,8 @@ design = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])  # a0x, a0y, a1, a
 samples = SampleSet.default()  # 30,000 evenly spread rotations, human feasibility applied
 model = RomModel(samples, mode=2, eps=0.0)
 r = model.evaluate(design)
-print(f"seed 000's best design, mode 2, eps 0: ROM {r.rom_percent:.2f} % ({r.n_reached} of {r.n_human} samples)")
+print(f"Carmichael & Liu's best design, mode 2, eps 0: ROM {r.rom_percent:.2f} % "
+      f"({r.n_reached} of {r.n_human} samples)")
 print(f"  failures: unreachable {r.n_unreachable}, colliding {r.n_collision}, singular {r.n_singular}")
 print(f"  by constraint (a sample may fail several): {r.failures_by_constraint}")
 plot_rom_map(samples, model.per_sample(design), r, OUT / "rom-map.png")

@@ -1,7 +1,7 @@
-"""Minimal cable tensions along a motion: seed 001's optimised 3-3 layout lifting a 2 kg arm.
+"""Minimal cable tensions along a motion: Mustafa et al.'s optimised 3-3 layout lifting a 2 kg arm.
 
 The arm, held at shoulder height, swings from pointing sideways (tilt θ = 0°: the humerus along
-the lateral axis z of seed 001's base frame) towards the front (θ = 90°: anterior, x) and on to
+the lateral axis z of Mustafa et al.'s base frame) towards the front (θ = 90°: anterior, x) and on to
 θ = 120° (tilt azimuth φ = 0°, no torsion); the cables hold its weight with tensions between
 5 N and 300 N. At every pose the smallest total tension that balances the arm is printed. Writes
 ``tensions-along-motion.png``.
@@ -19,7 +19,7 @@ from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
 from exoopt.cable.tensions import minimal_tensions
 
-layout = layout_3_3(r1=398.0, r2=103.0, d1=148.0, d2=96.0)  # mm, seed 001's optimum
+layout = layout_3_3(r1=398.0, r2=103.0, d1=148.0, d2=96.0)  # mm, Mustafa et al.'s optimum
 theta = np.radians(np.arange(0.0, 121.0, 10.0))
 R = tilt_torsion_matrix(np.zeros_like(theta), theta, np.zeros_like(theta))
 A, _ = structure_matrix(R, layout)

@@ -2,7 +2,7 @@
 
 ``problems/recorded_reaching.csv`` holds 150 recorded humerus orientations (w,x,y,z quaternions
 of R_H in the torso frame) of a reaching motion. The task region is every orientation of the
-built-in sample set within 20° of one of them. Seed 000's best design already reaches all of it,
+built-in sample set within 20° of one of them. Carmichael & Liu's best design already reaches all of it,
 so the problem file below asks for more: the smallest links (a1 + a2, a proxy for size and
 mass) that still reach every sample of the task with the singularity margin σ_min(J) > 0.3. Writes the problem file
 and the result folder (``result.json``, ``history.csv``, ``convergence.png``, ``rom-map.png``)
@@ -22,7 +22,7 @@ folder.mkdir(exist_ok=True)
 toml = folder / "problem.toml"
 toml.write_text(
     f"""description = "Smallest links reaching all of a recorded reaching task (150 orientations, 20 deg around each)"
-design = [71.5, 32.3, 63.8, 71.1, -25.7]   # the reference: seed 000's best design
+design = [71.5, 32.3, 63.8, 71.1, -25.7]   # the reference: Carmichael & Liu's best design
 mode = 2
 eps = 0.3
 task_file = "{recorded.as_posix()}"
@@ -63,5 +63,5 @@ print(
     + f" deg, reaching {out['rom_percent']:.2f} % of the task "
     f"({out['validation_rom_percent']:.2f} % on an independent sample set)"
 )
-print(f"seed 000's best design: a1 + a2 = {ref['objective']:.1f} deg, reaching {ref['rom_percent']:.2f} %")
+print(f"Carmichael & Liu's best design: a1 + a2 = {ref['objective']:.1f} deg, reaching {ref['rom_percent']:.2f} %")
 print(f"{result.n_evaluations} designs evaluated in {result.seconds:.1f} s; files in {folder}")

@@ -1,7 +1,7 @@
 """exoopt: optimal design of wearable shoulder robots.
 
-Two mechanisms: the 3R spherical shoulder exoskeleton of seed 000 (Carmichael & Liu) and the
-cable-driven spherical shoulder rehabilitator of seed 001 (Mustafa et al.). Degrees at the
+Two mechanisms: the 3R spherical shoulder exoskeleton of Carmichael & Liu and the
+cable-driven spherical shoulder rehabilitator of Mustafa et al. Degrees at the
 surface (command line, files, plots), radians inside.
 
 Packages

@@ -1,4 +1,4 @@
-"""Exoskeleton range of motion (seed 000 eqs. (9)-(11)) for one design or many.
+"""Exoskeleton range of motion (Carmichael & Liu eqs. (9)-(11)) for one design or many.
 
 [`RomModel`][exoopt.evaluate.RomModel] holds everything an evaluation depends on (samples, IK mode,
 ``eps``, clearance, collision model, constraint set), validated once. Counts are
@@ -134,7 +134,7 @@ class SampleSet:
         limits: ShoulderLimits = ShoulderLimits(),
         torso: HumerusTorsoModel = HumerusTorsoModel(),
     ) -> SampleSet:
-        """The built-in set (seed 000: 30,000 evenly spread rotations)."""
+        """The built-in set (Carmichael & Liu: 30,000 evenly spread rotations)."""
         return cls.from_quaternions(rotation_set(method, n, seed).quaternions, task, limits, torso)
 
 

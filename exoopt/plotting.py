@@ -359,7 +359,7 @@ def cable_workspace_figure(
 ) -> Any:
     """Workspace picture of a cable layout: slices of the tilt-and-torsion cylinder at several σ.
 
-    Each slice is the disc of the equi-volumetric partition (seed 001 eq. (5)) nearest to its
+    Each slice is the disc of the equi-volumetric partition (Mustafa et al. eq. (5)) nearest to its
     σ, drawn in the polar coordinates ``(θ cos φ, θ sin φ)`` (degrees; φ from anterior x
     towards superior y): every element a ring sector coloured by its SCI on the fixed scale
     0-1 (so two layouts' pictures compare), hatched where it lies in the workspace but is not
@@ -511,7 +511,7 @@ def cable_workspace_figure(
 
 
 def plot_convergence(history, path: str | os.PathLike[str], objective: str = "objective", title: str = "") -> None:
-    """Best and mean objective per generation of each stage (like seed 000's Fig. 6).
+    """Best and mean objective per generation of each stage (like Carmichael & Liu's Fig. 6).
 
     ``history`` is a list of dicts with ``stage, generation, n_evaluations, best, mean``
     (the rows of ``history.csv``); the x axis counts evaluations so that stages line up.
@@ -584,7 +584,7 @@ _AXIS = {
 
 def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None, title: str = "") -> None:
     """A Pareto front: ``y`` against ``x`` from ``rows`` (dicts), with optional reference
-    ``points`` (``[(x, y, label), ...]``, e.g. seed 000's Table 3 designs under the same model).
+    ``points`` (``[(x, y, label), ...]``, e.g. Carmichael & Liu's Table 3 designs under the same model).
 
     The front is drawn as circles joined by its staircase, the reference points as squares
     with boxed labels (legend entries only for what is drawn)."""

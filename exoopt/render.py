@@ -11,10 +11,10 @@
   `exoopt.cable.pose`;
 - [`humerus_from_angles()`][exoopt.render.humerus_from_angles]: a humerus orientation from the elbow's azimuth and
   elevation and
-  the humeral rotation (degrees), through seed 000's humerus angles
+  the humeral rotation (degrees), through Carmichael & Liu's humerus angles
   ([`exoopt.human.rom.humerus_matrix()`][exoopt.human.humerus_matrix]).
 
-Frames: seed 000's torso frame G (x lateral, y anterior, z superior) for the exoskeleton, seed
+Frames: Carmichael & Liu's torso frame G (x lateral, y anterior, z superior) for the exoskeleton, seed
 001's base frame B (x anterior, y superior, z lateral) for the cable mechanism; see
 ``docs/conventions.md``. Degrees at the surface, radians inside.
 """
@@ -65,7 +65,7 @@ def humerus_from_angles(azimuth_deg: float, elevation_deg: float, rotation_deg: 
     elevation_deg : float
         Its elevation above the horizontal plane, degrees in ``[-90, 90]`` (-90: arm hanging).
     rotation_deg : float
-        Humeral rotation ``phi_R`` of seed 000's humerus angles (eq. (1)), degrees: the twist
+        Humeral rotation ``phi_R`` of Carmichael & Liu's humerus angles (eq. (1)), degrees: the twist
         about the humerus, 0 where ``R_H = Ry(-phi_A) Rx(phi_F)``.
 
     Returns

@@ -1,4 +1,4 @@
-"""Seed 000 reproduction: the published cases, the exhaustive grid and the collision-model fit.
+"""Carmichael & Liu reproduction: the published cases, the exhaustive grid and the collision-model fit.
 
 Used by ``scripts/fit_collision.py``, ``scripts/reproduction_table.py`` and the
 regression tests, so that the table in docs/reproduction.md, the fit and the

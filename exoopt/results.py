@@ -86,7 +86,7 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
 
 
 def _reference_points(result: Any) -> list[tuple[float, float, str]]:
-    """Seed 000's Table 3 designs of the problem's mode under the same model (exoskeleton fronts)."""
+    """Carmichael & Liu's Table 3 designs of the problem's mode under the same model (exoskeleton fronts)."""
     p = result.problem
     if p.mechanism != "exo":
         x = np.array([p.reference[n] for n in p.free])

@@ -1,4 +1,4 @@
-"""Task regions: subsets of humerus orientations (seed 000 §4.2).
+"""Task regions: subsets of humerus orientations (Carmichael & Liu §4.2).
 
 Read Task A as orientations whose elbow direction, projected on the horizontal
 plane, points between 0 deg (lateral, +x) and 70 deg towards anterior (+y), and

@@ -1,7 +1,7 @@
 """Measure the table and draw the picture of docs/cable-stiffness.md.
 
-For seed 001's initial and optimised 3-3 designs (``problems/seed001_initial_3_3.toml``,
-``problems/seed001_optimised_3_3.toml``) over the n = 25 partition of seed 001's box workspace:
+For Mustafa et al.'s initial and optimised 3-3 designs (``problems/seed001_initial_3_3.toml``,
+``problems/seed001_optimised_3_3.toml``) over the n = 25 partition of Mustafa et al.'s box workspace:
 
 - GSCI (eq. 8) and the median SCI of eq. (3)'s ``k' A diag(1/L) A^T``, and of the full
   ``K(T)`` with the minimal-sum tensions holding the arm;

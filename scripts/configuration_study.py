@@ -1,9 +1,9 @@
-"""Seed 001's configuration study: optimise every symmetric 4-6 cable layout, print a markdown table.
+"""Mustafa et al.'s configuration study: optimise every symmetric 4-6 cable layout, print a markdown table.
 
 Each configuration of :func:`exoopt.cable.configurations.enumerate_configurations`
-has its r1, r2, d1, d2 optimised within seed 001's bounds (§4) by the
+has its r1, r2, d1, d2 optimised within Mustafa et al.'s bounds (§4) by the
 modified complex search (maximise WMI, GSCI between equal WMI), on the n-partition
-of seed 001's box workspace. The published 3-3 optimum (398, 103, 148, 96 mm) is
+of Mustafa et al.'s box workspace. The published 3-3 optimum (398, 103, 148, 96 mm) is
 scored under the same model. Deterministic for ``--seed``.
 
 Run: ``python scripts/configuration_study.py [--n 25] [--seed 0] [--restarts 3]

@@ -1,4 +1,4 @@
-"""Fit the sphere-region collision model's four parameters to seed 000's published results.
+"""Fit the sphere-region collision model's four parameters to Carmichael & Liu's published results.
 
 Evidence (docs/reproduction.md):
 (i)  the ten published (design, ROM) pairs, Table 3's eight rows and Table 4's two;

@@ -2,13 +2,13 @@
 
 Sections (``--rows``, comma-separated; default all):
 
-- ``table3``: the eight Table 3 problems of seed 000; ``tasks``: its tasks A and B (Table 4).
+- ``table3``: the eight Table 3 problems of Carmichael & Liu; ``tasks``: its tasks A and B (Table 4).
   Each is run by :func:`exoopt.optimize.optimize` with the file's settings and ``seed=0``,
   then by scipy's differential evolution and by pymoo's GA with its default operators on the
   same model with the same number of design evaluations;
 - ``grid``: the exhaustive 10 deg grid (``exoopt grid --step 10 --json``) of mode 1 and mode 2, eps 0;
 - ``pareto``: the ROM-eps fronts (NSGA-II) of mode 1 and mode 2; copies ``pareto.png`` to docs/img/;
-- ``cable``: seed 001's 3-3 design optimisation (WMI) and the arm-weight problem (WFI);
+- ``cable``: Mustafa et al.'s 3-3 design optimisation (WMI) and the arm-weight problem (WFI);
 - ``hard``: the hard-margin reaching problem (minimise a1 + a2, every sample reached).
 
 Every run is seeded, so the figures are deterministic (the seconds are not). Each invocation
@@ -167,7 +167,7 @@ def rom_row(name: str) -> dict[str, Any]:
         "n_evaluations": g.n_evaluations,
         "seconds": round(g.seconds, 2),
     }
-    print(f"  exoopt with seed 000's GA {g.objective:.2f}", file=sys.stderr)
+    print(f"  exoopt with Carmichael & Liu's GA {g.objective:.2f}", file=sys.stderr)
     row["de"] = run_de(problem, budget)
     print(f"  DE {row['de']['best']:.2f} ({row['de']['seconds']} s)", file=sys.stderr)
     row["pymoo_ga"] = run_pymoo_ga(problem, budget)
@@ -319,7 +319,7 @@ def _label(problem: str) -> str:
 def rom_table(rows: list[dict[str, Any]]) -> str:
     out = [
         "| problem | paper (published) | paper's design, this model (validation) | exoopt best | exoopt validation "
-        "| exoopt with seed 000's GA 500 × 100 (validation) "
+        "| exoopt with Carmichael & Liu's GA 500 × 100 (validation) "
         "| DE best (validation) | pymoo GA best (validation) | evaluations | seconds exoopt / DE / GA |",
         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
@@ -430,12 +430,12 @@ def cable_table(rows: list[dict[str, Any]]) -> str:
             f"| {r['seconds']:.1f} |"
         )
         out.append(
-            f"| {lab} | seed 001's design, this model | {des(r['reference_design'])} | {_f(rm.get('wmi'), 3)} "
+            f"| {lab} | Mustafa et al.'s design, this model | {des(r['reference_design'])} | {_f(rm.get('wmi'), 3)} "
             f"| {_f(rm.get('gsci'), 3)} | {_f(rm.get('wfi'), 3)} | | | |"
         )
         if pub:
             out.append(
-                f"| {lab} | seed 001's design, published | 398, 103, 148, 96 | {_f(pub.get('wmi'), 3)} "
+                f"| {lab} | Mustafa et al.'s design, published | 398, 103, 148, 96 | {_f(pub.get('wmi'), 3)} "
                 f"| {_f(pub.get('gsci'), 3)} | – | | | |"
             )
     return "\n".join(out)
@@ -448,7 +448,7 @@ def hard_table(h: dict[str, Any]) -> str:
         "| | design (a0x, a0y, a1, a2, a3) ° | a1 + a2 (°) | reached % | status |",
         "|---|---|---:|---:|---|",
         f"| exoopt | {des} | {h['objective']:.2f} | {h['rom_percent']:.2f} | {h['status']} |",
-        f"| seed 000's design (71.5, 32.3, 63.8, 71.1, -25.7) | same model | {h['reference_objective']:.2f} "
+        f"| Carmichael & Liu's design (71.5, 32.3, 63.8, 71.1, -25.7) | same model | {h['reference_objective']:.2f} "
         f"| {h['reference_rom_percent']:.2f} | "
         f"{'meets' if h['reference_meets_requirements'] else 'misses'} the requirement |",
         "",
@@ -489,7 +489,7 @@ def markdown(res: dict[str, Any]) -> str:
     if "pareto" in res:
         parts += ["### Pareto fronts (1c)", "", pareto_table(res["pareto"], t3), ""]
     if "cable" in res:
-        parts += ["### Seed 001 (1d)", "", cable_table(res["cable"]), ""]
+        parts += ["### Mustafa et al. (1d)", "", cable_table(res["cable"]), ""]
     if "hard" in res:
         parts += ["### Hard margins (1e)", "", hard_table(res["hard"]), ""]
     return "\n".join(parts)

@@ -29,7 +29,7 @@ def seed000_section(fit: dict | None) -> list[str]:
     full = task_samples("full")
     q = full.quaternions
     psi = q[full.human.feasible]
-    lines = ["## Seed 000 (Carmichael & Liu)", "", "### Sample set and ψ_H", ""]
+    lines = ["## Carmichael & Liu", "", "### Sample set and ψ_H", ""]
     lines += [
         "| quantity | paper | exoopt |",
         "|---|---|---|",
@@ -106,7 +106,7 @@ def seed001_section() -> list[str]:
     pub = published()["seed001"]
     prof = human_theta_max_profile()
     lines = [
-        "## Seed 001 (Mustafa et al.)",
+        "## Mustafa et al.",
         "",
         "3-3 layout, n = 25 (62,500 elements), force closure by the strict induced-vector test.",
         "",
@@ -125,8 +125,8 @@ def seed001_section() -> list[str]:
             lines.append(f"| {dims} | {name} | {d['wmi']:.3f} | {r.wmi:.3f} | {d['gsci']:.3f} | {r.gsci:.3f} |")
     lines += [
         "",
-        "Human θ_max(φ): the largest tilt reached by seed 000's healthy shoulder model (eq. 1 and the "
-        "humerus-torso check, 200,000 uniform rotations, elbow directions converted to seed 001's base frame), "
+        "Human θ_max(φ): the largest tilt reached by Carmichael & Liu's healthy shoulder model (eq. 1 and the "
+        "humerus-torso check, 200,000 uniform rotations, elbow directions converted to Mustafa et al.'s base frame), "
         "per 10° bin of φ (`exoopt.cable.workspace.human_theta_max_profile`):",
         "",
         "| φ ° | " + " | ".join(f"{v:g}" for v in prof[0][::3]) + " |",

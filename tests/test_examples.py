@@ -25,9 +25,12 @@ WRITES = {
 }
 #: Text each example must print.
 PRINTS = {
-    "evaluate_design.py": ["seed 000's best design, mode 2, eps 0: ROM 85.23 %", "task full eps 0.3: ROM  75.00 %"],
+    "evaluate_design.py": [
+        "Carmichael & Liu's best design, mode 2, eps 0: ROM 85.23 %",
+        "task full eps 0.3: ROM  75.00 %",
+    ],
     "compare_designs.py": ["Table 3 design for eps 0.3"],
-    "optimise_recorded_task.py": ["reaching", "seed 000's best design: a1 + a2 = 134.9 deg"],
+    "optimise_recorded_task.py": ["reaching", "Carmichael & Liu's best design: a1 + a2 = 134.9 deg"],
     "minimal_tensions_motion.py": ["total (N)"],
 }
 

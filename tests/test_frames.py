@@ -4,7 +4,7 @@ from exoopt.frames import R_G_FROM_B, seed000_to_seed001, seed001_to_seed000
 
 
 def test_named_directions():
-    # seed 001: x anterior, y superior, z lateral; seed 000: x lateral, y anterior, z superior
+    # Mustafa et al.: x anterior, y superior, z lateral; Carmichael & Liu: x lateral, y anterior, z superior
     np.testing.assert_array_equal(seed001_to_seed000([1, 0, 0]), [0, 1, 0])  # anterior
     np.testing.assert_array_equal(seed001_to_seed000([0, 1, 0]), [0, 0, 1])  # superior
     np.testing.assert_array_equal(seed001_to_seed000([0, 0, 1]), [1, 0, 0])  # lateral

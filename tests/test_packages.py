@@ -21,7 +21,7 @@ def test_every_folder_is_a_package_listed_by_help():
 def test_cable_package_names():
     import exoopt.cable as cable
 
-    assert "seed 001" in (cable.__doc__ or "")
+    assert "Mustafa et al." in (cable.__doc__ or "")
     layout = cable.build_layout("3-3", 398, 103, 148, 96)
     assert layout.m == 6 and isinstance(layout, cable.CableLayout)
     assert set(cable.__all__) <= set(dir(cable))

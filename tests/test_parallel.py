@@ -23,7 +23,7 @@ SMALL = ["--population", "12", "--generations", "3", "--no-refine", "--no-plots"
 
 
 def small_problem(tmp_path: Path, n_samples: int = 1500) -> Path:
-    """Task A of seed 000 over a small sample set (fast to evaluate, same model otherwise)."""
+    """Task A of Carmichael & Liu over a small sample set (fast to evaluate, same model otherwise)."""
     text = (ROOT / "problems" / "seed000_task_A.toml").read_text()
     text = text.replace('task = "A"', f'task = "A"\nn_samples = {n_samples}\nsampler = "random"')
     f = tmp_path / "small.toml"

@@ -1,4 +1,4 @@
-"""Seed 000's published numbers as regression tests (tolerances stated and explained in docs/reproduction.md).
+"""Carmichael & Liu's published numbers as regression tests (tolerances stated and explained in docs/reproduction.md).
 
 The fitted four-parameter collision model cannot match both kinds of published evidence exactly:
 (i) the ten (design, ROM) pairs and (ii) the published optima. The bounds below are those of the

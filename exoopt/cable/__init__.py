@@ -1,4 +1,4 @@
-"""The cable-driven spherical shoulder rehabilitator of seed 001 (docs/cable-model.md).
+"""The cable-driven spherical shoulder rehabilitator of Mustafa et al. (docs/cable-model.md).
 
 Lengths in mm, angles in radians inside (degrees at the command line), moments in N m,
 tensions in N.
@@ -13,7 +13,7 @@ Its modules:
 - `exoopt.cable.kernels` -- the fast exact batch methods (numba) the workspace uses;
 - `exoopt.cable.workspace` -- the shoulder workspace partition, WMI, GSCI and WFI;
 - `exoopt.cable.design_eval` -- batch evaluation of ``(r1, r2, d1, d2)`` designs for optimisers;
-- `exoopt.cable.configurations` -- seed 001's study of symmetric layouts with 4 to 6 cables.
+- `exoopt.cable.configurations` -- Mustafa et al.'s study of symmetric layouts with 4 to 6 cables.
 
 The names below are imported on first use, so ``import exoopt.cable`` stays light (cvxpy and
 numba load only when a solver or kernel is needed).

@@ -1,4 +1,4 @@
-"""Seed 001's configuration study: the symmetric cable layouts with 4 to 6 cables.
+"""Mustafa et al.'s configuration study: the symmetric cable layouts with 4 to 6 cables.
 
 Mustafa et al. restrict the design to a *symmetric design*: "regular polygonal
 shapes for the cable attachment points on the base and moving platform, with the
@@ -31,13 +31,13 @@ The name is ``"nb-np"`` (unique within 4-6 cables). Cables and angles:
   each coarse point is joined to the ``c`` angularly nearest points of the fine ring
   (``c`` = cables per coarse point), and the fine ring is placed so that these are
   centred on it: offset half a fine spacing when ``c`` is even, none when odd. For
-  3-3 this is seed 001's layout (base 0, 120, 240 deg, platform 60, 180, 300 deg,
+  3-3 this is Mustafa et al.'s layout (base 0, 120, 240 deg, platform 60, 180, 300 deg,
   each base point joined to its two neighbouring platform points).
 
 With the default rule the 13 configurations are 2-2, 2-4, 4-2, 4-4 (4 cables),
 5-5 (5 cables) and 2-3, 3-2, 2-6, 6-2, 3-3, 3-6, 6-3, 6-6 (6 cables).
 
-Mobility (`mobility()`): seed 001's modified Grübler-Kutzbach criterion, eq. (1),
+Mobility (`mobility()`): Mustafa et al.'s modified Grübler-Kutzbach criterion, eq. (1),
 for the "cable equivalent" rigid-link model (m SPS legs and the shoulder's S joint).
 """
 
@@ -190,7 +190,7 @@ def configuration(name: str) -> Configuration:
 
 @dataclass(frozen=True)
 class Mobility:
-    """Terms of the modified Grübler-Kutzbach criterion, eq. (1) of seed 001."""
+    """Terms of the modified Grübler-Kutzbach criterion, eq. (1) of Mustafa et al."""
 
     lam: int
     n_links: int
@@ -205,7 +205,7 @@ class Mobility:
 
 
 def mobility(m_or_layout: int | CableLayout | Configuration) -> Mobility:
-    """Seed 001's eq. (1) for the cable-equivalent rigid-link model with ``m`` cables.
+    """Mustafa et al.'s eq. (1) for the cable-equivalent rigid-link model with ``m`` cables.
 
     Each cable is an S-P-S leg (two links, ball joints at both ends and a prismatic
     joint between), the humerus is joined to the base by the shoulder's S joint:
@@ -255,7 +255,7 @@ def optimise_configuration(
     x_tol: float = 1e-3,
     limits: WorkspaceLimitsLike = None,
 ) -> ConfigurationOptimum:
-    """Maximise WMI, then GSCI, over r1, r2, d1, d2 within seed 001's bounds (§4).
+    """Maximise WMI, then GSCI, over r1, r2, d1, d2 within Mustafa et al.'s bounds (§4).
 
     ``restarts`` independent complex searches (`exoopt.optimize.complex.complex_search()`,
     seeds spawned from ``seed``) on the partition of resolution ``n``; the

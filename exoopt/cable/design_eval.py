@@ -1,4 +1,4 @@
-"""Batch evaluation of cable designs for optimisers (seed 001; docs/cable-model.md).
+"""Batch evaluation of cable designs for optimisers (Mustafa et al.; docs/cable-model.md).
 
 A *design* is the four dimensions ``(r1, r2, d1, d2)`` in mm of a layout family
 (``"3-3"``, ``"N-N"`` such as ``"4-4"``, or any
@@ -102,9 +102,9 @@ class CableDesignProblem:
     family : str, Configuration or callable
         See `layout_builder()`.
     n : int
-        Partition resolution (``4 n^3`` elements; seed 001's n = 25).
+        Partition resolution (``4 n^3`` elements; Mustafa et al.'s n = 25).
     limits : WorkspaceLimits, optional
-        The shoulder workspace (default: seed 001's box).
+        The shoulder workspace (default: Mustafa et al.'s box).
     free : sequence of str
         Free dimensions, in the column order of the design arrays (default all four).
     fixed : mapping, optional

@@ -1,4 +1,4 @@
-"""Cable layouts of the spherical shoulder rehabilitator (seed 001; docs/cable-model.md).
+"""Cable layouts of the spherical shoulder rehabilitator (Mustafa et al.; docs/cable-model.md).
 
 A layout is a set of base attachment points (base frame, mm), platform
 attachment points (humerus frame, mm; the humerus frame coincides with the base
@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-#: Design bounds of seed 001 (mm): name -> (lower, upper).
+#: Design bounds of Mustafa et al. (mm): name -> (lower, upper).
 DESIGN_BOUNDS_MM = {"r1": (200.0, 400.0), "r2": (100.0, 150.0), "d1": (0.0, 200.0), "d2": (50.0, 300.0)}
 LAYOUTS = ("3-3", "4-4", "5-5", "6-6")
 
@@ -100,7 +100,7 @@ def check_dimensions(r1: float, r2: float, d1: float, d2: float) -> None:
 
 
 def layout_3_3(r1: float, r2: float, d1: float, d2: float) -> CableLayout:
-    """Seed 001's 3-3 layout: base points at 0, 120, 240 deg, platform points at 60, 180,
+    """Mustafa et al.'s 3-3 layout: base points at 0, 120, 240 deg, platform points at 60, 180,
     300 deg, each base point joined to its two neighbouring platform points (six cables)."""
     check_dimensions(r1, r2, d1, d2)
     base = _ring(r1, -d1, [0.0, 120.0, 240.0])

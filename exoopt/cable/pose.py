@@ -1,4 +1,4 @@
-"""Tilt-and-torsion orientations of seed 001: ``R = Rz(phi) Ry(theta) Rz(-phi) Rz(sigma)`` (radians)."""
+"""Tilt-and-torsion orientations of Mustafa et al.: ``R = Rz(phi) Ry(theta) Rz(-phi) Rz(sigma)`` (radians)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Statics of the cable-driven spherical mechanism (seed 001 eqs. (2)-(4)), one definition each.
+"""Statics of the cable-driven spherical mechanism (Mustafa et al. eqs. (2)-(4)), one definition each.
 
 `cable_column()` is the single definition of a cable's moment arm and length; the
 numerical batch form ([`structure_matrix()`][exoopt.cable.statics.structure_matrix]), the symbolic CasADi form
@@ -104,7 +104,7 @@ def structure_matrix_function(layout: CableLayout) -> ca.Function:
 
 
 def induced_vector_closure(A: Array, tol: float = 1e-12) -> NDArray[np.bool_]:
-    """Force closure by the induced-vector test (seed 001), strict form.
+    """Force closure by the induced-vector test (Mustafa et al.), strict form.
 
     ``rank A = 3`` and, for every pair ``(i, j)`` with ``a_i x a_j != 0``, the other
     columns lie strictly on both sides of the plane of ``a_i, a_j``:

@@ -1,4 +1,4 @@
-"""Shoulder workspace of seed 001: equi-volumetric cylinder partition, WMI and GSCI.
+"""Shoulder workspace of Mustafa et al.: equi-volumetric cylinder partition, WMI and GSCI.
 
 The cylinder has radius pi (tilt theta as polar radius), polar angle phi and
 height pi (torsion sigma, from -pi/2 to pi/2). Eq. (5): ``4 n^3`` elements with
@@ -68,7 +68,7 @@ def partition(n: int = 25) -> Partition:
 class WorkspaceLimits:
     """The shoulder joint's workspace in tilt-and-torsion angles (degrees at the surface).
 
-    Seed 001's box: phi in [-180, 180], theta in [0, 140], sigma in [-90, 90]. An
+    Mustafa et al.'s box: phi in [-180, 180], theta in [0, 140], sigma in [-90, 90]. An
     irregular boundary is given by ``theta_max_profile``: ``(phi_deg, theta_max_deg)``
     knots, interpolated periodically in phi.
     """
@@ -224,10 +224,10 @@ def arm_load(mass_kg: float, com_mm: float) -> Callable[[Array], Array]:
 def human_theta_max_profile(
     bin_deg: float = 10.0, n: int = 200_000, seed: int = 0
 ) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """An irregular workspace boundary taken from seed 000's healthy shoulder model.
+    """An irregular workspace boundary taken from Carmichael & Liu's healthy shoulder model.
 
     Uniform rotations are filtered by eq. (1) and the humerus-torso check; their
-    elbow directions are expressed in seed 001's base frame (`exoopt.frames`)
+    elbow directions are expressed in Mustafa et al.'s base frame (`exoopt.frames`)
     and, per ``bin_deg`` bin of tilt azimuth phi, the largest tilt theta reached is
     the boundary ``theta_max(phi)``. Returns ``(phi_deg knots, theta_max_deg)`` for
     [`WorkspaceLimits`][exoopt.cable.workspace.WorkspaceLimits].

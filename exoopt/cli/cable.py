@@ -1,4 +1,4 @@
-"""``exoopt cable``: force closure, stiffness, WMI and GSCI of a cable-driven shoulder mechanism (seed 001).
+"""``exoopt cable``: force closure, stiffness, WMI and GSCI of a cable-driven shoulder mechanism (Mustafa et al.).
 
 Lengths in mm, angles in degrees, moments in N m, tensions in N at the surface.
 """
@@ -41,7 +41,7 @@ MECHANISM = "cable"
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt cable`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="force closure, stiffness, WMI and GSCI of a cable-driven shoulder mechanism (seed 001)"
+        NAME, help="force closure, stiffness, WMI and GSCI of a cable-driven shoulder mechanism (Mustafa et al.)"
     )
     add_layout_options(p)
     add_poses_options(p)

@@ -1,4 +1,4 @@
-"""``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1).
+"""``exoopt grid``: exhaustive search over a grid of 3R designs (Carmichael & Liu §4.1).
 
 The grid is evaluated in blocks of `GRID_BLOCK` designs, the work items of
 ``--scheduler``/``--workers`` (`exoopt.parallel`); ``--checkpoint DIR`` saves every
@@ -69,7 +69,7 @@ MODEL_OPTIONS = (
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt grid`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="exhaustive search over a grid of designs (seed 000 §4.1)"
+        NAME, help="exhaustive search over a grid of designs (Carmichael & Liu §4.1)"
     )
     p.add_argument(
         "problem_file",

@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from exoopt.parallel import Executor
     from exoopt.tasks import Region
 
-#: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
+#: Carmichael & Liu's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
 DEFAULT_DESIGN = "71.5,32.3,63.8,71.1,-25.7"
 
 

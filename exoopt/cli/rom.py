@@ -1,4 +1,4 @@
-"""``exoopt rom``: range of motion of a 3R exoskeleton design, or of every row of a designs file (seed 000)."""
+"""``exoopt rom``: range of motion of a 3R exoskeleton design, or of every row of a designs file (Carmichael & Liu)."""
 
 from __future__ import annotations
 
@@ -59,7 +59,7 @@ def sampling_error_percent(rom_percent: float, n: int) -> float:
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt rom`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="range of motion of a 3R exoskeleton design (seed 000)"
+        NAME, help="range of motion of a 3R exoskeleton design (Carmichael & Liu)"
     )
     p.add_argument("--design", default=DEFAULT_DESIGN, help="a0x,a0y,a1,a2,a3 in degrees (Table 2 order)")
     p.add_argument("--designs", help="CSV a0x,a0y,a1,a2,a3 (deg): evaluate every row (default: none, --design)")

@@ -1,5 +1,5 @@
-"""``exoopt show``: a picture of a design -- a 3R exoskeleton (seed 000) on the shoulder sphere at
-one arm orientation, or a cable layout (seed 001) at one pose.
+"""``exoopt show``: a picture of a design -- a 3R exoskeleton (Carmichael & Liu) on the shoulder sphere at
+one arm orientation, or a cable layout (Mustafa et al.) at one pose.
 
 Angles in degrees, lengths in mm at the surface.
 """

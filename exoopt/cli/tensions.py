@@ -1,4 +1,4 @@
-"""``exoopt tensions``: cable tensions per pose under a load (seed 001) — minimal-sum,
+"""``exoopt tensions``: cable tensions per pose under a load (Mustafa et al.) — minimal-sum,
 minimal-norm or stiffness-optimal (docs/cable-stiffness.md).
 
 Lengths in mm, angles in degrees, moments in N m, tensions in N, stiffness in N m/rad at
@@ -40,7 +40,7 @@ MECHANISM = "cable"
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt tensions`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="cable tensions per pose under a load: minimal or stiffness-optimal (seed 001)"
+        NAME, help="cable tensions per pose under a load: minimal or stiffness-optimal (Mustafa et al.)"
     )
     add_layout_options(p)
     add_poses_options(p)

@@ -1,4 +1,4 @@
-"""Seed 000's three per-sample checks, each written once (docs/constraints.md).
+"""Carmichael & Liu's three per-sample checks, each written once (docs/constraints.md).
 
 Every margin is a function of the design, one humerus orientation ``R_H``
 (through its first and third columns), the IK mode and the model parameters,
@@ -189,7 +189,7 @@ KERNEL_GROUPS: dict[str, tuple[Constraint, ...]] = {
 
 
 def default_constraints(collision: bool = True) -> ConstraintSet:
-    """Seed 000's checks in the order of exclusive counting: reach, collision, singularity."""
+    """Carmichael & Liu's checks in the order of exclusive counting: reach, collision, singularity."""
     return ConstraintSet([REACH, *(ARM_CLEARANCE + TORSO_CLEARANCE if collision else ()), SINGULARITY])
 
 

@@ -1,4 +1,4 @@
-"""Fast counting kernel for seed 000's built-in checks (numba).
+"""Fast counting kernel for Carmichael & Liu's built-in checks (numba).
 
 This is a second form of the definitions in `exoopt.constraints.exo`, not a
 second definition: each test below is the sign of the corresponding symbolic

@@ -1,4 +1,4 @@
-"""The 3R spherical shoulder exoskeleton of seed 000 §3."""
+"""The 3R spherical shoulder exoskeleton of Carmichael & Liu §3."""
 
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES, Design

@@ -1,4 +1,4 @@
-"""Sphere-region model of exoskeleton-wearer collision (seed 000 eq. (6), Fig. 5).
+"""Sphere-region model of exoskeleton-wearer collision (Carmichael & Liu eq. (6), Fig. 5).
 
 On the unit sphere about the shoulder two regions are occupied by the wearer:
 the upper arm, a cap of angular radius ``arm_radius_deg`` about the elbow

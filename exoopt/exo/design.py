@@ -1,4 +1,4 @@
-"""Design parameters of the 3R exoskeleton (seed 000 Table 2)."""
+"""Design parameters of the 3R exoskeleton (Carmichael & Liu Table 2)."""
 
 from __future__ import annotations
 
@@ -109,7 +109,7 @@ class Design:
 
 
 def design_grid(step_deg: float = 10.0) -> NDArray[np.float64]:
-    """The exhaustive grid of seed 000 §4.1: each parameter from its lower bound in ``step_deg``
+    """The exhaustive grid of Carmichael & Liu §4.1: each parameter from its lower bound in ``step_deg``
     steps up to its upper bound; shape ``(m, 5)`` in degrees (110,250 designs at 10 deg)."""
     if not (math.isfinite(step_deg) and step_deg > 0):
         raise ValueError(f"grid step {step_deg} must be a positive number of degrees")

@@ -1,4 +1,4 @@
-"""Kinematics of the 3R spherical exoskeleton (seed 000 eqs. (2)-(4), (7)).
+"""Kinematics of the 3R spherical exoskeleton (Carmichael & Liu eqs. (2)-(4), (7)).
 
 ``G_R0 = Rx(a0x) Ry(a0y)`` (eq. 2), ``i-1_R_i = Rz(theta_i) Rx(a_i)`` (eq. 3),
 and link 3 is fixed to the humerus: ``G_R3 = R_H C`` with the constant

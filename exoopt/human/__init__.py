@@ -1,4 +1,4 @@
-"""The healthy human shoulder's range of motion (seed 000 §2 and appendix)."""
+"""The healthy human shoulder's range of motion (Carmichael & Liu §2 and appendix)."""
 
 from exoopt.human.rom import (
     HumerusTorsoModel,

@@ -1,6 +1,6 @@
 """Human shoulder range of motion: eq. (1), the appendix IK and a humerus-torso check.
 
-Frames follow seed 000: torso frame G with x lateral, y anterior, z superior
+Frames follow Carmichael & Liu: torso frame G with x lateral, y anterior, z superior
 (right arm); humerus frame H with z from elbow to shoulder and y from elbow to
 wrist. The humerus angles relate to ``R_H`` by
 ``R_H = Ry(-phi_A) Rx(phi_F) Rz(-phi_R)``, which is what the appendix's
@@ -120,7 +120,7 @@ def humerus_matrix(phi_a: ArrayLike, phi_f: ArrayLike, phi_r: ArrayLike) -> Arra
 
 @dataclass(frozen=True)
 class HumerusTorsoModel:
-    """Humerus-torso collision (seed 000 §2: "collision between the humerus and torso is also checked").
+    """Humerus-torso collision (Carmichael & Liu §2: "collision between the humerus and torso is also checked").
 
     The paper gives no model. exoopt uses the sphere-region primitive of the
     exoskeleton collision model: the elbow direction ``-R_H[:, 2]`` collides with

@@ -143,7 +143,7 @@ class CableProblem(Problem):
         if self.is_pareto:
             return Evaluation(np.stack([-metrics[t[0]], -metrics[t[1]]], 1), viol, metrics[t[0]], metrics)
         first = metrics[t[0]]
-        # WMI first, GSCI only between equal WMI (seed 001); wfi or sfi, then WMI, then GSCI
+        # WMI first, GSCI only between equal WMI (Mustafa et al.); wfi or sfi, then WMI, then GSCI
         keys = [-first] + ([-metrics["wmi"]] if t[0] != "wmi" else []) + [-metrics["gsci"]]
         return Evaluation(np.stack(keys, 1), viol, first, metrics)
 

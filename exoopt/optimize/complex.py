@@ -3,7 +3,7 @@
 Source: K. Deb, *Optimization for Engineering Design: Algorithms and Examples*,
 Prentice-Hall of India, New Delhi, 1998, "complex search method" (after M. J. Box,
 "A new method of constrained optimization and a comparison with other methods",
-*The Computer Journal* 8, 1965). Seed 001 (Mustafa et al.) optimises its cable
+*The Computer Journal* 8, 1965). Mustafa et al. optimises its cable
 layouts with this "modified complex search".
 
 The algorithm, minimising ``f`` over the box ``lower <= x <= upper`` and an
@@ -27,7 +27,7 @@ optional feasibility test:
 
 Objectives are *keys to minimise*: ``f`` maps a ``(k, N)`` array to ``(k,)``
 floats or ``(k, p)`` arrays compared lexicographically (the first column
-decides, the second only between equal first columns, ...). Seed 001 maximises
+decides, the second only between equal first columns, ...). Mustafa et al. maximises
 WMI and uses GSCI only between equal WMI: minimise ``(-wmi, -gsci)``.
 """
 

@@ -27,7 +27,7 @@ from exoopt.optimize.schema import CABLE_VARIABLES, EXO_VARIABLES, ProblemError,
 
 Array = NDArray[np.float64]
 
-#: Default reference designs when a file gives none (seed 000 Table 3 mode 2 eps 0; seed 001's optimum).
+#: Default reference designs when a file gives none (Carmichael & Liu Table 3 mode 2 eps 0; Mustafa et al.'s optimum).
 EXO_DEFAULT_DESIGN = (71.5, 32.3, 63.8, 71.1, -25.7)
 CABLE_DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
 

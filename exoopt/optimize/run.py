@@ -3,7 +3,7 @@
 Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages``):
 
 - *maximise ROM* (exoskeleton): a global stage (differential evolution by default, population
-  100 for 500 generations; seed 000's GA, multistart, grid or the complex method on request)
+  100 for 500 generations; Carmichael & Liu's GA, multistart, grid or the complex method on request)
   over the exact counting kernel; IPOPT refinement of a smooth surrogate of the count from
   the global stage's elite (a refined design is accepted only if its exact count is at least
   the incumbent's); a compass search on the exact count; the best design is then evaluated
@@ -12,7 +12,7 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
   as a constraint; with ``reached_percent = 100`` IPOPT solves ``min f s.t. g_ij >= m_i`` for
   every required sample and constraint by an exchange method from the GA's best designs and
   Sobol starts; the result is verified by the exact kernel.
-- *cable problems*: the modified complex search of seed 001 (default), or a GA, then a
+- *cable problems*: the modified complex search of Mustafa et al. (default), or a GA, then a
   compass search.
 - *Pareto fronts* (``maximize = ["rom", "eps"]`` or ``["wmi", "gsci"]``): NSGA-II.
 
@@ -517,7 +517,7 @@ def _complex(
     ck: Checkpoint | None = None,
     index: int = 0,
 ) -> StageResult:
-    """Seed 001's optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times.
+    """Mustafa et al.'s optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times.
 
     Each restart is one work item (in this process, with progress per iteration, when there is
     one worker); the restarts are combined in order and checkpointed as they finish.

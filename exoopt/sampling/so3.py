@@ -79,7 +79,7 @@ def repulsion_rotations(
 ) -> Array:
     """Evenly spread rotations by mutual repulsion on the quaternion hemisphere.
 
-    Seed 000 §2: random unit quaternions are repelled from each other while kept on
+    Carmichael & Liu §2: random unit quaternions are repelled from each other while kept on
     the unit 3-sphere. Each point is pushed by its ``neighbours`` nearest points
     among the set and its antipodes (so ``q`` and ``-q`` repel as one rotation)
     with an inverse-square force, projected onto the tangent space; the step

@@ -86,7 +86,7 @@ def test_tension_stiffness_option():
 
 
 def test_human_profile_by_hand():
-    # seed 000's healthy limits seen in seed 001's base frame (x anterior, y superior, z lateral):
+    # Carmichael & Liu's healthy limits seen in Mustafa et al.'s base frame (x anterior, y superior, z lateral):
     # the hanging arm (elbow along -y: phi = -90, theta = 90 deg) is inside; overhead, abduction
     # stops at 170 deg, i.e. 10 deg short of vertical: theta_max(phi = 90 deg) is about 80 deg
     from exoopt.cable.workspace import human_theta_max_profile
