@@ -1,7 +1,23 @@
 site_name: exoopt
 site_description: Optimal design of wearable shoulder robots — 3R spherical exoskeletons and cable-driven rehabilitators
+# The address the site is served from (the sitemap and 404.html use it); `mkdocs serve`'s by default.
+site_url: !ENV [EXOOPT_SITE_URL, "http://127.0.0.1:8000/"]
 docs_dir: docs
 strict: true
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+  nav:
+    omitted_files: warn
+    not_found: warn
+    absolute_links: warn
+hooks:
+  - scripts/mkdocs_hooks.py
+extra_javascript:
+  - javascripts/mathjax-config.js
+  - javascripts/mathjax/tex-svg-full.js
 exclude_docs: |
   reproduction-notes.md
 
@@ -20,11 +36,21 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
+  - attr_list
+  - md_in_html
   - pymdownx.superfences
   - pymdownx.highlight
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.snippets:
+      base_path: [.]
+      check_paths: true
 
 plugins:
   - search
+  - glightbox:
+      zoomable: true
+      skip_classes: [no-lightbox]
   - mkdocstrings:
       handlers:
         python:

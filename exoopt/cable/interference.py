@@ -190,8 +190,9 @@ def cable_margins(
     -------
     arm : list of m expressions
         ``dist(cable_i, humerus axis) - humerus_radius``.
-    cable : list of expressions, one per [`disjoint_pairs`][exoopt.cable.interference.disjoint_pairs]
-        ``dist(cable_i, cable_j) - cable_clearance``.
+    cable : list of expressions
+        ``dist(cable_i, cable_j) - cable_clearance``, one per pair of
+        [`disjoint_pairs()`][exoopt.cable.interference.disjoint_pairs].
     """
     if ops.name == "numpy":
         R = np.asarray(R, float)
