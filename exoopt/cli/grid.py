@@ -130,6 +130,9 @@ def open_checkpoint(
     from exoopt.optimize.checkpoint import Checkpoint, CheckpointError
 
     folder = a.resume if a.resume is not None else a.checkpoint
+    for option, value in (("--resume", a.resume), ("--checkpoint", a.checkpoint)):
+        if value == "":
+            raise InputError(f"{option} '' is empty: give a folder name")
     if a.resume is not None and a.checkpoint is not None and os.path.abspath(a.resume) != os.path.abspath(a.checkpoint):
         raise InputError(f"--resume {a.resume!r} continues that checkpoint; --checkpoint {a.checkpoint!r} is another")
     if folder is None:

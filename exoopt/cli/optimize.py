@@ -4,6 +4,8 @@ Writes ``result.json``, ``history.csv``, ``convergence.png`` and the best design
 (exoskeleton) or workspace plot (cable) into ``--out``; ``pareto.csv``/``pareto.png`` for a
 Pareto objective. Exit status 0 when a design meets every requirement, 1 when none was
 found (the least-violating design is reported, with what it violates), 2 on bad input.
+A fresh run first removes an earlier run's files (:data:`~exoopt.results.RESULT_FILES` and
+the checkpoint) from the folder, once every input has passed its checks.
 
 The run's state is saved atomically to ``checkpoint.pkl`` in the folder after every
 generation, block and start; SIGINT or SIGTERM stops the run there (exit status 130 or
@@ -19,7 +21,7 @@ import signal
 import sys
 from typing import Any
 
-from exoopt.cli.options import add_parallel_options, executor_from_args, parse_int
+from exoopt.cli.options import add_parallel_options, executor_from_args, note, parse_int, same_file
 from exoopt.csvfiles import InputError
 from exoopt.fileio import dumps_json
 
@@ -90,6 +92,8 @@ class _Progress:
 
 
 def _check_out(path: str) -> None:
+    if path == "":
+        raise InputError("--out '' is empty: give a folder name")
     if os.path.exists(path) and not os.path.isdir(path):
         raise InputError(f"--out {path!r} exists and is not a folder")
     parent = os.path.dirname(os.path.abspath(path))
@@ -117,10 +121,20 @@ def run(a: argparse.Namespace) -> int:
     }
     if a.resume is not None and a.out is not None and os.path.abspath(a.out) != os.path.abspath(a.resume):
         raise InputError(f"--resume {a.resume!r} writes its results there; --out {a.out!r} names another folder")
-    out = a.resume if a.resume is not None else (a.out or "exoopt-result")
+    if a.resume == "":
+        raise InputError("--resume '' is empty: give the folder of the run to continue")
+    out = a.resume if a.resume is not None else (a.out if a.out is not None else "exoopt-result")
     if a.resume is not None and not os.path.isdir(a.resume):
         raise InputError(f"--resume {a.resume!r} is not a folder")
     _check_out(out)
+    from exoopt.optimize.checkpoint import FILE
+    from exoopt.results import RESULT_FILES
+
+    for name in (*RESULT_FILES, FILE):
+        if os.path.isfile(a.problem_file) and same_file(a.problem_file, os.path.join(out, name)):
+            raise InputError(
+                f"problem file {a.problem_file!r} is {name} of --out {out!r}, which this run writes; move it elsewhere"
+            )
     try:
         problem = Problem.from_toml(a.problem_file)
         settings = settings_for(problem, over)
@@ -128,6 +142,15 @@ def run(a: argparse.Namespace) -> int:
     except (ProblemError, ValueError) as exc:
         raise InputError(str(exc).splitlines()[0]) from None
     executor = executor_from_args(a)
+    if a.resume is None:  # a fresh run: no result of another run stays beside this one's files
+        from exoopt.results import remove_earlier_results
+
+        removed = remove_earlier_results(out)
+        if os.path.isfile(os.path.join(out, FILE)):
+            os.remove(os.path.join(out, FILE))
+            removed.append(FILE)
+        if removed:
+            note(f"--out {out!r}: removed the files of an earlier run ({', '.join(removed)})")
     progress = _Progress(not a.json and sys.stderr.isatty())
     try:
         with executor, stop_on_signals():

@@ -141,6 +141,8 @@ def check_output_path(path: str | None, option: str) -> None:
     """
     from exoopt.fileio import is_stdout, resolve_output
 
+    if path == "":
+        raise InputError(f"{option} '' is empty: give a file name (or - for standard output)")
     if path is None or is_stdout(path):
         return
     if os.path.isdir(path):

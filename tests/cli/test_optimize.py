@@ -133,10 +133,10 @@ def test_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):
     import sys
 
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
-    args = ["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", str(tmp_path), *SMALL]
-    rc, _, err = run(args, capsys)
+    args = ["optimize", str(PROBLEMS / "seed000_task_B.toml"), *SMALL]
+    rc, _, err = run([*args, "--out", str(tmp_path / "a")], capsys)
     assert rc == 0 and "exoopt: de" in err and "designs/s" in err and "gen" in err
-    rc, _, err = run([*args, "--json"], capsys)
+    rc, _, err = run([*args, "--out", str(tmp_path / "b"), "--json"], capsys)
     assert rc == 0 and err == ""
 
 
@@ -148,3 +148,49 @@ def test_resume_writes_into_its_own_folder(tmp_path, capsys):
     assert rc == 2 and "names another folder" in err and err.count("\n") == 1 and out == ""
     rc, _, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--resume", str(tmp_path / "none")], capsys)
     assert rc == 2 and "is not a folder" in err
+
+
+def test_a_fresh_run_removes_the_results_of_an_earlier_run(tmp_path, capsys):
+    """--out holding another run's files: a fresh run removes exactly the files a run writes (so
+    an interrupted or --no-plots run never sits beside another run's result), and keeps the rest."""
+    from exoopt.results import RESULT_FILES
+
+    out = tmp_path / "o"
+    out.mkdir()
+    stale = {name: f"another run's {name}" for name in RESULT_FILES}
+    for name, text in stale.items():
+        (out / name).write_text(text)
+    (out / "notes.txt").write_text("mine")
+    (out / "sub").mkdir()
+    (out / "sub" / "result.json").write_text("mine too")
+    # bad input: nothing in the folder changes
+    rc, _, err = run(
+        ["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", str(out), "--population", "1"], capsys
+    )
+    assert rc == 2 and all((out / n).read_text() == t for n, t in stale.items())
+    rc, _, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", str(out), *SMALL], capsys)
+    assert rc in (0, 1)
+    assert "removed the files of an earlier run" in err and "result.json" in err
+    left = sorted(p.name for p in out.iterdir())
+    written = {"result.json", "history.csv"}  # --no-plots
+    assert not [n for n in left if n in RESULT_FILES and n not in written], left
+    assert (out / "notes.txt").read_text() == "mine" and (out / "sub" / "result.json").read_text() == "mine too"
+    assert json.loads((out / "result.json").read_text())["status"] in ("feasible", "infeasible")
+
+
+def test_every_file_a_run_writes_is_a_result_file(tmp_path, capsys):
+    """RESULT_FILES (what a fresh run removes) lists every file write_result_dir writes, plots and Pareto alike."""
+    from exoopt.results import RESULT_FILES
+
+    pareto = sorted(p for p in SHIPPED if "pareto" in p.name)[0]
+    small = [a for a in SMALL if a != "--no-plots"]
+    for path, folder in ((PROBLEMS / "seed000_task_B.toml", "a"), (pareto, "b")):
+        rc, _, _ = run(["optimize", str(path), "--out", str(tmp_path / folder), *small], capsys)
+        assert rc in (0, 1)
+        names = {p.name for p in (tmp_path / folder).iterdir() if not p.name.startswith("checkpoint")}
+        assert names <= set(RESULT_FILES), names - set(RESULT_FILES)
+
+
+def test_empty_out_is_refused(tmp_path, capsys):
+    rc, _, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", ""], capsys)
+    assert rc == 2 and "--out ''" in err and err.count("\n") == 1
