@@ -20,7 +20,7 @@ class InputError(ValueError):
 
 
 def parse_number(text: str, label: str) -> float:
-    """A finite float from ``text``; else :class:`InputError` ``"{label}={text!r} is not ..."``.
+    """A finite float from ``text``; else `InputError` ``"{label}={text!r} is not ..."``.
 
     Python's digit separators (``7_1.5``, read by ``float`` as 71.5) are refused: a stray
     ``_`` in a number is a typo, not a thousands mark.
@@ -87,7 +87,7 @@ def read_quaternions(path: str | os.PathLike[str], what: str = "samples") -> Arr
     """Quaternions ``(n, 4)`` from a CSV with columns ``w,x,y,z`` (scalar first); zero rows rejected.
 
     A row of four zeros is refused; any other row is a direction, however small its norm
-    (``1e-300,0,0,1e-300`` is normalised, by :func:`~exoopt.rotations.normalize_quaternions`,
+    (``1e-300,0,0,1e-300`` is normalised, by `exoopt.rotations.normalize_quaternions()`,
     without underflow).
     """
     q = read_table(path, ("w", "x", "y", "z"), what)

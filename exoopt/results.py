@@ -2,7 +2,7 @@
 
 ``write_result_dir(result, folder)`` writes, each file atomically:
 
-- ``result.json`` -- :meth:`~exoopt.optimize.run.OptimizeResult.to_dict`;
+- ``result.json`` -- `to_dict()`;
 - ``history.csv`` -- one row per generation of every stage:
   ``stage,generation,n_evaluations,best,mean,n_feasible,best_violation``;
 - ``convergence.png`` -- best and mean objective per generation;
@@ -48,6 +48,15 @@ def remove_earlier_results(folder: str | os.PathLike[str]) -> list[str]:
             removed.append(name)
     return removed
 
+
+__all__ = [
+    "HISTORY_COLUMNS",
+    "RESULT_FILES",
+    "pareto_columns",
+    "remove_earlier_results",
+    "write_history",
+    "write_result_dir",
+]
 
 HISTORY_COLUMNS = ("stage", "generation", "n_evaluations", "best", "mean", "n_feasible", "best_violation")
 
@@ -107,7 +116,7 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
 
 
 def _reference_points(result: Any) -> list[tuple[float, float, str]]:
-    """Seed 000's Table 3 designs of the problem's mode under the same model (exoskeleton fronts)."""
+    """Carmichael & Liu's Table 3 designs of the problem's mode under the same model (exoskeleton fronts)."""
     p = result.problem
     if p.mechanism != "exo":
         x = np.array([p.reference[n] for n in p.free])

@@ -6,15 +6,15 @@ stderr naming the value, exit status 2, and no output file written; a closed std
 
 Package layout
 --------------
-- :mod:`exoopt.cli.options` -- options shared by several commands (``add_model_options``,
+- `exoopt.cli.options` -- options shared by several commands (``add_model_options``,
   ``add_task_options``, ``add_collision_options``, ``add_sample_options``,
   ``add_layout_options``, ...) and the converters from their text to model objects
   (``design_from_text``, ``task_from_args``, ``collision_from_args``, ``layout_from_args``, ...);
-  the exoskeleton model's options go through :class:`exoopt.model_options.ModelOptions`, the
+  the exoskeleton model's options go through `exoopt.model_options.ModelOptions`, the
   builder problem files use too (``model_options_from_args``);
-- :mod:`exoopt.cli.problem` -- ``--problem`` TOML files giving option defaults;
-- one module per command: :mod:`~exoopt.cli.rom`, :mod:`~exoopt.cli.samples`,
-  :mod:`~exoopt.cli.grid`, :mod:`~exoopt.cli.cable`, :mod:`~exoopt.cli.tensions`.
+- `exoopt.cli.problem` -- ``--problem`` TOML files giving option defaults;
+- one module per command: `exoopt.cli.rom`, `exoopt.cli.samples`,
+  `exoopt.cli.grid`, `exoopt.cli.cable`, `exoopt.cli.tensions`.
 
 Adding a command
 ----------------
@@ -27,18 +27,19 @@ Write ``exoopt/cli/<name>.py`` defining
   naming files read and written: an output that is an input of the same run, or two outputs
   naming one file, is refused before the command runs;
 - ``add_parser(subparsers) -> ArgumentParser``: ``p = subparsers.add_parser(NAME, help=…)``,
-  then the shared option groups from :mod:`exoopt.cli.options` and the command's own options
+  then the shared option groups from `exoopt.cli.options` and the command's own options
   (give every option a help text: its default is shown after it), and ``return p``;
-- ``run(args) -> int``: check every value first (raise :class:`~exoopt.csvfiles.InputError`),
+- ``run(args) -> int``: check every value first (raise `exoopt.csvfiles.InputError`),
   then work, print the result on stdout and return the exit status;
 
-then import the module below and add it to :data:`COMMANDS`. That is all: parsing,
+then import the module below and add it to `COMMANDS`. That is all: parsing,
 ``--problem`` files, error messages and exit statuses are handled here.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from collections.abc import Sequence
 from typing import Any, Protocol
@@ -75,7 +76,7 @@ def _build() -> tuple[Parser, dict[str, argparse.ArgumentParser]]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``exoopt`` argument parser with every command of :data:`COMMANDS`."""
+    """The ``exoopt`` argument parser with every command of `COMMANDS`."""
     return _build()[0]
 
 
@@ -106,7 +107,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv : sequence of str, optional
         The arguments after the program name; ``sys.argv[1:]`` by default, and
         ``[DEFAULT_COMMAND]`` when empty. ``--help`` and ``--version`` print and raise
-        :class:`SystemExit` (status 0), as argparse does.
+        `SystemExit` (status 0), as argparse does.
     """
     parser, subparsers = _build()
     runs = {c.NAME: c.run for c in COMMANDS}
@@ -133,6 +134,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     except InputError as exc:
+        drop_warnings()
+        print(f"exoopt: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as exc:  # a second SIGINT/SIGTERM (or one outside a checkpointed run)
+        drop_warnings()
+        signum = int(getattr(exc, "signum", signal.SIGINT))
+        print(f"exoopt: stopped at once by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + signum
+    except ValueError as exc:  # a damaged checkpoint found while the run reads it: one line, status 2
+        from exoopt.optimize.checkpoint import CheckpointError
+
+        if not isinstance(exc, CheckpointError):
+            raise
         drop_warnings()
         print(f"exoopt: error: {exc}", file=sys.stderr)
         return 2
