@@ -15,7 +15,7 @@ What it rewrites, inside docstrings only (idempotent: a second run changes nothi
 - existing cross-references ``[`x`][a.b.c]`` whose target is no longer shown in the API
   reference (moved or made private) are re-pointed to where the object is shown, or become
   plain code;
-- the same in ``#:`` comments (attribute documentation);
+- roles in ``#:`` comments become plain code;
 - doctest lines (``>>>``) outside a numpy "Examples" section are fenced as ``pycon`` code, so
   Markdown does not read them as nested block quotes.
 
@@ -283,8 +283,8 @@ def process(path: Path, shown: dict[int, str]) -> str:
         pieces.append(wrap_long(rewrite(source[start:end], module, cls, shown), indent))
         last = end
     pieces.append(source[last:])
-    # ``#:`` comments document module attributes and are rendered like docstrings
-    return re.sub(r"^([ \t]*#:.*)$", lambda m: rewrite(m.group(1), module, None, shown), "".join(pieces), flags=re.M)
+    # ``#:`` comments (Sphinx's attribute documentation, not rendered by mkdocstrings): plain code, no role
+    return re.sub(r"^([ \t]*#:.*)$", lambda m: rewrite(m.group(1), module, None, {}), "".join(pieces), flags=re.M)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -84,7 +84,7 @@ class MinimalTensions:
         return TensionResult(False, np.full(self.m, np.nan), st)
 
 
-#: Largest cable count [`minimal_tensions()`][exoopt.cable.tensions.minimal_tensions] solves by exact enumeration.
+#: Largest cable count `minimal_tensions()` solves by exact enumeration.
 MAX_ENUMERATED_CABLES = 10
 
 

@@ -56,7 +56,7 @@ N_PARAMS = 34
 
 REACHED, UNREACHABLE, COLLIDING, SINGULAR = 0, 1, 2, 3
 #: Code of a sample that passes the kernel's groups but fails another (user) group;
-#: given by [`exoopt.evaluate`][exoopt.evaluate], never by the kernel.
+#: given by `exoopt.evaluate`, never by the kernel.
 OTHER = 4
 #: Value of ``S_DIAG`` that makes every sample nonsingular (the singularity check off):
 #: ``det = d^3 + ...`` stays finite and positive.

@@ -24,7 +24,7 @@ Array = NDArray[np.float64]
 
 #: Version of the repulsion algorithm; part of the cache key.
 REPULSION_VERSION = 1
-#: Methods accepted by [`rotation_set()`][exoopt.sampling.rotation_set].
+#: Methods accepted by `rotation_set()`.
 METHODS = ("repulsion", "super-fibonacci", "random")
 
 
