@@ -142,10 +142,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         signum = int(getattr(exc, "signum", signal.SIGINT))
         print(f"exoopt: stopped at once by {signal.Signals(signum).name}", file=sys.stderr)
         return 128 + signum
-    except ValueError as exc:  # a damaged checkpoint found while the run reads it: one line, status 2
+    except ValueError as exc:  # a damaged checkpoint or a bad user constraint found while working: one line
         from exoopt.optimize.checkpoint import CheckpointError
+        from exoopt.optimize.schema import ProblemError
 
-        if not isinstance(exc, CheckpointError):
+        if not isinstance(exc, CheckpointError | ProblemError):
             raise
         drop_warnings()
         print(f"exoopt: error: {exc}", file=sys.stderr)

@@ -287,6 +287,12 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
             for v in value:
                 if v.count(":") != 1 or not all(part.strip() for part in v.split(":")):
                     raise ProblemError(f'{where}: constraints entry {v!r} must read "module:function"')
+                mod, fn = (part.strip() for part in v.split(":"))
+                if not all(part.isidentifier() for part in mod.split(".")) or not fn.isidentifier():
+                    raise ProblemError(
+                        f"{where}: constraints entry {v!r}: the module must be a plain dotted name of a file "
+                        'below the problem file\'s folder ("my_constraints", "pkg.mod") and the function a name'
+                    )
             spec.constraints = list(value)
             continue
         if key in COMMON_OPTIONS:
