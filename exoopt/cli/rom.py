@@ -86,7 +86,7 @@ def design_blocks(designs: list[Design], executor: Any, block: int) -> list[list
     """The work items of ``--designs``: consecutive blocks of at most ``block`` designs, in order.
 
     A backend the user chose gets at least two blocks per worker
-    (:func:`~exoopt.parallel.block_slices`); joined, the blocks are ``designs``.
+    (`exoopt.parallel.block_slices()`); joined, the blocks are ``designs``.
     """
     size = min((b.stop - b.start for b in block_slices(len(designs), executor, block)), default=block)
     size = max(1, min(block, size))

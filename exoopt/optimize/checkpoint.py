@@ -3,7 +3,7 @@
 A run with a checkpoint folder writes its state there atomically after every GA/DE/NSGA-II
 generation, every grid block, every multistart start, complex restart and refinement start,
 and every finished stage. A checkpoint is data, never code: it is read without
-:mod:`pickle` and nothing in the folder is ever imported or executed. It is
+`pickle` and nothing in the folder is ever imported or executed. It is
 
 - ``checkpoint.json``, the manifest: the format number, the identity of the run (the
   problem file's name and SHA-256, the exoopt version, the settings), the finished stages,
@@ -20,18 +20,18 @@ data pymoo keeps: rank, crowding, generation of birth), the random generator's
 bit-generator state and the evaluation count, the incumbent and the history so far; for
 a grid, multistart, complex or refinement stage the results of the blocks or starts that
 finished. Only a fixed set of exoopt's own result types
-(:class:`~exoopt.optimize.stages.StageResult`, :class:`~exoopt.optimize.problem.Evaluation`,
-:class:`~exoopt.optimize.complex.ComplexResult`, ...) can be rebuilt from it, by their
+(`exoopt.optimize.stages.StageResult`, [`Evaluation`][exoopt.optimize.Evaluation],
+`exoopt.optimize.complex.ComplexResult`, ...) can be rebuilt from it, by their
 constructors, after a check of their fields.
 
-:meth:`Checkpoint.open` refuses, with a one-line :class:`CheckpointError`, a checkpoint of
+`Checkpoint.open()` refuses, with a one-line `CheckpointError`, a checkpoint of
 another problem file, exoopt version or settings, and one that is damaged: unreadable,
 missing fields, a field of the wrong type, a block missing or changed.
 
-:func:`stop_on_signals` turns SIGINT and SIGTERM into a request to stop: the run stops at
-the next checkpoint, after writing it, by raising :class:`Interrupted` (exit status 130 or
+`stop_on_signals()` turns SIGINT and SIGTERM into a request to stop: the run stops at
+the next checkpoint, after writing it, by raising `Interrupted` (exit status 130 or
 143 at the command line), and says on stderr that it is stopping. A second signal stops at
-once (:class:`StopNow`; exit status 130 or 143, no traceback).
+once (`StopNow`; exit status 130 or 143, no traceback).
 """
 
 from __future__ import annotations
@@ -92,7 +92,7 @@ class Interrupted(Exception):  # noqa: N818 - a stop, not an error
 class StopNow(KeyboardInterrupt):
     """A second SIGINT/SIGTERM: stop at once, without waiting for the next checkpoint.
 
-    A :class:`KeyboardInterrupt`, so that it also ends work in progress; the command line
+    A `KeyboardInterrupt`, so that it also ends work in progress; the command line
     turns it into exit status ``128 + signum`` without a traceback.
     """
 
@@ -124,7 +124,7 @@ def _signal_name(signum: int) -> str:
 
 @contextlib.contextmanager
 def stop_on_signals(announce: bool = True) -> Iterator[None]:
-    """SIGINT/SIGTERM during the block request a clean stop; a second one raises :class:`StopNow`.
+    """SIGINT/SIGTERM during the block request a clean stop; a second one raises `StopNow`.
 
     With ``announce``, the first signal prints one line on stderr saying the run is
     stopping at its next checkpoint (and that a second signal stops at once).
@@ -178,7 +178,7 @@ def encode(obj: Any, arrays: dict[str, np.ndarray]) -> Any:
 
     Holds None, bools, integers, floats (non-finite ones tagged), strings, lists, tuples,
     dicts, numeric and string numpy arrays and scalars, and the dataclasses of
-    :data:`TYPES`.
+    `TYPES`.
 
     Raises
     ------
@@ -244,7 +244,7 @@ def _load_type(name: str) -> Any:
 
 
 def decode(tree: Any, arrays: Any) -> Any:
-    """The object :func:`encode` gave ``tree`` for (``arrays``: a mapping of name to array).
+    """The object `encode()` gave ``tree`` for (``arrays``: a mapping of name to array).
 
     Raises
     ------
@@ -319,7 +319,7 @@ def dump_data(obj: Any) -> bytes:
 
 
 def load_data(data: bytes) -> Any:
-    """The object of :func:`dump_data`'s bytes (without pickle).
+    """The object of `dump_data()`'s bytes (without pickle).
 
     Raises
     ------
@@ -359,12 +359,12 @@ def _is(name: str) -> Callable[[Any], bool]:
 
 
 _SAMPLE_KEYS = ("n", "x", "cand", "top_x", "top_ev", "stats")
-#: Fields of a pymoo algorithm's saved state (see :mod:`exoopt.optimize.pymoo_state`).
+#: Fields of a pymoo algorithm's saved state (see `exoopt.optimize.pymoo_state`).
 PYMOO_KEYS = ("n_iter", "perc", "n_eval", "random", "X", "F", "G", "H", "CV", "data", "evaluated")
 
 
 def check_current(current: Any) -> None:
-    """Check that a running stage's saved state holds what its stage reads (:class:`CheckpointError` if not)."""
+    """Check that a running stage's saved state holds what its stage reads (`CheckpointError` if not)."""
     if current is None:
         return
     _need(isinstance(current, dict), "the running stage's state is not a mapping")
@@ -430,10 +430,10 @@ class Checkpoint:
     identity : dict
         ``problem`` (file name), ``problem_sha256``, ``exoopt`` (version), ``settings``.
     stages : list
-        Finished stages (:class:`~exoopt.optimize.stages.StageResult`), in order.
+        Finished stages (`exoopt.optimize.stages.StageResult`), in order.
     current : dict or None
         The running stage's state: ``{"index": i, "kind": ..., ...}`` (data only: see
-        :func:`encode`).
+        `encode()`).
     blocks : dict of int to str
         The saved blocks (``blocks/NNNNNN.npz``) and their SHA-256.
     resumed : bool
@@ -603,7 +603,7 @@ class Checkpoint:
         return self.folder / BLOCKS / f"{b:06d}.npz"
 
     def save_block(self, b: int, value: Any) -> None:
-        """Save block ``b``'s data (see :func:`dump_data`); the next :meth:`save` records it."""
+        """Save block ``b``'s data (see `dump_data()`); the next `save()` records it."""
         raw = dump_data(value)
         path = self.block_path(b)
         path.parent.mkdir(parents=True, exist_ok=True)
