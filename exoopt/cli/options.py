@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from exoopt.parallel import Executor
     from exoopt.tasks import Region
 
-#: Seed 000's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
+#: Carmichael & Liu's best design (Table 3, mode 2, eps 0): the default of ``exoopt rom``.
 DEFAULT_DESIGN = "71.5,32.3,63.8,71.1,-25.7"
 
 
@@ -141,6 +141,8 @@ def check_output_path(path: str | None, option: str) -> None:
     """
     from exoopt.fileio import is_stdout, resolve_output
 
+    if path == "":
+        raise InputError(f"{option} '' is empty: give a file name (or - for standard output)")
     if path is None or is_stdout(path):
         return
     if os.path.isdir(path):
