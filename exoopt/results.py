@@ -21,11 +21,7 @@ import numpy as np
 from exoopt.csvfiles import write_csv
 from exoopt.fileio import atomic_write, dumps_json
 
-<<<<<<< HEAD
 #: Every file `write_result_dir()` may write: a fresh run removes these from its folder first
-=======
-#: Every file [`write_result_dir()`][exoopt.results.write_result_dir] may write: a fresh run removes these from its folder first
->>>>>>> main
 #: (`remove_earlier_results()`), so no file of another run is left beside its own.
 RESULT_FILES = (
     "result.json",
