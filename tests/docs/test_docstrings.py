@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import sys
 from pathlib import Path
@@ -67,3 +68,15 @@ def test_long_lines_are_broken_outside_links(crossrefs):
     assert link in out
     words = out.split()
     assert words == ('"""Summary.\n\n' + line).split()
+
+
+#: The modules the API reference documents (docs/api/*.md).
+API_MODULES = ("exoopt.evaluate", "exoopt.tasks", "exoopt.exo", "exoopt.human", "exoopt.cable", "exoopt.constraints",
+               "exoopt.optimize", "exoopt.sampling", "exoopt.plotting", "exoopt.render", "exoopt.results")
+
+
+@pytest.mark.parametrize("name", API_MODULES)
+def test_api_reference_shows_every_exported_name(name, shown):
+    module = importlib.import_module(name)
+    missing = [n for n in module.__all__ if id(getattr(module, n)) not in shown]
+    assert not missing, f"{name}.__all__ names {missing}, which no page of docs/api/ shows"
