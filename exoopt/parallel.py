@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
+import logging
 import math
 import multiprocessing
 import os
@@ -266,7 +267,12 @@ class DaskExecutor(Executor):
             os.environ[THREADS_ENV] = str(max(1, cores // n))
             try:
                 self._cluster = LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0", host="127.0.0.1"
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",
+                    host="127.0.0.1",
+                    silence_logs=logging.ERROR,  # not one Dask warning line per worker at start and stop
                 )
             except Exception as exc:  # a cluster that cannot start is one line
                 raise SchedulerError(f"cannot start a local Dask cluster of {n} workers: {exc}") from None

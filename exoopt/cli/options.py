@@ -865,12 +865,36 @@ def add_parallel_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+#: Local workers (``--workers``) allowed per core: each is a process with its own copy of the problem.
+MAX_WORKERS_PER_CORE = 4
+
+
 def executor_from_args(a: argparse.Namespace) -> Executor:
-    """The `exoopt.parallel.Executor` of ``--scheduler``/``--workers`` (one-line error if unreachable)."""
+    """The `exoopt.parallel.Executor` of ``--scheduler``/``--workers`` (one-line error if unreachable).
+
+    Local workers (no ``tcp://`` address) beyond `MAX_WORKERS_PER_CORE` per core are refused
+    before any starts; more than the cores is named in one warning.
+    """
     from exoopt.parallel import SchedulerError, make_executor
 
     workers = parse_int(a.workers, "--workers", 1) if a.workers is not None else None
+    local = a.scheduler in (None, "processes", "dask")  # workers started on this machine
+    if workers is not None and local:
+        cores = os.cpu_count() or 1
+        bound = MAX_WORKERS_PER_CORE * cores
+        if workers > bound:
+            raise InputError(
+                f"--workers {workers:,} is too many for this machine's {cores} core{'s' * (cores > 1)}: each worker "
+                f"is a process; use at most {bound} ({MAX_WORKERS_PER_CORE} per core)"
+            )
+        if workers > cores:
+            warn(
+                f"--workers {workers} is more than this machine's {cores} core{'s' * (cores > 1)}: the workers share "
+                f"them, so the run is no faster than with {cores}"
+            )
     try:
-        return make_executor(a.scheduler, workers)
+        executor = make_executor(a.scheduler, workers)
     except (ValueError, SchedulerError) as exc:
         raise InputError(str(exc)) from None
+    flush_warnings()  # the input has passed its checks: a warning about the workers is shown as they start
+    return executor

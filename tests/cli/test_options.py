@@ -199,3 +199,31 @@ def test_output_through_a_link_to_an_input_is_refused(tmp_path, capsys):
     )
     assert rc == 0, err
     assert (tmp_path / "new.csv").read_text().startswith("phi,theta,sigma,feasible")
+
+
+def test_workers_beyond_the_bound_are_refused_before_any_start(monkeypatch, capsys):
+    """--workers far above the cores is refused at once (it used to hang starting 100,000 processes)."""
+    import os
+
+    from exoopt.cli.options import MAX_WORKERS_PER_CORE
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    bound = 2 * MAX_WORKERS_PER_CORE
+    for args in (
+        ["--workers", "100000"],
+        ["--scheduler", "dask", "--workers", str(bound + 1)],
+        ["--scheduler", "processes", "--workers", str(bound + 1)],
+    ):
+        rc, _, err = run(["grid", "--step", "90", *args], capsys)
+        assert rc == 2 and f"at most {bound}" in err and "--workers" in err and err.count("\n") == 1, err
+
+
+def test_more_workers_than_cores_is_one_warning(tmp_path, monkeypatch, capsys):
+    import os
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    d = write(tmp_path / "d.csv", "a0x,a0y,a1,a2,a3\n71.5,32.3,63.8,71.1,-25.7\n90,31.2,59.6,63.4,-39.8\n")
+    rc, out, err = run(["rom", "--designs", d, *SMALL, "--scheduler", "processes", "--workers", "2", "--json"], capsys)
+    assert rc == 0 and len(json.loads(out)) == 2
+    lines = [x for x in err.splitlines() if "--workers" in x]
+    assert len(lines) == 1 and "more than this machine's 1 core" in lines[0], err
