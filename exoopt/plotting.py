@@ -9,6 +9,19 @@ import numpy as np
 
 from exoopt.fileio import atomic_write
 
+__all__ = [
+    "OUTCOMES",
+    "cable_workspace_figure",
+    "lambert_lateral",
+    "plot_cable_poses",
+    "plot_cable_workspace",
+    "plot_convergence",
+    "plot_pareto",
+    "plot_rom_map",
+    "plot_rom_maps",
+    "rom_map_figure",
+]
+
 #: Outcome styles of the ROM map: code -> (colour, marker, size, label). The markers differ in
 #: shape as well as colour, so a greyscale print still tells the outcomes apart.
 OUTCOMES = {
@@ -118,7 +131,7 @@ def _disc_decorations(ax: Any) -> None:
 
 
 def plot_rom_map(samples: Any, ps: Any, result: Any, path: str | os.PathLike[str]) -> None:
-    """Write :func:`rom_map_figure` to the PNG ``path`` (atomically)."""
+    """Write [`rom_map_figure()`][exoopt.plotting.rom_map_figure] to the PNG ``path`` (atomically)."""
     _save(rom_map_figure(samples, ps, result), path)
 
 
@@ -247,7 +260,8 @@ def plot_rom_maps(items: list[tuple[str, Any, Any]], samples: Any, path: str | o
     """Several designs' share-reached fields side by side, on one colour scale, for comparison.
 
     ``items`` is ``[(label, per_sample, result), ...]`` over the same ``samples``; each panel is
-    the right panel of :func:`rom_map_figure` for one design, titled with its label and ROM.
+    the right panel of [`rom_map_figure()`][exoopt.plotting.rom_map_figure] for one design, titled with its label and
+    ROM.
     For two designs a third panel shows the difference, second minus first, per elbow
     direction (percentage points; red where the second reaches more).
     """
@@ -332,7 +346,7 @@ def plot_cable_workspace(
     limits: Any = None,
     n_slices: int = 5,
 ) -> None:
-    """Write :func:`cable_workspace_figure` to the PNG ``path`` (atomically)."""
+    """Write [`cable_workspace_figure()`][exoopt.plotting.cable_workspace_figure] to the PNG ``path`` (atomically)."""
     _save(cable_workspace_figure(result, title, layout, limits, n_slices), path)
 
 
@@ -345,7 +359,7 @@ def cable_workspace_figure(
 ) -> Any:
     """Workspace picture of a cable layout: slices of the tilt-and-torsion cylinder at several σ.
 
-    Each slice is the disc of the equi-volumetric partition (seed 001 eq. (5)) nearest to its
+    Each slice is the disc of the equi-volumetric partition (Mustafa et al. eq. (5)) nearest to its
     σ, drawn in the polar coordinates ``(θ cos φ, θ sin φ)`` (degrees; φ from anterior x
     towards superior y): every element a ring sector coloured by its SCI on the fixed scale
     0-1 (so two layouts' pictures compare), hatched where it lies in the workspace but is not
@@ -497,7 +511,7 @@ def cable_workspace_figure(
 
 
 def plot_convergence(history, path: str | os.PathLike[str], objective: str = "objective", title: str = "") -> None:
-    """Best and mean objective per generation of each stage (like seed 000's Fig. 6).
+    """Best and mean objective per generation of each stage (like Carmichael & Liu's Fig. 6).
 
     ``history`` is a list of dicts with ``stage, generation, n_evaluations, best, mean``
     (the rows of ``history.csv``); the x axis counts evaluations so that stages line up.
@@ -570,7 +584,7 @@ _AXIS = {
 
 def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None, title: str = "") -> None:
     """A Pareto front: ``y`` against ``x`` from ``rows`` (dicts), with optional reference
-    ``points`` (``[(x, y, label), ...]``, e.g. seed 000's Table 3 designs under the same model).
+    ``points`` (``[(x, y, label), ...]``, e.g. Carmichael & Liu's Table 3 designs under the same model).
 
     The front is drawn as circles joined by its staircase, the reference points as squares
     with boxed labels (legend entries only for what is drawn)."""

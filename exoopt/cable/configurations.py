@@ -1,4 +1,4 @@
-"""Seed 001's configuration study: the symmetric cable layouts with 4 to 6 cables.
+"""Mustafa et al.'s configuration study: the symmetric cable layouts with 4 to 6 cables.
 
 Mustafa et al. restrict the design to a *symmetric design*: "regular polygonal
 shapes for the cable attachment points on the base and moving platform, with the
@@ -7,7 +7,7 @@ to 2n for n = 3 rotational freedoms, Caratheodory and Steinitz). Their Fig. 11
 (not reproduced in the text we have) shows the 4-, 5- and 6-cable configurations;
 they pick 3-3.
 
-The rule, as enumerated here (:func:`enumerate_configurations`):
+The rule, as enumerated here (`enumerate_configurations()`):
 
 - ``nb`` base points on a regular polygon of radius r1 (plane z = -d1) and ``np``
   platform points on a regular polygon of radius r2 (plane z' = d2), ``nb, np >= 2``
@@ -24,24 +24,24 @@ The rule, as enumerated here (:func:`enumerate_configurations`):
 The name is ``"nb-np"`` (unique within 4-6 cables). Cables and angles:
 
 - ``nb == np`` with one cable per point is the existing N-N family
-  (:func:`~exoopt.cable.layout.layout_n_n`): base k at ``360 k / N``, platform k at
+  ([`layout_n_n()`][exoopt.cable.layout.layout_n_n]): base k at ``360 k / N``, platform k at
   ``360 k / N + 180 / N``, joined one to one.
 - Otherwise the ring with fewer points (the base on a tie) is the *coarse* ring; its
   points are at ``360 k / n_coarse`` on the base, or offset as below on the platform;
   each coarse point is joined to the ``c`` angularly nearest points of the fine ring
   (``c`` = cables per coarse point), and the fine ring is placed so that these are
   centred on it: offset half a fine spacing when ``c`` is even, none when odd. For
-  3-3 this is seed 001's layout (base 0, 120, 240 deg, platform 60, 180, 300 deg,
+  3-3 this is Mustafa et al.'s layout (base 0, 120, 240 deg, platform 60, 180, 300 deg,
   each base point joined to its two neighbouring platform points).
 
 With the default rule the 13 configurations are 2-2, 2-4, 4-2, 4-4 (4 cables),
 5-5 (5 cables) and 2-3, 3-2, 2-6, 6-2, 3-3, 3-6, 6-3, 6-6 (6 cables).
 
-Mobility (:func:`mobility`): seed 001's modified Grübler-Kutzbach criterion, eq. (1),
+Mobility (`mobility()`): Mustafa et al.'s modified Grübler-Kutzbach criterion, eq. (1),
 for the "cable equivalent" rigid-link model (m SPS legs and the shoulder's S joint).
 
 The study's optimisation of each configuration is
-:func:`exoopt.optimize.configurations.optimise_configuration` (the optimisation layer; this
+`exoopt.optimize.configurations.optimise_configuration()` (the optimisation layer; this
 module only describes the layouts).
 """
 
@@ -192,7 +192,7 @@ def configuration(name: str) -> Configuration:
 
 @dataclass(frozen=True)
 class Mobility:
-    """Terms of the modified Grübler-Kutzbach criterion, eq. (1) of seed 001."""
+    """Terms of the modified Grübler-Kutzbach criterion, eq. (1) of Mustafa et al."""
 
     lam: int
     n_links: int
@@ -207,7 +207,7 @@ class Mobility:
 
 
 def mobility(m_or_layout: int | CableLayout | Configuration) -> Mobility:
-    """Seed 001's eq. (1) for the cable-equivalent rigid-link model with ``m`` cables.
+    """Mustafa et al.'s eq. (1) for the cable-equivalent rigid-link model with ``m`` cables.
 
     Each cable is an S-P-S leg (two links, ball joints at both ends and a prismatic
     joint between), the humerus is joined to the base by the shoulder's S joint:

@@ -1,4 +1,4 @@
-"""Design parameters of the 3R exoskeleton (seed 000 Table 2)."""
+"""Design parameters of the 3R exoskeleton (Carmichael & Liu Table 2)."""
 
 from __future__ import annotations
 
@@ -29,10 +29,10 @@ REFERENCE_DESIGN_DEG = (71.5, 32.3, 63.8, 71.1, -25.7)
 class Design:
     """One exoskeleton design ``DP = {a0x, a0y, a1, a2, a3}``, stored in radians.
 
-    Build it from degrees with :meth:`from_degrees`, which checks Table 2's bounds. The
+    Build it from degrees with [`from_degrees()`][exoopt.exo.Design.from_degrees], which checks Table 2's bounds. The
     constructor takes radians and refuses a value beyond 2 pi in magnitude (such as
     ``Design(71.5, 32.3, 63.8, 71.1, -25.7)``, degrees given to it), naming
-    :meth:`from_degrees`.
+    [`from_degrees()`][exoopt.exo.Design.from_degrees].
 
     Raises
     ------
@@ -81,6 +81,8 @@ class Design:
         out = []
         for name, v in zip(PARAMETER_NAMES, vals, strict=True):
             try:
+                if isinstance(v, str) and "_" in v:  # Python's digit separators: 7_1.5 is a typo, not 71.5
+                    raise ValueError(v)
                 x = float(v)
             except (TypeError, ValueError):
                 raise ValueError(f"design {name}={v!r} is not a number") from None
@@ -110,7 +112,7 @@ class Design:
 
 
 def design_grid(step_deg: float = 10.0) -> NDArray[np.float64]:
-    """The exhaustive grid of seed 000 §4.1: each parameter from its lower bound in ``step_deg``
+    """The exhaustive grid of Carmichael & Liu §4.1: each parameter from its lower bound in ``step_deg``
     steps up to its upper bound; shape ``(m, 5)`` in degrees (110,250 designs at 10 deg)."""
     if not (math.isfinite(step_deg) and step_deg > 0):
         raise ValueError(f"grid step {step_deg} must be a positive number of degrees")

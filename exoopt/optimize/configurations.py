@@ -1,8 +1,8 @@
 """The configuration study's optimisation: the best r1, r2, d1, d2 of one symmetric cable layout.
 
 Mustafa et al. compare the symmetric 4-6 cable configurations
-([`exoopt.cable.configurations`][exoopt.cable.configurations]) by the best design of each, found by the modified complex
-search ([`complex_search`][exoopt.optimize.complex.complex_search]): WMI first, GSCI between equal WMI,
+(`exoopt.cable.configurations`) by the best design of each, found by the modified complex
+search (`complex_search`): WMI first, GSCI between equal WMI,
 within their bounds (§4). ``scripts/configuration_study.py`` runs every configuration.
 """
 
@@ -53,9 +53,9 @@ def optimise_configuration(
     x_tol: float = 1e-3,
     limits: WorkspaceLimits | None = None,
 ) -> ConfigurationOptimum:
-    """Maximise WMI, then GSCI, over r1, r2, d1, d2 within seed 001's bounds (§4).
+    """Maximise WMI, then GSCI, over r1, r2, d1, d2 within Mustafa et al.'s bounds (§4).
 
-    ``restarts`` independent complex searches ([`complex_search`][exoopt.optimize.complex.complex_search],
+    ``restarts`` independent complex searches (`complex_search`,
     seeds spawned from ``seed``) on the partition of resolution ``n``; the
     lexicographically best result is returned. Deterministic for a seed.
     """

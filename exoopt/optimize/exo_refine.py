@@ -1,7 +1,7 @@
 """IPOPT refinement stages of exoskeleton problems.
 
-Adapters between an [`ExoProblem`][exoopt.optimize.exo_problem.ExoProblem] (free variables in degrees)
-and [`exoopt.optimize.refine`][exoopt.optimize.refine] (five design angles in radians, the model's symbolic
+Adapters between an [`ExoProblem`][exoopt.optimize.ExoProblem] (free variables in degrees)
+and `exoopt.optimize.refine` (five design angles in radians, the model's symbolic
 margins from [`margins_function`][exoopt.evaluate.RomModel.margins_function]), and the two refinement
 stages of the pipeline: ``refine-rom`` (`RomRefineStage`) and ``refine-hard``
 (`HardRefineStage`).

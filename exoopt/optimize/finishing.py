@@ -29,7 +29,7 @@ class PolishStage:
 
 class ValidationStage:
     """The final design on an independent evaluation
-    ([`validation_report`][exoopt.optimize.problem.Problem.validation_report]); its figures are in
+    ([`validation_report`][exoopt.optimize.Problem.validation_report]); its figures are in
     ``extra`` (``validation_rom_percent`` for the exoskeleton)."""
 
     name = "validate"

@@ -2,7 +2,7 @@
 
 Each is a [`Stage`][exoopt.optimize.pipeline.Stage] of `STAGES`,
 chosen by ``[optimizer] method``; the searches themselves are in
-[`exoopt.optimize.stages`][exoopt.optimize.stages] and [`exoopt.optimize.complex`][exoopt.optimize.complex].
+`exoopt.optimize.stages` and `exoopt.optimize.complex`.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ Array = NDArray[np.float64]
 
 
 class EvolutionStage:
-    """Differential evolution (``"de"``) or the real-coded GA (``"ga"``), [`run_ga`][exoopt.optimize.stages.run_ga]."""
+    """Differential evolution (``"de"``) or the real-coded GA (``"ga"``), `run_ga`."""
 
     record = True
 
@@ -55,7 +55,7 @@ class EvolutionStage:
 
 
 class GridStage:
-    """Every design of the bounds in ``step`` increments ([`run_sample`][exoopt.optimize.stages.run_sample])."""
+    """Every design of the bounds in ``step`` increments (`run_sample`)."""
 
     name = "grid"
     record = True

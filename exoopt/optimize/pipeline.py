@@ -1,10 +1,10 @@
 """The shape of every optimisation stage: the `Stage` protocol, its `Context` and the run's `State`.
 
-[`optimize`][exoopt.optimize.run.optimize] runs a problem's pipeline
-([`stage_names`][exoopt.optimize.problem.Problem.stage_names]): each name is looked up in
+[`optimize`][exoopt.optimize.optimize] runs a problem's pipeline
+([`stage_names`][exoopt.optimize.Problem.stage_names]): each name is looked up in
 `STAGES` and its stage is run as
 ``stage.run(problem, state, settings, context)``, which returns a
-[`StageResult`][exoopt.optimize.stages.StageResult]. A recorded stage (``record = True``) is
+`StageResult`. A recorded stage (``record = True``) is
 checkpointed when it finishes, listed in the result's ``stages`` and its design replaces the
 incumbent when it ranks ahead of it; a final stage (``record = False``, e.g. the validation)
 reports on the incumbent without changing it, and its ``extra`` goes into the result.
@@ -20,8 +20,8 @@ Adding a stage
 3. Name it in the pipeline of the problems that run it: a global method is chosen by
    ``[optimizer] method`` (add it to `METHODS`); a refinement
    or final stage is returned by the kind's
-   [`refinement_stages`][exoopt.optimize.problem.Problem.refinement_stages] or
-   [`final_stages`][exoopt.optimize.problem.Problem.final_stages].
+   [`refinement_stages`][exoopt.optimize.Problem.refinement_stages] or
+   [`final_stages`][exoopt.optimize.Problem.final_stages].
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Every stage of the optimiser, by name: the one table [`optimize`][exoopt.optimize.run.optimize] runs from.
+"""Every stage of the optimiser, by name: the one table [`optimize`][exoopt.optimize.optimize] runs from.
 
 A new stage is one file (its class, see [`exoopt.optimize.pipeline`][exoopt.optimize.pipeline]) and one line here.
 """
@@ -12,7 +12,7 @@ from exoopt.optimize.pareto import Nsga2Stage
 from exoopt.optimize.pipeline import Stage
 
 #: Stage name -> stage. Global searches are chosen by ``[optimizer] method``; the others are
-#: named by the problem's pipeline ([`stage_names`][exoopt.optimize.problem.Problem.stage_names]).
+#: named by the problem's pipeline (`stage_names`).
 STAGES: dict[str, Stage] = {
     # global searches
     "de": EvolutionStage("de"),

@@ -3,7 +3,7 @@
 Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages``):
 
 - *maximise ROM* (exoskeleton): a global stage (differential evolution by default, population
-  100 for 500 generations; seed 000's GA, multistart, grid or the complex method on request)
+  100 for 500 generations; Carmichael & Liu's GA, multistart, grid or the complex method on request)
   over the exact counting kernel; IPOPT refinement of a smooth surrogate of the count from
   the global stage's elite (a refined design is accepted only if its exact count is at least
   the incumbent's); a compass search on the exact count; the best design is then evaluated
@@ -20,7 +20,7 @@ A design replaces the incumbent only when it ranks ahead of it by the exact eval
 a failed refinement never makes the answer worse.
 
 The stages are a pipeline: the problem names them
-([`stage_names`][exoopt.optimize.problem.Problem.stage_names]), `STAGES`
+([`stage_names`][exoopt.optimize.Problem.stage_names]), `STAGES`
 holds them, and `optimize` runs each as ``stage.run(problem, state, settings, context)``
 ([`exoopt.optimize.pipeline`][exoopt.optimize.pipeline] says how to add one). This module keeps the orchestration and
 the result.
@@ -51,7 +51,7 @@ Array = NDArray[np.float64]
 
 @dataclass
 class OptimizeResult:
-    """What `optimize` found (surface units throughout; see ``to_dict`` for the JSON)."""
+    """What [`optimize()`][exoopt.optimize.optimize] found (surface units throughout; see ``to_dict`` for the JSON)."""
 
     problem: Problem
     status: str
@@ -179,7 +179,7 @@ def optimize(
     Parameters
     ----------
     problem : Problem
-        From `Problem.from_toml`.
+        From [`Problem.from_toml()`][exoopt.optimize.Problem.from_toml].
     seed : int, optional
         Overrides ``[optimizer] seed``; the same problem and seed give the same result.
     method, population, generations, starts, refine : optional
@@ -203,7 +203,7 @@ def optimize(
     Raises
     ------
     Interrupted
-        A signal asked to stop (see `stop_on_signals`),
+        A signal asked to stop (see `exoopt.optimize.checkpoint.stop_on_signals()`),
         after the checkpoint was written.
     """
     overrides = {"seed": seed, "method": method, "population": population, "generations": generations}

@@ -1,8 +1,8 @@
 """The optimiser's settings: one typed, validated record, with defaults per kind of problem as one table.
 
 `settings_for` layers, in order: the defaults of the problem's kind (`DEFAULTS`,
-chosen by [`settings_kind`][exoopt.optimize.problem.Problem.settings_kind]), the problem file's
-``[optimizer]`` table, and the overrides (the command line, [`optimize`][exoopt.optimize.run.optimize]'s
+chosen by [`settings_kind`][exoopt.optimize.Problem.settings_kind]), the problem file's
+``[optimizer]`` table, and the overrides (the command line, [`optimize`][exoopt.optimize.optimize]'s
 keywords); then it checks the method against the problem's allowed stages and every count
 against its minimum.
 
@@ -110,7 +110,7 @@ def _typed(key: str, v: Any) -> Any:
     return int(v)
 
 
-#: The defaults per kind of problem ([`settings_kind`][exoopt.optimize.problem.Problem.settings_kind]).
+#: The defaults per kind of problem (`settings_kind`).
 DEFAULTS: dict[str, Settings] = {
     # Pareto fronts: NSGA-II
     "pareto": Settings("nsga2", 100, 100, False, 0, 10, 1, 10.0),

@@ -178,3 +178,52 @@ def test_tiny_radii_warned(tmp_path, quats, capsys):
     assert rc == 0 and "--task-radius 0.17 deg is a tiny radius" in err
     rc, _, err = run(["rom", *SMALL, "--arm-radius", "20"], capsys)
     assert rc == 0 and "tiny" not in err
+
+
+def test_output_through_a_link_to_an_input_is_refused(tmp_path, capsys):
+    """A symbolic or a hard link to an input is that input: writing through it is refused, the input kept."""
+    import os
+
+    poses = write(tmp_path / "p.csv", "phi,theta,sigma\n0,30,0\n")
+    os.symlink(poses, tmp_path / "sym.csv")
+    os.link(poses, tmp_path / "hard.csv")
+    for out in ("sym.csv", "hard.csv"):
+        rc, _, err = run(
+            ["tensions", "--poses", poses, "--per-pose", str(tmp_path / out), "--arm-mass", "2", *RING], capsys
+        )
+        assert rc == 2 and "is the --poses file of this run" in err
+    assert (tmp_path / "p.csv").read_text() == "phi,theta,sigma\n0,30,0\n"
+    # a different file is written as before
+    rc, _, err = run(
+        ["tensions", "--poses", poses, "--per-pose", str(tmp_path / "new.csv"), "--arm-mass", "2", *RING], capsys
+    )
+    assert rc == 0, err
+    assert (tmp_path / "new.csv").read_text().startswith("phi,theta,sigma,feasible")
+
+
+def test_workers_beyond_the_bound_are_refused_before_any_start(monkeypatch, capsys):
+    """--workers far above the cores is refused at once (it used to hang starting 100,000 processes)."""
+    import os
+
+    from exoopt.cli.options import MAX_WORKERS_PER_CORE
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    bound = 2 * MAX_WORKERS_PER_CORE
+    for args in (
+        ["--workers", "100000"],
+        ["--scheduler", "dask", "--workers", str(bound + 1)],
+        ["--scheduler", "processes", "--workers", str(bound + 1)],
+    ):
+        rc, _, err = run(["grid", "--step", "90", *args], capsys)
+        assert rc == 2 and f"at most {bound}" in err and "--workers" in err and err.count("\n") == 1, err
+
+
+def test_more_workers_than_cores_is_one_warning(tmp_path, monkeypatch, capsys):
+    import os
+
+    monkeypatch.setattr(os, "cpu_count", lambda: 1)
+    d = write(tmp_path / "d.csv", "a0x,a0y,a1,a2,a3\n71.5,32.3,63.8,71.1,-25.7\n90,31.2,59.6,63.4,-39.8\n")
+    rc, out, err = run(["rom", "--designs", d, *SMALL, "--scheduler", "processes", "--workers", "2", "--json"], capsys)
+    assert rc == 0 and len(json.loads(out)) == 2
+    lines = [x for x in err.splitlines() if "--workers" in x]
+    assert len(lines) == 1 and "more than this machine's 1 core" in lines[0], err
