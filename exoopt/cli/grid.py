@@ -309,6 +309,10 @@ def run_problem(a: argparse.Namespace) -> int:
     except Interrupted as stop:
         note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
         return stop.exit_status
+    try:
+        problem.check_objective_found(float(res.evaluation.objective[0]))
+    except ProblemError as exc:
+        raise InputError(str(exc)) from None
     note(f"grid: best {float(res.evaluation.objective[0]):.4g} after {res.n_evaluations:,} designs")
     ev = problem.evaluate(res.elite)
     order = rank_order(ev)

@@ -104,7 +104,7 @@ class CableProblem(Problem):
             if spec.objective["sense"] == "minimize"
             else None
         )
-        return cls(
+        problem = cls(
             spec,
             DIMENSIONS,
             free,
@@ -117,6 +117,8 @@ class CableProblem(Problem):
             load=load,
             expression=expr,
         )
+        problem.check_objective_at_reference()
+        return problem
 
     def scores(self, X: Array) -> Any:
         from exoopt.cable.design_eval import evaluate_designs
@@ -138,8 +140,10 @@ class CableProblem(Problem):
             viol = viol + np.maximum(0.0, v - metrics[k])
         t = self.terms
         if self.expression is not None:
-            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(X))
-            return Evaluation(np.stack([val, -metrics["wmi"]], 1), viol, val, metrics)
+            val = self.expression_values(X)
+            bad = ~np.isfinite(val)  # not a number: infeasible, never ranked by its value
+            key = np.where(bad, np.inf, val)
+            return Evaluation(np.stack([key, -metrics["wmi"]], 1), np.where(bad, np.inf, viol), val, metrics)
         if self.is_pareto:
             return Evaluation(np.stack([-metrics[t[0]], -metrics[t[1]]], 1), viol, metrics[t[0]], metrics)
         first = metrics[t[0]]

@@ -147,6 +147,42 @@ class Problem:
         v = self.full(np.asarray(x, float)[None, :])
         return {n: float(v[n][0]) for n in self.names}
 
+    # -- the minimised expression -------------------------------------------------------------
+    def expression_values(self, X: Array) -> Array:
+        """The ``minimize`` expression at each design, shape ``(k,)``; NaN or infinite where it is not a number."""
+        expr = getattr(self, "expression", None)
+        assert expr is not None
+        return np.asarray(expr.numpy(self.full(X)), float) * np.ones(len(X))
+
+    def check_objective_at_reference(self) -> None:
+        """Refuse a ``minimize`` expression that is not a number at the file's design.
+
+        Raises
+        ------
+        ProblemError
+            Naming the problem file, the expression, its value and the design.
+        """
+        expr = getattr(self, "expression", None)
+        if expr is None:
+            return
+        values = {n: np.array([float(self.reference[n])]) for n in self.names}
+        v = float(np.asarray(expr.numpy(values), float).ravel()[0])
+        if not math.isfinite(v):
+            design = ", ".join(f"{n} = {self.reference[n]:g}" for n in expr.names) or "its constants"
+            raise ProblemError(
+                f"problem file {str(self.spec.path)!r}: objective {expr.text!r} is {v!r} at the file's design "
+                f"({design}); it must be a number there"
+            )
+
+    def check_objective_found(self, objective: float) -> None:
+        """Refuse a search whose best design's objective is not a number (none it evaluated was)."""
+        expr = getattr(self, "expression", None)
+        if expr is not None and not math.isfinite(objective):
+            raise ProblemError(
+                f"problem file {str(self.spec.path)!r}: objective {expr.text!r} is not a number at any design "
+                "the search evaluated (it counts as infeasible); check the expression over the [bounds]"
+            )
+
     # -- evaluation (subclasses) -----------------------------------------------------------------
     def evaluate(self, X: Array) -> Evaluation:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -358,7 +394,7 @@ class ExoProblem(Problem):
         if spec.objective["sense"] == "minimize":
             expr = parse_expression(spec.objective["terms"], list(EXO_VARIABLES))
         model = build_rom_model(spec)
-        return cls(
+        problem = cls(
             spec,
             names,
             free,
@@ -368,6 +404,8 @@ class ExoProblem(Problem):
             model=model,
             expression=expr,
         )
+        problem.check_objective_at_reference()
+        return problem
 
     @property
     def required_percent(self) -> float | None:
@@ -401,9 +439,11 @@ class ExoProblem(Problem):
             eps = self.full(X)["eps"]
             return Evaluation(np.stack([-rom, -eps], 1), viol, rom, {**metrics, "eps": eps})
         if self.expression is not None:
-            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(rom))
+            val = self.expression_values(X)
+            bad = ~np.isfinite(val)  # not a number: infeasible, never ranked by its value
+            key = np.where(bad, np.inf, val)
             # ties (equal cost) go to the larger ROM
-            return Evaluation(np.stack([val, -rom], 1), viol, val, metrics)
+            return Evaluation(np.stack([key, -rom], 1), np.where(bad, np.inf, viol), val, metrics)
         return Evaluation(-rom[:, None], viol, rom, metrics)
 
     def objective_casadi(self) -> Callable[[Any], Any] | None:

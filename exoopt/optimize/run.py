@@ -656,6 +656,7 @@ def _finish(
     t0: float,
     pareto: list[dict[str, float]] | None = None,
 ) -> OptimizeResult:
+    problem.check_objective_found(float(ev.objective[0]))
     ref = _reference(problem)
     status = _status(problem, x, ev, stages)
     feasible = status != "infeasible"
