@@ -55,7 +55,7 @@ class ExoProblem(Problem):
         if spec.objective["sense"] == "minimize":
             expr = parse_expression(spec.objective["terms"], list(EXO_VARIABLES))
         model = build_rom_model(spec)
-        return cls(
+        problem = cls(
             spec,
             names,
             free,
@@ -65,6 +65,8 @@ class ExoProblem(Problem):
             model=model,
             expression=expr,
         )
+        problem.check_objective_at_reference()
+        return problem
 
     @property
     def required_percent(self) -> float | None:
@@ -98,9 +100,11 @@ class ExoProblem(Problem):
             eps = self.full(X)["eps"]
             return Evaluation(np.stack([-rom, -eps], 1), viol, rom, {**metrics, "eps": eps})
         if self.expression is not None:
-            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(rom))
+            val = self.expression_values(X)
+            bad = ~np.isfinite(val)  # not a number: infeasible, never ranked by its value
+            key = np.where(bad, np.inf, val)
             # ties (equal cost) go to the larger ROM
-            return Evaluation(np.stack([val, -rom], 1), viol, val, metrics)
+            return Evaluation(np.stack([key, -rom], 1), np.where(bad, np.inf, viol), val, metrics)
         return Evaluation(-rom[:, None], viol, rom, metrics)
 
     def objective_casadi(self) -> Callable[[Any], Any] | None:

@@ -171,6 +171,42 @@ class Problem:
         v = self.full(np.asarray(x, float)[None, :])
         return {n: float(v[n][0]) for n in self.names}
 
+    # -- the minimised expression -------------------------------------------------------------
+    def expression_values(self, X: Array) -> Array:
+        """The ``minimize`` expression at each design, shape ``(k,)``; NaN or infinite where it is not a number."""
+        expr = getattr(self, "expression", None)
+        assert expr is not None
+        return np.asarray(expr.numpy(self.full(X)), float) * np.ones(len(X))
+
+    def check_objective_at_reference(self) -> None:
+        """Refuse a ``minimize`` expression that is not a number at the file's design.
+
+        Raises
+        ------
+        ProblemError
+            Naming the problem file, the expression, its value and the design.
+        """
+        expr = getattr(self, "expression", None)
+        if expr is None:
+            return
+        values = {n: np.array([float(self.reference[n])]) for n in self.names}
+        v = float(np.asarray(expr.numpy(values), float).ravel()[0])
+        if not math.isfinite(v):
+            design = ", ".join(f"{n} = {self.reference[n]:g}" for n in expr.names) or "its constants"
+            raise ProblemError(
+                f"problem file {str(self.spec.path)!r}: objective {expr.text!r} is {v!r} at the file's design "
+                f"({design}); it must be a number there"
+            )
+
+    def check_objective_found(self, objective: float) -> None:
+        """Refuse a search whose best design's objective is not a number (none it evaluated was)."""
+        expr = getattr(self, "expression", None)
+        if expr is not None and not math.isfinite(objective):
+            raise ProblemError(
+                f"problem file {str(self.spec.path)!r}: objective {expr.text!r} is not a number at any design "
+                "the search evaluated (it counts as infeasible); check the expression over the [bounds]"
+            )
+
     # -- evaluation (subclasses) -----------------------------------------------------------------
     def evaluate(self, X: Array) -> Evaluation:  # pragma: no cover - abstract
         raise NotImplementedError

@@ -230,6 +230,7 @@ def optimize(
 def _finish(problem: Problem, state: State, settings: Settings, t0: float, reports: dict[str, Any]) -> OptimizeResult:
     """The result: the incumbent, its status and the problem's reports on it and on the reference."""
     x, ev = state.incumbent()
+    problem.check_objective_found(float(ev.objective[0]))
     x = np.asarray(x, float)
     ref = problem.reference_report()
     status = _status(problem, x, ev, state.stages)
