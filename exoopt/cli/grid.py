@@ -47,6 +47,46 @@ INPUT_FILES = ("problem", "problem_file", "task_file")
 OUTPUT_FILES = ("out",)
 #: Designs per work item (and per checkpointed block) of a grid.
 GRID_BLOCK = 20_000
+#: The largest grid (designs), the built-in grid's and a problem's alike; counted before any allocation.
+MAX_GRID_DESIGNS = 5_000_000
+#: Off a terminal (no progress bar), a progress line at most this often (seconds).
+PROGRESS_EVERY_S = 10.0
+
+
+class ProgressLines:
+    """A progress line ``exoopt: grid: N of M designs done …`` now and then, where no bar shows.
+
+    Off a terminal the tqdm bar is silent; a long grid then says how far it is every
+    :data:`PROGRESS_EVERY_S` seconds. Nothing under ``--json`` (its stderr stays quiet) or on a
+    terminal (the bar shows it).
+    """
+
+    def __init__(self, a: argparse.Namespace, total: int) -> None:
+        import sys
+
+        self.on = not getattr(a, "json", False) and not sys.stderr.isatty()
+        self.total, self.last, self.t0 = total, time.monotonic(), time.monotonic()
+
+    def __call__(self, done: int, best: float | None = None) -> None:
+        now = time.monotonic()
+        if not self.on or now - self.last < PROGRESS_EVERY_S or done >= self.total:
+            return
+        self.last = now
+        extra = f", best so far {best:.4g}" if best is not None else ""
+        note(
+            f"grid: {done:,} of {self.total:,} designs done ({100.0 * done / self.total:.0f} %, "
+            f"{now - self.t0:.0f} s){extra}"
+        )
+
+
+def check_grid_size(n: int, step: float, unit: str) -> None:
+    """Refuse a grid of more than :data:`MAX_GRID_DESIGNS` designs (``n`` counted, nothing built)."""
+    if n > MAX_GRID_DESIGNS:
+        raise InputError(
+            f"--step {step:g} gives {n:,} designs; use a larger step (at most {MAX_GRID_DESIGNS:,} designs, "
+            f"step in {unit})"
+        )
+
 
 #: Model options of the Table 2 grid; a problem file brings its own, so typing them with one is refused.
 MODEL_OPTIONS = (
@@ -153,7 +193,7 @@ def open_checkpoint(
 def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
     from exoopt.evaluate import SampleSet
-    from exoopt.exo.design import design_grid
+    from exoopt.exo.design import design_grid, design_grid_size
     from exoopt.optimize.checkpoint import Interrupted, stop_on_signals
     from exoopt.parallel import SerialExecutor
     from exoopt.sampling.so3 import rotation_set
@@ -170,6 +210,7 @@ def run(a: argparse.Namespace) -> int:
     step = parse_floats(a.step or "10", 1, "--step")[0]
     if not 1.0 <= step <= 180.0:
         raise InputError(f"--step {step:g} must be between 1 and 180 degrees")
+    check_grid_size(design_grid_size(step), step, "degrees")
     top = parse_int(a.top, "--top", 1)
     collision = collision_from_args(a)
     task = task_from_args(a)
@@ -178,7 +219,7 @@ def run(a: argparse.Namespace) -> int:
     samples = SampleSet.from_quaternions(
         rotation_set(progress=note, tick=IterationBar(a, "repulsion")).quaternions, task
     )
-    G = design_grid(step)
+    G = design_grid(step)  # counted and checked above: at most MAX_GRID_DESIGNS
     rom = np.empty(len(G))
     chunk = GRID_BLOCK
     t0 = time.time()
@@ -205,11 +246,15 @@ def run(a: argparse.Namespace) -> int:
     try:
         with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
             bar.update(sum(len(r) for r in done.values()))
+            ticker = ProgressLines(a, len(G))
+            best_rom = max((float(np.max(v)) for v in done.values() if len(v)), default=-np.inf)
             for j, r in executor.imap(grid_block, model, [G[starts[k] : starts[k] + chunk] for k in todo]):
                 k = todo[j]
                 rom[starts[k] : starts[k] + chunk] = r
                 done[k] = np.asarray(r)
                 bar.update(len(r))
+                best_rom = max(best_rom, float(np.max(r))) if len(r) else best_rom
+                ticker(bar.n, best_rom)
                 if ck is not None:
                     ck.step({"index": 0, "kind": "grid", "done": done})
     except Interrupted as stop:
@@ -250,6 +295,7 @@ def run(a: argparse.Namespace) -> int:
 
 def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
+    from exoopt.exo.design import grid_size
     from exoopt.optimize import Problem, ProblemError
     from exoopt.optimize.checkpoint import Interrupted, stop_on_signals
     from exoopt.optimize.schema import load_problem
@@ -279,9 +325,10 @@ def run_problem(a: argparse.Namespace) -> int:
     )
     if not step > 0:
         raise InputError(f"--step {step:g} must be positive")
+    check_grid_size(
+        grid_size(problem.lower, problem.upper, step), step, "mm" if problem.mechanism == "cable" else "degrees"
+    )
     G = grid_points(problem, step)
-    if len(G) > 5_000_000:
-        raise InputError(f"--step {step:g} gives {len(G):,} designs; use a larger step (at most 5,000,000 designs)")
     settings = {"command": "grid", "step": step, "top": top, "csv": a.out is not None}
     ck, folder = open_checkpoint(a, settings, a.problem_file)
     executor = executor_from_args(a)
@@ -290,10 +337,12 @@ def run_problem(a: argparse.Namespace) -> int:
 
     try:
         with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
+            ticker = ProgressLines(a, len(G))
 
             def progress(stage: str, block: int, best: float, rate: float) -> None:
                 bar.update(min(block * GRID_BLOCK, len(G)) - bar.n)
                 bar.set_postfix_str(f"best {best:.4g}")
+                ticker(bar.n, best)
 
             res = run_sample(
                 problem,

@@ -110,13 +110,17 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.optimize import Problem, ProblemError, optimize
     from exoopt.optimize.checkpoint import Checkpoint, Interrupted, stop_on_signals
     from exoopt.optimize.run import settings_for
+    from exoopt.optimize.schema import OPTIMIZER_LIMITS as LIM
     from exoopt.results import write_result_dir
 
+    def count(text: str | None, key: str) -> int | None:
+        return None if text is None else parse_int(text, f"--{key}", *LIM[key])
+
     over: dict[str, Any] = {
-        "seed": parse_int(a.seed, "--seed", 0) if a.seed is not None else None,
-        "population": parse_int(a.population, "--population", 4) if a.population is not None else None,
-        "generations": parse_int(a.generations, "--generations", 1) if a.generations is not None else None,
-        "starts": parse_int(a.starts, "--starts", 1) if a.starts is not None else None,
+        "seed": count(a.seed, "seed"),
+        "population": count(a.population, "population"),
+        "generations": count(a.generations, "generations"),
+        "starts": count(a.starts, "starts"),
         "method": a.method,
         "refine": a.refine,
     }

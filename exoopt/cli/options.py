@@ -110,8 +110,9 @@ def parse_floats(text: str, n: int | None, what: str) -> list[float]:
     return [parse_number(p, what) for p in parts]
 
 
-def parse_int(text: str, what: str, lo: int) -> int:
-    """An integer at least ``lo`` from ``text``; else `InputError` naming ``what``."""
+def parse_int(text: str, what: str, lo: int, hi: int | None = None) -> int:
+    """An integer in ``[lo, hi]`` (``hi`` None: no upper bound) from ``text``; else an `InputError`
+    naming ``what``."""
     try:
         if "_" in text:  # Python's digit separators: 1_0 is a typo, not 10
             raise ValueError(text)
@@ -120,6 +121,8 @@ def parse_int(text: str, what: str, lo: int) -> int:
         raise InputError(f"{what} {text!r} is not an integer") from None
     if v < lo:
         raise InputError(f"{what} {v} must be at least {lo}")
+    if hi is not None and v > hi:
+        raise InputError(f"{what} {v} must be at most {hi:,}")
     return v
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -108,10 +107,42 @@ class Design:
         return dict(zip(PARAMETER_NAMES, (round(v, 10) for v in self.degrees()), strict=True))
 
 
+def grid_axis(lo: float, hi: float, step: float) -> NDArray[np.float64]:
+    """One axis of a grid: ``lo, lo + step, ...`` up to ``hi`` (within 1e-9); ``[lo]`` when ``hi <= lo``."""
+    return np.arange(lo, hi + 1e-9, step) if hi > lo else np.array([float(lo)])
+
+
+def grid_axis_length(lo: float, hi: float, step: float) -> int:
+    """``len(grid_axis(lo, hi, step))``, counted without building the axis (numpy's ``arange`` length)."""
+    return max(1, math.ceil((hi + 1e-9 - lo) / step)) if hi > lo else 1
+
+
+def grid_size(
+    lower: Sequence[float] | NDArray[np.float64], upper: Sequence[float] | NDArray[np.float64], step: float
+) -> int:
+    """Designs of the grid over ``[lower, upper]`` in ``step`` increments (a Python int, never overflowing)."""
+    return math.prod(grid_axis_length(float(lo), float(hi), step) for lo, hi in zip(lower, upper, strict=True))
+
+
+def product_grid(axes: Sequence[NDArray[np.float64]]) -> NDArray[np.float64]:
+    """Every combination of the axes' values, shape ``(prod(len(axis)), len(axes))``, the last axis
+    varying fastest (the order of nested loops, as ``itertools.product``)."""
+    if not axes:
+        return np.zeros((1, 0))
+    mesh = np.meshgrid(*axes, indexing="ij")
+    return np.stack([m.ravel() for m in mesh], axis=1).astype(float)
+
+
+def design_grid_size(step_deg: float = 10.0) -> int:
+    """Designs of [`design_grid`][exoopt.exo.design.design_grid] at ``step_deg``, counted without building it."""
+    if not (math.isfinite(step_deg) and step_deg > 0):
+        raise ValueError(f"grid step {step_deg} must be a positive number of degrees")
+    return grid_size([BOUNDS_DEG[n][0] for n in PARAMETER_NAMES], [BOUNDS_DEG[n][1] for n in PARAMETER_NAMES], step_deg)
+
+
 def design_grid(step_deg: float = 10.0) -> NDArray[np.float64]:
     """The exhaustive grid of Carmichael & Liu §4.1: each parameter from its lower bound in ``step_deg``
     steps up to its upper bound; shape ``(m, 5)`` in degrees (110,250 designs at 10 deg)."""
     if not (math.isfinite(step_deg) and step_deg > 0):
         raise ValueError(f"grid step {step_deg} must be a positive number of degrees")
-    axes = [np.arange(BOUNDS_DEG[n][0], BOUNDS_DEG[n][1] + 1e-9, step_deg) for n in PARAMETER_NAMES]
-    return np.array(list(itertools.product(*axes)), float)
+    return product_grid([grid_axis(*BOUNDS_DEG[n], step_deg) for n in PARAMETER_NAMES])

@@ -117,10 +117,38 @@ def settings_for(problem: Problem, overrides: dict[str, Any] | None = None) -> d
         raise ValueError(f"method {s['method']!r} is not one of {', '.join(METHODS[problem.mechanism])}")
     if problem.is_pareto != (s["method"] == "nsga2"):
         raise ValueError(f"method {s['method']!r}: a Pareto objective takes nsga2 and only it takes nsga2")
-    for k, lo in (("population", 4), ("generations", 1), ("starts", 1), ("seed", 0), ("elite", 1)):
-        if int(s[k]) < lo:
+    from exoopt.optimize.schema import OPTIMIZER_LIMITS
+
+    for k, (lo, hi) in OPTIMIZER_LIMITS.items():
+        if k in s and int(s[k]) < lo:
             raise ValueError(f"{k} {s[k]} must be at least {lo}")
+        if k in s and int(s[k]) > hi:
+            raise ValueError(f"{k} {s[k]} must be at most {hi:,}")
+    if s["method"] == "nsga2":
+        need, have = nsga2_memory(int(s["population"])), physical_memory()
+        if have is not None and need > have // 2:
+            raise ValueError(
+                f"population {s['population']:,} does not fit in memory for nsga2: sorting "
+                f"{2 * int(s['population']):,} designs by dominance takes about {need / 2**30:,.0f} GiB, "
+                f"this machine has {have / 2**30:,.0f} GiB"
+            )
     return s
+
+
+def nsga2_memory(population: int) -> int:
+    """Bytes NSGA-II's non-dominated sorting may take for ``population``: a dominance matrix of
+    the parents and offspring, ``(2 population)^2`` 8-byte entries (an upper estimate)."""
+    return 8 * (2 * population) ** 2
+
+
+def physical_memory() -> int | None:
+    """This machine's memory in bytes, or None where the system does not say."""
+    import os
+
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return None
 
 
 @dataclass

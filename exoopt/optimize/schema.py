@@ -52,6 +52,17 @@ CABLE_VARIABLES: dict[str, tuple[float, float]] = {
 EPS_RANGE = (0.0, 1.0)
 
 _NUM = (int, float)
+#: Valid ranges ``(lowest, highest)`` of the optimiser's counts, in a file's ``[optimizer]`` and on the
+#: command line alike: a population beyond 100,000 or a billion generations is a typo, and would
+#: only end, hours later, in a memory error.
+OPTIMIZER_LIMITS: dict[str, tuple[int, int]] = {
+    "population": (4, 100_000),
+    "generations": (1, 100_000),
+    "starts": (1, 10_000),
+    "seed": (0, 2**32 - 1),
+    "elite": (1, 100_000),
+}
+
 #: Model options: key -> expected type ("number", "int", "str", "bool", ("list", k)).
 EXO_OPTIONS: dict[str, Any] = {
     "design": ("list", 5),
@@ -429,10 +440,11 @@ def _optimizer(where: str, mech: str, o: dict[str, Any], spec: ProblemSpec) -> d
         raise ProblemError(
             f"{where}: optimizer.method = {out['method']!r}: a Pareto objective takes nsga2 and only it takes nsga2"
         )
-    lows = {"population": 4, "generations": 1, "starts": 1, "seed": 0, "elite": 1}
-    for k, lo in lows.items():
+    for k, (lo, hi) in OPTIMIZER_LIMITS.items():
         if k in out and out[k] < lo:
             raise ProblemError(f"{where}: optimizer.{k} = {out[k]} must be at least {lo}")
+        if k in out and out[k] > hi:
+            raise ProblemError(f"{where}: optimizer.{k} = {out[k]} must be at most {hi:,}")
     if "step" in out and not out["step"] > 0:
         raise ProblemError(f"{where}: optimizer.step = {out['step']:g} must be positive")
     return out

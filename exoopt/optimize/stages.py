@@ -8,7 +8,6 @@ per-generation history. Randomness comes only from the ``seed`` argument.
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from collections.abc import Callable
@@ -489,12 +488,15 @@ def run_sample(
 
 
 def grid_points(problem: Problem, step: float) -> Array:
-    """Every free variable from its lower bound in ``step`` increments up to its upper bound."""
-    axes = [
-        np.arange(lo, hi + 1e-9, step) if hi > lo else np.array([lo])
-        for lo, hi in zip(problem.lower, problem.upper, strict=True)
-    ]
-    return np.array(list(itertools.product(*axes)), float).reshape(-1, problem.n_free)
+    """Every free variable from its lower bound in ``step`` increments up to its upper bound.
+
+    Shape ``(grid_size(problem.lower, problem.upper, step), n_free)``, the last variable varying
+    fastest; count it first with [`grid_size`][exoopt.exo.design.grid_size] (no allocation).
+    """
+    from exoopt.exo.design import grid_axis, product_grid
+
+    axes = [grid_axis(float(lo), float(hi), step) for lo, hi in zip(problem.lower, problem.upper, strict=True)]
+    return product_grid(axes).reshape(-1, problem.n_free)
 
 
 def pattern_search(

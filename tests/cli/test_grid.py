@@ -3,6 +3,7 @@
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from tests.cli.helpers import run
@@ -94,3 +95,59 @@ def test_builtin_grid_stops_and_resumes_by_block(tmp_path, capsys, monkeypatch):
     assert len(calls) == 6 and sum(calls) == 256  # the remaining four blocks only, none twice
     rc, _, err = run([*base, "--resume", ck, "--eps", "0.1"], capsys)
     assert rc == 2 and "in the checkpoint" in err and err.count("\n") == 1
+
+
+def test_grid_sizes_counted_without_building(tmp_path):
+    """The size check counts a grid's designs from its bounds and step (no allocation): the count
+    is the length of the grid built, for the built-in grid and a problem's alike."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from exoopt.exo.design import design_grid, design_grid_size, grid_size
+    from exoopt.optimize.stages import grid_points
+
+    class P:  # a problem's bounds are all grid_points reads
+        def __init__(self, lower, upper):
+            self.lower, self.upper, self.n_free = np.array(lower), np.array(upper), len(lower)
+
+    @settings(max_examples=60, deadline=None)
+    @given(
+        st.lists(
+            st.tuples(st.floats(-200, 200, allow_nan=False), st.floats(0, 50, allow_nan=False)), min_size=1, max_size=3
+        ),
+        st.floats(0.5, 60, allow_nan=False),
+    )
+    def check(bounds, step):
+        p = P([lo for lo, _ in bounds], [lo + w for lo, w in bounds])
+        G = grid_points(p, step)
+        assert grid_size(p.lower, p.upper, step) == len(G)
+        assert G.shape == (len(G), p.n_free)
+        assert np.all(G >= p.lower - 1e-12) and np.all(G <= p.upper + 1e-9)
+
+    check()
+    for step in (10.0, 15.0, 30.0, 45.0, 7.5):
+        assert design_grid_size(step) == len(design_grid(step))
+    assert design_grid_size(10.0) == 110_250
+
+
+def test_grid_order_is_itertools_product():
+    """The grid lists designs as nested loops (the last variable fastest), as Carmichael & Liu's exhaustive search."""
+    import itertools
+
+    from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES, design_grid
+
+    axes = [np.arange(BOUNDS_DEG[n][0], BOUNDS_DEG[n][1] + 1e-9, 30.0) for n in PARAMETER_NAMES]
+    assert np.array_equal(design_grid(30.0), np.array(list(itertools.product(*axes)), float))
+
+
+def test_long_grid_reports_progress_off_a_terminal(capsys, monkeypatch):
+    """Off a terminal (no bar), a grid longer than a few seconds prints a progress line now and then."""
+    import exoopt.cli.grid as grid
+
+    monkeypatch.setattr(grid, "PROGRESS_EVERY_S", 0.0)
+    monkeypatch.setattr(grid, "GRID_BLOCK", 50)
+    rc, _, err = run(["grid", "--step", "45", "--top", "1"], capsys)
+    lines = [x for x in err.splitlines() if "designs done" in x]
+    assert rc == 0 and len(lines) >= 3 and lines[-1].startswith("exoopt: grid: ")
+    rc, _, err = run(["grid", "--step", "45", "--top", "1", "--json"], capsys)
+    assert rc == 0 and "designs done" not in err
