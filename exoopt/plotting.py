@@ -349,7 +349,9 @@ def cable_workspace_figure(
     σ, drawn in the polar coordinates ``(θ cos φ, θ sin φ)`` (degrees; φ from anterior x
     towards superior y): every element a ring sector coloured by its SCI on the fixed scale
     0-1 (so two layouts' pictures compare), hatched where it lies in the workspace but is not
-    force-closed, light grey outside the workspace; the workspace boundary θ_max(φ) is drawn.
+    force-closed, light grey outside the workspace, and (with interference) orange and hatched
+    where it is force-closed but a cable crosses the arm or another cable; the workspace
+    boundary θ_max(φ) is drawn.
     The last panel gives, per σ disc, the force-closed share of the workspace and the mean
     SCI there.
 
@@ -381,7 +383,9 @@ def cable_workspace_figure(
     part = result.partition
     n = part.n
     ws, fc = np.asarray(result.in_workspace), np.asarray(result.force_closure)
-    ok = fc & ws
+    free_m = getattr(result, "interference_free", None)
+    free = np.ones(fc.shape, bool) if free_m is None else np.asarray(free_m, bool)
+    ok = fc & ws & free
     sg = np.degrees(part.sigma)
     levels = np.unique(sg)
     want = np.linspace(limits.sigma_deg[0], limits.sigma_deg[1], n_slices + 2)[1:-1]
@@ -395,7 +399,7 @@ def cable_workspace_figure(
     tb = np.degrees(limits.theta_max(phi_b))
     cmap = plt.get_cmap("viridis")
     stiff = getattr(result, "stiffness_feasible", None)
-    shown_fail = shown_out = shown_stiff = False
+    shown_fail = shown_out = shown_stiff = shown_interf = False
     for ax, lev in zip(flat, chosen, strict=False):
         disc = np.flatnonzero(sg == lev)
         th = np.degrees(part.theta[disc])
@@ -409,18 +413,33 @@ def cable_workspace_figure(
         sel_ok = ok[disc]
         sel_fail = ws[disc] & ~fc[disc]
         sel_out = ~ws[disc]
+        sel_interf = ws[disc] & fc[disc] & ~free[disc]
+        shown_interf |= bool(sel_interf.any())
         shown_fail |= bool(sel_fail.any())
         shown_out |= bool(sel_out.any())
         face = np.empty((disc.size, 4))
         face[sel_ok] = cmap(np.clip(result.sci[disc][sel_ok], 0.0, 1.0))
         face[sel_fail] = (1.0, 1.0, 1.0, 1.0)
         face[sel_out] = (0.88, 0.88, 0.88, 1.0)
+        face[sel_interf] = (1.0, 0.87, 0.65, 1.0)
         pc = PatchCollection(wedges, facecolors=face, edgecolors="none", zorder=1)
         ax.add_collection(pc)
         fails = [w for w, f in zip(wedges, sel_fail, strict=True) if f]
         if fails:
             ax.add_collection(
                 PatchCollection(fails, facecolors="white", edgecolors="#b2182b", hatch="xxxx", linewidths=0.0, zorder=2)
+            )
+        interf = [w for w, f in zip(wedges, sel_interf, strict=True) if f]
+        if interf:  # force-closed, but a cable crosses the arm or another cable: orange, hatched
+            ax.add_collection(
+                PatchCollection(
+                    interf,
+                    facecolors=(1.0, 0.87, 0.65, 1.0),
+                    edgecolors="#e66101",
+                    hatch="////",
+                    linewidths=0.0,
+                    zorder=2,
+                )
             )
         if stiff is not None:  # force-closed but not stiff enough under the load: dotted
             soft = sel_ok & ~np.asarray(stiff)[disc]
@@ -441,7 +460,8 @@ def cable_workspace_figure(
         ax.set_xlabel("θ cos φ (°)   (+: anterior)", fontsize=8)
         ax.set_ylabel("θ sin φ (°)   (+: superior)", fontsize=8)
         share = sel_ok.sum() / max(1, (~sel_out).sum())
-        ax.set_title(f"σ = {lev:.1f}°: force-closed {100 * share:.0f} % of the workspace", fontsize=9)
+        what = "force-closed" if free_m is None else "force-closed, interference-free"
+        ax.set_title(f"σ = {lev:.1f}°: {what} {100 * share:.0f} % of the workspace", fontsize=9)
         sm = plt.cm.ScalarMappable(cmap=cmap, norm=plt.Normalize(0.0, 1.0))
         cb = fig.colorbar(sm, ax=ax, shrink=0.8, pad=0.03)
         cb.set_label("SCI", fontsize=8)
@@ -473,6 +493,15 @@ def cable_workspace_figure(
         handles.append(
             Patch(facecolor="white", edgecolor="#b2182b", hatch="xxxx", label="in the workspace, not force-closed")
         )
+    if shown_interf:
+        handles.append(
+            Patch(
+                facecolor=(1.0, 0.87, 0.65),
+                edgecolor="#e66101",
+                hatch="////",
+                label="force-closed, but a cable crosses the arm or another cable",
+            )
+        )
     if shown_out:
         handles.append(Patch(facecolor="0.88", label="outside the workspace"))
     if shown_stiff:
@@ -491,6 +520,8 @@ def cable_workspace_figure(
     wfi = f", wfi {result.wfi:.3f}" if result.wfi is not None else ""
     if getattr(result, "sfi", None) is not None:
         wfi += f", sfi {result.sfi:.3f}"
+    if getattr(result, "interference_free_share", None) is not None:
+        wfi += f", interference-free {100 * result.interference_free_share:.1f} %"
     fig.suptitle(f"{head}\n{_profile_text(limits)};  WMI {result.wmi:.3f}, GSCI {result.gsci:.3f}{wfi}", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.97))
     return fig
@@ -626,12 +657,15 @@ def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None,
     _save(fig, path)
 
 
-def plot_cable_poses(poses_deg, force_closure, sci, path: str | os.PathLike[str], title: str = "") -> None:
+def plot_cable_poses(
+    poses_deg, force_closure, sci, path: str | os.PathLike[str], title: str = "", free: Any = None
+) -> None:
     """The given poses of ``exoopt cable --poses``: force closure and SCI at each.
 
     Left: ``(theta cos phi, theta sin phi)`` (degrees) of every pose; right: sigma against
     theta. Force-closed poses are coloured by SCI on a fixed 0-1 scale, the others drawn as
-    grey crosses.
+    grey crosses; with ``free`` (interference-free per pose), force-closed poses where a cable
+    crosses the arm or another cable are orange diamonds.
 
     Parameters
     ----------
@@ -642,22 +676,27 @@ def plot_cable_poses(poses_deg, force_closure, sci, path: str | os.PathLike[str]
     path : path-like
         The PNG written (atomically).
     title : str
+    free : ndarray of bool, shape (n,), optional
     """
     plt = _pyplot()
     P = np.asarray(poses_deg, float)
-    fc = np.asarray(force_closure, bool)
+    fc0 = np.asarray(force_closure, bool)
+    interf = np.zeros(fc0.shape, bool) if free is None else fc0 & ~np.asarray(free, bool)
+    fc = fc0 & ~interf
     s = np.asarray(sci, float)
     ph, th, sg = np.radians(P[:, 0]), P[:, 1], P[:, 2]
     x, y = th * np.cos(ph), th * np.sin(ph)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 5), dpi=100)
     sc = None
     for ax, (u, v) in ((ax1, (x, y)), (ax2, (th, sg))):
-        if np.any(~fc):
-            ax.scatter(u[~fc], v[~fc], marker="x", s=24, c="0.45", label="not force-closed")
+        if np.any(~fc0):
+            ax.scatter(u[~fc0], v[~fc0], marker="x", s=24, c="0.45", label="not force-closed")
         if np.any(fc):
             sc = ax.scatter(u[fc], v[fc], s=22, c=s[fc], cmap="viridis", vmin=0.0, vmax=1.0, label="force-closed")
+        if np.any(interf):
+            ax.scatter(u[interf], v[interf], marker="D", s=22, c="#e66101", label="force-closed, cables interfere")
         if np.any(~fc):
-            ax.legend(loc="lower left", fontsize=8, frameon=False)
+            ax.legend(loc="lower left", fontsize=8, frameon=False)  # some pose not counted
     ring = np.linspace(0.0, 2.0 * np.pi, 181)
     for r in (90.0, 180.0):
         ax1.plot(r * np.cos(ring), r * np.sin(ring), lw=0.6, c="0.75", zorder=0)

@@ -6,8 +6,12 @@ modified complex search (maximise WMI, GSCI between equal WMI), on the n-partiti
 of seed 001's box workspace. The published 3-3 optimum (398, 103, 148, 96 mm) is
 scored under the same model. Deterministic for ``--seed``.
 
+With ``--interference`` WMI and GSCI count only interference-free poses (no cable through
+the arm's capsule, 300 mm long and 40 mm in radius, no two cables that share no attachment
+point closer than 5 mm; :mod:`exoopt.cable.interference`).
+
 Run: ``python scripts/configuration_study.py [--n 25] [--seed 0] [--restarts 3]
-[--max-iter 300] [--jobs 2]``.
+[--max-iter 300] [--jobs 2] [--interference]``.
 """
 
 from __future__ import annotations
@@ -20,14 +24,16 @@ import numba
 
 from exoopt.cable.configurations import ConfigurationOptimum, enumerate_configurations, mobility, optimise_configuration
 from exoopt.cable.design_eval import evaluate_designs
+from exoopt.cable.interference import Interference
 
 PUBLISHED_3_3 = (398.0, 103.0, 148.0, 96.0)  # mm; paper: WMI 0.707, GSCI 0.294
 
 
-def _run(args: tuple[str, int, int, int, int]) -> ConfigurationOptimum:
-    name, n, seed, restarts, max_iter = args
+def _run(args: tuple[str, int, int, int, int, bool]) -> ConfigurationOptimum:
+    name, n, seed, restarts, max_iter, interference = args
     numba.set_num_threads(1)
-    return optimise_configuration(name, n, seed=seed, restarts=restarts, max_iter=max_iter)
+    geo = Interference() if interference else None
+    return optimise_configuration(name, n, seed=seed, restarts=restarts, max_iter=max_iter, interference=geo)
 
 
 def main() -> None:
@@ -37,21 +43,24 @@ def main() -> None:
     ap.add_argument("--restarts", type=int, default=3, help="complex searches per configuration")
     ap.add_argument("--max-iter", type=int, default=300, help="iterations per complex search")
     ap.add_argument("--jobs", type=int, default=1, help="configurations optimised in parallel")
+    ap.add_argument("--interference", action="store_true", help="count only interference-free poses (default geometry)")
     a = ap.parse_args()
     configs = enumerate_configurations()
     t0 = time.perf_counter()
-    tasks = [(c.name, a.n, a.seed, a.restarts, a.max_iter) for c in configs]
+    tasks = [(c.name, a.n, a.seed, a.restarts, a.max_iter, a.interference) for c in configs]
     if a.jobs > 1:
         with ProcessPoolExecutor(a.jobs) as pool:
             results = list(pool.map(_run, tasks))
     else:
         results = [_run(t) for t in tasks]
-    pub = evaluate_designs("3-3", [PUBLISHED_3_3], n=a.n)
+    geo = Interference() if a.interference else None
+    pub = evaluate_designs("3-3", [PUBLISHED_3_3], n=a.n, interference=geo)
     order = sorted(results, key=lambda r: (-r.wmi, -r.gsci))
     rank = {r.name: i + 1 for i, r in enumerate(order)}
     print(
         f"n = {a.n} ({4 * a.n**3} poses), seed {a.seed}, {a.restarts} complex searches x at most "
-        f"{a.max_iter} iterations per configuration, {time.perf_counter() - t0:.0f} s in all\n"
+        f"{a.max_iter} iterations per configuration, "
+        f"{'interference-free poses only, ' if a.interference else ''}{time.perf_counter() - t0:.0f} s in all\n"
     )
     print(
         "| configuration | cables | per base / platform point | mobility F | r1 | r2 | d1 | d2 | WMI | GSCI "

@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -254,12 +255,15 @@ def optimise_configuration(
     max_iter: int = 300,
     x_tol: float = 1e-3,
     limits: WorkspaceLimitsLike = None,
+    interference: Any = None,
 ) -> ConfigurationOptimum:
     """Maximise WMI, then GSCI, over r1, r2, d1, d2 within seed 001's bounds (§4).
 
     ``restarts`` independent complex searches (:func:`~exoopt.optimize.complex.complex_search`,
     seeds spawned from ``seed``) on the partition of resolution ``n``; the
-    lexicographically best result is returned. Deterministic for a seed.
+    lexicographically best result is returned. Deterministic for a seed. With
+    ``interference`` (an [`Interference`][exoopt.cable.interference.Interference] geometry)
+    WMI and GSCI count only interference-free poses.
     """
     import time
 
@@ -267,7 +271,7 @@ def optimise_configuration(
     from exoopt.optimize.complex import complex_search, lex_less
 
     cfg = configuration(config) if isinstance(config, str) else config
-    prob = CableDesignProblem(cfg, n, limits)
+    prob = CableDesignProblem(cfg, n, limits, interference=interference)
     t0 = time.perf_counter()
     best = None
     statuses = []

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exoopt.cable.configurations import Configuration, configuration
+from exoopt.cable.interference import Interference, margins_batch
 from exoopt.cable.kernels import fc_sci_batch
 from exoopt.cable.layout import DESIGN_BOUNDS_MM, CableLayout, build_layout, layout_n_n
 from exoopt.cable.pose import tilt_torsion_matrix
@@ -60,14 +61,16 @@ class ArmLoad:
 
 @dataclass
 class DesignScores:
-    """Scores of ``k`` designs: ``wmi``, ``gsci``, (with a load) ``wfi`` and (with a load and
-    a minimum stiffness) ``sfi``, each ``(k,)``."""
+    """Scores of ``k`` designs: ``wmi``, ``gsci``, (with a load) ``wfi``, (with a load and
+    a minimum stiffness) ``sfi`` and (with interference) ``interference_free``, the
+    volume-weighted share of interference-free poses, each ``(k,)``."""
 
     designs_mm: Array
     wmi: Array
     gsci: Array
     wfi: Array | None = None
     sfi: Array | None = None
+    interference_free: Array | None = None
 
     def keys(self) -> Array:
         """``(k, 2)`` keys to minimise lexicographically: ``(-wmi, -gsci)``."""
@@ -114,6 +117,9 @@ class CableDesignProblem:
         ``sfi`` when the load names a minimum stiffness (stiffness-optimal tensions per pose).
     bounds : mapping, optional
         ``name -> (lower, upper)`` mm, default :data:`~exoopt.cable.layout.DESIGN_BOUNDS_MM`.
+    interference : Interference, optional
+        Count only interference-free poses (every cable-arm and cable-cable margin
+        ``>= 0``) in WMI, GSCI, wfi and sfi, and score ``interference_free``.
     """
 
     def __init__(
@@ -125,6 +131,7 @@ class CableDesignProblem:
         fixed: Mapping[str, float] | None = None,
         load: ArmLoad | None = None,
         bounds: Mapping[str, tuple[float, float]] | None = None,
+        interference: Interference | None = None,
     ):
         self.build = layout_builder(family)
         self.family = family
@@ -140,7 +147,7 @@ class CableDesignProblem:
         self.lower = np.array([b[d][0] for d in self.free], float)
         self.upper = np.array([b[d][1] for d in self.free], float)
         limits = WorkspaceLimits() if limits is None else limits
-        self.n, self.limits, self.load = n, limits, load
+        self.n, self.limits, self.load, self.interference = n, limits, load, interference
         part = partition(n)
         ws = limits.contains(part)
         self.n_poses = int(np.count_nonzero(ws))
@@ -176,24 +183,31 @@ class CableDesignProblem:
         wmi, gsci = np.empty(k), np.empty(k)
         wfi = np.empty(k) if self.load is not None else None
         sfi = np.empty(k) if self.load is not None and self.load.min_stiffness is not None else None
+        share = np.empty(k) if self.interference is not None else None
         for i, (r1, r2, d1, d2) in enumerate(full):
             lay = self.build(r1, r2, d1, d2)
             P, B = lay.cable_platform_points(), lay.cable_base_points()
             fc, sci = fc_sci_batch(self.phi, self.theta, self.sigma, P, B)
+            free = self._all
+            if share is not None and self.interference is not None:
+                arm, cab = margins_batch(self.phi, self.theta, self.sigma, lay, self.interference)
+                free = (arm >= 0.0) & (cab >= 0.0)
+                share[i] = workspace_matching_index(free, self._all, self.weight)
+                fc = fc & free
             wmi[i] = workspace_matching_index(fc, self._all, self.weight)
             gsci[i] = global_stiffness_conditioning_index(sci, fc, self.weight)
             if wfi is not None and self.load is not None:
                 A, _ = structure_matrix(self.R, lay)
                 feas, _ = minimal_tensions(A, self.w, float(self.load.t_min), float(self.load.t_max), 1)
-                wfi[i] = workspace_matching_index(feas, self._all, self.weight)
+                wfi[i] = workspace_matching_index(feas & free, self._all, self.weight)
                 if sfi is not None and self.load.min_stiffness is not None:
                     lo, hi = float(self.load.t_min), float(self.load.t_max)
                     stiff, _ = stiffness_feasible(
                         self.R, lay, self.w, lo, hi, self.load.k_prime, self.load.min_stiffness
                     )
-                    sfi[i] = workspace_matching_index(stiff, self._all, self.weight)
+                    sfi[i] = workspace_matching_index(stiff & free, self._all, self.weight)
         self.n_evaluations += k
-        return DesignScores(full, wmi, gsci, wfi, sfi)
+        return DesignScores(full, wmi, gsci, wfi, sfi, share)
 
     def __call__(self, x: ArrayLike) -> Array:
         """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for :func:`~exoopt.optimize.complex.complex_search`."""
@@ -206,6 +220,7 @@ def evaluate_designs(
     n: int = 25,
     limits: WorkspaceLimits | None = None,
     load: ArmLoad | None = None,
+    interference: Interference | None = None,
 ) -> DesignScores:
     """Scores of ``(k, 4)`` designs ``(r1, r2, d1, d2)`` mm of one family (one partition)."""
-    return CableDesignProblem(family, n, limits, load=load).evaluate(designs_mm)
+    return CableDesignProblem(family, n, limits, load=load, interference=interference).evaluate(designs_mm)

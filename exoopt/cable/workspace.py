@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.cable.interference import Interference, margins_batch
 from exoopt.cable.kernels import fc_sci_batch
 from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
@@ -105,6 +106,11 @@ class WorkspaceResult:
     stiffness_feasible: NDArray[np.bool_] | None = None
     sfi: float | None = None
     min_stiffness: float | None = None
+    interference: Interference | None = None
+    arm_margin: Array | None = None
+    cable_margin: Array | None = None
+    interference_free: NDArray[np.bool_] | None = None
+    interference_free_share: float | None = None
 
 
 def workspace_matching_index(achieved: NDArray[np.bool_], in_ws: NDArray[np.bool_], weight: Array) -> float:
@@ -129,6 +135,7 @@ def evaluate_workspace(
     tension_stiffness: bool = False,
     k_prime: float = 1e4,
     min_stiffness: float | None = None,
+    interference: Interference | None = None,
 ) -> WorkspaceResult:
     """Force closure, SCI, WMI and GSCI over the partition of resolution ``n``.
 
@@ -149,16 +156,32 @@ def evaluate_workspace(
     ``[t_min, t_max]`` hold the load with ``lambda_min(sym K(T)) >= min_stiffness``
     (:func:`~exoopt.cable.stiffness.stiffness_feasible`, ``k'`` = ``k_prime``); ``sfi`` is its
     volume-weighted share.
+
+    With ``interference`` (an [`Interference`][exoopt.cable.interference.Interference]
+    geometry) the cable-arm and cable-cable margins of every pose are computed
+    (``arm_margin``, ``cable_margin``: the smallest of each per pose, mm) and WMI, GSCI, WFI
+    and SFI count only interference-free poses (every margin ``>= 0``);
+    ``interference_free_share`` is the volume-weighted share of the workspace that is
+    interference-free.
     """
     part = partition(n)
     ws = limits.contains(part)
     P, B = layout.cable_platform_points(), layout.cable_base_points()
     fc, sci = fc_sci_batch(part.phi, part.theta, part.sigma, P, B)
     w = part.weight
-    ach = fc & ws
+    free = np.ones(part.phi.size, bool)
+    arm_m = cab_m = None
+    if interference is not None:
+        arm_m, cab_m = margins_batch(part.phi, part.theta, part.sigma, layout, interference)
+        free = (arm_m >= 0.0) & (cab_m >= 0.0)
+    ach = fc & ws & free
     res = WorkspaceResult(
-        part, ws, fc, sci, workspace_matching_index(fc, ws, w), global_stiffness_conditioning_index(sci, ach, w)
+        part, ws, fc, sci, workspace_matching_index(fc & free, ws, w), global_stiffness_conditioning_index(sci, ach, w)
     )
+    if interference is not None:
+        res.interference = interference
+        res.arm_margin, res.cable_margin, res.interference_free = arm_m, cab_m, free
+        res.interference_free_share = workspace_matching_index(free, ws, w)
     if min_stiffness is not None and load is None:
         raise ValueError("the stiffness-feasible workspace (min_stiffness) needs a load")
     if load is not None:
@@ -169,12 +192,14 @@ def evaluate_workspace(
         feas, _ = minimal_tensions(A, wl, float(t_min), float(t_max), 1)
         wf = np.zeros(part.phi.size, bool)
         wf[idx] = feas
+        wf &= free
         res.wrench_feasible = wf
         res.wfi = workspace_matching_index(wf, ws, w)
         if min_stiffness is not None:
             stiff, _ = stiffness_feasible(R, layout, wl, float(t_min), float(t_max), k_prime, min_stiffness)
             sf = np.zeros(part.phi.size, bool)
             sf[idx] = stiff
+            sf &= free
             res.stiffness_feasible = sf
             res.sfi = workspace_matching_index(sf, ws, w)
             res.min_stiffness = float(min_stiffness)

@@ -13,6 +13,7 @@ import numpy as np
 
 from exoopt.cli.options import (
     add_arm_options,
+    add_interference_options,
     add_json_option,
     add_layout_options,
     add_poses_options,
@@ -21,6 +22,7 @@ from exoopt.cli.options import (
     check_output_path,
     check_png_path,
     ignored_options,
+    interference_from_args,
     layout_from_args,
     parse_floats,
     parse_int,
@@ -42,6 +44,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     add_layout_options(p)
     add_poses_options(p)
+    add_interference_options(p, "WMI, GSCI, WFI and SFI count only interference-free poses")
     add_json_option(p)
     add_problem_option(p)
     p.add_argument("--n", default="25", help="partition resolution (4 n^3 elements)")
@@ -86,6 +89,7 @@ def run(a: argparse.Namespace) -> int:
     if not a.tension_stiffness and a.min_stiffness is None:
         ignored_options(a, ["k_prime"], "without --tension-stiffness or --min-stiffness")
     layout = layout_from_args(a)
+    interference = interference_from_args(a)
     n = parse_int(a.n, "--n", 1)
     if n > 80:
         raise InputError(f"--n {n} is too fine (4 n^3 = {4 * n**3} poses); use at most 80")
@@ -136,11 +140,16 @@ def run(a: argparse.Namespace) -> int:
         from exoopt.cable.workspace import arm_load
 
         load_kw["load"] = arm_load(*arm_from_args(a))
-    res = evaluate_workspace(layout, n, limits, **load_kw)
+    res = evaluate_workspace(layout, n, limits, interference=interference, **load_kw)
+    arm_m = cab_m = None
     if poses is not None:
         P, B = layout.cable_platform_points(), layout.cable_base_points()
         phi, theta, sigma = (np.ascontiguousarray(poses[:, i]) for i in range(3))
         fc, sci = fc_sci_batch(phi, theta, sigma, P, B)
+        if interference is not None:
+            from exoopt.cable.interference import margins_batch
+
+            arm_m, cab_m = margins_batch(phi, theta, sigma, layout, interference)
         if a.tension_stiffness and np.any(fc):
             from exoopt.cable.pose import tilt_torsion_matrix
             from exoopt.cable.workspace import tension_sci
@@ -155,19 +164,29 @@ def run(a: argparse.Namespace) -> int:
     else:
         ws = res.in_workspace
         fc, sci = res.force_closure[ws], res.sci[ws]
+        if res.arm_margin is not None and res.cable_margin is not None:
+            arm_m, cab_m = res.arm_margin[ws], res.cable_margin[ws]
         part = res.partition
         table = np.degrees(np.stack([part.phi[ws], part.theta[ws], part.sigma[ws]], 1))
+    free = None if arm_m is None or cab_m is None else (arm_m >= 0.0) & (cab_m >= 0.0)
     if a.per_pose is not None:
-        rows = [
+        rows: list[list[Any]] = [
             [f"{r[0]:.10g}", f"{r[1]:.10g}", f"{r[2]:.10g}", int(f), f"{s:.10g}"]
             for r, f, s in zip(table, fc, sci, strict=True)
         ]
-        write_csv(a.per_pose, ["phi", "theta", "sigma", "force_closure", "sci"], rows)
+        header = ["phi", "theta", "sigma", "force_closure", "sci"]
+        if free is not None and arm_m is not None and cab_m is not None:
+            header += ["interference_free", "arm_margin", "cable_margin"]
+            for cells, fr, am, cm in zip(rows, free, arm_m, cab_m, strict=True):
+                cells += [int(fr), f"{am:.10g}", f"{cm:.10g}" if np.isfinite(cm) else ""]
+        write_csv(a.per_pose, header, rows)
     if a.plot is not None:
         if poses is not None:
             from exoopt.plotting import plot_cable_poses
 
-            plot_cable_poses(table, fc, sci, a.plot, title=f"{layout.name} layout, {len(fc)} poses of {a.poses}")
+            plot_cable_poses(
+                table, fc, sci, a.plot, title=f"{layout.name} layout, {len(fc)} poses of {a.poses}", free=free
+            )
         else:
             from exoopt.plotting import plot_cable_workspace
 
@@ -181,6 +200,15 @@ def run(a: argparse.Namespace) -> int:
         "layout": layout.name,
         "cables": layout.to_json(),
     }
+    if res.interference_free_share is not None and free is not None and interference is not None:
+        out["interference_free"] = res.interference_free_share
+        out["n_interference_free"] = int(np.count_nonzero(free))
+        out["n_force_closure_interference_free"] = int(np.count_nonzero(fc & free))
+        out["interference"] = {
+            "humerus_length_mm": interference.humerus_length,
+            "humerus_radius_mm": interference.humerus_radius,
+            "cable_clearance_mm": interference.cable_clearance,
+        }
     if res.wfi is not None:
         out["wfi"] = res.wfi
     if res.sfi is not None:
@@ -196,5 +224,11 @@ def run(a: argparse.Namespace) -> int:
         f"WMI {res.wmi:.3f}, GSCI {res.gsci:.3f}{wfi} ({layout.name}, {layout.m} cables, n = {n}); "
         f"force closure at {out['n_force_closure']} of {where} poses"
     )
+    if free is not None and res.interference_free_share is not None:
+        line += (
+            f"; interference-free at {int(np.count_nonzero(free))} of them"
+            + (f" ({100 * res.interference_free_share:.1f} % of the workspace by volume)" if poses is None else "")
+            + ", and only those count"
+        )
     print_result(a, out, [line], computed, (a.per_pose, a.plot))
     return 0

@@ -626,7 +626,12 @@ def limits_from_args(a: argparse.Namespace) -> ShoulderLimits:
 
 def add_layout_options(p: argparse.ArgumentParser) -> None:
     """``--layout``, ``--r1``, ``--r2``, ``--d1``, ``--d2`` and ``--twist``: the cable layout (mm, deg)."""
-    p.add_argument("--layout", default="3-3", help="3-3, N-N (N >= 4) or a JSON file of points and cables")
+    p.add_argument(
+        "--layout",
+        default="3-3",
+        help="3-3, N-N (N >= 4), a configuration of the study (2-2, 2-4, 4-2, 2-3, 3-2, 2-6, 6-2, 3-6, 6-3, "
+        "...) or a JSON file of points and cables",
+    )
     p.add_argument("--r1", default="200", help="base ring radius (mm)")
     p.add_argument("--r2", default="100", help="platform ring radius (mm)")
     p.add_argument("--d1", default="100", help="base ring offset below the shoulder along -z (mm)")
@@ -675,6 +680,7 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
             for c in cables
         ):
             raise InputError(f"layout file {a.layout!r}: 'cables' must be a list of [base index, platform index] pairs")
+        check_layout_points(a.layout, pts["base"], pts["platform"])
         try:
             return CableLayout(pts["base"], pts["platform"], tuple((int(b), int(p)) for b, p in cables))
         except (KeyError, TypeError, ValueError, IndexError) as exc:
@@ -684,17 +690,10 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
     if missing:
         used = " ".join(f"--{k} {dims[k]:g}" for k in missing)
         warn(f"ring dimensions not given, using the defaults {used} mm")
-    for k in ("r1", "r2"):
-        if dims[k] <= 0:
-            raise InputError(f"radius --{k}={dims[k]:g} mm must be positive")
-    for k in RING_OPTIONS:
-        if 0 < abs(dims[k]) < 1:
-            raise InputError(
-                f"--{k} {dims[k]:g} mm is below 1 mm: it looks like metres; give millimetres ({dims[k] * 1000:g})"
-            )
+    check_ring_dimensions(dims)
     name = a.layout
     parts = name.split("-")
-    if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit() and name != "3-3":
+    if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit() and name not in ("2-2", "3-3"):
         n = int(parts[0])
         if n < 4:
             raise InputError(
@@ -702,12 +701,115 @@ def layout_from_args(a: argparse.Namespace) -> CableLayout:
             )
         twist = parse_floats(a.twist, 1, "--twist")[0] if a.twist is not None else None
         return layout_n_n(n, dims["r1"], dims["r2"], dims["d1"], dims["d2"], twist)
-    if name == "3-3":
-        ignored_options(a, ["twist"], "by the 3-3 layout (its platform points are fixed; --twist is for N-N)")
+    ignored_options(a, ["twist"], f"by the {name} layout (its points are fixed; --twist is for N-N)")
     try:
-        return build_layout(name, dims["r1"], dims["r2"], dims["d1"], dims["d2"])
+        if name == "3-3":
+            return build_layout(name, dims["r1"], dims["r2"], dims["d1"], dims["d2"])
+        from exoopt.cable.configurations import configuration
+
+        return configuration(name).build(dims["r1"], dims["r2"], dims["d1"], dims["d2"])
     except ValueError as exc:
-        raise InputError(str(exc)) from None
+        raise InputError(f"--layout {name!r}: {exc}, N-N or a JSON file") from None
+
+
+def check_ring_dimensions(dims: dict[str, float]) -> None:
+    """Refuse ring dimensions outside what a problem file accepts, warn about likely metres.
+
+    ``r1, r2`` must lie in [1, 2000] mm and ``d1, d2`` in [-2000, 2000] mm (the valid ranges
+    of problem files, :data:`~exoopt.optimize.schema.CABLE_VARIABLES`). A value of
+    magnitude below 1 mm that lies outside the design bounds the optimiser uses
+    (:data:`~exoopt.cable.layout.DESIGN_BOUNDS_MM`) is named in a warning as likely metres;
+    one inside them (``d1 = 0.3``) is taken silently.
+
+    Raises
+    ------
+    InputError
+        A value outside the valid range, naming the option.
+    """
+    from exoopt.cable.layout import DESIGN_BOUNDS_MM
+    from exoopt.optimize.schema import CABLE_VARIABLES
+
+    for k in RING_OPTIONS:
+        v = dims[k]
+        lo, hi = CABLE_VARIABLES[k]
+        if not lo <= v <= hi:
+            what = "radius " if k in ("r1", "r2") else ""
+            hint = f": it looks like metres; give millimetres ({v * 1000:g})" if 0 < v < 1 else ""
+            raise InputError(f"{what}--{k} {v:g} mm is outside [{lo:g}, {hi:g}] mm{hint}")
+        blo, bhi = DESIGN_BOUNDS_MM[k]
+        if 0 < abs(v) < 1 and not blo <= v <= bhi:
+            warn(f"--{k} {v:g} mm is below 1 mm: it looks like metres; millimetres would be {v * 1000:g}")
+
+
+#: Largest coordinate of a layout file's attachment points (mm), as for the ring dimensions.
+LAYOUT_COORDINATE_LIMIT_MM = 2000.0
+
+
+def check_layout_points(path: str, base: np.ndarray, platform: np.ndarray) -> None:
+    """Refuse a layout file whose points are beyond 2000 mm or all at the shoulder centre."""
+    for key, pts in (("base", base), ("platform", platform)):
+        if pts.size and not np.all(np.isfinite(pts)):
+            raise InputError(f"layout file {path!r}: {key!r} points must be finite numbers (mm)")
+        big = np.abs(pts) > LAYOUT_COORDINATE_LIMIT_MM
+        if np.any(big):
+            i = int(np.flatnonzero(np.any(big, axis=1))[0])
+            raise InputError(
+                f"layout file {path!r}: {key} point {i} {pts[i].tolist()} has a coordinate beyond "
+                f"{LAYOUT_COORDINATE_LIMIT_MM:g} mm"
+            )
+    if platform.size and not np.any(platform):
+        raise InputError(
+            f"layout file {path!r}: every platform point is at the shoulder centre (0, 0, 0): no cable can "
+            "exert a moment about it"
+        )
+    if base.size and not np.any(base) and not np.any(platform):
+        raise InputError(f"layout file {path!r}: every point is at the origin")
+
+
+def add_interference_options(p: argparse.ArgumentParser, what: str) -> None:
+    """``--interference``, ``--humerus-length``, ``--humerus-radius``, ``--cable-clearance`` (mm)."""
+    from exoopt.cable.interference import CABLE_CLEARANCE_MM, HUMERUS_LENGTH_MM, HUMERUS_RADIUS_MM
+
+    p.add_argument(
+        "--interference",
+        action="store_true",
+        help=f"check cable-arm and cable-cable interference per pose: {what} (default: off)",
+    )
+    p.add_argument(
+        "--humerus-length",
+        default=f"{HUMERUS_LENGTH_MM:g}",
+        help="with --interference: length of the arm's capsule from the shoulder centre along the humerus (mm)",
+    )
+    p.add_argument(
+        "--humerus-radius",
+        default=f"{HUMERUS_RADIUS_MM:g}",
+        help="with --interference: radius of the arm's capsule (mm)",
+    )
+    p.add_argument(
+        "--cable-clearance",
+        default=f"{CABLE_CLEARANCE_MM:g}",
+        help="with --interference: smallest distance between two cables that share no attachment point (mm)",
+    )
+
+
+#: The interference geometry options.
+INTERFERENCE_OPTIONS = ("humerus_length", "humerus_radius", "cable_clearance")
+
+
+def interference_from_args(a: argparse.Namespace) -> Any:
+    """The [`Interference`][exoopt.cable.interference.Interference] of ``--interference`` and its
+    geometry options, or None without ``--interference`` (the geometry options are then refused)."""
+    from exoopt.cable.interference import Interference
+
+    if not a.interference:
+        ignored_options(a, list(INTERFERENCE_OPTIONS), "without --interference")
+        return None
+    vals = {k: parse_floats(getattr(a, k), 1, _flag(k))[0] for k in INTERFERENCE_OPTIONS}
+    try:
+        return Interference(**vals)
+    except ValueError as exc:
+        k = str(exc).split()[0]
+        raise InputError(f"{_flag(k)}: {exc}") from None
 
 
 def add_poses_options(p: argparse.ArgumentParser) -> None:

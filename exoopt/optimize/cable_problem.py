@@ -27,6 +27,7 @@ class CableProblem(Problem):
     limits: Any = None
     load: Any = None
     expression: Expression | None = None
+    interference: Any = None
 
     mechanism = "cable"
 
@@ -85,6 +86,13 @@ class CableProblem(Problem):
             )
         if "min_stiffness" in o and load is None:
             raise ProblemError(f"{where}: min_stiffness needs the arm's load (arm_mass, arm_com, tmin, tmax)")
+        interference = None
+        if o.get("interference", False):
+            from exoopt.cable.interference import Interference
+
+            interference = Interference(
+                **{k: float(o[k]) for k in ("humerus_length", "humerus_radius", "cable_clearance") if k in o}
+            )
         if not spec.objective:
             spec.objective = {"sense": "maximize", "terms": ["wmi"]}
         if "wfi" in spec.objective.get("terms", []) or "wfi" in spec.require:
@@ -116,6 +124,7 @@ class CableProblem(Problem):
             limits=limits,
             load=load,
             expression=expr,
+            interference=interference,
         )
 
     def scores(self, X: Array) -> Any:
@@ -123,7 +132,7 @@ class CableProblem(Problem):
 
         v = self.full(X)
         D = np.stack([v[d] for d in DIMENSIONS], axis=1)
-        return evaluate_designs(self.family, D, self.n, self.limits, self.load)
+        return evaluate_designs(self.family, D, self.n, self.limits, self.load, self.interference)
 
     def evaluate(self, X: Array) -> Evaluation:
         X = np.atleast_2d(np.asarray(X, float))
@@ -133,6 +142,8 @@ class CableProblem(Problem):
             metrics["wfi"] = np.asarray(s.wfi, float)
         if s.sfi is not None:
             metrics["sfi"] = np.asarray(s.sfi, float)
+        if s.interference_free is not None:
+            metrics["interference_free"] = np.asarray(s.interference_free, float)
         viol = np.zeros(len(X))
         for k, v in self.spec.require.items():
             viol = viol + np.maximum(0.0, v - metrics[k])
@@ -154,6 +165,13 @@ class CableProblem(Problem):
             "n": self.n,
             "theta_max_deg": self.limits.theta_max_deg,
             "profile": self.spec.options.get("profile"),
+            "interference": None
+            if self.interference is None
+            else {
+                "humerus_length_mm": self.interference.humerus_length,
+                "humerus_radius_mm": self.interference.humerus_radius,
+                "cable_clearance_mm": self.interference.cable_clearance,
+            },
             "load": None
             if self.load is None
             else {

@@ -91,6 +91,10 @@ CABLE_OPTIONS: dict[str, Any] = {
     "tension_stiffness": "bool",
     "k_prime": "number",
     "min_stiffness": "number",
+    "interference": "bool",
+    "humerus_length": "number",
+    "humerus_radius": "number",
+    "cable_clearance": "number",
 }
 COMMON_OPTIONS: dict[str, Any] = {"description": "str", "mechanism": "str", "published": "table"}
 TABLES = ("bounds", "objective", "require", "optimizer")
@@ -316,6 +320,17 @@ def _check_options(where: str, mech: str, o: dict[str, Any]) -> None:
             raise ProblemError(f"{where}: tmin = {o['tmin']:g} N exceeds tmax = {o['tmax']:g} N")
         if "k_prime" in o and not o["k_prime"] > 0:
             raise ProblemError(f"{where}: k_prime = {o['k_prime']:g} N must be positive")
+        geo = {k: o[k] for k in ("humerus_length", "humerus_radius", "cable_clearance") if k in o}
+        if geo and not o.get("interference", False):
+            raise ProblemError(
+                f"{where}: {', '.join(geo)} apply only with interference = true (add it, or remove them)"
+            )
+        try:
+            from exoopt.cable.interference import Interference
+
+            Interference(**geo)
+        except ValueError as exc:
+            raise ProblemError(f"{where}: {exc}") from None
 
 
 def _bounds(where: str, mech: str, b: dict[str, Any], options: dict[str, Any]) -> dict[str, tuple[float, float]]:

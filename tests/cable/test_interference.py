@@ -242,3 +242,49 @@ def test_interference_geometry_is_checked():
         Interference(cable_clearance=-1)
     with pytest.raises(ValueError, match="not finite"):
         Interference(humerus_radius=float("nan"))
+
+
+@pytest.mark.parametrize(
+    ("name", "design", "wmi", "wmi_free"),
+    [
+        # the study's best 3-2 design; the interference-free share and WMI 0.253 of an independent
+        # computation (same capsule, 5 mm clearance); without interference every pose is force-closed
+        ("3-2", (400.0, 100.0, 0.3, 93.3), 1.0, 0.253),
+        # the published 3-3 design (Mustafa et al.): 0.516 independently
+        ("3-3", (398.0, 103.0, 148.0, 96.0), 0.8132, 0.516),
+        # the WMI-optimised 3-3 design of docs/optimisation-results.json: 0.550 independently
+        ("3-3", (381.40330990016804, 139.82875863386977, 59.66263556508059, 236.39983310887618), 0.8300, 0.550),
+    ],
+)
+def test_published_designs_with_and_without_interference(name, design, wmi, wmi_free):
+    from exoopt.cable.design_eval import evaluate_designs
+    from exoopt.cable.workspace import evaluate_workspace
+
+    lay = configuration(name).build(*design)
+    plain = evaluate_workspace(lay, 25)
+    res = evaluate_workspace(lay, 25, interference=Interference())
+    assert plain.wmi == pytest.approx(wmi, abs=1e-4)
+    assert plain.interference_free_share is None
+    assert res.wmi == pytest.approx(wmi_free, abs=1.5e-3)
+    assert res.wmi <= res.interference_free_share + 1e-12
+    if name == "3-2":
+        assert res.interference_free_share == pytest.approx(0.253, abs=1.5e-3)  # "25 %"
+    # the force-closed, interference-free poses are exactly what is counted
+    ach = res.force_closure & res.in_workspace & res.interference_free
+    w = res.partition.weight
+    assert res.wmi == pytest.approx(w[ach].sum() / w[res.in_workspace].sum(), rel=1e-12)
+    # the design evaluator (only the workspace's poses) gives the same numbers
+    s = evaluate_designs(name, [design], 25, interference=Interference())
+    assert s.wmi[0] == pytest.approx(res.wmi, rel=1e-12) and s.gsci[0] == pytest.approx(res.gsci, rel=1e-12)
+    assert s.interference_free[0] == pytest.approx(res.interference_free_share, rel=1e-12)
+
+
+def test_wrench_feasible_share_counts_only_interference_free_poses():
+    from exoopt.cable.workspace import arm_load, evaluate_workspace
+
+    lay = configuration("3-3").build(398, 103, 148, 96)
+    kw = dict(load=arm_load(2.0, 150.0), t_min=1.0, t_max=300.0)
+    plain = evaluate_workspace(lay, 8, **kw)
+    res = evaluate_workspace(lay, 8, interference=Interference(), **kw)
+    assert np.array_equal(res.wrench_feasible, plain.wrench_feasible & res.interference_free)
+    assert res.wfi < plain.wfi

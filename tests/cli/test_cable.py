@@ -46,11 +46,14 @@ def test_cable_per_pose_and_plot(tmp_path, poses_csv, capsys):
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["cable", "--r1", "0"], "--r1=0"),
-        (["cable", "--r2", "-5"], "--r2=-5"),
-        (["cable", "--layout", "7-3"], "unknown layout '7-3'"),
-        (["cable", "--layout", "3-3x"], "unknown layout"),
-        (["cable", "--layout", "2-2"], "fewer than four"),
+        (["cable", "--r1", "0"], "radius --r1 0 mm is outside [1, 2000] mm"),
+        (["cable", "--r2", "-5"], "radius --r2 -5 mm is outside [1, 2000] mm"),
+        (["cable", "--r1", "1e160"], "radius --r1 1e+160 mm is outside [1, 2000] mm"),
+        (["cable", "--d1", "-2500"], "--d1 -2500 mm is outside [-2000, 2000] mm"),
+        (["cable", "--layout", "7-3"], "unknown configuration '7-3'"),
+        (["cable", "--layout", "3-3x"], "unknown configuration"),
+        (["cable", "--layout", "3-2", "--twist", "10"], "--twist is ignored by the 3-2 layout"),
+        (["cable", "--layout", "1-1"], "fewer than four"),
         (
             ["tensions", "--poses", "P", "--moment", "0,0,0", "--tmin", "10", "--tmax", "5"],
             "--tmin 10 N exceeds --tmax 5 N",
@@ -115,9 +118,9 @@ def test_cable_poses_plot_draws_the_poses(tmp_path, poses_csv, capsys, monkeypat
 
     seen = {}
 
-    def spy(poses_deg, fc, sci, path, title=""):
-        seen.update(poses=np.array(poses_deg), fc=np.array(fc))
-        real(poses_deg, fc, sci, path, title)
+    def spy(poses_deg, fc, sci, path, title="", free=None):
+        seen.update(poses=np.array(poses_deg), fc=np.array(fc), free=free)
+        real(poses_deg, fc, sci, path, title, free)
 
     real = plotting.plot_cable_poses
     monkeypatch.setattr(plotting, "plot_cable_poses", spy)
@@ -126,3 +129,100 @@ def test_cable_poses_plot_draws_the_poses(tmp_path, poses_csv, capsys, monkeypat
     given = np.loadtxt(poses_csv, delimiter=",", skiprows=1)
     assert rc == 0 and png.read_bytes()[:4] == b"\x89PNG"
     assert np.allclose(seen["poses"], given) and int(seen["fc"].sum()) == json.loads(out)["n_force_closure"]
+    assert seen["free"] is None
+    rc, out, _ = run(["cable", "--poses", poses_csv, "--plot", str(png), "--n", "6", "--interference", "--json"], capsys)
+    assert rc == 0 and int(np.sum(seen["free"])) == json.loads(out)["n_interference_free"]
+
+
+def test_every_configuration_of_the_study_is_a_layout(capsys):
+    from exoopt.cable.configurations import configuration, enumerate_configurations
+
+    ring = ["--r1", "300", "--r2", "120", "--d1", "50", "--d2", "150"]
+    for c in enumerate_configurations():
+        rc, out, err = run(["cable", "--layout", c.name, *ring, "--n", "3", "--json"], capsys)
+        assert rc == 0, err
+        d = json.loads(out)
+        want = configuration(c.name).build(300, 120, 50, 150)
+        assert d["layout"] == c.name and len(d["cables"]) == c.m
+        assert np.allclose([x["base"] for x in d["cables"]], want.cable_base_points())
+        assert np.allclose([x["platform"] for x in d["cables"]], want.cable_platform_points())
+
+
+def test_design_bounds_never_refused(capsys):
+    """Every value inside the optimiser's design bounds is taken without a word (d1 = 0.3 mm)."""
+    from exoopt.cable.layout import DESIGN_BOUNDS_MM
+
+    mid = {k: 0.5 * (lo + hi) for k, (lo, hi) in DESIGN_BOUNDS_MM.items()}
+    for k, (lo, hi) in DESIGN_BOUNDS_MM.items():
+        for v in (lo, hi, 0.3 if lo < 0.3 < hi else lo):
+            vals = {**mid, k: v}
+            args = [x for d in ("r1", "r2", "d1", "d2") for x in (f"--{d}", f"{vals[d]:g}")]
+            rc, _, err = run(["cable", "--layout", "3-2", *args, "--n", "2"], capsys)
+            assert rc == 0 and err == "", (k, v, err)
+    # outside the design bounds and below 1 mm: a warning, not a refusal (problem files accept it too)
+    rc, _, err = run(["cable", "--r1", "398", "--r2", "103", "--d1", "148", "--d2", "0.096", "--n", "2"], capsys)
+    assert rc == 0 and "--d2 0.096 mm is below 1 mm: it looks like metres" in err
+
+
+def test_cable_interference_json_per_pose_and_plot(tmp_path, capsys, monkeypatch):
+    from exoopt.cable.configurations import configuration
+    from exoopt.cable.interference import pose_margins
+    from exoopt.cable.pose import tilt_torsion_matrix
+
+    per, png = tmp_path / "pp.csv", tmp_path / "ws.png"
+    base = ["cable", "--layout", "3-2", "--r1", "400", "--r2", "100", "--d1", "0.3", "--d2", "93.3", "--n", "10"]
+    rc, out0, _ = run([*base, "--json"], capsys)
+    d0 = json.loads(out0)
+    assert rc == 0 and "interference_free" not in d0
+    seen = {}
+    import exoopt.plotting as plotting
+
+    monkeypatch.setattr(plotting, "_save", lambda fig, path: seen.setdefault("fig", fig))
+    rc, out, err = run([*base, "--interference", "--json", "--per-pose", str(per), "--plot", str(png)], capsys)
+    assert rc == 0, err
+    d = json.loads(out)
+    assert 0 < d["interference_free"] < 1 and d["wmi"] <= d0["wmi"] and d["wmi"] <= d["interference_free"] + 1e-12
+    rows = list(csv.DictReader(per.open()))
+    assert list(rows[0])[-3:] == ["interference_free", "arm_margin", "cable_margin"]
+    assert sum(int(r["interference_free"]) for r in rows) == d["n_interference_free"]
+    # margins per row equal the numpy reference at those poses
+    P = np.radians([[float(r[k]) for k in ("phi", "theta", "sigma")] for r in rows])
+    arm, cab = pose_margins(tilt_torsion_matrix(*P.T), configuration("3-2").build(400, 100, 0.3, 93.3))
+    assert np.allclose([float(r["arm_margin"]) for r in rows], arm.min(1), atol=1e-6)
+    assert np.allclose([float(r["cable_margin"]) for r in rows], cab.min(1), atol=1e-6)
+    assert all(int(r["interference_free"]) == (a >= 0 and c >= 0) for r, a, c in zip(rows, arm.min(1), cab.min(1)))
+    # the picture names the interfering elements in its legend
+    labels = [t.get_text() for ax in seen["fig"].axes if ax.get_legend() for t in ax.get_legend().get_texts()]
+    assert "force-closed, but a cable crosses the arm or another cable" in labels
+    # a larger clearance never frees more poses; geometry options need --interference
+    rc, out2, _ = run([*base, "--interference", "--cable-clearance", "50", "--json"], capsys)
+    assert json.loads(out2)["interference_free"] <= d["interference_free"]
+    rc, _, err = run([*base, "--humerus-length", "250"], capsys)
+    assert rc == 2 and "--humerus-length is ignored without --interference" in err
+
+
+def test_cable_interference_from_a_problem_file(tmp_path, capsys):
+    f = tmp_path / "p.toml"
+    dims = 'layout = "3-3"\nr1 = 398\nr2 = 103\nd1 = 148\nd2 = 96\nn = 8\n'
+    f.write_text(dims + "interference = true\nhumerus_radius = 45\n")
+    rc, out, err = run(["cable", "--problem", str(f), "--json"], capsys)
+    assert rc == 0, err
+    d = json.loads(out)
+    assert d["interference"]["humerus_radius_mm"] == 45 and "interference_free" in d
+    rc, out2, _ = run(["cable", "--problem", str(f), "--humerus-radius", "40", "--json"], capsys)
+    assert json.loads(out2)["interference_free"] >= d["interference_free"]
+
+
+@pytest.mark.parametrize(
+    ("spec", "needle"),
+    [
+        ({"base": [[0, 0, 0]] * 4, "platform": [[0, 0, 0]] * 4}, "every platform point is at the shoulder centre"),
+        ({"base": [[3000, 0, 0]] * 4, "platform": [[100, 0, 0]] * 4}, "beyond 2000 mm"),
+        ({"base": [[1e160, 0, 0]] * 4, "platform": [[100, 0, 0]] * 4}, "beyond 2000 mm"),
+    ],
+)
+def test_degenerate_layout_files_refused(tmp_path, spec, needle, capsys):
+    f = tmp_path / "lay.json"
+    f.write_text(json.dumps({**spec, "cables": [[0, 0], [1, 1], [2, 2], [3, 3]]}))
+    rc, out, err = run(["cable", "--layout", str(f), "--n", "3"], capsys)
+    assert rc == 2 and out == "" and err.count("\n") == 1 and needle in err and str(f) in err

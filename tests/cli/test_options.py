@@ -112,8 +112,7 @@ def test_arm_com_same_on_cable_and_tensions(poses_csv, capsys):
         (["grid", "--eps", "1.5"], "--eps 1.5 is above 1"),
         (["cable", *RING, "--arm-mass", "2", "--arm-com", "0.15"], "--arm-com 0.15 mm is below 1 mm"),
         (["tensions", *RING, "--poses", "P", "--arm-mass", "2", "--arm-com", "0.2"], "below 1 mm"),
-        (["cable", "--r1", "0.398", "--r2", "103", "--d1", "148", "--d2", "96"], "--r1 0.398 mm is below 1 mm"),
-        (["cable", *RING[:6], "--d2", "0.096"], "give millimetres (96)"),
+        (["cable", "--r1", "0.398", "--r2", "103", "--d1", "148", "--d2", "96"], "--r1 0.398 mm is outside [1, 2000] mm: it looks like metres; give millimetres (398)"),
         (["cable", *RING, "--theta-max", "2.44"], "--theta-max 2.44 deg: it looks like radians"),
     ],
 )

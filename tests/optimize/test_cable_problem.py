@@ -56,3 +56,47 @@ def test_sfi_problem_errors(tmp_path, top, tables, needle):
         return
     with pytest.raises(ProblemError, match=needle):
         Problem.from_toml(f)
+
+
+def test_interference_problem_counts_only_interference_free_poses(tmp_path):
+    from exoopt.cable.configurations import configuration
+    from exoopt.cable.interference import Interference
+
+    body = (
+        'layout = "3-2"\nn = 6\nr1 = 400\nr2 = 100\nd1 = 0.3\nd2 = 93.3\n'
+        "[bounds]\nr1 = [200, 400]\nd1 = [0, 200]\n[require]\nwmi = 0.9\n"
+    )
+    plain = Problem.from_toml(_write(tmp_path / "a.toml", body))
+    interf = Problem.from_toml(_write(tmp_path / "b.toml", "interference = true\nhumerus_radius = 35\n" + body))
+    X = np.array([[400.0, 0.3], [300.0, 100.0]])
+    e0, e1 = plain.evaluate(X), interf.evaluate(X)
+    for i, (r1, d1) in enumerate(X):
+        lay = configuration("3-2").build(r1, 100.0, d1, 93.3)
+        r = evaluate_workspace(lay, 6, interference=Interference(humerus_radius=35.0))
+        assert e1.metrics["wmi"][i] == pytest.approx(r.wmi, abs=1e-12)
+        assert e1.metrics["interference_free"][i] == pytest.approx(r.interference_free_share, abs=1e-12)
+        assert e0.metrics["wmi"][i] == pytest.approx(evaluate_workspace(lay, 6).wmi, abs=1e-12)
+    assert "interference_free" not in e0.metrics
+    # the requirement wmi >= 0.9 holds at (400, 0.3) without interference, not with it
+    assert e0.violation[0] == 0.0 and e1.violation[0] == pytest.approx(0.9 - e1.metrics["wmi"][0])
+    assert interf.model_dict()["interference"]["humerus_radius_mm"] == 35.0
+    assert plain.model_dict()["interference"] is None
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        ("humerus_radius = 30\n", "apply only with interference = true"),
+        ("interference = true\nhumerus_length = 0\n", "humerus_length = 0 mm must be positive"),
+        ("interference = true\ncable_clearance = -2\n", "cable_clearance = -2 mm must be >= 0"),
+    ],
+)
+def test_interference_keys_checked(tmp_path, extra, needle):
+    body = 'layout = "3-3"\nn = 4\n[bounds]\nr1 = [200, 400]\n'
+    with pytest.raises(ProblemError, match=needle):
+        Problem.from_toml(_write(tmp_path / "c.toml", extra + body))
+
+
+def _write(path, text):
+    path.write_text(text)
+    return path
