@@ -1,4 +1,4 @@
-"""Task regions: subsets of humerus orientations (seed 000 §4.2).
+"""Task regions: subsets of humerus orientations (Carmichael & Liu §4.2).
 
 Read Task A as orientations whose elbow direction, projected on the horizontal
 plane, points between 0 deg (lateral, +x) and 70 deg towards anterior (+y), and
@@ -16,6 +16,15 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from exoopt.rotations import quaternion_from_matrix
+
+__all__ = [
+    "FULL",
+    "TASKS",
+    "TASK_A",
+    "TASK_B",
+    "DirectionRegion",
+    "RecordedRegion",
+]
 
 Array = NDArray[np.float64]
 

@@ -3,7 +3,7 @@
 A cable is the straight segment from its base point ``B_i`` (base frame, mm) to its
 platform point ``R p_i``. The wearer's upper arm is a capsule: the humerus axis from the
 shoulder centre to ``humerus_length`` along ``z'`` (``R e_z``), of radius
-``humerus_radius``. Two margins, one definition each (the :mod:`exoopt.ops` pattern, so
+``humerus_radius``. Two margins, one definition each (the `exoopt.ops` pattern, so
 numpy and CasADi share them):
 
 - **cable-arm**: ``dist(cable_i, humerus axis) - humerus_radius`` (mm), per cable;
@@ -20,7 +20,7 @@ Forms
   degenerate segments included), on ``NUMPY`` or ``CASADI``;
 - [`pose_margins`][exoopt.cable.interference.pose_margins]: every margin at many poses
   (numpy), the reference of the fast batch kernel
-  [`interference_batch`][exoopt.cable.kernels.interference_batch] (numba, per-pose minima);
+  `interference_batch` (numba, per-pose minima);
 - [`separation_constraints`][exoopt.cable.interference.separation_constraints] and
   [`interference_constraints`][exoopt.cable.interference.interference_constraints]: the
   smooth form for IPOPT. The closest-point parameters ``s, t`` of the exact distance are
@@ -190,8 +190,9 @@ def cable_margins(
     -------
     arm : list of m expressions
         ``dist(cable_i, humerus axis) - humerus_radius``.
-    cable : list of expressions, one per [`disjoint_pairs`][exoopt.cable.interference.disjoint_pairs]
-        ``dist(cable_i, cable_j) - cable_clearance``.
+    cable : list of expressions
+        ``dist(cable_i, cable_j) - cable_clearance``, one per pair of
+        [`disjoint_pairs()`][exoopt.cable.interference.disjoint_pairs].
     """
     if ops.name == "numpy":
         R = np.asarray(R, float)
@@ -245,7 +246,7 @@ def margins_batch(
 ) -> tuple[Array, Array]:
     """Smallest cable-arm and cable-cable margin (mm) per pose from tilt-and-torsion angles
     (radians, each ``(n,)``), by the fast kernel
-    [`interference_batch`][exoopt.cable.kernels.interference_batch]; the cable-cable
+    `interference_batch`; the cable-cable
     margin is ``+inf`` for a layout where every two cables share a point."""
     from exoopt.cable.kernels import interference_batch
 

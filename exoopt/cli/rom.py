@@ -1,4 +1,4 @@
-"""``exoopt rom``: range of motion of a 3R exoskeleton design, or of every row of a designs file (seed 000)."""
+"""``exoopt rom``: range of motion of a 3R exoskeleton design, or of every row of a designs file (Carmichael & Liu)."""
 
 from __future__ import annotations
 
@@ -37,6 +37,9 @@ from exoopt.fileio import dumps_json
 from exoopt.parallel import block_slices
 
 NAME = "rom"
+#: Options naming files read, and files written: an output that is an input is refused.
+INPUT_FILES = ("problem", "samples", "task_file", "designs")
+OUTPUT_FILES = ("per_sample", "plot")
 #: The mechanism a ``--problem`` file must describe.
 MECHANISM = "exo"
 
@@ -56,7 +59,7 @@ def sampling_error_percent(rom_percent: float, n: int) -> float:
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt rom`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="range of motion of a 3R exoskeleton design (seed 000)"
+        NAME, help="range of motion of a 3R exoskeleton design (Carmichael & Liu)"
     )
     p.add_argument("--design", default=DEFAULT_DESIGN, help="a0x,a0y,a1,a2,a3 in degrees (Table 2 order)")
     p.add_argument("--designs", help="CSV a0x,a0y,a1,a2,a3 (deg): evaluate every row (default: none, --design)")
@@ -83,7 +86,7 @@ def design_blocks(designs: list[Design], executor: Any, block: int) -> list[list
     """The work items of ``--designs``: consecutive blocks of at most ``block`` designs, in order.
 
     A backend the user chose gets at least two blocks per worker
-    (:func:`~exoopt.parallel.block_slices`); joined, the blocks are ``designs``.
+    (`exoopt.parallel.block_slices()`); joined, the blocks are ``designs``.
     """
     size = min((b.stop - b.start for b in block_slices(len(designs), executor, block)), default=block)
     size = max(1, min(block, size))

@@ -1,5 +1,5 @@
-"""``exoopt show``: a picture of a design -- a 3R exoskeleton (seed 000) on the shoulder sphere at
-one arm orientation, or a cable layout (seed 001) at one pose.
+"""``exoopt show``: a picture of a design -- a 3R exoskeleton (Carmichael & Liu) on the shoulder sphere at
+one arm orientation, or a cable layout (Mustafa et al.) at one pose.
 
 Angles in degrees, lengths in mm at the surface.
 """
@@ -26,6 +26,9 @@ from exoopt.cli.options import (
 from exoopt.csvfiles import InputError
 
 NAME = "show"
+#: Options naming files read, and files written: an output that is an input is refused.
+INPUT_FILES = ("layout",)
+OUTPUT_FILES = ("out",)
 
 #: The default arm orientation of a 3R design: elbow azimuth, elevation, humeral rotation (deg).
 DEFAULT_EXO_POSE = "90,-20,0"

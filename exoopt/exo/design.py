@@ -1,4 +1,4 @@
-"""Design parameters of the 3R exoskeleton (seed 000 Table 2)."""
+"""Design parameters of the 3R exoskeleton (Carmichael & Liu Table 2)."""
 
 from __future__ import annotations
 
@@ -26,10 +26,10 @@ BOUNDS_DEG: dict[str, tuple[float, float]] = {
 class Design:
     """One exoskeleton design ``DP = {a0x, a0y, a1, a2, a3}``, stored in radians.
 
-    Build it from degrees with :meth:`from_degrees`, which checks Table 2's bounds. The
+    Build it from degrees with [`from_degrees()`][exoopt.exo.Design.from_degrees], which checks Table 2's bounds. The
     constructor takes radians and refuses a value beyond 2 pi in magnitude (such as
     ``Design(71.5, 32.3, 63.8, 71.1, -25.7)``, degrees given to it), naming
-    :meth:`from_degrees`.
+    [`from_degrees()`][exoopt.exo.Design.from_degrees].
 
     Raises
     ------
@@ -109,7 +109,7 @@ class Design:
 
 
 def design_grid(step_deg: float = 10.0) -> NDArray[np.float64]:
-    """The exhaustive grid of seed 000 §4.1: each parameter from its lower bound in ``step_deg``
+    """The exhaustive grid of Carmichael & Liu §4.1: each parameter from its lower bound in ``step_deg``
     steps up to its upper bound; shape ``(m, 5)`` in degrees (110,250 designs at 10 deg)."""
     if not (math.isfinite(step_deg) and step_deg > 0):
         raise ValueError(f"grid step {step_deg} must be a positive number of degrees")

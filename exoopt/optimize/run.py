@@ -3,7 +3,7 @@
 Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages``):
 
 - *maximise ROM* (exoskeleton): a global stage (differential evolution by default, population
-  100 for 500 generations; seed 000's GA, multistart, grid or the complex method on request)
+  100 for 500 generations; Carmichael & Liu's GA, multistart, grid or the complex method on request)
   over the exact counting kernel; IPOPT refinement of a smooth surrogate of the count from
   the global stage's elite (a refined design is accepted only if its exact count is at least
   the incumbent's); a compass search on the exact count; the best design is then evaluated
@@ -12,7 +12,7 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
   as a constraint; with ``reached_percent = 100`` IPOPT solves ``min f s.t. g_ij >= m_i`` for
   every required sample and constraint by an exchange method from the GA's best designs and
   Sobol starts; the result is verified by the exact kernel.
-- *cable problems*: the modified complex search of seed 001 (default), or a GA, then a
+- *cable problems*: the modified complex search of Mustafa et al. (default), or a GA, then a
   compass search.
 - *Pareto fronts* (``maximize = ["rom", "eps"]`` or ``["wmi", "gsci"]``): NSGA-II.
 
@@ -125,7 +125,7 @@ def settings_for(problem: Problem, overrides: dict[str, Any] | None = None) -> d
 
 @dataclass
 class OptimizeResult:
-    """What :func:`optimize` found (surface units throughout; see ``to_dict`` for the JSON)."""
+    """What [`optimize()`][exoopt.optimize.optimize] found (surface units throughout; see ``to_dict`` for the JSON)."""
 
     problem: Problem
     status: str
@@ -278,7 +278,7 @@ def optimize(
     Parameters
     ----------
     problem : Problem
-        From :meth:`Problem.from_toml`.
+        From [`Problem.from_toml()`][exoopt.optimize.Problem.from_toml].
     seed : int, optional
         Overrides ``[optimizer] seed``; the same problem and seed give the same result.
     method, population, generations, starts, refine : optional
@@ -287,11 +287,11 @@ def optimize(
         ``progress(stage, generation, best, designs_per_second)``.
     executor : Executor, optional
         Where the populations, grid blocks, multistart starts and IPOPT starts are
-        evaluated (:mod:`exoopt.parallel`; default: this process). Every backend gives the
+        evaluated (`exoopt.parallel`; default: this process). Every backend gives the
         same result.
     checkpoint : Checkpoint, optional
         Saved after every generation, block and start and after every stage
-        (:mod:`exoopt.optimize.checkpoint`); a resumed checkpoint's finished stages are
+        (`exoopt.optimize.checkpoint`); a resumed checkpoint's finished stages are
         taken from it and its running stage continues where it stopped, so the result is
         that of an uninterrupted run.
 
@@ -302,7 +302,7 @@ def optimize(
     Raises
     ------
     Interrupted
-        A signal asked to stop (see :func:`~exoopt.optimize.checkpoint.stop_on_signals`),
+        A signal asked to stop (see `exoopt.optimize.checkpoint.stop_on_signals()`),
         after the checkpoint was written.
     """
     s = settings_for(
@@ -517,7 +517,7 @@ def _complex(
     ck: Checkpoint | None = None,
     index: int = 0,
 ) -> StageResult:
-    """Seed 001's optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times.
+    """Mustafa et al.'s optimiser: the modified complex search (Box; Deb 1998), restarted ``starts`` times.
 
     Each restart is one work item (in this process, with progress per iteration, when there is
     one worker); the restarts are combined in order and checkpointed as they finish.

@@ -19,12 +19,13 @@ A problem file (TOML) describes one design problem:
 
 Every violation (an unknown table or key, a wrong type, a lower bound above the upper, a
 bound outside the mechanism's valid range, an unknown variable, objective or constraint
-name) raises :class:`ProblemError` with one line naming the file and the key.
+name) raises [`ProblemError`][exoopt.optimize.ProblemError] with one line naming the file and the key.
 Keys may be spelt with ``-`` or ``_``.
 """
 
 from __future__ import annotations
 
+import codecs
 import math
 import os
 import tomllib
@@ -233,18 +234,40 @@ def mechanism_of(raw: dict[str, Any], where: str = "problem") -> str:
     return "cable" if cable else "exo"
 
 
-def load_problem(path: str | os.PathLike[str]) -> ProblemSpec:
-    """Read and validate a problem file (see the module docstring for the schema)."""
+def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The parsed TOML of a problem file: UTF-8 text, with or without a byte-order mark.
+
+    Raises
+    ------
+    ProblemError
+        One line naming the file: it cannot be read, is binary (holds a NUL byte), is not
+        UTF-8 (the first bad byte's offset), or is not valid TOML.
+    """
     p = Path(path)
     where = _where(p)
     try:
-        with open(p, "rb") as fh:
-            raw = tomllib.load(fh)
+        data = p.read_bytes()
     except OSError as exc:
-        raise ProblemError(f"cannot read problem file {str(p)!r}: {exc.strerror}") from None
+        raise ProblemError(f"cannot read problem file {str(p)!r}: {exc.strerror or exc}") from None
+    if data.startswith(codecs.BOM_UTF8):  # written by some Windows editors; TOML itself has no BOM
+        data = data[len(codecs.BOM_UTF8) :]
+    if b"\x00" in data:
+        raise ProblemError(f"{where} is a binary file, not TOML text")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ProblemError(
+            f"{where} is not UTF-8 text (byte {exc.start} is 0x{data[exc.start]:02x}); save it as UTF-8"
+        ) from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ProblemError(f"{where} is not valid TOML: {exc}") from None
-    return validate(raw, p)
+
+
+def load_problem(path: str | os.PathLike[str]) -> ProblemSpec:
+    """Read and validate a problem file (see the module docstring for the schema)."""
+    return validate(read_toml(path), Path(path))
 
 
 def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
@@ -268,6 +291,12 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
             for v in value:
                 if v.count(":") != 1 or not all(part.strip() for part in v.split(":")):
                     raise ProblemError(f'{where}: constraints entry {v!r} must read "module:function"')
+                mod, fn = (part.strip() for part in v.split(":"))
+                if not all(part.isidentifier() for part in mod.split(".")) or not fn.isidentifier():
+                    raise ProblemError(
+                        f"{where}: constraints entry {v!r}: the module must be a plain dotted name of a file "
+                        'below the problem file\'s folder ("my_constraints", "pkg.mod") and the function a name'
+                    )
             spec.constraints = list(value)
             continue
         if key in COMMON_OPTIONS:

@@ -130,7 +130,8 @@ def test_cable_poses_plot_draws_the_poses(tmp_path, poses_csv, capsys, monkeypat
     assert rc == 0 and png.read_bytes()[:4] == b"\x89PNG"
     assert np.allclose(seen["poses"], given) and int(seen["fc"].sum()) == json.loads(out)["n_force_closure"]
     assert seen["free"] is None
-    rc, out, _ = run(["cable", "--poses", poses_csv, "--plot", str(png), "--n", "6", "--interference", "--json"], capsys)
+    args = ["cable", "--poses", poses_csv, "--plot", str(png), "--n", "6", "--interference", "--json"]
+    rc, out, _ = run(args, capsys)
     assert rc == 0 and int(np.sum(seen["free"])) == json.loads(out)["n_interference_free"]
 
 
@@ -190,7 +191,8 @@ def test_cable_interference_json_per_pose_and_plot(tmp_path, capsys, monkeypatch
     arm, cab = pose_margins(tilt_torsion_matrix(*P.T), configuration("3-2").build(400, 100, 0.3, 93.3))
     assert np.allclose([float(r["arm_margin"]) for r in rows], arm.min(1), atol=1e-6)
     assert np.allclose([float(r["cable_margin"]) for r in rows], cab.min(1), atol=1e-6)
-    assert all(int(r["interference_free"]) == (a >= 0 and c >= 0) for r, a, c in zip(rows, arm.min(1), cab.min(1)))
+    free = (arm.min(1) >= 0) & (cab.min(1) >= 0)
+    assert [int(r["interference_free"]) for r in rows] == free.astype(int).tolist()
     # the picture names the interfering elements in its legend
     labels = [t.get_text() for ax in seen["fig"].axes if ax.get_legend() for t in ax.get_legend().get_texts()]
     assert "force-closed, but a cable crosses the arm or another cable" in labels
