@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from exoopt.cable.interference import Interference
 from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.constraints.exo import sigma_min_from_gram
@@ -251,6 +252,10 @@ def exo_figure(design: Design, R_H: ArrayLike, mode: int, pose_text: str = "") -
     return fig
 
 
+#: Colour of a cable that interferes with the arm or another cable.
+CABLE_INTERFERING_COLOUR = "#d7191c"
+
+
 @dataclass(frozen=True)
 class CableScene:
     """What [`cable_figure()`][exoopt.render.cable_figure] draws (base frame, mm).
@@ -267,6 +272,13 @@ class CableScene:
         The cables force-close the pose (`exoopt.cable.kernels.fc_sci_batch()`).
     sci : float
         Its stiffness conditioning index, eq. (3) (0 when not force-closed).
+    arm_margin : ndarray, shape (m,)
+        Cable-arm margin of each cable (mm,
+        [`pose_margins`][exoopt.cable.interference.pose_margins]).
+    cable_margin : ndarray, shape (k,)
+        Cable-cable margin of each pair of cables that share no attachment point (mm).
+    interfering : ndarray of bool, shape (m,)
+        The cable crosses the arm's capsule or comes too close to another cable.
     """
 
     R: Array
@@ -274,24 +286,53 @@ class CableScene:
     platform: Array
     force_closed: bool
     sci: float
+    arm_margin: Array
+    cable_margin: Array
+    interfering: NDArray[np.bool_]
 
 
-def cable_scene(layout: CableLayout, phi: float, theta: float, sigma: float) -> CableScene:
-    """The cable ``layout`` at the pose ``(phi, theta, sigma)`` (rad)."""
+def interference_text(sc: CableScene) -> str:
+    """``"cables t1, t4 interfere"`` (or ``"no interference"``) for a scene."""
+    bad = [f"t{k + 1}" for k in np.flatnonzero(sc.interfering)]
+    if not bad:
+        return "no interference"
+    return f"cable{'s' if len(bad) > 1 else ''} {', '.join(bad)} interfere{'' if len(bad) > 1 else 's'}"
+
+
+def cable_scene(
+    layout: CableLayout, phi: float, theta: float, sigma: float, interference: Interference | None = None
+) -> CableScene:
+    """The cable ``layout`` at the pose ``(phi, theta, sigma)`` (rad); interference is checked
+    against ``interference`` (default geometry when None)."""
+    from exoopt.cable.interference import disjoint_pairs, pose_margins
     from exoopt.cable.kernels import fc_sci_batch
 
+    geo = Interference() if interference is None else interference
     R = np.asarray(tilt_torsion_matrix(phi, theta, sigma), float)
     P, B = layout.cable_platform_points(), layout.cable_base_points()
     fc, sci = fc_sci_batch(np.array([phi], float), np.array([theta], float), np.array([sigma], float), P, B)
-    return CableScene(R, B, P @ R.T, bool(fc[0]), float(sci[0]))
+    arm, cab = (v[0] for v in pose_margins(R[None], layout, geo))
+    bad = arm < 0.0
+    for (i, j), mg in zip(disjoint_pairs(layout.cables), cab, strict=True):
+        if mg < 0.0:
+            bad[i] = bad[j] = True
+    return CableScene(R, B, P @ R.T, bool(fc[0]), float(sci[0]), arm, cab, bad)
 
 
-def cable_figure(layout: CableLayout, phi: float, theta: float, sigma: float, title: str = "") -> Any:
+def cable_figure(
+    layout: CableLayout,
+    phi: float,
+    theta: float,
+    sigma: float,
+    title: str = "",
+    interference: Interference | None = None,
+) -> Any:
     """3-D picture of [`cable_scene()`][exoopt.render.cable_scene] with the rings, attachment points and cables
-    (cable lines carry gids ``cable-1`` …); the title gives the pose's force closure and SCI."""
+    (cable lines carry gids ``cable-1`` …; a cable that crosses the arm's capsule or comes too close
+    to another cable is drawn red); the title gives the pose's force closure, SCI and interference."""
     from matplotlib.ticker import MaxNLocator
 
-    sc = cable_scene(layout, phi, theta, sigma)
+    sc = cable_scene(layout, phi, theta, sigma, interference)
     plt = _pyplot()
     fig = plt.figure(figsize=(8.4, 8.0), dpi=100)
     ax = fig.add_subplot(projection="3d")
@@ -309,16 +350,26 @@ def cable_figure(layout: CableLayout, phi: float, theta: float, sigma: float, ti
     bp, pp = layout.base, layout.platform @ sc.R.T
     ax.scatter(bp[:, 0], bp[:, 1], bp[:, 2], color="#7a6546", s=40, marker="s", depthshade=False)
     ax.scatter(pp[:, 0], pp[:, 1], pp[:, 2], color="#1f78b4", s=40, marker="o", depthshade=False)
+    first_ok = first_bad = True
     for k, (b, p) in enumerate(zip(sc.base, sc.platform, strict=True)):
-        _line(ax, b, p, gid=f"cable-{k + 1}", color="#e66101", lw=1.4, label="cables" if k == 0 else None)
+        bad = bool(sc.interfering[k])
+        label = None
+        if bad and first_bad:
+            label, first_bad = "cables that interfere (arm or another cable)", False
+        elif not bad and first_ok:
+            label, first_ok = "cables", False
+        colour = CABLE_INTERFERING_COLOUR if bad else "#e66101"
+        _line(ax, b, p, gid=f"cable-{k + 1}", color=colour, lw=2.2 if bad else 1.4, label=label)
         mid = 0.5 * (b + p)
-        ax.text(*mid, f"t{k + 1}", fontsize=8, color="#a04000")
+        ax.text(*mid, f"t{k + 1}", fontsize=8, color=colour if bad else "#a04000")
     size = float(max(np.abs(bp).max(), np.abs(pp).max(), 100.0))
     arm = sc.R[:, 2] * 1.4 * max(float(np.max(np.abs(layout.platform[:, 2]))), 0.5 * size)
     _line(ax, (0, 0, 0), arm, gid="humerus", color="black", lw=5, solid_capstyle="round", label="humerus (z′)")
     ax.scatter([0], [0], [0], color="black", s=30, depthshade=False)
     ax.text(0, 0, 0, "  shoulder centre", fontsize=8)
     state = f"force-closed, SCI {sc.sci:.3f}" if sc.force_closed else "NOT force-closed at this pose"
+    if np.any(sc.interfering):
+        state += "; " + interference_text(sc) + " (red)"
     pose = f"pose φ {math.degrees(phi):g}°, θ {math.degrees(theta):g}°, σ {math.degrees(sigma):g}°"
     ax.set_title(f"{title}\n{pose}: {state}", fontsize=9)
     lim = 1.1 * size

@@ -826,29 +826,30 @@ def check_layout_points(path: str, base: np.ndarray, platform: np.ndarray) -> No
         raise InputError(f"layout file {path!r}: every point is at the origin")
 
 
-def add_interference_options(p: argparse.ArgumentParser, what: str) -> None:
-    """``--interference``, ``--humerus-length``, ``--humerus-radius``, ``--cable-clearance`` (mm)."""
+def add_interference_options(p: argparse.ArgumentParser, what: str, flag: bool = True) -> None:
+    """``--interference``, ``--humerus-length``, ``--humerus-radius``, ``--cable-clearance`` (mm).
+
+    Without ``flag`` the check is always on (``exoopt show``) and only the geometry options are added.
+    """
     from exoopt.cable.interference import CABLE_CLEARANCE_MM, HUMERUS_LENGTH_MM, HUMERUS_RADIUS_MM
 
-    p.add_argument(
-        "--interference",
-        action="store_true",
-        help=f"check cable-arm and cable-cable interference per pose: {what} (default: off)",
-    )
+    if flag:
+        p.add_argument(
+            "--interference",
+            action="store_true",
+            help=f"check cable-arm and cable-cable interference per pose: {what} (default: off)",
+        )
+    w = "with --interference: " if flag else ""
     p.add_argument(
         "--humerus-length",
         default=f"{HUMERUS_LENGTH_MM:g}",
-        help="with --interference: length of the arm's capsule from the shoulder centre along the humerus (mm)",
+        help=f"{w}length of the arm's capsule from the shoulder centre along the humerus (mm)",
     )
-    p.add_argument(
-        "--humerus-radius",
-        default=f"{HUMERUS_RADIUS_MM:g}",
-        help="with --interference: radius of the arm's capsule (mm)",
-    )
+    p.add_argument("--humerus-radius", default=f"{HUMERUS_RADIUS_MM:g}", help=f"{w}radius of the arm's capsule (mm)")
     p.add_argument(
         "--cable-clearance",
         default=f"{CABLE_CLEARANCE_MM:g}",
-        help="with --interference: smallest distance between two cables that share no attachment point (mm)",
+        help=f"{w}smallest distance between two cables that share no attachment point (mm)",
     )
 
 
@@ -861,7 +862,7 @@ def interference_from_args(a: argparse.Namespace) -> Any:
     geometry options, or None without ``--interference`` (the geometry options are then refused)."""
     from exoopt.cable.interference import Interference
 
-    if not a.interference:
+    if not getattr(a, "interference", True):
         ignored_options(a, list(INTERFERENCE_OPTIONS), "without --interference")
         return None
     vals = {k: parse_floats(getattr(a, k), 1, _flag(k))[0] for k in INTERFERENCE_OPTIONS}

@@ -14,11 +14,14 @@ from typing import Any
 import numpy as np
 
 from exoopt.cli.options import (
+    INTERFERENCE_OPTIONS,
     Parser,
+    add_interference_options,
     add_layout_options,
     check_png_path,
     design_from_text,
     ignored_options,
+    interference_from_args,
     layout_from_args,
     mode_from_args,
     parse_floats,
@@ -50,9 +53,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     for action in p._actions:
         if action.dest == "layout":
             action.default = None
-            action.help = "3-3, N-N (N >= 4) or a JSON file of points and cables: draw this layout (default: none)"
+            action.help = (
+                "3-3, N-N (N >= 4), a configuration of the study (3-2, ...) or a JSON file of points and cables: "
+                "draw this layout, a cable that crosses the arm or another cable in red (default: none)"
+            )
     if isinstance(p, Parser):
         p._option_defaults["layout"] = None
+    add_interference_options(p, "", flag=False)
     p.add_argument(
         "--pose",
         help=(
@@ -110,10 +117,14 @@ def run(a: argparse.Namespace) -> int:
         raise InputError("give either --design (a 3R exoskeleton) or --layout (a cable layout)")
     check_png_path(a.out, "--out")
     from exoopt.fileio import atomic_write
-    from exoopt.render import cable_figure, cable_scene, exo_figure, exo_scene
+    from exoopt.render import cable_figure, cable_scene, exo_figure, exo_scene, interference_text
 
     if a.design is not None:
-        ignored_options(a, ["r1", "r2", "d1", "d2", "twist"], "with --design (ring sizes draw a --layout)")
+        ignored_options(
+            a,
+            ["r1", "r2", "d1", "d2", "twist", *INTERFERENCE_OPTIONS],
+            "with --design (ring sizes and the interference geometry are for a --layout)",
+        )
         design = design_from_text(a.design)
         mode = mode_from_args(a)
         R, text = exo_pose_from_text(a.pose if a.pose is not None else DEFAULT_EXO_POSE)
@@ -133,9 +144,13 @@ def run(a: argparse.Namespace) -> int:
         ignored_options(a, ["mode"], "with --layout (the IK mode is the exoskeleton's)")
         layout = layout_from_args(a)
         phi, theta, sigma = cable_pose_from_text(a.pose if a.pose is not None else DEFAULT_CABLE_POSE)
-        fig = cable_figure(layout, phi, theta, sigma, _layout_dimensions(layout))
-        cs = cable_scene(layout, phi, theta, sigma)
+        geo = interference_from_args(a)
+        fig = cable_figure(layout, phi, theta, sigma, _layout_dimensions(layout), geo)
+        cs = cable_scene(layout, phi, theta, sigma, geo)
         state = f"force-closed, SCI {cs.sci:.4f}" if cs.force_closed else "not force-closed"
+        state += f"; {interference_text(cs)}"
+        if np.any(cs.interfering):
+            state += " (drawn red)"
         line = (
             f"{layout.name} layout, {layout.m} cables, pose phi,theta,sigma {a.pose or DEFAULT_CABLE_POSE} deg: {state}"
         )

@@ -14,6 +14,7 @@ import numpy as np
 
 from exoopt.cli.options import (
     add_arm_options,
+    add_interference_options,
     add_json_option,
     add_layout_options,
     add_poses_options,
@@ -21,6 +22,7 @@ from exoopt.cli.options import (
     arm_from_args,
     check_output_path,
     ignored_options,
+    interference_from_args,
     layout_from_args,
     parse_floats,
     poses_from_file,
@@ -44,6 +46,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     add_layout_options(p)
     add_poses_options(p)
+    add_interference_options(p, "report each pose's cable-arm and cable-cable margins and whether it is free")
     add_json_option(p)
     add_problem_option(p)
     p.add_argument(
@@ -92,6 +95,7 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.cable.stiffness import pose_tensions
 
     layout = layout_from_args(a)
+    interference = interference_from_args(a)
     if a.poses is None:
         raise InputError("tensions needs --poses FILE (CSV phi,theta,sigma in degrees)")
     t_min, t_max = tension_bounds_from_args(a)
@@ -128,6 +132,12 @@ def run(a: argparse.Namespace) -> int:
         R, layout, w, t_min, t_max, objective, kp, "auto" if a.solver == "fast" else "clarabel"
     )
     deg = np.degrees(poses)
+    arm_m = cab_m = free = None
+    if interference is not None:
+        from exoopt.cable.interference import margins_batch
+
+        arm_m, cab_m = margins_batch(poses[:, 0], poses[:, 1], poses[:, 2], layout, interference)
+        free = (arm_m >= 0.0) & (cab_m >= 0.0)
     if a.per_pose is not None:
         header = ["phi", "theta", "sigma", "feasible", "total", "lambda_min", "sci"]
         header += [f"t{i + 1}" for i in range(layout.m)]
@@ -138,6 +148,10 @@ def run(a: argparse.Namespace) -> int:
                 rows.append([*head, f"{np.sum(t):.10g}", f"{lm:.10g}", f"{c:.10g}", *(f"{v:.10g}" for v in t)])
             else:
                 rows.append([*head, "", "", "", *([""] * layout.m)])
+        if free is not None and arm_m is not None and cab_m is not None:
+            header += ["interference_free", "arm_margin", "cable_margin"]
+            for cells, fr, am, cm in zip(rows, free, arm_m, cab_m, strict=True):
+                cells += [int(fr), f"{am:.10g}", f"{cm:.10g}" if np.isfinite(cm) else ""]
         write_csv(a.per_pose, header, rows)
     lam_f = lam[feas]
     out: dict[str, Any] = {
@@ -153,6 +167,14 @@ def run(a: argparse.Namespace) -> int:
         "layout": layout.name,
         "cables": layout.to_json(),
     }
+    if free is not None and interference is not None:
+        out["n_interference_free"] = int(np.count_nonzero(free))
+        out["n_feasible_interference_free"] = int(np.count_nonzero(feas & free))
+        out["interference"] = {
+            "humerus_length_mm": interference.humerus_length,
+            "humerus_radius_mm": interference.humerus_radius,
+            "cable_clearance_mm": interference.cable_clearance,
+        }
     if a.per_pose is not None:
         out["per_pose_file"] = a.per_pose
     else:
@@ -169,6 +191,13 @@ def run(a: argparse.Namespace) -> int:
             }
             for p, f, t, lm, c in zip(deg, feas, T, lam, sci, strict=True)
         ]
+        if free is not None and arm_m is not None and cab_m is not None:
+            for row, fr, am, cm in zip(out["poses"], free, arm_m, cab_m, strict=True):
+                row.update(
+                    interference_free=bool(fr),
+                    arm_margin=float(am),
+                    cable_margin=float(cm) if np.isfinite(cm) else None,
+                )
     tot = np.sum(T[feas], axis=1)
     extra = ""
     if tot.size:
@@ -177,5 +206,10 @@ def run(a: argparse.Namespace) -> int:
             f"{lam_f.min():.4g}, median {np.median(lam_f):.4g} N m/rad"
         )
     line = f"{objective} tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}"
+    if free is not None:
+        line += (
+            f"; interference-free at {out['n_interference_free']} poses "
+            f"({out['n_feasible_interference_free']} of them with tensions)"
+        )
     print_result(a, out, [line], {}, (a.per_pose,))
     return 0

@@ -127,3 +127,43 @@ def test_drawn_cables_join_base_points_to_the_moved_platform():
     hum = _line(fig, "humerus")
     np.testing.assert_allclose(hum[1] / np.linalg.norm(hum[1]), R[:, 2], atol=1e-12)
     plt.close(fig)
+
+
+def _colour(fig, gid):
+    for ax in fig.axes:
+        for ln in ax.lines:
+            if ln.get_gid() == gid:
+                return matplotlib.colors.to_hex(ln.get_color())
+    raise AssertionError(f"no line {gid!r}")
+
+
+def test_interfering_cables_are_drawn_red(tmp_path, capsys):
+    """Hand case at R = I: cable 1 crosses the humerus axis, cables 3 and 4 touch, cable 2 is clear."""
+    import json
+
+    from exoopt.render import CABLE_INTERFERING_COLOUR, cable_scene
+
+    base = [[-100, 0, 150], [-100, 60, 150], [50, -100, -50], [-50, 3, -50]]
+    plat = [[100, 0, 150], [100, 60, 150], [50, 100, -50], [50, 3, -50]]
+    f = tmp_path / "lay.json"
+    f.write_text(json.dumps({"base": base, "platform": plat, "cables": [[0, 0], [1, 1], [2, 2], [3, 3]]}))
+    from exoopt.cable.layout import CableLayout
+
+    lay = CableLayout(np.array(base, float), np.array(plat, float), ((0, 0), (1, 1), (2, 2), (3, 3)))
+    sc = cable_scene(lay, 0.0, 0.0, 0.0)
+    assert sc.interfering.tolist() == [True, False, True, True]
+    assert sc.arm_margin[0] == pytest.approx(-40.0) and sc.arm_margin[1] == pytest.approx(20.0)
+    fig = cable_figure(lay, 0.0, 0.0, 0.0)
+    assert [_colour(fig, f"cable-{k}") == CABLE_INTERFERING_COLOUR for k in (1, 2, 3, 4)] == [True, False, True, True]
+    plt.close(fig)
+    rc, so, se = run(["show", "--layout", str(f), "--pose", "0,0,0", "--out", str(tmp_path / "a.png")], capsys)
+    assert rc == 0 and "cables t1, t3, t4 interfere (drawn red)" in so, se
+    # with no clearance, touching cables (distance 0) are allowed; t1 still crosses the arm's axis
+    args = ["--humerus-radius", "10", "--cable-clearance", "0"]
+    rc, so, _ = run(["show", "--layout", str(f), "--pose", "0,0,0", *args, "--out", str(tmp_path / "b.png")], capsys)
+    assert rc == 0 and "; cable t1 interferes (drawn red)" in so
+    rc, so, _ = run(
+        ["show", "--layout", str(f), "--pose", "0,0,0", "--humerus-length", "100", "--out", str(tmp_path / "c.png")],
+        capsys,
+    )
+    assert rc == 0 and "cables t3, t4 interfere" in so

@@ -3,6 +3,7 @@
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from tests.cli.helpers import run
@@ -139,3 +140,36 @@ def test_objective_errors(tmp_path, poses_csv, extra, needle, capsys):
     per = tmp_path / "out.csv"
     rc, out, err = run([*ARGS, "--poses", poses_csv, *LOAD, *extra, "--per-pose", str(per)], capsys)
     assert rc == 2 and needle in err and err.count("\n") == 1 and out == "" and not per.exists()
+
+
+def test_tensions_report_interference_margins(tmp_path, capsys):
+    import csv
+    import json
+
+    from exoopt.cable.configurations import configuration
+    from exoopt.cable.interference import pose_margins
+    from exoopt.cable.pose import tilt_torsion_matrix
+
+    poses = tmp_path / "p.csv"
+    rng = np.random.default_rng(4)
+    deg = np.stack([rng.uniform(-180, 180, 40), rng.uniform(0, 140, 40), rng.uniform(-90, 90, 40)], 1)
+    poses.write_text("phi,theta,sigma\n" + "".join(f"{a:.6f},{b:.6f},{c:.6f}\n" for a, b, c in deg))
+    ring = ["--layout", "3-2", "--r1", "400", "--r2", "100", "--d1", "0.3", "--d2", "93.3"]
+    base = ["tensions", *ring, "--poses", str(poses), "--arm-mass", "2", "--interference"]
+    rc, out, err = run([*base, "--json"], capsys)
+    assert rc == 0, err
+    d = json.loads(out)
+    P = np.radians(np.loadtxt(poses, delimiter=",", skiprows=1))
+    arm, cab = pose_margins(tilt_torsion_matrix(*P.T), configuration("3-2").build(400, 100, 0.3, 93.3))
+    got = np.array([[p["arm_margin"], p["cable_margin"]] for p in d["poses"]])
+    np.testing.assert_allclose(got, np.stack([arm.min(1), cab.min(1)], 1), atol=1e-9)
+    free = (arm.min(1) >= 0) & (cab.min(1) >= 0)
+    assert [p["interference_free"] for p in d["poses"]] == free.tolist()
+    assert d["n_interference_free"] == int(free.sum()) and 0 < free.sum() < 40
+    per = tmp_path / "pp.csv"
+    rc, _, _ = run([*base, "--per-pose", str(per)], capsys)
+    rows = list(csv.DictReader(per.open()))
+    assert list(rows[0])[-3:] == ["interference_free", "arm_margin", "cable_margin"]
+    np.testing.assert_allclose([float(r["arm_margin"]) for r in rows], arm.min(1), atol=1e-6)
+    rc, out, _ = run([*base[:-1], "--json"], capsys)
+    assert "n_interference_free" not in json.loads(out) and "arm_margin" not in json.loads(out)["poses"][0]
