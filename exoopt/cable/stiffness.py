@@ -20,6 +20,8 @@ it cannot treat (a flat tension polytope, a rank-deficient ``A``) to clarabel.
 
 from __future__ import annotations
 
+from typing import Any
+
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -263,7 +265,8 @@ def pose_tensions(
     objective: str = "min-sum",
     k_prime: float = 1e4,
     method: str = "auto",
-) -> tuple[NDArray[np.bool_], Array, Array, Array]:
+    status: bool = False,
+) -> Any:
     """Tensions of one objective at orientations ``R`` and the stiffness they give.
 
     Parameters
@@ -282,12 +285,17 @@ def pose_tensions(
         ``auto``, ``fast`` or ``clarabel`` ([`minimal_tensions()`][exoopt.cable.tensions.minimal_tensions],
         `max_stiffness_tensions()`).
 
+    status : bool
+        Also return each pose's status (``optimal``, ``infeasible`` or, for a convex solve
+        that settled nothing after its retries, ``unresolved: <solver status>``).
+
     Returns
     -------
     feasible : (n,) bool
     T : (n, m) N, NaN where infeasible
     lambda_min : (n,) N m/rad, smallest eigenvalue of ``sym K(T)``; NaN where infeasible
     sci : (n,) its condition index; NaN where infeasible
+    status : (n,) str, with ``status=True``
     """
     from exoopt.cable.tensions import minimal_tensions
 
@@ -301,11 +309,14 @@ def pose_tensions(
     if objective == "max-stiffness":
         res = max_stiffness_tensions(A, w, K0, G, t_min, t_max, method)
         feas, T = res.feasible, res.T
+        st = np.where(feas, "optimal", "infeasible").astype(object)
     else:
-        feas, T = minimal_tensions(A, w, t_min, t_max, 1 if objective == "min-sum" else 2, method)
+        feas, T, st = minimal_tensions(A, w, t_min, t_max, 1 if objective == "min-sum" else 2, method, status=True)
     lam, sci = np.full(len(R), np.nan), np.full(len(R), np.nan)
     if np.any(feas):
         lam[feas], sci[feas] = lambda_min_sci(full_stiffness(K0[feas], G[feas], T[feas]))
+    if status:
+        return feas, T, lam, sci, st
     return feas, T, lam, sci
 
 

@@ -7,7 +7,9 @@ pose with clarabel. They are the reference for the fast exact batch methods in
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
+from typing import Any
 
 import cvxpy as cp
 import numpy as np
@@ -18,11 +20,17 @@ Array = NDArray[np.float64]
 
 @dataclass
 class TensionResult:
-    """Minimal tensions of one pose: ``feasible`` and ``T`` (N, NaN when infeasible)."""
+    """Minimal tensions of one pose: ``feasible`` and ``T`` (N, NaN when infeasible).
+
+    ``resolved`` is False when no solve settled the question (the solver stopped on a status
+    other than optimal or infeasible every time it was tried): ``feasible`` is then False but
+    the pose is *not* known to be infeasible, and ``status`` reads ``"unresolved: <status>"``.
+    """
 
     feasible: bool
     T: Array
     status: str
+    resolved: bool = True
 
     @property
     def total(self) -> float:
@@ -67,21 +75,74 @@ class MinimalTensions:
         cons = [self.A @ self.T + self.w == 0, self.T >= self.lo, self.T <= self.hi]
         self.problem = cp.Problem(cp.Minimize(obj), cons)
 
-    def __call__(self, A: Array, w: Array, t_min: float, t_max: float) -> TensionResult:
-        if t_min > t_max:
-            raise ValueError(f"t_min={t_min:g} N exceeds t_max={t_max:g} N")
+    #: Clarabel settings of the retries after a solve that settled nothing (more iterations,
+    #: then also looser tolerances); the exact method is the last resort.
+    RETRIES: tuple[dict[str, float], ...] = (
+        {"max_iter": 2000},
+        {"max_iter": 5000, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7},
+    )
+
+    def solve_once(self, A: Array, w: Array, t_min: float, t_max: float, **settings: float) -> TensionResult:
+        """One clarabel solve with ``settings``; ``resolved`` False on any status but optimal or infeasible."""
         self.A.value = np.asarray(A, float)
         self.w.value = np.asarray(w, float)
         self.lo.value = np.full(self.m, float(t_min))
         self.hi.value = np.full(self.m, float(t_max))
         try:
-            self.problem.solve(solver=cp.CLARABEL)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # "solution may be inaccurate": the status says it
+                self.problem.solve(solver=cp.CLARABEL, **settings)
         except cp.error.SolverError as exc:
-            return TensionResult(False, np.full(self.m, np.nan), f"solver error: {exc}")
-        st = self.problem.status
+            return TensionResult(False, np.full(self.m, np.nan), f"solver error: {exc}", resolved=False)
+        st = str(self.problem.status)
         if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.T.value is not None:
             return TensionResult(True, np.clip(np.asarray(self.T.value, float), t_min, t_max), st)
-        return TensionResult(False, np.full(self.m, np.nan), st)
+        return TensionResult(False, np.full(self.m, np.nan), st, resolved=st == cp.INFEASIBLE)
+
+    def __call__(self, A: Array, w: Array, t_min: float, t_max: float) -> TensionResult:
+        """The minimal tensions of one pose; a solve that settles nothing is retried.
+
+        A status other than optimal or infeasible (``user_limit``, ``infeasible_inaccurate``,
+        a solver error) is retried with the settings of `RETRIES`, then by the exact
+        enumeration (`exoopt.cable.kernels.min_tensions_batch()`, up to
+        `MAX_RETRY_ENUMERATED` cables); if none settles it, the result is unresolved
+        (``resolved`` False, ``status`` ``"unresolved: <first status>"``), never infeasible.
+        """
+        if t_min > t_max:
+            raise ValueError(f"t_min={t_min:g} N exceeds t_max={t_max:g} N")
+        first = self.solve_once(A, w, t_min, t_max)
+        if first.resolved:
+            return first
+        for settings in self.RETRIES:
+            r = self.solve_once(A, w, t_min, t_max, **settings)
+            if r.resolved:
+                return r
+        exact = _exact_one(A, w, t_min, t_max, self.norm)
+        if exact is not None:
+            return exact
+        return TensionResult(False, np.full(self.m, np.nan), f"unresolved: {first.status}", resolved=False)
+
+
+#: Largest cable count for which an unresolved clarabel solve falls back to exact enumeration.
+MAX_RETRY_ENUMERATED = 14
+
+
+def _exact_one(A: Array, w: Array, t_min: float, t_max: float, norm: int) -> TensionResult | None:
+    """The exact method's answer for one pose (None beyond `MAX_RETRY_ENUMERATED` cables)."""
+    from exoopt.cable.kernels import min_tensions_batch, tension_faces
+
+    m = np.shape(A)[-1]
+    if m > MAX_RETRY_ENUMERATED:
+        return None
+    feas, T = min_tensions_batch(
+        np.ascontiguousarray(np.asarray(A, float)[None]),
+        np.ascontiguousarray(np.asarray(w, float)[None]),
+        float(t_min),
+        float(t_max),
+        tension_faces(m, norm),
+        norm,
+    )
+    return TensionResult(bool(feas[0]), T[0], "optimal (exact method)" if feas[0] else "infeasible (exact method)")
 
 
 #: Largest cable count `minimal_tensions()` solves by exact enumeration.
@@ -89,15 +150,19 @@ MAX_ENUMERATED_CABLES = 10
 
 
 def minimal_tensions(
-    A: Array, w: Array, t_min: float, t_max: float, norm: int = 1, method: str = "auto"
-) -> tuple[NDArray[np.bool_], Array]:
+    A: Array, w: Array, t_min: float, t_max: float, norm: int = 1, method: str = "auto", status: bool = False
+) -> Any:
     """Minimal tensions for many poses: ``A`` ``(n, 3, m)``, ``w`` ``(n, 3)``.
 
     ``method``: ``"fast"`` (exact enumeration, `exoopt.cable.kernels.min_tensions_batch()`),
-    ``"clarabel"`` (one cvxpy solve per pose) or ``"auto"`` (fast up to
-    `MAX_ENUMERATED_CABLES` cables, whose enumeration grows as ``C(m,3) 2^(m-3)``).
+    ``"clarabel"`` (one cvxpy solve per pose, retried when it settles nothing: see
+    `MinimalTensions`) or ``"auto"`` (fast up to `MAX_ENUMERATED_CABLES` cables, whose
+    enumeration grows as ``C(m,3) 2^(m-3)``).
 
-    Returns ``feasible`` ``(n,)`` and ``T`` ``(n, m)`` in N (NaN where infeasible).
+    Returns ``feasible`` ``(n,)`` and ``T`` ``(n, m)`` in N (NaN where infeasible); with
+    ``status``, also each pose's status ``(n,)`` (str): ``"optimal"``, ``"infeasible"``, or
+    ``"unresolved: <solver status>"`` for a pose no solve settled (``feasible`` False there,
+    but not known to be infeasible).
     """
     from exoopt.cable.kernels import min_tensions_batch, tension_faces
 
@@ -111,9 +176,20 @@ def minimal_tensions(
     if method == "auto":
         method = "fast" if m <= MAX_ENUMERATED_CABLES else "clarabel"
     if method == "fast":
-        return min_tensions_batch(A, w, float(t_min), float(t_max), tension_faces(m, norm), norm)
+        feas, T = min_tensions_batch(A, w, float(t_min), float(t_max), tension_faces(m, norm), norm)
+        if not status:
+            return feas, T
+        return feas, T, np.where(feas, "optimal", "infeasible").astype(object)
     if method != "clarabel":
         raise ValueError(f"method {method!r} must be auto, fast or clarabel")
     prob = MinimalTensions(m, norm)
     sols = [prob(A[i], w[i], t_min, t_max) for i in range(A.shape[0])]
-    return np.array([s.feasible for s in sols], bool), np.array([s.T for s in sols]).reshape(A.shape[0], m)
+    feas = np.array([s.feasible for s in sols], bool)
+    T = np.array([s.T for s in sols]).reshape(A.shape[0], m)
+    if not status:
+        return feas, T
+    st = np.array(
+        [("optimal" if s.feasible else "infeasible") if s.resolved else s.status for s in sols],
+        dtype=object,
+    )
+    return feas, T, st

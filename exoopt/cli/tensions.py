@@ -22,6 +22,7 @@ from exoopt.cli.options import (
     check_output_path,
     ignored_options,
     layout_from_args,
+    note,
     parse_floats,
     poses_from_file,
     print_result,
@@ -124,25 +125,33 @@ def run(a: argparse.Namespace) -> int:
         w = np.broadcast_to(np.array(parse_floats(a.moment, 3, "--moment")), (len(R), 3)).copy()
     else:
         w = arm_moment(R, *arm_from_args(a))
-    feas, T, lam, sci = pose_tensions(
-        R, layout, w, t_min, t_max, objective, kp, "auto" if a.solver == "fast" else "clarabel"
+    feas, T, lam, sci, status = pose_tensions(
+        R, layout, w, t_min, t_max, objective, kp, "auto" if a.solver == "fast" else "clarabel", status=True
     )
+    unresolved = np.array([str(s).startswith("unresolved") for s in status], bool)
+    if np.any(unresolved):
+        kinds = sorted({str(s) for s in status[unresolved]})
+        note(
+            f"warning: {int(unresolved.sum())} of {len(R)} poses unresolved: clarabel stopped without an answer "
+            f"after its retries ({', '.join(kinds)}); they are not counted as infeasible"
+        )
     deg = np.degrees(poses)
     if a.per_pose is not None:
         header = ["phi", "theta", "sigma", "feasible", "total", "lambda_min", "sci"]
-        header += [f"t{i + 1}" for i in range(layout.m)]
+        header += [f"t{i + 1}" for i in range(layout.m)] + ["status"]
         rows = []
-        for p, f, t, lm, c in zip(deg, feas, T, lam, sci, strict=True):
-            head = [f"{v:.10g}" for v in p] + [int(f)]
+        for p, f, t, lm, c, st, u in zip(deg, feas, T, lam, sci, status, unresolved, strict=True):
+            head = [f"{v:.10g}" for v in p] + ["" if u else int(f)]
             if f:
-                rows.append([*head, f"{np.sum(t):.10g}", f"{lm:.10g}", f"{c:.10g}", *(f"{v:.10g}" for v in t)])
+                rows.append([*head, f"{np.sum(t):.10g}", f"{lm:.10g}", f"{c:.10g}", *(f"{v:.10g}" for v in t), str(st)])
             else:
-                rows.append([*head, "", "", "", *([""] * layout.m)])
+                rows.append([*head, "", "", "", *([""] * layout.m), str(st)])
         write_csv(a.per_pose, header, rows)
     lam_f = lam[feas]
     out: dict[str, Any] = {
         "n_poses": len(R),
         "n_feasible": int(np.count_nonzero(feas)),
+        "n_unresolved": int(np.count_nonzero(unresolved)),
         "objective": objective,
         "norm": {"min-sum": 1, "min-norm": 2}.get(objective),
         "t_min": t_min,
@@ -161,13 +170,14 @@ def run(a: argparse.Namespace) -> int:
                 "phi": float(p[0]),
                 "theta": float(p[1]),
                 "sigma": float(p[2]),
-                "feasible": bool(f),
+                "feasible": None if u else bool(f),
+                "status": str(st),
                 "total": float(np.sum(t)) if f else None,
                 "lambda_min": float(lm) if f else None,
                 "sci": float(c) if f else None,
                 "tensions": [float(v) for v in t] if f else None,
             }
-            for p, f, t, lm, c in zip(deg, feas, T, lam, sci, strict=True)
+            for p, f, t, lm, c, st, u in zip(deg, feas, T, lam, sci, status, unresolved, strict=True)
         ]
     tot = np.sum(T[feas], axis=1)
     extra = ""

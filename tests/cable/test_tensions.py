@@ -79,3 +79,42 @@ def test_minimal_tensions_methods_agree():
     np.testing.assert_allclose(T1[f1], T2[f2], rtol=1e-6, atol=1e-4)
     with pytest.raises(ValueError, match="method 'simplex'"):
         minimal_tensions(A, w, 2.0, 400.0, 1, "simplex")
+
+
+# the pose where clarabel stops on user_limit (min-norm, default 3-3 layout, a 2 kg arm at 150 mm)
+HARD_POSE = np.radians([83.8174, 76.9041, -6.6403])
+
+
+def _hard_problem():
+    from exoopt.cable.layout import layout_3_3
+
+    lay = layout_3_3(200.0, 100.0, 100.0, 200.0)  # exoopt's default 3-3 (r1, r2, d1, d2) mm
+    R = tilt_torsion_matrix(*HARD_POSE)[None]
+    A, _ = structure_matrix(R, lay)
+    return A, arm_moment(R, 2.0, 150.0)
+
+
+def test_a_non_optimal_clarabel_stop_is_retried_not_called_infeasible():
+    A, w = _hard_problem()
+    first = MinimalTensions(6, 2).solve_once(A[0], w[0], 0.0, 1000.0)
+    assert first.status not in ("optimal", "infeasible")  # the defect: clarabel stops early here
+    r = MinimalTensions(6, 2)(A[0], w[0], 0.0, 1000.0)
+    assert r.feasible and r.resolved
+    np.testing.assert_allclose(A[0] @ r.T + w[0], 0.0, atol=1e-7)  # a real solution: statics hold
+    assert np.all(r.T >= -1e-9) and np.all(r.T <= 1000.0 + 1e-9)
+    feas, T = min_tensions_batch(A, w, 0.0, 1000.0, tension_faces(6, 2), 2)  # the exact method agrees
+    assert feas[0] and np.sum(r.T**2) == pytest.approx(np.sum(T[0] ** 2), rel=1e-6)
+
+
+def test_a_pose_no_retry_resolves_is_unresolved_with_its_status(monkeypatch):
+    from exoopt.cable import tensions as mod
+
+    A, w = _hard_problem()
+    prob = MinimalTensions(6, 2)
+    stuck = mod.TensionResult(False, np.full(6, np.nan), "user_limit", resolved=False)
+    monkeypatch.setattr(prob, "solve_once", lambda *a, **k: stuck)
+    monkeypatch.setattr(mod, "_exact_one", lambda *a, **k: None)  # and no exact method to fall back on
+    r = prob(A[0], w[0], 0.0, 1000.0)
+    assert not r.feasible and not r.resolved and r.status == "unresolved: user_limit"
+    feas, T, status = minimal_tensions(np.repeat(A, 2, 0), np.repeat(w, 2, 0), 0.0, 1000.0, 2, "clarabel", status=True)
+    assert status.tolist() == ["optimal", "optimal"] and feas.all()  # the real solver resolves it

@@ -38,8 +38,9 @@ def test_tensions(tmp_path, poses_csv, capsys):
     )
     d = json.loads(out)
     rows = list(csv.DictReader(per.open()))
-    assert rc == 0 and d["n_poses"] == 30 and d["objective"] == "min-sum" and len(rows[0]) == 13
+    assert rc == 0 and d["n_poses"] == 30 and d["objective"] == "min-sum" and len(rows[0]) == 14
     assert list(rows[0])[:8] == ["phi", "theta", "sigma", "feasible", "total", "lambda_min", "sci", "t1"]
+    assert list(rows[0])[-1] == "status" and {r["status"] for r in rows} <= {"optimal", "infeasible"}
     assert "poses" not in d and d["per_pose_file"] == str(per)
     assert sum(int(r["feasible"]) for r in rows) == d["n_feasible"]
     for r in rows:
@@ -139,3 +140,30 @@ def test_objective_errors(tmp_path, poses_csv, extra, needle, capsys):
     per = tmp_path / "out.csv"
     rc, out, err = run([*ARGS, "--poses", poses_csv, *LOAD, *extra, "--per-pose", str(per)], capsys)
     assert rc == 2 and needle in err and err.count("\n") == 1 and out == "" and not per.exists()
+
+
+def test_clarabel_stopping_early_is_not_an_infeasible_pose(tmp_path, capsys, monkeypatch):
+    # clarabel stops on user_limit at this pose (min-norm, default 3-3, 2 kg arm); the exact
+    # method finds tensions: the pose is feasible, whichever solver is asked
+    poses = tmp_path / "p.csv"
+    poses.write_text("phi,theta,sigma\n83.8174,76.9041,-6.6403\n")
+    base = ["tensions", "--poses", str(poses), "--arm-mass", "2", "--objective", "min-norm", "--json"]
+    for solver in ("clarabel", "fast"):
+        rc, out, err = run([*base, "--solver", solver], capsys)
+        d = json.loads(out)
+        assert rc == 0 and d["n_feasible"] == 1 and d["n_unresolved"] == 0 and d["poses"][0]["status"] == "optimal"
+    # a pose that no retry settles is reported as unresolved, with its status, never as infeasible
+    from exoopt.cable import tensions as mod
+
+    stuck = mod.TensionResult(False, [float("nan")] * 6, "user_limit", resolved=False)
+    monkeypatch.setattr(mod.MinimalTensions, "solve_once", lambda *a, **k: stuck)
+    monkeypatch.setattr(mod, "_exact_one", lambda *a, **k: None)
+    per = tmp_path / "per.csv"
+    rc, out, err = run([*base, "--solver", "clarabel"], capsys)
+    d = json.loads(out)
+    assert rc == 0 and d["n_feasible"] == 0 and d["n_unresolved"] == 1
+    assert d["poses"][0]["status"] == "unresolved: user_limit" and d["poses"][0]["feasible"] is None
+    assert "1 of 1 poses unresolved" in err and "not counted as infeasible" in err
+    rc, _, _ = run([*base[:-1], "--solver", "clarabel", "--per-pose", str(per)], capsys)
+    row = next(csv.DictReader(per.open()))
+    assert row["feasible"] == "" and row["status"] == "unresolved: user_limit"
