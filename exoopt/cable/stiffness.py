@@ -20,9 +20,8 @@ it cannot treat (a flat tension polytope, a rank-deficient ``A``) to clarabel.
 
 from __future__ import annotations
 
-from typing import Any
-
 from dataclasses import dataclass
+from typing import Any
 
 import cvxpy as cp
 import numpy as np
