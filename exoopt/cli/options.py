@@ -776,7 +776,7 @@ def check_ring_dimensions(dims: dict[str, float]) -> None:
     """Refuse ring dimensions outside what a problem file accepts, warn about likely metres.
 
     ``r1, r2`` must lie in [1, 2000] mm and ``d1, d2`` in [-2000, 2000] mm (the valid ranges
-    of problem files, [`CABLE_VARIABLES`][exoopt.optimize.schema.CABLE_VARIABLES]). A value of
+    of problem files, `CABLE_VARIABLES`). A value of
     magnitude below 1 mm that lies outside the design bounds the optimiser uses
     (`exoopt.cable.layout.DESIGN_BOUNDS_MM`) is named in a warning as likely metres;
     one inside them (``d1 = 0.3``) is taken silently.

@@ -116,5 +116,5 @@ def test_a_pose_no_retry_resolves_is_unresolved_with_its_status(monkeypatch):
     monkeypatch.setattr(mod, "_exact_one", lambda *a, **k: None)  # and no exact method to fall back on
     r = prob(A[0], w[0], 0.0, 1000.0)
     assert not r.feasible and not r.resolved and r.status == "unresolved: user_limit"
-    feas, T, status = minimal_tensions(np.repeat(A, 2, 0), np.repeat(w, 2, 0), 0.0, 1000.0, 2, "clarabel", status=True)
+    feas, _, status = minimal_tensions(np.repeat(A, 2, 0), np.repeat(w, 2, 0), 0.0, 1000.0, 2, "clarabel", status=True)
     assert status.tolist() == ["optimal", "optimal"] and feas.all()  # the real solver resolves it
