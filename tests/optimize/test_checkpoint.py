@@ -409,3 +409,40 @@ def test_a_crafted_checkpoint_never_runs_its_code(tmp_path, capsys):
     rc, _, err = run(["optimize", str(f), "--resume", str(out), *small], capsys)
     assert rc == 2 and "is not a checkpoint-*.npz of this folder" in err
     assert not mark.exists()
+
+
+@pytest.mark.parametrize("scheduler", ["serial", "processes"])
+def test_a_second_sigint_stops_at_once_without_a_traceback(tmp_path, scheduler):
+    """During a slow user constraint: the first SIGINT says it is stopping, the second exits 130."""
+    mark = tmp_path / "evaluating"
+    (tmp_path / "slow.py").write_text(
+        "import time\n"
+        "def f(g, ops):\n"
+        f"    open({str(mark)!r}, 'a').close()\n"
+        "    time.sleep(0.5)\n"
+        "    return ops.comp(g.z1, 2) + 2.0\n"
+    )
+    f = small_problem(tmp_path, 300)
+    f.write_text('constraints = ["slow:f"]\n' + f.read_text())
+    args = ["--population", "8", "--generations", "50", "--no-refine", "--no-plots", "--scheduler", scheduler]
+    proc = _exoopt("optimize", str(f), "--out", str(tmp_path / "o"), *args)
+    try:
+        t0 = time.monotonic()
+        while not (tmp_path / "o" / "checkpoint.json").exists() and time.monotonic() - t0 < 120 and proc.poll() is None:
+            time.sleep(0.05)
+        time.sleep(0.2)  # inside a generation's evaluations
+        proc.send_signal(signal.SIGINT)
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGINT)
+        t1 = time.monotonic()
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    text = err.decode()
+    assert proc.returncode == 130, text
+    assert time.monotonic() - t1 < 20  # at once, not at the end of the stage
+    assert "SIGINT received: stopping at the next checkpoint" in text and "stopped at once by SIGINT" in text
+    assert "Traceback" not in text and "KeyboardInterrupt" not in text and out == b"", text
+    assert mark.exists() and not (tmp_path / "o" / "result.json").exists()
