@@ -91,6 +91,8 @@ def layout_builder(family: LayoutFamily) -> Callable[[float, float, float, float
     if name in ("3-3", "4-4", "5-5", "6-6"):
         return lambda r1, r2, d1, d2: build_layout(name, r1, r2, d1, d2)
     parts = name.split("-")
+    if name == "2-2":  # the study's 2-2 (every pair joined: four cables), not a two-cable N-N
+        return configuration(name).build
     if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit():
         k = int(parts[0])
         return lambda r1, r2, d1, d2: layout_n_n(k, r1, r2, d1, d2)
@@ -187,25 +189,27 @@ class CableDesignProblem:
         for i, (r1, r2, d1, d2) in enumerate(full):
             lay = self.build(r1, r2, d1, d2)
             P, B = lay.cable_platform_points(), lay.cable_base_points()
-            fc, sci = fc_sci_batch(self.phi, self.theta, self.sigma, P, B)
-            free = self._all
+            # with interference only the interference-free poses are scored (the others count for nothing)
+            sel: NDArray[np.intp] | slice = slice(None)
             if share is not None and self.interference is not None:
                 arm, cab = margins_batch(self.phi, self.theta, self.sigma, lay, self.interference)
                 free = (arm >= 0.0) & (cab >= 0.0)
                 share[i] = workspace_matching_index(free, self._all, self.weight)
-                fc = fc & free
-            wmi[i] = workspace_matching_index(fc, self._all, self.weight)
-            gsci[i] = global_stiffness_conditioning_index(sci, fc, self.weight)
+                sel = np.flatnonzero(free)
+            ph, th, sg, wt = self.phi[sel], self.theta[sel], self.sigma[sel], self.weight[sel]
+            fc, sci = fc_sci_batch(ph, th, sg, P, B)
+            den = float(np.sum(self.weight)) or float("nan")
+            wmi[i] = float(np.sum(wt[fc])) / den
+            gsci[i] = global_stiffness_conditioning_index(sci, fc, wt)
             if wfi is not None and self.load is not None:
-                A, _ = structure_matrix(self.R, lay)
-                feas, _ = minimal_tensions(A, self.w, float(self.load.t_min), float(self.load.t_max), 1)
-                wfi[i] = workspace_matching_index(feas & free, self._all, self.weight)
+                R, w = self.R[sel], self.w[sel]
+                A, _ = structure_matrix(R, lay)
+                feas, _ = minimal_tensions(A, w, float(self.load.t_min), float(self.load.t_max), 1)
+                wfi[i] = float(np.sum(wt[feas])) / den
                 if sfi is not None and self.load.min_stiffness is not None:
                     lo, hi = float(self.load.t_min), float(self.load.t_max)
-                    stiff, _ = stiffness_feasible(
-                        self.R, lay, self.w, lo, hi, self.load.k_prime, self.load.min_stiffness
-                    )
-                    sfi[i] = workspace_matching_index(stiff & free, self._all, self.weight)
+                    stiff, _ = stiffness_feasible(R, lay, w, lo, hi, self.load.k_prime, self.load.min_stiffness)
+                    sfi[i] = float(np.sum(wt[stiff])) / den
         self.n_evaluations += k
         return DesignScores(full, wmi, gsci, wfi, sfi, share)
 

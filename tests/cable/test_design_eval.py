@@ -85,3 +85,15 @@ def test_sfi_with_load_matches_evaluate_workspace():
         )
         assert s.sfi[i] == pytest.approx(r.sfi, abs=1e-12)
     assert CableDesignProblem("3-3", n=5, load=ArmLoad(2.0, 150.0)).evaluate(X).sfi is None
+
+
+def test_every_configuration_name_is_a_family():
+    """``layout_builder`` takes each name of the study (2-2 is the study's four-cable layout)."""
+    from exoopt.cable.configurations import configuration, enumerate_configurations
+    from exoopt.cable.design_eval import layout_builder
+
+    for c in enumerate_configurations():
+        lay = layout_builder(c.name)(300.0, 120.0, 40.0, 150.0)
+        ref = configuration(c.name).build(300.0, 120.0, 40.0, 150.0)
+        assert lay.m == c.m and lay.cables == ref.cables
+        assert np.allclose(lay.base, ref.base) and np.allclose(lay.platform, ref.platform)
