@@ -53,15 +53,23 @@ def test_enumeration_count_and_cable_counts():
 
 
 def test_layouts_match_existing_builders():
-    a = configuration("3-3").build(398, 103, 148, 96)
-    b = layout_3_3(398, 103, 148, 96)
-    np.testing.assert_array_equal(a.cable_platform_points(), b.cable_platform_points())
-    np.testing.assert_array_equal(a.cable_base_points(), b.cable_base_points())
-    c = configuration("5-5").build(300, 120, 50, 100)
-    np.testing.assert_array_equal(c.cable_base_points(), layout_n_n(5, 300, 120, 50, 100).cable_base_points())
-    # 3-3 built by the generic rule (not the shortcut) is the same cable set
+    def point(r, z, deg):
+        return (round(r * np.cos(np.radians(deg)), 9), round(r * np.sin(np.radians(deg)), 9), round(z, 9))
+
+    def cable_set(lay):
+        pts = zip(lay.cable_base_points().tolist(), lay.cable_platform_points().tolist(), strict=True)
+        return {(tuple(round(v, 9) for v in b), tuple(round(v, 9) for v in p)) for b, p in pts}
+
+    # Mustafa et al.'s 3-3, by hand: base points at 0, 120, 240 deg on r1 (z = -d1), each joined
+    # to the two platform points 60 deg either side of it on r2 (z = d2)
+    hand_33 = {(point(398, -148, b), point(103, 96, b + s)) for b in (0, 120, 240) for s in (-60, 60)}
+    assert cable_set(configuration("3-3").build(398, 103, 148, 96)) == hand_33
+    assert cable_set(layout_3_3(398, 103, 148, 96)) == hand_33
+    # 5-5: base k at 72 k deg joined to platform k at 72 k + 36 deg
+    hand_55 = {(point(300, -50, 72 * k), point(120, 100, 72 * k + 36)) for k in range(5)}
+    assert cable_set(configuration("5-5").build(300, 120, 50, 100)) == hand_55
+    assert cable_set(layout_n_n(5, 300, 120, 50, 100)) == hand_55
     cfg = configuration("3-3")
-    assert set(cfg.cables()) == set(b.cables)
     ab, ap = cfg.angles_deg()
     np.testing.assert_allclose(ab, [0, 120, 240])
     np.testing.assert_allclose(ap, [60, 180, 300])

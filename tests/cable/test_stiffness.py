@@ -6,7 +6,7 @@ from scipy.optimize import linprog
 
 from exoopt.cable.layout import layout_3_3, layout_n_n
 from exoopt.cable.pose import tilt_torsion_matrix
-from exoopt.cable.statics import arm_moment, geometric_stiffness, stiffness_matrix, structure_matrix
+from exoopt.cable.statics import arm_moment, geometric_stiffness, structure_matrix
 from exoopt.cable.stiffness import (
     MaxStiffnessSDP,
     full_stiffness,
@@ -52,19 +52,21 @@ def test_affine_form_is_eq3_plus_the_tension_term():
     rng = np.random.default_rng(0)
     R = tilt_torsion_matrix(rng.uniform(-3, 3, 5), rng.uniform(0, 2, 5), rng.uniform(-1, 1, 5))
     T = rng.uniform(5, 200, (5, 6))
-    A, L = structure_matrix(R, lay)
     K0, G = stiffness_terms(R, lay, KP)
-    np.testing.assert_allclose(K0, stiffness_matrix(A, L, KP), rtol=1e-14)
+    # K0 itself is checked against springs by finite differences (below, with zero tensions)
     np.testing.assert_allclose(full_stiffness(K0, G, T), K0 + geometric_stiffness(R, lay, T), rtol=1e-12, atol=1e-12)
 
 
-def test_stiffness_against_finite_differences_of_spring_cables():
-    # cables as springs of stiffness k'/L: T(w) = T0 + k'/L (L(w) - L0); K = -dM/dw with M = A(w) T(w)
+@pytest.mark.parametrize("pretension", [0.0, 1.0])
+def test_stiffness_against_finite_differences_of_spring_cables(pretension):
+    # cables as springs of stiffness k'/L: T(w) = T0 + k'/L (L(w) - L0); K = -dM/dw with M = A(w) T(w).
+    # With T0 = 0 the finite differences give eq. (3)'s elastic part K0 alone, independently of
+    # stiffness_matrix; with T0 > 0 the whole K0 + sum T_i G_i.
     rng = np.random.default_rng(1)
     for m in (4, 6, 8):
         lay = layout_n_n(m, *rng.uniform([250, 90, 40, 80], [420, 150, 200, 280]))
         R0 = tilt_torsion_matrix(*rng.uniform([-3, 0.1, -1.5], [3, 2.3, 1.5]))
-        T0 = rng.uniform(5, 200, m)
+        T0 = pretension * rng.uniform(5, 200, m)
         kp = rng.uniform(500, 5e4)
         _, L0 = structure_matrix(R0, lay)
 
@@ -76,6 +78,9 @@ def test_stiffness_against_finite_differences_of_spring_cables():
         K_fd = -np.stack([(moment(h * e) - moment(-h * e)) / (2 * h) for e in np.eye(3)], 1)
         K0, G = stiffness_terms(R0, lay, kp)
         np.testing.assert_allclose(full_stiffness(K0, G, T0), K_fd, rtol=1e-5, atol=1e-6 * np.abs(K_fd).max())
+        if pretension == 0.0:
+            np.testing.assert_allclose(K0, K_fd, rtol=1e-5, atol=1e-6 * np.abs(K_fd).max())
+            assert np.abs(K0 - K0.T).max() <= 1e-9 * np.abs(K0).max()  # eq. (3) is symmetric
 
 
 def test_sdp_is_posed_once_and_dpp():

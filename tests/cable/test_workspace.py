@@ -80,7 +80,11 @@ def test_tension_stiffness_option():
         lay, 8, load=arm_load(2.0, 150.0), t_min=5.0, t_max=300.0, tension_stiffness=True, k_prime=1e3
     )
     assert soft.gsci != pytest.approx(base.gsci, rel=1e-3)
-    assert 0.0 <= soft.gsci <= 1.0 and soft.n_sci_eq3_fallback >= 0
+    assert 0.0 <= soft.gsci <= 1.0
+    # the poses keeping eq. (3)'s SCI are the force-closed workspace poses where no tensions in
+    # [5, 300] N hold the arm: those the wrench-feasibility test of the same run rejects
+    no_tensions = soft.force_closure & soft.in_workspace & ~soft.wrench_feasible
+    assert soft.n_sci_eq3_fallback == int(np.count_nonzero(no_tensions)) > 0
     with pytest.raises(ValueError, match="k_prime > 0"):
         evaluate_workspace(lay, 4, tension_stiffness=True, k_prime=-1.0, t_max=10.0)
 

@@ -40,11 +40,15 @@ def test_abduction_by_hand():
 
 def test_eq1_margins_by_hand():
     # phi_A = 90, phi_F = 90 deg (radians inside): rotation bounds
+    # worked by hand in degrees: phi_A - (-10) = 100; 170 - phi_A = 80; phi_F - (-60 + phi_A/3) = 120;
+    # 170 - phi_A/6 - phi_F = 65; the rotation bounds, with 4/(9 pi) a f = pi/9 = 20 deg and
+    # 10/(9 pi) a f = 50 deg: lo = -90 + 70 - 10 + 20 = -10, hi = 60 + 40 - 50 + 50 = 100, so at
+    # rotation 0 the margins 0 - lo = 10 and hi - 0 = 100
     a = f = np.pi / 2
     g = joint_limit_margins(a, f, 0.0)
-    lo = D(-90) + 7 / 9 * a - f / 9 + 4 / (9 * np.pi) * a * f
-    hi = D(60) + 4 / 9 * a - 5 / 9 * f + 10 / (9 * np.pi) * a * f
-    np.testing.assert_allclose(g, [a - D(-10), D(170) - a, f - (D(-60) + a / 3), D(170) - a / 6 - f, -lo, hi])
+    np.testing.assert_allclose(g, D(np.array([100.0, 80.0, 120.0, 65.0, 10.0, 100.0])), rtol=1e-12)
+    # at rotation 30 deg: 30 - (-10) = 40 and 100 - 30 = 70
+    np.testing.assert_allclose(joint_limit_margins(a, f, D(30.0))[4:], D(np.array([40.0, 70.0])), rtol=1e-12)
 
 
 def test_ik_round_trip_both_solutions():

@@ -84,4 +84,16 @@ def test_cable_file_and_keys_with_dashes(tmp_path):
 
 @pytest.mark.parametrize("path", sorted(PROBLEMS.glob("*.toml")), ids=lambda p: p.name)
 def test_shipped_files_validate(path):
-    load_problem(path)
+    import tomllib
+
+    raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    spec = load_problem(path)
+    # what the file says is what the spec holds: its bounds, objective and requirements
+    assert spec.mechanism == ("cable" if path.name.startswith("seed001") else "exo")  # Mustafa et al.'s are cable
+    assert {k.replace("-", "_") for k in raw.get("bounds", {})} == set(spec.bounds)
+    for name, (lo, hi) in spec.bounds.items():
+        assert lo <= hi and [lo, hi] == [float(v) for v in raw["bounds"][name]]
+    assert set(spec.require) == {k.replace("-", "_") for k in raw.get("require", {})}
+    if "objective" in raw:
+        assert spec.objective["sense"] in raw["objective"] and spec.objective["sense"] in ("maximize", "minimize")
+    assert spec.description == raw.get("description", spec.description)
