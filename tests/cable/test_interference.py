@@ -5,6 +5,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from exoopt.cable.configurations import configuration
 from exoopt.cable.interference import (
@@ -288,3 +291,38 @@ def test_wrench_feasible_share_counts_only_interference_free_poses():
     res = evaluate_workspace(lay, 8, interference=Interference(), **kw)
     assert np.array_equal(res.wrench_feasible, plain.wrench_feasible & res.interference_free)
     assert res.wfi < plain.wfi
+
+
+# ---------------------------------------------------------------- property-based (Hypothesis)
+
+_coords = arrays(np.float64, (4, 3), elements=st.floats(-500.0, 500.0, allow_nan=False, width=64))
+
+
+@settings(max_examples=150, deadline=None)
+@given(_coords, st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_distance_is_a_lower_bound_attained_by_its_closest_points(pts, u, v):
+    """No pair of points on the two segments is closer than the distance, and the closest
+    parameters attain it; the distance is symmetric."""
+    p0, p1, q0, q1 = pts
+    d = dist(p0, p1, q0, q1)
+    other = np.linalg.norm(p0 + u * (p1 - p0) - q0 - v * (q1 - q0))
+    assert d <= other + 1e-9 * (1.0 + other)
+    s, t = (float(x) for x in closest_parameters(p0, p1, q0, q1))
+    assert np.linalg.norm(p0 + s * (p1 - p0) - q0 - t * (q1 - q0)) == pytest.approx(d, abs=1e-9)
+    assert dist(q0, q1, p0, p1) == pytest.approx(d, abs=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.sampled_from(["2-2", "3-2", "2-3", "3-3", "6-6", "4-2"]),
+    arrays(np.float64, (4,), elements=st.floats(0.0, 1.0, allow_nan=False)),
+    arrays(np.float64, (5, 3), elements=st.floats(-3.2, 3.2, allow_nan=False)),
+)
+def test_kernel_equals_the_numpy_definition(name, u, angles):
+    lo, hi = np.array([200.0, 100.0, 0.0, 50.0]), np.array([400.0, 150.0, 200.0, 300.0])
+    lay = configuration(name).build(*(lo + u * (hi - lo)))
+    phi, theta, sigma = angles[:, 0], np.abs(angles[:, 1]), angles[:, 2] / 2
+    arm, cab = pose_margins(tilt_torsion_matrix(phi, theta, sigma), lay)
+    ka, kc = margins_batch(phi, theta, sigma, lay)
+    np.testing.assert_allclose(ka, arm.min(1), atol=1e-8)
+    np.testing.assert_allclose(kc, cab.min(1), atol=1e-8)
