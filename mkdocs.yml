@@ -23,6 +23,7 @@ exclude_docs: |
 
 theme:
   name: material
+  font: false          # the reader's system fonts: nothing loaded from another host
   features:
     - navigation.sections
     - navigation.top
@@ -79,6 +80,7 @@ plugins:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - 'Tutorial: one patient': tutorials/one-patient.md
   - Concepts:
       - Frames and conventions: conventions.md
       - The human model: human-model.md
@@ -110,3 +112,7 @@ nav:
   - Design of the code:
       - Architecture: architecture.md
       - Dependencies: dependencies.md
+  - About:
+      - References and citing: references.md
+      - Changelog: changelog.md
+      - Licence: licence.md

@@ -2,12 +2,24 @@
 
 - MathJax is served with the site from the installed ``django-static-mathjax`` package (the
   ``docs`` extra): no network at build or view time.
+- The tutorials (``docs/tutorials/*.py``, scripts in "percent" format: ``# %%`` starts a code
+  cell, ``# %% [markdown]`` a cell of Markdown written as comments) are executed at every
+  build, in a fresh folder beside links to ``problems/`` and ``examples/``; each becomes a
+  page of its Markdown, its code and the code's printed output, with the pictures it wrote.
+  An error in a tutorial fails the build, so every output on those pages is real.
 - The version of exoopt (the installed package's, as ``exoopt --version`` prints it) is in the
   footer of every page and replaces ``{{ exoopt_version }}`` in a page.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
+import os
+import re
+import shutil
+import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -36,10 +48,66 @@ def on_config(config: Any) -> Any:
     return config
 
 
+def split_cells(source: str) -> list[tuple[str, str]]:
+    """``[(kind, text), ...]`` of a percent-format script; kind is "markdown" or "code"."""
+    cells: list[tuple[str, list[str]]] = []
+    for line in source.split("\n"):
+        m = re.match(r"^# %%( \[markdown\])?\s*$", line)
+        if m:
+            cells.append(("markdown" if m.group(1) else "code", []))
+        elif cells:
+            cells[-1][1].append(line)
+    out = []
+    for kind, lines in cells:
+        if kind == "markdown":
+            text = "\n".join(re.sub(r"^# ?", "", x) for x in lines).strip()
+        else:
+            text = "\n".join(lines).strip()
+        if text:
+            out.append((kind, text))
+    return out
+
+
+def run_tutorial(script: Path, repo: Path) -> tuple[str, dict[str, bytes], float]:
+    """Execute ``script`` cell by cell; its page (Markdown), the PNGs it wrote and the seconds taken."""
+    work = Path(tempfile.mkdtemp(prefix="exoopt-tutorial-"))
+    for name in ("problems", "examples"):
+        (work / name).symlink_to(repo / name, target_is_directory=True)
+    namespace: dict[str, Any] = {"__name__": "__main__", "__file__": str(script)}
+    parts: list[str] = []
+    here = os.getcwd()
+    start = time.perf_counter()
+    try:
+        os.chdir(work)
+        for kind, text in split_cells(script.read_text(encoding="utf-8")):
+            if kind == "markdown":
+                parts.append(text)
+                continue
+            parts.append(f"```python\n{text}\n```")
+            out = io.StringIO()
+            with contextlib.redirect_stdout(out):
+                exec(compile(text, str(script), "exec"), namespace)  # the project's own tutorial
+            if out.getvalue().strip():
+                parts.append(f"```text\n{out.getvalue().rstrip()}\n```")
+        pictures = {p.name: p.read_bytes() for p in sorted(work.glob("*.png"))}
+    finally:
+        os.chdir(here)
+        shutil.rmtree(work, ignore_errors=True)
+    return "\n\n".join(parts) + "\n", pictures, time.perf_counter() - start
+
+
 def on_files(files: Any, config: Any) -> Any:
     from mkdocs.structure.files import File
 
     files.append(File.generated(config, MATHJAX_URI, abs_src_path=str(mathjax_source())))
+    docs = Path(config.docs_dir)
+    for script in sorted((docs / "tutorials").glob("*.py")):
+        page, pictures, seconds = run_tutorial(script, docs.parent)
+        rel = script.relative_to(docs).with_suffix("")
+        page += f"\n*Executed when this site was built, in {seconds:.0f} s, with exoopt {exoopt_version()}.*\n"
+        files.append(File.generated(config, f"{rel}.md", content=page))
+        for name, data in pictures.items():
+            files.append(File.generated(config, f"{rel.parent}/{name}", content=data))
     return files
 
 

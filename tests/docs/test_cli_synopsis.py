@@ -19,10 +19,11 @@ def _subparsers():
 
 
 def _synopses() -> list[tuple[str, str, str]]:
-    """``(page, command, text)`` of each unlabelled code block that starts ``exoopt COMMAND``."""
+    """``(page, command, text)`` of each text code block that starts ``exoopt COMMAND``."""
     out = []
     for page in sorted((ROOT / "docs").rglob("*.md")):
-        for block in re.findall(r"^```\n(exoopt .*?)^```", page.read_text(encoding="utf-8"), flags=re.M | re.S):
+        text = page.read_text(encoding="utf-8")
+        for block in re.findall(r"^```(?:text)?\n(exoopt .*?)^```", text, flags=re.M | re.S):
             command = block.split()[1]
             if "[--" in block:  # a synopsis (examples are commands without brackets)
                 out.append((str(page.relative_to(ROOT)), command, block))

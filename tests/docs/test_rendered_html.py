@@ -158,3 +158,23 @@ def test_the_checks_catch_what_they_are_for():
     prose = "".join(good.prose)
     assert not (ROLE.search(prose) or UNRESOLVED.search(prose) or SHORTHAND.search(prose)
                 or any(LIST_IN_PARAGRAPH.search(p) for p in good.paragraphs))
+
+
+def test_tutorial_is_executed_with_its_pictures(site, pages):
+    page = pages["tutorials/one-patient/index.html"]
+    text = "".join(page.prose)
+    html = (site / "tutorials" / "one-patient" / "index.html").read_text(encoding="utf-8")
+    assert "published design: ROM" in html and "optimised: ROM" in html  # printed output, not only code
+    assert "Executed when this site was built" in text
+    for picture in ("published-design.png", "comparison.png"):
+        assert f'src="../{picture}"' in html
+        assert (site / "tutorials" / picture).stat().st_size > 10_000
+
+
+def test_site_is_self_contained(site):
+    """MathJax is served with the site; no page loads a script or stylesheet from another host."""
+    assert (site / "javascripts" / "mathjax" / "tex-svg-full.js").stat().st_size > 1_000_000
+    remote = re.compile(r"<(?:script[^>]+src|link(?![^>]*rel=\"canonical\")[^>]+href)=\"(?:https?:)?//[^\"]+\"")
+    found = [f"{p.relative_to(site)}: {m.group(0)[:100]}" for p in site.rglob("*.html")
+             for m in remote.finditer(p.read_text(encoding="utf-8"))]
+    assert not found, "\n".join(found)
