@@ -23,6 +23,10 @@ Write ``exoopt/cli/<name>.py`` defining
 - ``NAME = "<name>"``;
 - optionally ``MECHANISM = "exo"`` or ``"cable"``: a ``--problem`` file describing the other
   mechanism is refused;
+- optionally ``PROBLEM_KEYS``, the problem-file keys that are not options but that the command
+  applies itself (``("constraints",)`` for ``rom``); every other key of a ``--problem`` file
+  that is not one of its options is named in a warning (the command does not apply it), unless
+  ``WHOLE_PROBLEM = True`` (the command runs the whole problem, as ``grid``);
 - optionally ``INPUT_FILES`` and ``OUTPUT_FILES``, tuples of the destinations of the options
   naming files read and written: an output that is an input of the same run, or two outputs
   naming one file, is refused before the command runs;
@@ -122,7 +126,17 @@ def main(argv: Sequence[str] | None = None) -> int:
         if getattr(a, "problem", None):
             known = {d for sp in subparsers.values() if isinstance(sp, Parser) for d in sp.option_defaults}
             mechanism = getattr(next(c for c in COMMANDS if c.NAME == a.command), "MECHANISM", None)
-            a, from_file = apply_problem(parser, subparsers[a.command], args_list, a.problem, known, mechanism)
+            module = next(c for c in COMMANDS if c.NAME == a.command)
+            a, from_file = apply_problem(
+                parser,
+                subparsers[a.command],
+                args_list,
+                a.problem,
+                known,
+                mechanism,
+                report_unused=not getattr(module, "WHOLE_PROBLEM", False),
+                applied=frozenset(getattr(module, "PROBLEM_KEYS", ())),
+            )
         a._cmdline = cmdline
         a._given = cmdline | from_file
         if a.command in runs:

@@ -42,6 +42,8 @@ from exoopt.csvfiles import InputError, write_csv
 from exoopt.exo.design import PARAMETER_NAMES
 
 NAME = "grid"
+#: ``--problem`` runs the whole problem (its model, objective, requirements and user constraints).
+WHOLE_PROBLEM = True
 #: Options naming files read, and files written: an output that is an input is refused.
 INPUT_FILES = ("problem", "problem_file", "task_file")
 OUTPUT_FILES = ("out",)

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from exoopt.cli.options import Parser
+from exoopt.cli.options import Parser, warn
 from exoopt.csvfiles import InputError
 
 #: Keys used only by optimisation: skipped by commands that do not declare them as options.
@@ -102,6 +102,8 @@ def apply_problem(
     path: str,
     elsewhere: set[str] | None = None,
     mechanism: str | None = None,
+    report_unused: bool = True,
+    applied: frozenset[str] = frozenset(),
 ) -> tuple[argparse.Namespace, set[str]]:
     """Re-parse ``args_list`` with the options of the problem file ``path`` as defaults.
 
@@ -120,6 +122,14 @@ def apply_problem(
         Every command's option destinations (see `option_defaults()`).
     mechanism : {"exo", "cable"}, optional
         The mechanism the command evaluates: a file describing the other one is refused.
+    report_unused : bool
+        Name in a warning every key of the file the command does not apply (another
+        command's option, ``require``, ``constraints``), the tables ``[bounds]``,
+        ``[objective]`` and ``[optimizer]`` aside; off for a command that runs the whole
+        problem (``exoopt grid PROBLEM.toml``).
+    applied : frozenset of str
+        Keys that are not options but that the command applies itself (``constraints`` for
+        ``exoopt rom``).
 
     Returns
     -------
@@ -150,6 +160,20 @@ def apply_problem(
             spec[key] = str(folder / spec[key])
     known = set(subparser.option_defaults)
     defaults = option_defaults(spec, known, path, args_list[0], elsewhere)
+    if report_unused:
+        unused = [
+            k
+            for k in spec
+            if k.replace("-", "_") not in known
+            and k not in TEXT_KEYS
+            and k not in ("bounds", "objective", "optimizer")  # the optimiser's, by definition
+            and k not in applied
+        ]
+        if unused:
+            warn(
+                f"problem file {path!r}: exoopt {args_list[0]} does not apply {', '.join(unused)} "
+                "(keys of another command or of the optimiser; they do not change this command's answer)"
+            )
     subparser.set_defaults(**defaults)
     ns = parser.parse_args(list(args_list))
     published = spec.get("published")

@@ -37,6 +37,8 @@ from exoopt.fileio import dumps_json
 from exoopt.parallel import block_slices
 
 NAME = "rom"
+#: ``--problem`` keys applied here that are not options: the file's user constraints.
+PROBLEM_KEYS = ("constraints",)
 #: Options naming files read, and files written: an output that is an input is refused.
 INPUT_FILES = ("problem", "samples", "task_file", "designs")
 OUTPUT_FILES = ("per_sample", "plot")
@@ -74,6 +76,27 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_json_option(p)
     add_problem_option(p)
     return p
+
+
+def problem_constraints(a: argparse.Namespace, no_collision: bool) -> Any:
+    """The constraint set of the ``--problem`` file's ``constraints = ["module:function"]`` (the
+    default set with the user's added, as the optimiser counts them), or None without any."""
+    if not getattr(a, "problem", None):
+        return None
+    from exoopt.constraints.exo import default_constraints
+    from exoopt.optimize.problem import load_user_constraints
+    from exoopt.optimize.schema import ProblemError, load_problem
+
+    try:
+        user = load_user_constraints(load_problem(a.problem))
+    except ProblemError as exc:
+        raise InputError(str(exc).splitlines()[0]) from None
+    if not user:
+        return None
+    cs = default_constraints(not no_collision)
+    for c in user:
+        cs = cs.with_constraint(c)
+    return cs
 
 
 def exact_number(v: float) -> str:
@@ -128,9 +151,12 @@ def run(a: argparse.Namespace) -> int:
         raise InputError("--per-sample - and --plot - cannot both be standard output")
     samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, opts.torso_model())
     try:
-        model = opts.rom_model(samples)
+        constraints = problem_constraints(a, opts.no_collision)
+        model = opts.rom_model(samples, constraints)
+        if constraints is not None:  # a user constraint that fails is one line, before any work
+            model.margins(design.as_array())
     except ValueError as exc:
-        raise InputError(str(exc)) from None
+        raise InputError(str(exc).splitlines()[0]) from None
     if samples.n_human < FEW_SAMPLES:
         err = f"+-{sampling_error_percent(50.0, samples.n_human):.1f} percentage points (binomial standard error)"
         if a.samples is None:

@@ -167,3 +167,41 @@ def test_problem_file_with_a_byte_order_mark(tmp_path, capsys):
     from exoopt.optimize.schema import load_problem
 
     assert load_problem(bom).options == load_problem(plain).options
+
+
+def test_rom_applies_the_problem_files_user_constraints(capsys):
+    """rom --problem with constraints = [...] counts them: the same ROM as the problem's own model,
+    and the same counts as a RomModel given the constraint by hand."""
+    from exoopt.constraints.exo import default_constraints
+    from exoopt.exo.design import Design
+    from exoopt.optimize import Problem
+    from exoopt.optimize.problem import load_user_constraints
+    from exoopt.optimize.schema import load_problem
+
+    path = Path(__file__).parents[2] / "examples" / "custom_constraint.toml"
+    assert main(["rom", "--problem", str(path), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    problem = Problem.from_toml(path)
+    design = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])
+    assert d["rom_percent"] == problem.model.evaluate(design).rom_percent
+    # by hand: the default set plus the file's constraint, on the same samples
+    cs = default_constraints(True)
+    for c in load_user_constraints(load_problem(path)):
+        cs = cs.with_constraint(c)
+    by_hand = problem.model.replace(constraints=cs).evaluate(design)
+    plain = problem.model.replace(constraints=None).evaluate(design)
+    assert d["n_reached"] == by_hand.n_reached < plain.n_reached
+
+
+def test_problem_keys_a_command_does_not_apply_are_named(tmp_path, capsys):
+    """A key of the file that bears on another command (cable's n, theta_max) or the optimiser's
+    requirements is named on stderr by a command that does not apply it."""
+    f = tmp_path / "p.toml"
+    f.write_text('layout = "3-3"\nr1 = 398\nr2 = 103\nd1 = 148\nd2 = 96\nn = 6\ntheta_max = 120\n')
+    poses = tmp_path / "poses.csv"
+    poses.write_text("phi,theta,sigma\n0,30,0\n")
+    assert main(["tensions", "--problem", str(f), "--poses", str(poses), "--arm-mass", "2", "--json"]) == 0
+    err = capsys.readouterr().err
+    assert "exoopt tensions does not apply" in err and "n, theta_max" in err
+    assert main(["cable", "--problem", str(f), "--json"]) == 0
+    assert "does not apply" not in capsys.readouterr().err
