@@ -1,5 +1,6 @@
 """Output files: atomic regular files, symlinks followed, devices and FIFOs written directly, ``-``."""
 
+import contextlib
 import json
 import os
 import stat
@@ -69,15 +70,45 @@ def test_symlink_writes_through_to_its_target(tmp_path):
     assert dangling.is_symlink() and (tmp_path / "data" / "later.csv").read_text() == "made\n"
 
 
+@contextlib.contextmanager
+def fifo_reader(fifo):
+    """Read everything written to the FIFO ``fifo`` during the block; never hangs the test run.
+
+    Both ends are opened here, before the block, without blocking (an ``O_RDWR`` descriptor held
+    by the test counts as a writer): the reader thread only reads, and its read ends (EOF) when
+    the block is over and that descriptor is closed, whether or not the code under test wrote
+    (a FIFO replaced by a regular file gives ``b""``, a failure, not a hang). The thread is a
+    daemon and is joined with a timeout.
+    """
+    keeper = os.open(fifo, os.O_RDWR)  # a writer, so reads wait for data instead of ending at once
+    fd = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)  # the reading end, open before the block starts
+    os.set_blocking(fd, True)
+    got: list[bytes] = []
+
+    def read() -> None:
+        chunks = []
+        while chunk := os.read(fd, 65536):
+            chunks.append(chunk)
+        got.append(b"".join(chunks))
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    try:
+        yield got
+    finally:
+        os.close(keeper)  # now EOF once the code under test has closed its end (or never opened it)
+        reader.join(30)
+        if not reader.is_alive():
+            os.close(fd)
+    assert not reader.is_alive(), "the FIFO reader did not finish"
+
+
 def test_fifo_is_written_directly_not_replaced(tmp_path):
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
-    got: list[bytes] = []
-    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
-    reader.start()
-    with atomic_write(fifo) as fh:
-        fh.write("through the pipe\n")
-    reader.join(10)
+    with fifo_reader(fifo) as got:
+        with atomic_write(fifo) as fh:
+            fh.write("through the pipe\n")
     assert got == [b"through the pipe\n"]
     assert stat.S_ISFIFO(fifo.stat().st_mode)  # still a FIFO
 
@@ -175,9 +206,6 @@ def test_cli_symlink_and_fifo_outputs(tmp_path, capsys):
     assert rc == 0 and link.is_symlink() and real.read_text().startswith("human_feasible")
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
-    got: list[bytes] = []
-    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
-    reader.start()
-    rc, _, _ = run(["rom", *DESIGN, "--per-sample", str(fifo)], capsys)
-    reader.join(30)
+    with fifo_reader(fifo) as got:
+        rc, _, _ = run(["rom", *DESIGN, "--per-sample", str(fifo)], capsys)
     assert rc == 0 and got[0].startswith(b"human_feasible") and stat.S_ISFIFO(fifo.stat().st_mode)

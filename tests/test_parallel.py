@@ -1,5 +1,6 @@
 """Executors: serial, local processes and a real Dask cluster give identical results; worker loss; errors."""
 
+import contextlib
 import json
 import os
 import signal
@@ -7,6 +8,7 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -31,24 +33,47 @@ def small_problem(tmp_path: Path, n_samples: int = 1500) -> Path:
     return f
 
 
-def free_port() -> int:
+@contextlib.contextmanager
+def closed_port() -> Iterator[int]:
+    """A local port that refuses connections for as long as the block runs: bound, never listening
+    (held, so no other process can take it meanwhile)."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+        yield int(s.getsockname()[1])
 
 
 class Cluster:
     """A real ``dask scheduler`` and ``dask worker`` processes on 127.0.0.1 (stopped by the fixture)."""
 
     def __init__(self, n_workers: int, log: Path) -> None:
-        self.port = free_port()
-        self.address = f"tcp://127.0.0.1:{self.port}"
         self.log = log
         self.procs: list[subprocess.Popen] = []
         self.workers: list[subprocess.Popen] = []
         env = {**os.environ, "EXOOPT_WORKER_THREADS": "1", "PYTHONPATH": str(ROOT)}
         self.env = env
-        self._start([str(DASK), "scheduler", "--host", "127.0.0.1", "--port", str(self.port), "--no-dashboard"])
+        # the scheduler picks its own free port (--port 0) and writes its address to a file:
+        # no port found free here and then taken by another process before the scheduler binds it
+        info = log / "scheduler.json"
+        sched = self._start(
+            [
+                str(DASK),
+                "scheduler",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--no-dashboard",
+                "--scheduler-file",
+                str(info),
+            ]
+        )
+        t0 = time.monotonic()
+        while not info.is_file() or not info.read_text().strip().endswith("}"):
+            if sched.poll() is not None or time.monotonic() - t0 > 90:
+                self.stop()
+                raise RuntimeError(f"the Dask scheduler did not start (log in {log})")
+            time.sleep(0.05)
+        self.address = str(json.loads(info.read_text())["address"])
         for i in range(n_workers):
             self.workers.append(self._start_worker(i))
         self.wait(n_workers)
@@ -125,10 +150,11 @@ def test_make_executor_rejects_bad_values():
 @pytest.mark.skipif(not DASK.exists(), reason="dask[distributed] is not installed")
 def test_unreachable_scheduler_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("EXOOPT_SCHEDULER_TIMEOUT", "1")
-    addr = f"tcp://127.0.0.1:{free_port()}"
-    rc, out, err = run(
-        ["optimize", str(small_problem(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler", addr], capsys
-    )
+    with closed_port() as port:
+        addr = f"tcp://127.0.0.1:{port}"
+        rc, out, err = run(
+            ["optimize", str(small_problem(tmp_path)), "--out", str(tmp_path / "o"), "--scheduler", addr], capsys
+        )
     assert rc == 2 and out == "" and err.count("\n") == 1 and f"cannot reach the Dask scheduler at {addr}" in err
     assert not (tmp_path / "o").exists()
     rc, _, err = run(["grid", "--step", "60", "--scheduler", "nowhere"], capsys)
@@ -216,8 +242,14 @@ def test_worker_killed_mid_run_loses_and_duplicates_nothing(own_cluster, tmp_pat
             killed.append(block)
 
     with DaskExecutor(own_cluster.address) as ex:
+        scatters = []
+        scatter = ex.client.scatter
+        ex.client.scatter = lambda *a, **k: scatters.append(1) or scatter(*a, **k)  # count, through the public API
         st = run_sample(p, G, "grid", n_elite=4, chunk=25, executor=ex, progress=kill_one)
+        assert len(scatters) == 1  # the problem went to the workers once, not with every block
+        t0 = time.monotonic()  # the scheduler drops the killed worker when it notices (not at once)
+        while ex.n_workers != 1 and time.monotonic() - t0 < 60:
+            time.sleep(0.1)
         assert ex.n_workers == 1  # one worker left
-        assert len(ex._scattered) == 1  # the problem went to the workers once, not with every block
     assert killed and st.n_evaluations == len(G) == serial.n_evaluations
     assert st.history == serial.history and np.array_equal(st.x, serial.x) and np.array_equal(st.elite, serial.elite)
