@@ -164,7 +164,18 @@ def test_custom_constraint_counted_alike_by_every_path(default_samples):
 
     cs = _user_set()
     model = RomModel(default_samples, constraints=cs)
-    expected = [2710, 129, 640, 0, 1728]  # examples/custom_constraint.py
+    # derived here, sample by sample, from the constraints' numpy definitions (not the counting
+    # kernel): a sample's code is its first failing group in the order reach, collision,
+    # singularity, user; every sample passing is reached
+    margins = model.margins(BEST.as_array())
+    failing = {g: np.zeros(default_samples.n_human, bool) for g in ("reach", "collision", "singularity", "user")}
+    for c in cs:
+        failing[c.group] |= ~(margins[c.name] > 0 if c.strict else margins[c.name] >= 0)
+    code = np.zeros(default_samples.n_human, int)  # 0 reached
+    for k, g in reversed(list(enumerate(("reach", "collision", "singularity", "user"), start=1))):
+        code[failing[g]] = k  # the first failing group wins: assigned last
+    expected = np.bincount(code, minlength=5).tolist()
+    assert expected == [2710, 129, 640, 0, 1728]  # the counts docs/constraints.md quotes
     assert model.counts(BEST.as_array()).tolist() == [expected]
     r = model.evaluate(BEST)
     assert [r.n_reached, r.n_unreachable, r.n_collision, r.n_singular, r.n_other] == expected

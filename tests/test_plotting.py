@@ -102,6 +102,30 @@ def test_rom_maps_compare_on_one_scale(small_samples, tmp_path):
     out = tmp_path / "two.png"
     plot_rom_maps(items, small_samples, out)
     assert out.read_bytes()[:8] == PNG
+    # the figure itself: both designs on the same fixed 0-100 % scale, each titled with its ROM,
+    # and a third panel that is, cell by cell, the second's share minus the first's
+    from matplotlib.collections import PolyCollection
+
+    import exoopt.plotting as plotting
+
+    figs = []
+    monkeypatch = pytest.MonkeyPatch()
+    monkeypatch.setattr(plotting, "_save", lambda fig, path: figs.append(fig))
+    try:
+        plot_rom_maps(items, small_samples, tmp_path / "unused.png")
+    finally:
+        monkeypatch.undo()
+    (fig,) = figs
+    panels = [ax for ax in fig.axes if any(type(c) is PolyCollection for c in ax.collections)]
+    assert len(panels) == 3
+    hexes = [next(c for c in ax.collections if type(c) is PolyCollection) for ax in panels]
+    assert hexes[0].get_clim() == hexes[1].get_clim() == (0, 100) and hexes[2].get_clim() == (-50, 50)
+    for ax, (_, _, res) in zip(panels, items, strict=False):
+        assert f"ROM {res.rom_percent:.2f} %" in ax.get_title()
+    a, b, diff = (np.asarray(h.get_array(), float) for h in hexes)
+    np.testing.assert_allclose(diff, b - a, atol=1e-9)
+    assert np.any(a != b)  # two different designs: the comparison shows something
+    plt.close(fig)
 
 
 def test_cable_workspace_slices_fixed_scale_and_title():

@@ -1,5 +1,6 @@
 """exoopt optimize and exoopt grid PROBLEM: files, JSON, exit statuses, every shipped problem at a small budget."""
 
+import csv
 import json
 from pathlib import Path
 
@@ -135,7 +136,10 @@ def test_progress_bar_on_a_terminal(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
     args = ["optimize", str(PROBLEMS / "seed000_task_B.toml"), *SMALL]
     rc, _, err = run([*args, "--out", str(tmp_path / "a")], capsys)
-    assert rc == 0 and "exoopt: de" in err and "designs/s" in err and "gen" in err
+    assert rc == 0 and "exoopt: de" in err and "designs/s" in err
+    # the bar reaches the stage's last generation and shows the best the run recorded there
+    de = [r for r in csv.DictReader((tmp_path / "a" / "history.csv").open()) if r["stage"] == "de"]
+    assert any("2gen" in part and f"best {float(de[-1]['best']):.4g}," in part for part in err.split("\r")), err
     rc, _, err = run([*args, "--out", str(tmp_path / "b"), "--json"], capsys)
     assert rc == 0 and err == ""
 
