@@ -57,7 +57,7 @@ class ProgressLines:
     """A progress line ``exoopt: grid: N of M designs done …`` now and then, where no bar shows.
 
     Off a terminal the tqdm bar is silent; a long grid then says how far it is every
-    :data:`PROGRESS_EVERY_S` seconds. Nothing under ``--json`` (its stderr stays quiet) or on a
+    `PROGRESS_EVERY_S` seconds. Nothing under ``--json`` (its stderr stays quiet) or on a
     terminal (the bar shows it).
     """
 
@@ -80,7 +80,7 @@ class ProgressLines:
 
 
 def check_grid_size(n: int, step: float, unit: str) -> None:
-    """Refuse a grid of more than :data:`MAX_GRID_DESIGNS` designs (``n`` counted, nothing built)."""
+    """Refuse a grid of more than `MAX_GRID_DESIGNS` designs (``n`` counted, nothing built)."""
     if n > MAX_GRID_DESIGNS:
         raise InputError(
             f"--step {step:g} gives {n:,} designs; use a larger step (at most {MAX_GRID_DESIGNS:,} designs, "

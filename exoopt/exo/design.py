@@ -134,7 +134,7 @@ def product_grid(axes: Sequence[NDArray[np.float64]]) -> NDArray[np.float64]:
 
 
 def design_grid_size(step_deg: float = 10.0) -> int:
-    """Designs of [`design_grid`][exoopt.exo.design.design_grid] at ``step_deg``, counted without building it."""
+    """Designs of `design_grid` at ``step_deg``, counted without building it."""
     if not (math.isfinite(step_deg) and step_deg > 0):
         raise ValueError(f"grid step {step_deg} must be a positive number of degrees")
     return grid_size([BOUNDS_DEG[n][0] for n in PARAMETER_NAMES], [BOUNDS_DEG[n][1] for n in PARAMETER_NAMES], step_deg)

@@ -491,7 +491,7 @@ def grid_points(problem: Problem, step: float) -> Array:
     """Every free variable from its lower bound in ``step`` increments up to its upper bound.
 
     Shape ``(grid_size(problem.lower, problem.upper, step), n_free)``, the last variable varying
-    fastest; count it first with [`grid_size`][exoopt.exo.design.grid_size] (no allocation).
+    fastest; count it first with `grid_size` (no allocation).
     """
     from exoopt.exo.design import grid_axis, product_grid
 
