@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,15 +53,18 @@ def optimise_configuration(
     max_iter: int = 300,
     x_tol: float = 1e-3,
     limits: WorkspaceLimits | None = None,
+    interference: Any = None,
 ) -> ConfigurationOptimum:
     """Maximise WMI, then GSCI, over r1, r2, d1, d2 within Mustafa et al.'s bounds (§4).
 
     ``restarts`` independent complex searches (`complex_search`,
     seeds spawned from ``seed``) on the partition of resolution ``n``; the
-    lexicographically best result is returned. Deterministic for a seed.
+    lexicographically best result is returned. Deterministic for a seed. With
+    ``interference`` (an [`Interference`][exoopt.cable.interference.Interference] geometry)
+    WMI and GSCI count only interference-free poses.
     """
     cfg = configuration(config) if isinstance(config, str) else config
-    prob = CableDesignProblem(cfg, n, limits)
+    prob = CableDesignProblem(cfg, n, limits, interference=interference)
     t0 = time.perf_counter()
     best = None
     statuses = []

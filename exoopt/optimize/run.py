@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 from exoopt.optimize.pipeline import Context, State
 from exoopt.optimize.problem import Evaluation, Problem, rounded
 from exoopt.optimize.registry import stage
-from exoopt.optimize.settings import Settings, default_settings, settings_for
+from exoopt.optimize.settings import Settings, default_settings, nsga2_memory, physical_memory, settings_for
 from exoopt.optimize.stages import Progress, StageResult, take
 
 if TYPE_CHECKING:
@@ -266,4 +266,12 @@ def _status(problem: Problem, x: Array, ev: Evaluation, stages: list[StageResult
     return "feasible"
 
 
-__all__ = ["OptimizeResult", "default_settings", "optimize", "settings_for", "take"]
+__all__ = [
+    "OptimizeResult",
+    "default_settings",
+    "nsga2_memory",
+    "optimize",
+    "physical_memory",
+    "settings_for",
+    "take",
+]

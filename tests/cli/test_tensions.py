@@ -3,6 +3,7 @@
 import csv
 import json
 
+import numpy as np
 import pytest
 
 from tests.cli.helpers import run
@@ -38,8 +39,9 @@ def test_tensions(tmp_path, poses_csv, capsys):
     )
     d = json.loads(out)
     rows = list(csv.DictReader(per.open()))
-    assert rc == 0 and d["n_poses"] == 30 and d["objective"] == "min-sum" and len(rows[0]) == 13
+    assert rc == 0 and d["n_poses"] == 30 and d["objective"] == "min-sum" and len(rows[0]) == 14
     assert list(rows[0])[:8] == ["phi", "theta", "sigma", "feasible", "total", "lambda_min", "sci", "t1"]
+    assert list(rows[0])[-1] == "status" and {r["status"] for r in rows} <= {"optimal", "infeasible"}
     assert "poses" not in d and d["per_pose_file"] == str(per)
     assert sum(int(r["feasible"]) for r in rows) == d["n_feasible"]
     for r in rows:
@@ -139,3 +141,63 @@ def test_objective_errors(tmp_path, poses_csv, extra, needle, capsys):
     per = tmp_path / "out.csv"
     rc, out, err = run([*ARGS, "--poses", poses_csv, *LOAD, *extra, "--per-pose", str(per)], capsys)
     assert rc == 2 and needle in err and err.count("\n") == 1 and out == "" and not per.exists()
+
+
+def test_tensions_report_interference_margins(tmp_path, capsys):
+    import csv
+    import json
+
+    from exoopt.cable.configurations import configuration
+    from exoopt.cable.interference import pose_margins
+    from exoopt.cable.pose import tilt_torsion_matrix
+
+    poses = tmp_path / "p.csv"
+    rng = np.random.default_rng(4)
+    deg = np.stack([rng.uniform(-180, 180, 40), rng.uniform(0, 140, 40), rng.uniform(-90, 90, 40)], 1)
+    poses.write_text("phi,theta,sigma\n" + "".join(f"{a:.6f},{b:.6f},{c:.6f}\n" for a, b, c in deg))
+    ring = ["--layout", "3-2", "--r1", "400", "--r2", "100", "--d1", "0.3", "--d2", "93.3"]
+    base = ["tensions", *ring, "--poses", str(poses), "--arm-mass", "2", "--interference"]
+    rc, out, err = run([*base, "--json"], capsys)
+    assert rc == 0, err
+    d = json.loads(out)
+    P = np.radians(np.loadtxt(poses, delimiter=",", skiprows=1))
+    arm, cab = pose_margins(tilt_torsion_matrix(*P.T), configuration("3-2").build(400, 100, 0.3, 93.3))
+    got = np.array([[p["arm_margin"], p["cable_margin"]] for p in d["poses"]])
+    np.testing.assert_allclose(got, np.stack([arm.min(1), cab.min(1)], 1), atol=1e-9)
+    free = (arm.min(1) >= 0) & (cab.min(1) >= 0)
+    assert [p["interference_free"] for p in d["poses"]] == free.tolist()
+    assert d["n_interference_free"] == int(free.sum()) and 0 < free.sum() < 40
+    per = tmp_path / "pp.csv"
+    rc, _, _ = run([*base, "--per-pose", str(per)], capsys)
+    rows = list(csv.DictReader(per.open()))
+    assert list(rows[0])[-3:] == ["interference_free", "arm_margin", "cable_margin"]
+    np.testing.assert_allclose([float(r["arm_margin"]) for r in rows], arm.min(1), atol=1e-6)
+    rc, out, _ = run([*base[:-1], "--json"], capsys)
+    assert "n_interference_free" not in json.loads(out) and "arm_margin" not in json.loads(out)["poses"][0]
+
+
+def test_clarabel_stopping_early_is_not_an_infeasible_pose(tmp_path, capsys, monkeypatch):
+    # clarabel stops on user_limit at this pose (min-norm, default 3-3, 2 kg arm); the exact
+    # method finds tensions: the pose is feasible, whichever solver is asked
+    poses = tmp_path / "p.csv"
+    poses.write_text("phi,theta,sigma\n83.8174,76.9041,-6.6403\n")
+    base = ["tensions", "--poses", str(poses), "--arm-mass", "2", "--objective", "min-norm", "--json"]
+    for solver in ("clarabel", "fast"):
+        rc, out, err = run([*base, "--solver", solver], capsys)
+        d = json.loads(out)
+        assert rc == 0 and d["n_feasible"] == 1 and d["n_unresolved"] == 0 and d["poses"][0]["status"] == "optimal"
+    # a pose that no retry settles is reported as unresolved, with its status, never as infeasible
+    from exoopt.cable import tensions as mod
+
+    stuck = mod.TensionResult(False, [float("nan")] * 6, "user_limit", resolved=False)
+    monkeypatch.setattr(mod.MinimalTensions, "solve_once", lambda *a, **k: stuck)
+    monkeypatch.setattr(mod, "_exact_one", lambda *a, **k: None)
+    per = tmp_path / "per.csv"
+    rc, out, err = run([*base, "--solver", "clarabel"], capsys)
+    d = json.loads(out)
+    assert rc == 0 and d["n_feasible"] == 0 and d["n_unresolved"] == 1
+    assert d["poses"][0]["status"] == "unresolved: user_limit" and d["poses"][0]["feasible"] is None
+    assert "1 of 1 poses unresolved" in err and "not counted as infeasible" in err
+    rc, _, _ = run([*base[:-1], "--solver", "clarabel", "--per-pose", str(per)], capsys)
+    row = next(csv.DictReader(per.open()))
+    assert row["feasible"] == "" and row["status"] == "unresolved: user_limit"
