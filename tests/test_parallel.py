@@ -253,3 +253,29 @@ def test_worker_killed_mid_run_loses_and_duplicates_nothing(own_cluster, tmp_pat
         assert ex.n_workers == 1  # one worker left
     assert killed and st.n_evaluations == len(G) == serial.n_evaluations
     assert st.history == serial.history and np.array_equal(st.x, serial.x) and np.array_equal(st.elite, serial.elite)
+
+
+def test_default_backend_splits_at_its_real_threshold(tmp_path):
+    """A population of work that runs in one thread (a user constraint) is split over the default
+    backend's processes only beyond `MIN_BLOCK` designs (4,096): crossed here at its real value."""
+    from exoopt.optimize.stages import MIN_BLOCK
+
+    text = (ROOT / "examples" / "custom_constraint.toml").read_text()
+    (tmp_path / "my_constraints.py").write_text((ROOT / "examples" / "my_constraints.py").read_text())
+    f = tmp_path / "p.toml"
+    f.write_text('n_samples = 300\nsampler = "random"\n' + text)
+    p = Problem.from_toml(f)
+    assert not p.threaded and MIN_BLOCK["exo"] == 4096
+    rng = np.random.default_rng(7)
+    X = rng.uniform(p.lower, p.upper, (MIN_BLOCK["exo"] + 1, p.n_free))
+    ref = p.evaluate(X)
+    with ProcessExecutor(2) as ex:  # the default backend: not chosen by the user
+        sizes = []
+        mapped = ex.map
+        ex.map = lambda fn, payload, items: sizes.append([len(b) for b in items]) or mapped(fn, payload, items)
+        at = evaluate_population(p, X[: MIN_BLOCK["exo"]], ex)  # at the threshold: one block, here
+        above = evaluate_population(p, X, ex)  # one design more: two blocks, in processes
+    assert sizes == [[4096, 1]]
+    assert np.array_equal(at.keys, ref.keys[:4096]) and np.array_equal(at.violation, ref.violation[:4096])
+    assert np.array_equal(above.keys, ref.keys) and np.array_equal(above.objective, ref.objective)
+    assert np.array_equal(above.violation, ref.violation)

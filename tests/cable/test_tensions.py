@@ -118,3 +118,29 @@ def test_a_pose_no_retry_resolves_is_unresolved_with_its_status(monkeypatch):
     assert not r.feasible and not r.resolved and r.status == "unresolved: user_limit"
     feas, _, status = minimal_tensions(np.repeat(A, 2, 0), np.repeat(w, 2, 0), 0.0, 1000.0, 2, "clarabel", status=True)
     assert status.tolist() == ["optimal", "optimal"] and feas.all()  # the real solver resolves it
+
+
+@pytest.mark.parametrize("m", [10, 11])
+def test_auto_method_on_both_sides_of_its_cable_switch(m, monkeypatch):
+    """`MAX_ENUMERATED_CABLES` (10) at its real value: 10 cables go to the exact enumeration, 11 to
+    clarabel, and on both sides the two methods give the same feasibility and optimal sums."""
+    from exoopt.cable import kernels
+    from exoopt.cable import tensions as mod
+
+    assert mod.MAX_ENUMERATED_CABLES == 10
+    rng = np.random.default_rng(m)
+    lay = layout_n_n(m, 300.0, 120.0, 100.0, 200.0)
+    R = tilt_torsion_matrix(rng.uniform(-np.pi, np.pi, 10), rng.uniform(0.1, 1.2, 10), rng.uniform(-0.5, 0.5, 10))
+    A, _ = structure_matrix(R, lay)
+    w = arm_moment(R, 2.0, 150.0)
+    used = []
+    batch = kernels.min_tensions_batch
+    monkeypatch.setattr(kernels, "min_tensions_batch", lambda *a: used.append("fast") or batch(*a))
+    feas, T = minimal_tensions(A, w, 5.0, 300.0, 1)  # auto
+    assert used == (["fast"] if m == 10 else [])  # clarabel beyond 10 cables (no retry needed here)
+    fast_f, fast_T = batch(A, w, 5.0, 300.0, tension_faces(m, 1), 1)
+    slow_f, slow_T = minimal_tensions(A, w, 5.0, 300.0, 1, "clarabel")
+    assert feas.tolist() == fast_f.tolist() == slow_f.tolist() and feas.sum() >= 2
+    np.testing.assert_allclose(T[feas].sum(1), fast_T[feas].sum(1), rtol=1e-6)
+    np.testing.assert_allclose(slow_T[feas].sum(1), fast_T[feas].sum(1), rtol=1e-6)
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", A[feas], T[feas]), -w[feas], atol=1e-6)

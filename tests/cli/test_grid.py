@@ -151,3 +151,28 @@ def test_long_grid_reports_progress_off_a_terminal(capsys, monkeypatch):
     assert rc == 0 and len(lines) >= 3 and lines[-1].startswith("exoopt: grid: ")
     rc, _, err = run(["grid", "--step", "45", "--top", "1", "--json"], capsys)
     assert rc == 0 and "designs done" not in err
+
+
+def test_problem_grid_crosses_its_real_block_size(tmp_path, capsys):
+    """GRID_BLOCK (20,000 designs) at its real value: a 21,904-design grid is two blocks whose rows
+    are those of evaluating every design one block-free call at a time, in the grid's order."""
+    from exoopt.cli.grid import GRID_BLOCK
+    from exoopt.optimize import Problem
+    from exoopt.optimize.stages import grid_points
+
+    f = tmp_path / "p.toml"
+    f.write_text(
+        'design = [71.5, 32.3, 63.8, 71.1, -25.7]\nmode = 2\nn_samples = 300\nsampler = "random"\n'
+        "[bounds]\na1 = [20.0, 160.0]\na2 = [20.0, 160.0]\n[objective]\nmaximize = 'rom'\n"
+    )
+    out = tmp_path / "all.csv"
+    rc, text, _ = run(["grid", str(f), "--step", "0.95", "--out", str(out), "--json", "--top", "3"], capsys)
+    p = Problem.from_toml(f)
+    G = grid_points(p, 0.95)
+    assert GRID_BLOCK == 20_000 and len(G) == 148 * 148 > GRID_BLOCK  # two blocks
+    rows = list(csv.DictReader(out.open()))
+    assert rc == 0 and json.loads(text)["n_evaluated"] == len(rows) == len(G)
+    ref = np.concatenate([p.evaluate(G[i : i + 500]).objective for i in range(0, len(G), 500)])
+    got = np.array([[float(r["a1"]), float(r["a2"]), float(r["objective"])] for r in rows])
+    np.testing.assert_allclose(got[:, :2], G, rtol=0, atol=5e-7)  # in the grid's order
+    np.testing.assert_allclose(got[:, 2], ref, rtol=1e-6)  # the CSV's 6 significant digits
