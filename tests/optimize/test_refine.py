@@ -11,7 +11,7 @@ from exoopt.constraints.kernels import REACHED, classify_design, count_designs, 
 from exoopt.evaluate import SampleSet
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
-from exoopt.optimize.refine import RefineResult, _slack_function, refine_hard, refine_rom
+from exoopt.optimize.refine import SUCCESS_STATUSES, RefineResult, _slack_function, refine_hard, refine_rom
 
 MODE, EPS = 2, 0.0
 CM = CollisionModel()
@@ -114,7 +114,7 @@ def test_refine_rom_never_worse_and_improves_a_poor_start(samples, model):
         max_samples=1500,
         seed=0,
     )
-    assert isinstance(res, RefineResult)
+    assert type(res) is RefineResult
     assert res.n_reached == count(res.x[None, :])[0]
     assert res.n_reached >= c0.max()
     assert np.all(res.x >= LOWER) and np.all(res.x <= UPPER)
@@ -127,7 +127,12 @@ def test_refine_rom_never_worse_and_improves_a_poor_start(samples, model):
     assert gains[2] >= 2000
     assert res.n_reached >= c0.max() + 50
     assert res.n_solves == 3 * 2 == len(res.solves)
-    assert all(isinstance(r.status, str) and r.iterations >= 0 for r in res.solves)
+    # IPOPT's own return statuses (casadi's names), 30 iterations at most, success as IPOPT says it
+    ipopt = {*SUCCESS_STATUSES, "Maximum_Iterations_Exceeded", "Restoration_Failed", "Infeasible_Problem_Detected"}
+    ipopt |= {"Search_Direction_Becomes_Too_Small", "Error_In_Step_Computation", "Maximum_CpuTime_Exceeded"}
+    for r in res.solves:
+        assert r.status in ipopt and 0 <= r.iterations <= 30, (r.status, r.iterations)
+        assert r.success == (r.status in SUCCESS_STATUSES)
 
 
 def test_refine_rom_keeps_a_start_it_cannot_improve(samples, model):
@@ -192,7 +197,9 @@ def test_refine_hard_infeasible_problem_reports_statuses(samples, model):
         margins, scales, samples.cols, req, LOWER, UPPER, START[None, :], objective, floors=floors, max_iter=100
     )
     assert not res.feasible and res.n_violated > 0
-    assert res.n_solves >= 1 and all(isinstance(s, str) and s for s in res.statuses)
+    # reported with IPOPT's status names, not raised
+    assert res.n_solves >= 1 and len(res.statuses) == res.n_solves
+    assert all(s and s[0].isupper() and " " not in s for s in res.statuses), res.statuses  # IPOPT's names
     assert res.n_violated <= res.starts[0].n_violated0  # never worse than the start
 
 
