@@ -7,6 +7,9 @@
   build, in a fresh folder beside links to ``problems/`` and ``examples/``; each becomes a
   page of its Markdown, its code and the code's printed output, with the pictures it wrote.
   An error in a tutorial fails the build, so every output on those pages is real.
+- ``docs/optimisation.md``'s tables (``<!-- generated: NAME -->``) and the figures its prose
+  quotes (``{{ opt.NAME }}``) are written from ``docs/optimisation-results.json`` by
+  ``scripts/optimisation_tables.py`` at every build, so prose and tables cannot disagree.
 - The version of exoopt (the installed package's, as ``exoopt --version`` prints it) is in the
   footer of every page and replaces ``{{ exoopt_version }}`` in a page.
 """
@@ -111,5 +114,24 @@ def on_files(files: Any, config: Any) -> Any:
     return files
 
 
+def optimisation_tables() -> Any:
+    """``scripts/optimisation_tables.py``, which measures the figures and writes their tables."""
+    import importlib.util
+
+    path = Path(__file__).with_name("optimisation_tables.py")
+    spec = importlib.util.spec_from_file_location("optimisation_tables", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:
-    return markdown.replace("{{ exoopt_version }}", exoopt_version())
+    markdown = markdown.replace("{{ exoopt_version }}", exoopt_version())
+    if "<!-- generated: " in markdown or "{{ opt." in markdown:
+        # tables and the figures quoted in the prose, from one results file
+        import json
+
+        results = Path(config.docs_dir) / "optimisation-results.json"
+        markdown = optimisation_tables().fill(markdown, json.loads(results.read_text(encoding="utf-8")))
+    return markdown

@@ -26,6 +26,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
@@ -317,24 +318,85 @@ def _label(problem: str) -> str:
 
 
 def rom_table(rows: list[dict[str, Any]]) -> str:
+    """Two tables (so that no column is hidden at the site's width): exoopt against the paper,
+    then the generic optimisers on the same model and budget."""
     out = [
         "| problem | paper (published) | paper's design, this model (validation) | exoopt best | exoopt validation "
-        "| exoopt with Carmichael & Liu's GA 500 × 100 (validation) "
-        "| DE best (validation) | pymoo GA best (validation) | evaluations | seconds exoopt / DE / GA |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| exoopt with Carmichael & Liu's GA 500 × 100 (validation) |",
+        "|---|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
-        e, de, ga = r["exoopt"], r["de"], r["pymoo_ga"]
-        eg = r.get("exoopt_ga", {})
+        e, eg = r["exoopt"], r.get("exoopt_ga", {})
         out.append(
             f"| {_label(r['problem'])} | {_f(r['published_rom'])} | {_f(r['reference_rom'])} "
             f"({_f(r['reference_validation'])}) | {_f(e['best'])} | {_f(e['validation'])} "
-            f"| {_f(eg.get('best'))} ({_f(eg.get('validation'))}) "
-            f"| {_f(de['best'])} ({_f(de['validation'])}) | {_f(ga['best'])} ({_f(ga['validation'])}) "
+            f"| {_f(eg.get('best'))} ({_f(eg.get('validation'))}) |"
+        )
+    out += [
+        "",
+        "| problem | exoopt best | DE best (validation) | pymoo GA best (validation) | evaluations exoopt / DE / GA "
+        "| seconds exoopt / DE / GA |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        e, de, ga = r["exoopt"], r["de"], r["pymoo_ga"]
+        out.append(
+            f"| {_label(r['problem'])} | {_f(e['best'])} | {_f(de['best'])} ({_f(de['validation'])}) "
+            f"| {_f(ga['best'])} ({_f(ga['validation'])}) "
             f"| {e['n_evaluations']:,} / {de['n_evaluations']:,} / {ga['n_evaluations']:,} "
             f"| {e['seconds']:.1f} / {de['seconds']:.1f} / {ga['seconds']:.1f} |"
         )
     return "\n".join(out)
+
+
+def _points(values: list[float]) -> str:
+    """``0.04–0.27`` (or one value) for a list of differences in points."""
+    lo, hi = min(values), max(values)
+    return f"{lo:.2f}" if abs(hi - lo) < 0.005 else f"{lo:.2f}–{hi:.2f}"
+
+
+def _rows(names: list[str]) -> str:
+    return "; ".join(names) if names else "none"
+
+
+def rom_facts(rows: list[dict[str, Any]]) -> dict[str, str]:
+    """The figures the prose of docs/optimisation.md quotes, computed from the same rows as its tables."""
+    tol = 1e-9
+    f: dict[str, str] = {"n_rows": str(len(rows))}
+    for r in rows:  # each row's figures, e.g. best_table3_mode2_eps0
+        stem = Path(r["problem"]).stem.replace("seed000_", "")
+        f[f"best_{stem}"] = _f(r["exoopt"]["best"])
+        f[f"validation_{stem}"] = _f(r["exoopt"]["validation"])
+        f[f"paper_design_{stem}"] = _f(r["reference_rom"])
+        f[f"de_{stem}"] = _f(r["de"]["best"])
+    with_ga = [r for r in rows if r.get("exoopt_ga", {}).get("best") is not None]
+    ga_lower = [(_label(r["problem"]), r["exoopt"]["best"] - r["exoopt_ga"]["best"]) for r in with_ga
+                if r["exoopt_ga"]["best"] < r["exoopt"]["best"] - tol]
+    ga_higher = [r for r in rows if r.get("exoopt_ga", {}).get("best") is not None
+                 and r["exoopt_ga"]["best"] > r["exoopt"]["best"] + tol]
+    f["ga_lower_rows"] = str(len(ga_lower))
+    f["ga_lower_by"] = _points([d for _, d in ga_lower]) if ga_lower else "0"
+    f["ga_higher_rows"] = str(len(ga_higher))
+    f["ga_lower_list"] = _rows([n for n, _ in ga_lower])
+    generic = [max(r["de"]["best"], r["pymoo_ga"]["best"]) for r in rows]
+    strict = [(_label(r["problem"]), r["exoopt"]["best"] - g) for r, g in zip(rows, generic, strict=True)
+              if r["exoopt"]["best"] > g + tol]
+    f["strictly_highest_rows"] = str(len(strict))
+    f["strictly_highest_by"] = _points([d for _, d in strict]) if strict else "0"
+    f["strictly_highest_list"] = _rows([n for n, _ in strict])
+    f["tied_rows"] = str(sum(abs(r["exoopt"]["best"] - g) <= tol for r, g in zip(rows, generic, strict=True)))
+    above_ref = [r["exoopt"]["best"] - r["reference_rom"] for r in rows]
+    f["above_paper_design_by"] = _points(above_ref)
+    above_pub = [_label(r["problem"]) for r in rows if r["exoopt"]["best"] > r["published_rom"] + tol]
+    f["above_published_list"] = _rows(above_pub)
+    drop = [r["exoopt"]["best"] - r["exoopt"]["validation"] for r in rows]
+    f["validation_drop_max"] = f"{max(drop):.2f}"
+    f["validation_rise_rows"] = str(sum(d < -tol for d in drop))
+    short = [f"{_label(r['problem'])} after {r['de']['n_evaluations']:,}" for r in rows
+             if r["de"]["n_evaluations"] < r["exoopt"]["n_evaluations"] - 100]
+    f["de_stopped_rows"] = str(len(short))
+    f["de_stopped_list"] = _rows(short)
+    return f
 
 
 def rom_verdict(rows: list[dict[str, Any]]) -> str:
@@ -476,6 +538,52 @@ def hard_table(h: dict[str, Any]) -> str:
         unit = h["margin_units"].get(k, "")
         lines.append(f"| {k} | {v:.4g}{' °' if unit == 'deg' else ' (σ_min − ε, unitless)'} |")
     return "\n".join(lines)
+
+
+def generated(res: dict[str, Any]) -> tuple[dict[str, str], dict[str, str]]:
+    """``(sections, facts)`` of docs/optimisation.md: the tables by name and the figures its prose
+    quotes, from one results file. The site's build writes them into the page (the markers
+    ``<!-- generated: NAME -->`` and ``{{ opt.NAME }}``), so prose and tables cannot disagree."""
+    sections: dict[str, str] = {}
+    facts: dict[str, str] = {}
+    rows = (res.get("table3") or []) + (res.get("tasks") or [])
+    if rows:
+        sections["rom-tables"] = rom_table(rows)
+        sections["rom-verdict"] = rom_verdict(rows)
+        facts.update(rom_facts(rows))
+    t3 = res.get("table3")
+    if "grid" in res:
+        sections["grid-table"] = grid_table(res["grid"], t3)
+    if "pareto" in res:
+        sections["pareto-table"] = pareto_table(res["pareto"], t3)
+    if "cable" in res:
+        sections["cable-table"] = cable_table(res["cable"])
+    if "hard" in res:
+        sections["hard-tables"] = hard_table(res["hard"])
+    if "seconds" in res:
+        sections["seconds"] = ", ".join(f"{k} {v:,.0f} s" for k, v in sorted(res["seconds"].items()))
+    if "machine" in res:
+        m = res["machine"]
+        facts.update({f"machine_{k}": str(v) for k, v in m.items() if not isinstance(v, dict | list)})
+    return sections, facts
+
+
+def fill(page: str, res: dict[str, Any]) -> str:
+    """``page`` with its generated sections and figures filled in from ``res``; an unknown name is an error."""
+    sections, facts = generated(res)
+
+    def section(m: re.Match[str]) -> str:
+        if m.group(1) not in sections:
+            raise KeyError(f"<!-- generated: {m.group(1)} -->: no such section in the results ({', '.join(sections)})")
+        return sections[m.group(1)]
+
+    def fact(m: re.Match[str]) -> str:
+        if m.group(1) not in facts:
+            raise KeyError(f"{{{{ opt.{m.group(1)} }}}}: no such figure in the results ({', '.join(facts)})")
+        return facts[m.group(1)]
+
+    page = re.sub(r"<!-- generated: ([\w-]+) -->", section, page)
+    return re.sub(r"\{\{ opt\.(\w+) \}\}", fact, page)
 
 
 def markdown(res: dict[str, Any]) -> str:
