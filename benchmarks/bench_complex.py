@@ -18,8 +18,9 @@ import numpy as np
 
 from exoopt.cable.design_eval import CableDesignProblem
 from exoopt.optimize.complex import complex_search
+from exoopt.published import seed001_design
 
-PUBLISHED_3_3 = (398.0, 103.0, 148.0, 96.0)
+PUBLISHED_3_3 = seed001_design("optimised_3_3")
 
 
 def main() -> None:

@@ -555,6 +555,9 @@ class RomModel:
 
 
 # --- module-level wrappers (one RomModel per call) -------------------------------------
+# One signature for all six: the design(s), the samples, then ``mode = 2``, ``eps = 0`` and the
+# collision model (positional or keyword), then keyword-only ``constraints`` and
+# ``clearance_deg``; each builds the `RomModel` of these and calls its method of the same name.
 
 
 def evaluate(
@@ -563,10 +566,10 @@ def evaluate(
     mode: int = 2,
     eps: float = 0.0,
     collision: CollisionModel = CollisionModel(),
-    per_constraint: bool = False,
     *,
     constraints: ConstraintSet | None = None,
     clearance_deg: float = 0.0,
+    per_constraint: bool = False,
 ) -> RomResult:
     """ROM and exclusive failure counts of one design; see [`RomModel.evaluate()`][exoopt.evaluate.RomModel.evaluate].
 
@@ -595,8 +598,8 @@ def evaluate_many(
 def rom_of_designs(
     designs_rad: ArrayLike,
     samples: SampleSet,
-    mode: int,
-    eps: float | ArrayLike,
+    mode: int = 2,
+    eps: float | ArrayLike = 0.0,
     collision: CollisionModel = CollisionModel(),
     *,
     constraints: ConstraintSet | None = None,
@@ -615,8 +618,8 @@ def per_sample(
     mode: int = 2,
     eps: float = 0.0,
     collision: CollisionModel = CollisionModel(),
-    constraints: ConstraintSet | None = None,
     *,
+    constraints: ConstraintSet | None = None,
     clearance_deg: float = 0.0,
 ) -> PerSample:
     """Every check on every input sample; see [`RomModel.per_sample()`][exoopt.evaluate.RomModel.per_sample]."""
@@ -627,11 +630,11 @@ def per_sample(
 def failures_by_constraint(
     design: Design,
     samples: SampleSet,
-    mode: int,
-    eps: float,
+    mode: int = 2,
+    eps: float = 0.0,
     collision: CollisionModel = CollisionModel(),
-    constraints: ConstraintSet | None = None,
     *,
+    constraints: ConstraintSet | None = None,
     clearance_deg: float = 0.0,
 ) -> dict[str, int]:
     """Per named constraint, its violations (reach over all active samples, every other
@@ -644,8 +647,8 @@ def failures_by_constraint(
 def classify(
     design: Design,
     samples: SampleSet,
-    mode: int,
-    eps: float,
+    mode: int = 2,
+    eps: float = 0.0,
     collision: CollisionModel = CollisionModel(),
     *,
     constraints: ConstraintSet | None = None,

@@ -14,6 +14,12 @@ def published() -> dict[str, Any]:
     return tomllib.loads(files("exoopt").joinpath("data/published.toml").read_text())
 
 
+def seed001_design(which: str) -> tuple[float, float, float, float]:
+    """Mustafa et al.'s 3-3 design ``(r1, r2, d1, d2)`` in mm: ``"initial_3_3"`` or ``"optimised_3_3"``."""
+    row = published()["seed001"][which]
+    return float(row["r1"]), float(row["r2"]), float(row["d1"]), float(row["d2"])
+
+
 def seed000_cases() -> list[dict[str, Any]]:
     """The ten published (design, ROM) pairs: Table 3's eight rows, then Table 4's two.
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from exoopt.cli import build_parser
-from exoopt.cli.options import model_options_from_args
+from exoopt.cli.exo_options import model_options_from_args
 from exoopt.model_options import ModelOptions, flag_name
 from exoopt.optimize.problem import build_rom_model
 from exoopt.optimize.schema import ProblemError, validate

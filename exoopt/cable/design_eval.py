@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 from exoopt.cable.configurations import Configuration, configuration
 from exoopt.cable.interference import Interference, margins_batch
 from exoopt.cable.kernels import fc_sci_batch
-from exoopt.cable.layout import DESIGN_BOUNDS_MM, CableLayout, build_layout, layout_n_n
+from exoopt.cable.layout import DESIGN_BOUNDS_MM, RING_DIMENSIONS, CableLayout, build_layout, layout_n_n, n_n_count
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
 from exoopt.cable.stiffness import stiffness_feasible
@@ -37,7 +37,7 @@ from exoopt.cable.workspace import (
 )
 
 Array = NDArray[np.float64]
-DIMENSIONS = ("r1", "r2", "d1", "d2")
+DIMENSIONS = RING_DIMENSIONS
 LayoutFamily = str | Configuration | Callable[[float, float, float, float], CableLayout]
 
 
@@ -90,11 +90,10 @@ def layout_builder(family: LayoutFamily) -> Callable[[float, float, float, float
     name = str(family)
     if name in ("3-3", "4-4", "5-5", "6-6"):
         return lambda r1, r2, d1, d2: build_layout(name, r1, r2, d1, d2)
-    parts = name.split("-")
     if name == "2-2":  # the study's 2-2 (every pair joined: four cables), not a two-cable N-N
         return configuration(name).build
-    if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit():
-        k = int(parts[0])
+    k = n_n_count(name)
+    if k is not None:
         return lambda r1, r2, d1, d2: layout_n_n(k, r1, r2, d1, d2)
     return configuration(name).build
 

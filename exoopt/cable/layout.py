@@ -24,6 +24,10 @@ DESIGN_BOUNDS_MM = {"r1": (200.0, 400.0), "r2": (100.0, 150.0), "d1": (0.0, 200.
 LAYOUTS = ("3-3", "4-4", "5-5", "6-6")
 
 
+#: The four ring dimensions of a parametric layout, in this order everywhere (mm).
+RING_DIMENSIONS = ("r1", "r2", "d1", "d2")
+
+
 @dataclass(frozen=True)
 class CableLayout:
     """Attachment points and cables.
@@ -82,6 +86,101 @@ class CableLayout:
             {"base": [float(v) for v in b], "platform": [float(v) for v in p]}
             for b, p in zip(self.cable_base_points(), self.cable_platform_points(), strict=True)
         ]
+
+
+def n_n_count(name: str) -> int | None:
+    """``N`` of a layout name ``"N-N"`` (the same count of points on both rings, digits only), else None.
+
+    The one parser of such names: the command line, the problem files and
+    `exoopt.cable.design_eval.layout_builder()` read them through it.
+    """
+    parts = name.split("-")
+    if len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit():
+        return int(parts[0])
+    return None
+
+
+class LayoutFileError(ValueError):
+    """A layout file that cannot be read as a layout; the message names the file (one line)."""
+
+
+#: The JSON form of a layout file (mm), as error messages name it.
+LAYOUT_JSON_FORM = (
+    '{"base": [[x, y, z], ...], "platform": [[x, y, z], ...], "cables": [[base index, platform index], ...]}'
+)
+
+
+def read_layout_json(path: str) -> CableLayout:
+    """The layout of a JSON file ``{"base": [[x, y, z], ...], "platform": [...], "cables": [[i, j], ...]}`` (mm).
+
+    The reader of `CableLayout.to_json()`'s points, given as the two rings' points and
+    each cable's (base index, platform index). Loading the file only parses JSON.
+
+    Raises
+    ------
+    LayoutFileError
+        A folder, an unreadable file, invalid JSON, another form, points that are not
+        ``[x, y, z]`` numbers, beyond 2000 mm or all at the shoulder centre, or cables that
+        are not index pairs of those points (one line naming the file).
+    """
+    import json
+    import os
+
+    if os.path.isdir(path):
+        raise LayoutFileError(f"layout file {path!r} is a folder")
+    try:
+        with open(path, encoding="utf-8-sig") as fh:
+            spec = json.load(fh)
+    except OSError as exc:
+        raise LayoutFileError(f"cannot read layout file {path!r}: {exc.strerror or exc}") from None
+    except ValueError as exc:
+        raise LayoutFileError(f"layout file {path!r} is not valid JSON: {exc}") from None
+    if not isinstance(spec, dict) or not {"base", "platform", "cables"} <= set(spec):
+        raise LayoutFileError(f"layout file {path!r} must be a JSON object {LAYOUT_JSON_FORM} (mm)")
+    pts = {}
+    for key in ("base", "platform"):
+        try:
+            pts[key] = np.array(spec[key], float)
+        except (TypeError, ValueError):
+            pts[key] = np.zeros((0, 0))
+        if pts[key].ndim != 2 or pts[key].shape[1] != 3:
+            raise LayoutFileError(f"layout file {path!r}: {key!r} must be a list of [x, y, z] points in mm")
+    cables = spec["cables"]
+    if not isinstance(cables, list) or not all(
+        isinstance(c, list) and len(c) == 2 and all(isinstance(i, int) and not isinstance(i, bool) for i in c)
+        for c in cables
+    ):
+        raise LayoutFileError(f"layout file {path!r}: 'cables' must be a list of [base index, platform index] pairs")
+    check_layout_points(path, pts["base"], pts["platform"])
+    try:
+        return CableLayout(pts["base"], pts["platform"], tuple((int(b), int(p)) for b, p in cables))
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise LayoutFileError(f"layout file {path!r}: {exc}") from None
+
+
+#: Largest coordinate of a layout file's attachment points (mm), as for the ring dimensions.
+LAYOUT_COORDINATE_LIMIT_MM = 2000.0
+
+
+def check_layout_points(path: str, base: np.ndarray, platform: np.ndarray) -> None:
+    """Refuse a layout file whose points are beyond 2000 mm or all at the shoulder centre."""
+    for key, pts in (("base", base), ("platform", platform)):
+        if pts.size and not np.all(np.isfinite(pts)):
+            raise LayoutFileError(f"layout file {path!r}: {key!r} points must be finite numbers (mm)")
+        big = np.abs(pts) > LAYOUT_COORDINATE_LIMIT_MM
+        if np.any(big):
+            i = int(np.flatnonzero(np.any(big, axis=1))[0])
+            raise LayoutFileError(
+                f"layout file {path!r}: {key} point {i} {pts[i].tolist()} has a coordinate beyond "
+                f"{LAYOUT_COORDINATE_LIMIT_MM:g} mm"
+            )
+    if platform.size and not np.any(platform):
+        raise LayoutFileError(
+            f"layout file {path!r}: every platform point is at the shoulder centre (0, 0, 0): no cable can "
+            "exert a moment about it"
+        )
+    if base.size and not np.any(base) and not np.any(platform):
+        raise LayoutFileError(f"layout file {path!r}: every point is at the origin")
 
 
 def _ring(radius: float, z: float, angles_deg: Sequence[float] | Array) -> Array:

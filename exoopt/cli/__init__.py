@@ -6,12 +6,19 @@ stderr naming the value, exit status 2, and no output file written; a closed std
 
 Package layout
 --------------
-- `exoopt.cli.options` -- options shared by several commands (``add_model_options``,
-  ``add_task_options``, ``add_collision_options``, ``add_sample_options``,
-  ``add_layout_options``, ...) and the converters from their text to model objects
-  (``design_from_text``, ``task_from_args``, ``collision_from_args``, ``layout_from_args``, ...);
-  the exoskeleton model's options go through `exoopt.model_options.ModelOptions`, the
-  builder problem files use too (``model_options_from_args``);
+- `exoopt.cli.parser` -- the parser, value parsers, output-path checks, options given and
+  ignored, and the options every command shares (``--json``, ``--problem``, ``--scheduler``,
+  ``--workers``);
+- `exoopt.cli.report` -- what a command prints: notices, warnings, progress bars and the
+  result (``print_result``, text or JSON), the same for every command;
+- `exoopt.cli.exo_options` -- the exoskeleton's option groups (``add_model_options``,
+  ``add_task_options``, ``add_collision_options``, ``add_sample_options``, ...) and their
+  converters (``design_from_text``, ``task_from_args``, ``collision_from_args``, ...); the
+  model's options go through `exoopt.model_options.ModelOptions`, the builder problem files
+  use too (``model_options_from_args``);
+- `exoopt.cli.cable_options` -- the cable rehabilitator's option groups (layout, poses,
+  tension bounds, the arm's load, interference), each declared once;
+- `exoopt.cli.options` -- every name of these four, gathered;
 - `exoopt.cli.problem` -- ``--problem`` TOML files giving option defaults;
 - one module per command: `exoopt.cli.rom`, `exoopt.cli.samples`,
   `exoopt.cli.grid`, `exoopt.cli.cable`, `exoopt.cli.tensions`.
@@ -31,7 +38,8 @@ Write ``exoopt/cli/<name>.py`` defining
   naming files read and written: an output that is an input of the same run, or two outputs
   naming one file, is refused before the command runs;
 - ``add_parser(subparsers) -> ArgumentParser``: ``p = subparsers.add_parser(NAME, help=…)``,
-  then the shared option groups from `exoopt.cli.options` and the command's own options
+  then the shared option groups (`exoopt.cli.parser`, `exoopt.cli.exo_options`,
+  `exoopt.cli.cable_options`) and the command's own options
   (give every option a help text: its default is shown after it), and ``return p``;
 - ``run(args) -> int``: check every value first (raise `exoopt.csvfiles.InputError`),
   then work, print the result on stdout and return the exit status;
@@ -50,8 +58,9 @@ from typing import Any, Protocol
 
 from exoopt import __version__
 from exoopt.cli import cable, grid, optimize, rom, samples, show, tensions
-from exoopt.cli.options import Parser, drop_warnings, flush_warnings, refuse_overwriting_inputs
+from exoopt.cli.parser import Parser, refuse_overwriting_inputs
 from exoopt.cli.problem import apply_problem
+from exoopt.cli.report import drop_warnings, flush_warnings
 from exoopt.csvfiles import InputError
 
 

@@ -11,25 +11,28 @@ from typing import Any
 
 import numpy as np
 
-from exoopt.cli.options import (
+from exoopt.cli.cable_options import (
     add_arm_options,
     add_interference_options,
-    add_json_option,
     add_layout_options,
     add_poses_options,
-    add_problem_option,
+    add_tension_options,
     arm_from_args,
+    interference_from_args,
+    layout_from_args,
+    poses_from_file,
+    tension_bounds_from_args,
+)
+from exoopt.cli.parser import (
+    add_json_option,
+    add_problem_option,
     check_output_path,
     check_png_path,
     ignored_options,
-    interference_from_args,
-    layout_from_args,
     parse_floats,
     parse_int,
-    poses_from_file,
-    print_result,
-    tension_bounds_from_args,
 )
+from exoopt.cli.report import print_result
 from exoopt.csvfiles import InputError, read_table, write_csv
 
 NAME = "cable"
@@ -60,8 +63,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="draw the cylindrical workspace plot (with --poses: the given poses) to this PNG (default: no plot)",
     )
     add_arm_options(p, "also report the wrench-feasible workspace under the arm's weight (kg) (default: none, no load)")
-    p.add_argument("--tmin", default="0", help="with --arm-mass or --tension-stiffness: lower tension bound (N)")
-    p.add_argument("--tmax", default="1000", help="with --arm-mass or --tension-stiffness: upper tension bound (N)")
+    add_tension_options(p, "with --arm-mass or --tension-stiffness")
     p.add_argument(
         "--tension-stiffness",
         action="store_true",

@@ -16,28 +16,27 @@ from typing import Any
 
 import numpy as np
 
-from exoopt.cli.options import (
-    IterationBar,
+from exoopt.cli.exo_options import (
     add_collision_options,
-    add_json_option,
     add_model_options,
-    add_parallel_options,
-    add_problem_option,
     add_task_options,
-    check_output_path,
     clearance_from_args,
     collision_from_args,
     eps_from_args,
-    executor_from_args,
-    ignored_options,
     mode_from_args,
-    note,
-    parse_floats,
-    parse_int,
-    print_result,
-    progress_bar,
     task_from_args,
 )
+from exoopt.cli.parser import (
+    add_json_option,
+    add_parallel_options,
+    add_problem_option,
+    check_output_path,
+    executor_from_args,
+    ignored_options,
+    parse_floats,
+    parse_int,
+)
+from exoopt.cli.report import IterationBar, note, print_result, progress_bar
 from exoopt.csvfiles import InputError, write_csv
 from exoopt.exo.design import PARAMETER_NAMES
 

@@ -22,7 +22,8 @@ import signal
 import sys
 from typing import Any
 
-from exoopt.cli.options import add_parallel_options, executor_from_args, note, parse_int, same_file
+from exoopt.cli.parser import add_parallel_options, executor_from_args, parse_int, same_file
+from exoopt.cli.report import StageProgress, note, print_result
 from exoopt.csvfiles import InputError
 from exoopt.fileio import dumps_json
 
@@ -61,35 +62,6 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--no-plots", action="store_true", help="write result.json and history.csv only")
     add_parallel_options(p)
     return p
-
-
-class _Progress:
-    """A tqdm bar per stage on stderr: generations (or starts) done, best so far, designs per second."""
-
-    def __init__(self, enabled: bool) -> None:
-        self.enabled = enabled
-        self.stage: str | None = None
-        self.bar: Any = None
-
-    def __call__(self, stage: str, generation: int, best: float, rate: float) -> None:
-        if not self.enabled:
-            return
-        if stage != self.stage:
-            import shutil
-
-            from tqdm import tqdm
-
-            self.close()
-            self.stage = stage
-            width = shutil.get_terminal_size().columns  # 80 where a terminal reports no width
-            self.bar = tqdm(desc=f"exoopt: {stage}", unit="gen", file=sys.stderr, leave=False, ncols=width)
-        self.bar.update(max(generation - self.bar.n, 0))
-        self.bar.set_postfix_str(f"best {best:.4g}, {rate:,.0f} designs/s")
-
-    def close(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-            self.bar = None
 
 
 def _check_out(path: str) -> None:
@@ -156,17 +128,14 @@ def run(a: argparse.Namespace) -> int:
             removed.append(FILE)
         if removed:
             note(f"--out {out!r}: removed the files of an earlier run ({', '.join(removed)})")
-    progress = _Progress(not a.json and sys.stderr.isatty())
+    progress = StageProgress(not a.json and sys.stderr.isatty())
     try:
         with executor, stop_on_signals():
             result = optimize(problem, **over, progress=progress, executor=executor, checkpoint=ck)
     except Interrupted as stop:
         progress.close()
         name = signal.Signals(stop.signum).name
-        print(
-            f"exoopt: stopped by {name}; checkpoint in {ck.path}; continue with --resume {out}",
-            file=sys.stderr,
-        )
+        note(f"stopped by {name}; checkpoint in {ck.path}; continue with --resume {out}")
         return stop.exit_status
     except (ProblemError, ValueError) as exc:
         raise InputError(str(exc).splitlines()[0]) from None
@@ -174,10 +143,7 @@ def run(a: argparse.Namespace) -> int:
         progress.close()
     write_result_dir(result, out, plots=not a.no_plots)
     d = result.to_dict()
-    if a.json:
-        print(dumps_json(d))
-    else:
-        print(summary(d, out))
+    print_result(a, d, [summary(d, out)], {})  # result.json carries the file's published figures itself
     return result.exit_status
 
 

@@ -16,7 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from exoopt.cli.options import Parser, warn
+from exoopt.cli.parser import Parser
+from exoopt.cli.report import warn
 from exoopt.csvfiles import InputError
 
 #: Keys used only by optimisation: skipped by commands that do not declare them as options.

@@ -7,30 +7,30 @@ from typing import Any
 
 import numpy as np
 
-from exoopt.cli.options import (
+from exoopt.cli.exo_options import (
     DEFAULT_DESIGN,
     add_collision_options,
     add_human_options,
-    add_json_option,
     add_model_options,
-    add_parallel_options,
-    add_problem_option,
     add_sample_options,
     add_task_options,
-    check_output_path,
-    check_png_path,
     collision_from_args,
     design_from_text,
-    executor_from_args,
-    ignored_options,
     limits_from_args,
     model_options_from_args,
-    print_result,
-    progress_bar,
     quaternions_from_args,
     task_from_args,
-    warn,
 )
+from exoopt.cli.parser import (
+    add_json_option,
+    add_parallel_options,
+    add_problem_option,
+    check_output_path,
+    check_png_path,
+    executor_from_args,
+    ignored_options,
+)
+from exoopt.cli.report import print_result, progress_bar, warn
 from exoopt.csvfiles import InputError, read_table, write_csv
 from exoopt.exo.design import PARAMETER_NAMES, Design
 from exoopt.fileio import dumps_json

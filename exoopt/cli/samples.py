@@ -6,7 +6,8 @@ import argparse
 import sys
 from typing import Any
 
-from exoopt.cli.options import IterationBar, add_json_option, check_output_path, note, parse_int
+from exoopt.cli.parser import add_json_option, check_output_path, parse_int
+from exoopt.cli.report import IterationBar, note
 from exoopt.csvfiles import InputError, write_csv
 from exoopt.fileio import dumps_json
 

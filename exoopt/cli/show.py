@@ -13,19 +13,15 @@ from typing import Any
 
 import numpy as np
 
-from exoopt.cli.options import (
+from exoopt.cli.cable_options import (
     INTERFERENCE_OPTIONS,
-    Parser,
     add_interference_options,
     add_layout_options,
-    check_png_path,
-    design_from_text,
-    ignored_options,
     interference_from_args,
     layout_from_args,
-    mode_from_args,
-    parse_floats,
 )
+from exoopt.cli.exo_options import design_from_text, mode_from_args
+from exoopt.cli.parser import Parser, check_png_path, ignored_options, parse_floats
 from exoopt.csvfiles import InputError
 
 NAME = "show"
@@ -139,13 +135,13 @@ def run(a: argparse.Namespace) -> int:
         else:
             line = f"{text}: not reachable in mode {mode}"
     else:
-        from exoopt.plotting import _layout_dimensions
+        from exoopt.plotting import layout_dimensions
 
         ignored_options(a, ["mode"], "with --layout (the IK mode is the exoskeleton's)")
         layout = layout_from_args(a)
         phi, theta, sigma = cable_pose_from_text(a.pose if a.pose is not None else DEFAULT_CABLE_POSE)
         geo = interference_from_args(a)
-        fig = cable_figure(layout, phi, theta, sigma, _layout_dimensions(layout), geo)
+        fig = cable_figure(layout, phi, theta, sigma, layout_dimensions(layout), geo)
         cs = cable_scene(layout, phi, theta, sigma, geo)
         state = f"force-closed, SCI {cs.sci:.4f}" if cs.force_closed else "not force-closed"
         state += f"; {interference_text(cs)}"

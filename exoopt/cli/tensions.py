@@ -12,24 +12,20 @@ from typing import Any
 
 import numpy as np
 
-from exoopt.cli.options import (
+from exoopt.cli.cable_options import (
     add_arm_options,
     add_interference_options,
-    add_json_option,
     add_layout_options,
     add_poses_options,
-    add_problem_option,
+    add_tension_options,
     arm_from_args,
-    check_output_path,
-    ignored_options,
     interference_from_args,
     layout_from_args,
-    note,
-    parse_floats,
     poses_from_file,
-    print_result,
     tension_bounds_from_args,
 )
+from exoopt.cli.parser import add_json_option, add_problem_option, check_output_path, ignored_options, parse_floats
+from exoopt.cli.report import note, print_result
 from exoopt.csvfiles import InputError, write_csv
 
 NAME = "tensions"
@@ -57,8 +53,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     add_arm_options(
         p, "load: the arm's weight, mass (kg); gravity along -y of the base frame (default: none; give it or --moment)"
     )
-    p.add_argument("--tmin", default="0", help="lower tension bound (N)")
-    p.add_argument("--tmax", default="1000", help="upper tension bound (N)")
+    add_tension_options(p)
     p.add_argument(
         "--objective",
         help="min-sum (minimise sum T, LP), min-norm (minimise |T|_2, QP) or max-stiffness "

@@ -14,11 +14,12 @@ from numpy.typing import NDArray
 from exoopt.optimize.expression import Expression, parse_expression
 from exoopt.optimize.problem import Evaluation, Problem
 from exoopt.optimize.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
+from exoopt.published import seed001_design
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
-#: The reference design of a problem file that gives none (mm).
-CABLE_DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
+#: The reference design of a problem file that gives none: Mustafa et al.'s initial design (mm).
+CABLE_DEFAULT_DESIGN = dict(zip(DIMENSIONS, seed001_design("initial_3_3"), strict=True))
 
 
 @dataclass
@@ -39,7 +40,7 @@ class CableProblem(Problem):
     @classmethod
     def build(cls, spec: ProblemSpec) -> CableProblem:
         from exoopt.cable.design_eval import ArmLoad, layout_builder
-        from exoopt.cable.layout import layout_n_n
+        from exoopt.cable.layout import layout_n_n, n_n_count
         from exoopt.cable.workspace import WorkspaceLimits
         from exoopt.csvfiles import read_table
 
@@ -59,10 +60,10 @@ class CableProblem(Problem):
             )
         try:
             if "twist" in o:
-                parts = name.split("-")
-                if not (len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit() and name != "3-3"):
+                count = n_n_count(name)
+                if count is None or name == "3-3":
                     raise ProblemError(f"{where}: twist applies to N-N layouts, not {name!r}")
-                nk, tw = int(parts[0]), float(o["twist"])
+                nk, tw = count, float(o["twist"])
                 family: Any = lambda r1, r2, d1, d2: layout_n_n(nk, r1, r2, d1, d2, tw)  # noqa: E731
             else:
                 family = name

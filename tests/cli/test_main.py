@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from exoopt.cli import COMMANDS, build_parser, main
-from exoopt.cli.options import Parser
+from exoopt.cli.parser import Parser
 from tests.cli.helpers import run
 
 
