@@ -106,11 +106,11 @@ def test_rom_maps_compare_on_one_scale(small_samples, tmp_path):
     # and a third panel that is, cell by cell, the second's share minus the first's
     from matplotlib.collections import PolyCollection
 
-    import exoopt.plotting as plotting
+    import exoopt.plotting.exo as exo_pictures
 
     figs = []
     monkeypatch = pytest.MonkeyPatch()
-    monkeypatch.setattr(plotting, "_save", lambda fig, path: figs.append(fig))
+    monkeypatch.setattr(exo_pictures, "save_figure", lambda fig, path: figs.append(fig))
     try:
         plot_rom_maps(items, small_samples, tmp_path / "unused.png")
     finally:

@@ -176,9 +176,9 @@ def test_cable_interference_json_per_pose_and_plot(tmp_path, capsys, monkeypatch
     d0 = json.loads(out0)
     assert rc == 0 and "interference_free" not in d0
     seen = {}
-    import exoopt.plotting as plotting
+    import exoopt.plotting.cable as cable_pictures
 
-    monkeypatch.setattr(plotting, "_save", lambda fig, path: seen.setdefault("fig", fig))
+    monkeypatch.setattr(cable_pictures, "save_figure", lambda fig, path: seen.setdefault("fig", fig))
     rc, out, err = run([*base, "--interference", "--json", "--per-pose", str(per), "--plot", str(png)], capsys)
     assert rc == 0, err
     d = json.loads(out)
