@@ -568,12 +568,13 @@ _AXIS = {
 }
 
 
-def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None, title: str = "") -> None:
+def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None, title: str = "", optima=None) -> None:
     """A Pareto front: ``y`` against ``x`` from ``rows`` (dicts), with optional reference
-    ``points`` (``[(x, y, label), ...]``, e.g. seed 000's Table 3 designs under the same model).
+    ``points`` (``[(x, y, label), ...]``, e.g. seed 000's Table 3 designs under the same model)
+    and single-objective ``optima`` (``[(x, y), ...]``, e.g. the ROM maximised at fixed ε).
 
     The front is drawn as circles joined by its staircase, the reference points as squares
-    with boxed labels (legend entries only for what is drawn)."""
+    with boxed labels, the optima as open diamonds (legend entries only for what is drawn)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=100)
     xs = np.array([r[x] for r in rows], float)
@@ -583,6 +584,20 @@ def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None,
     ax.plot(
         xs[o], ys[o], "o", color="#1a9850", mec="black", mew=0.3, ms=4, label=f"front ({len(rows)} designs)", zorder=2
     )
+    opt = list(optima or [])
+    if opt:
+        ox, oy = zip(*opt, strict=True)
+        ax.plot(
+            ox,
+            oy,
+            "D",
+            mfc="none",
+            mec="#d73027",
+            mew=1.2,
+            ms=8,
+            zorder=3,
+            label=f"single-objective optimum at fixed {x} ({len(opt)})",
+        )
     pts = list(points or [])
     for i, (px, py, lab) in enumerate(pts):
         ax.plot(

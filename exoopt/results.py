@@ -36,10 +36,12 @@ def write_history(result: Any, path: str | os.PathLike[str]) -> None:
 
 
 def pareto_columns(result: Any) -> list[str]:
-    """``eps, rom_percent`` then the design variables (exoskeleton); ``wmi, gsci`` then them (cable)."""
+    """``eps, rom_percent`` then the design variables (exoskeleton); ``wmi, gsci`` then them (cable);
+    last ``selection_rom_percent`` (each point's ROM on the selection set) when the run has one."""
     p = result.problem
     first = ["eps", "rom_percent"] if p.mechanism == "exo" else ["wmi", "gsci"]
-    return first + [n for n in p.names if n not in first]
+    last = ["selection_rom_percent"] if result.pareto and "selection_rom_percent" in result.pareto[0] else []
+    return first + [n for n in p.names if n not in first] + last
 
 
 def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = True) -> list[Path]:
@@ -69,7 +71,15 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
     written.append(out / "convergence.png")
     if result.pareto:
         x, y = ("eps", "rom_percent") if p.mechanism == "exo" else ("gsci", "wmi")
-        plot_pareto(result.pareto, x, y, out / "pareto.png", _reference_points(result), title=p.describe())
+        plot_pareto(
+            result.pareto,
+            x,
+            y,
+            out / "pareto.png",
+            _reference_points(result),
+            title=p.describe(),
+            optima=_optima(result),
+        )
         written.append(out / "pareto.png")
     if p.mechanism == "exo":
         written.append(_rom_map(result, out / "rom-map.png"))
@@ -94,6 +104,14 @@ def _reference_points(result: Any) -> list[tuple[float, float, str]]:
         rom = p.model.rom_of_designs(np.radians([c["design"]]), eps=np.array([c["eps"]]))[0]
         pts.append((float(c["eps"]), float(rom), f"Table 3 ε {c['eps']:g}"))
     return pts
+
+
+def _optima(result: Any) -> list[tuple[float, float]]:
+    """The single-objective optima of the front's ε-constraint polish (``(eps, rom)`` per target)."""
+    for st in result.stages:
+        if st.method == "front-polish":
+            return [(float(e), float(r)) for e, r in zip(st.extra["targets"], st.extra["rom"], strict=True)]
+    return []
 
 
 def _rom_map(result: Any, path: Path) -> Path:

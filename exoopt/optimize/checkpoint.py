@@ -379,6 +379,7 @@ def check_current(current: Any) -> None:
         "multistart": ("done",),
         "complex": ("done",),
         "refine": ("done",),
+        "front-polish": ("done",),
         "grid": ("done",),
     }.get(kind, ())
     for key in needs:
@@ -390,7 +391,7 @@ def check_current(current: Any) -> None:
             _need(key in algo, f"the {kind} stage's algorithm state has no {key!r}")
         _need(isinstance(current["state"], dict), f"the {kind} stage's 'state' is not a mapping")
         _need(isinstance(current["history"], list), f"the {kind} stage's 'history' is not a list")
-    elif kind in ("multistart", "refine"):
+    elif kind in ("multistart", "refine", "front-polish"):
         _check_done(kind, current["done"], _is("StageResult"), "a stage result")
     elif kind == "complex":
         _check_done(

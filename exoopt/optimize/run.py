@@ -31,6 +31,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.fidelity import DEFAULT_LARGE_SAMPLES, SELECT_POLISH
+from exoopt.optimize.front import GENERATIONS as FRONT_GENERATIONS
+from exoopt.optimize.front import POPULATION as FRONT_POPULATION
 from exoopt.optimize.problem import Evaluation, ExoProblem, Problem
 from exoopt.optimize.stages import (
     Progress,
@@ -60,7 +63,7 @@ POLISH_BUDGET = {"exo": 4000, "cable": 160}
 def default_settings(problem: Problem) -> dict[str, Any]:
     """The ``[optimizer]`` defaults for a problem's objective."""
     if problem.is_pareto:
-        return {
+        out: dict[str, Any] = {
             "method": "nsga2",
             "population": 100,
             "generations": 100,
@@ -70,6 +73,16 @@ def default_settings(problem: Problem) -> dict[str, Any]:
             "starts": 1,
             "step": 10.0,
         }
+        if problem.mechanism == "exo":
+            out.update(
+                {
+                    "front_polish": True,
+                    "front_population": FRONT_POPULATION,
+                    "front_generations": FRONT_GENERATIONS,
+                    "selection_samples": DEFAULT_LARGE_SAMPLES,
+                }
+            )
+        return out
     if problem.mechanism == "cable":
         return {
             "method": "complex",
@@ -91,8 +104,9 @@ def default_settings(problem: Problem) -> dict[str, Any]:
             "elite": 6,
             "starts": 3,
             "step": 10.0,
+            "validation_samples": DEFAULT_LARGE_SAMPLES,
         }
-    return {
+    out = {
         "method": "de",
         "population": 100,
         "generations": 500,
@@ -101,7 +115,13 @@ def default_settings(problem: Problem) -> dict[str, Any]:
         "elite": 5,
         "starts": 32,
         "step": 10.0,
+        "polish": True,
     }
+    if problem.mechanism == "exo":
+        out["validation_samples"] = DEFAULT_LARGE_SAMPLES
+        if problem.sense == "maximize":
+            out.update({"elite": 20, "selection_samples": DEFAULT_LARGE_SAMPLES, "select_polish": SELECT_POLISH})
+    return out
 
 
 def settings_for(problem: Problem, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -120,6 +140,14 @@ def settings_for(problem: Problem, overrides: dict[str, Any] | None = None) -> d
     for k, lo in (("population", 4), ("generations", 1), ("starts", 1), ("seed", 0), ("elite", 1)):
         if int(s[k]) < lo:
             raise ValueError(f"{k} {s[k]} must be at least {lo}")
+    for k in ("selection_samples", "validation_samples"):
+        if k in s and (int(s[k]) < 0 or int(s[k]) == 1):
+            raise ValueError(f"{k} {s[k]} must be 0 (off) or at least 2")
+    for k, lo in (("front_population", 4), ("front_generations", 0)):
+        if k in s and int(s[k]) < lo:
+            raise ValueError(f"{k} {s[k]} must be at least {lo}")
+    if "select_polish" in s and int(s["select_polish"]) < 0:
+        raise ValueError(f"select_polish {s['select_polish']} must be at least 0")
     return s
 
 
@@ -136,6 +164,9 @@ class OptimizeResult:
     settings: dict[str, Any]
     seconds: float
     validation_rom_percent: float | None = None
+    validation_rom_se: float | None = None
+    selection_rom_percent: float | None = None
+    sample_sets: dict[str, dict[str, Any]] = field(default_factory=dict)
     min_margins: dict[str, float] = field(default_factory=dict)
     margin_units: dict[str, str] = field(default_factory=dict)
     violations: dict[str, Any] = field(default_factory=dict)
@@ -178,6 +209,10 @@ class OptimizeResult:
         }
         if p.mechanism == "exo":
             d["validation_rom_percent"] = self.validation_rom_percent
+            d["validation_rom_se"] = self.validation_rom_se
+            d["selection_rom_percent"] = self.selection_rom_percent
+            if self.sample_sets:
+                d["sample_sets"] = self.sample_sets
             d["min_margins"] = self.min_margins
             d["margin_units"] = self.margin_units
         if p.spec.require:
@@ -269,6 +304,9 @@ def optimize(
     generations: int | None = None,
     starts: int | None = None,
     refine: bool | None = None,
+    selection_samples: int | None = None,
+    validation_samples: int | None = None,
+    polish: bool | None = None,
     progress: Progress | None = None,
     executor: Executor | None = None,
     checkpoint: Checkpoint | None = None,
@@ -281,8 +319,9 @@ def optimize(
         From :meth:`Problem.from_toml`.
     seed : int, optional
         Overrides ``[optimizer] seed``; the same problem and seed give the same result.
-    method, population, generations, starts, refine : optional
-        Override the file's ``[optimizer]`` table.
+    method, population, generations, starts, refine, selection_samples, validation_samples, polish : optional
+        Override the file's ``[optimizer]`` table (``selection_samples = 0`` turns the selection
+        stage off, ``validation_samples = 0`` the validation).
     progress : callable, optional
         ``progress(stage, generation, best, designs_per_second)``.
     executor : Executor, optional
@@ -314,6 +353,9 @@ def optimize(
             "generations": generations,
             "starts": starts,
             "refine": refine,
+            "selection_samples": selection_samples,
+            "validation_samples": validation_samples,
+            "polish": polish,
         },
     )
     t0 = time.perf_counter()
@@ -350,6 +392,23 @@ def optimize(
             return st
 
         st = staged(pareto)
+        if isinstance(problem, ExoProblem) and s.get("front_polish", False):
+            from exoopt.optimize.front import front_rows, merged_front, polish_front
+
+            pol = staged(
+                lambda i: polish_front(
+                    problem,
+                    st.elite,
+                    seed=int(s["seed"]),
+                    population=int(s["front_population"]),
+                    generations=int(s["front_generations"]),
+                    checkpoint=ck,
+                    stage_index=i,
+                )
+            )
+            Xf, evf = merged_front(problem, np.vstack([st.elite, pol.elite]))
+            rows = front_rows(problem, Xf, evf, _large_set(problem, s, "selection"))
+            return _finish(problem, pol.x, pol.evaluation, stages, s, t0, pareto=rows)
         return _finish(problem, st.x, st.evaluation, stages, s, t0, pareto=st.extra["pareto_front"])
 
     glob = staged(lambda i: _global_stage(problem, s, progress, executor, ck, i))
@@ -360,12 +419,39 @@ def optimize(
             st = staged(run_refinement)
             if better(st.evaluation, ev):
                 x, ev = st.x, st.evaluation
-    polish = staged(
-        lambda i: pattern_search(problem, x, method="pattern", max_evaluations=POLISH_BUDGET[problem.mechanism])
-    )
-    if better(polish.evaluation, ev):
-        x, ev = polish.x, polish.evaluation
+    if s.get("polish", True):
+        pol = staged(
+            lambda i: pattern_search(problem, x, method="pattern", max_evaluations=POLISH_BUDGET[problem.mechanism])
+        )
+        if better(pol.evaluation, ev):
+            x, ev = pol.x, pol.evaluation
+    selection = _large_set(problem, s, "selection")
+    if selection is not None:
+        from exoopt.optimize.fidelity import select_stage
+
+        assert isinstance(problem, ExoProblem)
+        candidates = np.vstack(
+            [x[None, :], *(st.elite for st in stages if st.elite.size), *(st.x[None, :] for st in stages)]
+        )
+        sel = staged(lambda i: select_stage(problem, candidates, selection, n_polish=int(s["select_polish"])))
+        x = sel.x
+        ev = problem.evaluate(x[None, :])
     return _finish(problem, x, ev, stages, s, t0)
+
+
+def _large_set(problem: Problem, s: dict[str, Any], role: str) -> Any:
+    """The problem's ``role`` large sample set per the settings (built once; None when off or not a ROM problem)."""
+    if not isinstance(problem, ExoProblem) or ("eps" in problem.free and not problem.is_pareto):
+        return None
+    n = int(s.get(f"{role}_samples", 0))
+    if n == 0 or (role == "selection" and problem.sense != "maximize"):
+        return None
+    cache: dict[tuple[str, int], Any] = problem.__dict__.setdefault("_large_sets", {})
+    if (role, n) not in cache:
+        from exoopt.optimize.fidelity import build_large_set
+
+        cache[(role, n)] = build_large_set(problem, role, n)
+    return cache[(role, n)]
 
 
 def _global_stage(
@@ -656,7 +742,7 @@ def _finish(
     t0: float,
     pareto: list[dict[str, float]] | None = None,
 ) -> OptimizeResult:
-    ref = _reference(problem)
+    ref = _reference(problem, s)
     status = _status(problem, x, ev, stages)
     feasible = status != "infeasible"
     res = OptimizeResult(problem, status, np.asarray(x, float), ev, ref, stages, s, 0.0, pareto=pareto or [])
@@ -665,9 +751,12 @@ def _finish(
 
         res.min_margins, res.margin_units = margin_report(problem, x)
         if "eps" not in problem.free:
-            vm = problem.validation_model()
-            if vm is not None:
-                res.validation_rom_percent = float(problem.rom(np.asarray(x)[None, :], vm)[0])
+            res.sample_sets = _sample_sets(problem, s, x)
+            if "validation" in res.sample_sets:
+                res.validation_rom_percent = res.sample_sets["validation"]["rom_percent"]
+                res.validation_rom_se = res.sample_sets["validation"]["rom_se"]
+            if "selection" in res.sample_sets:
+                res.selection_rom_percent = res.sample_sets["selection"]["rom_percent"]
         if not feasible:
             res.violations = violation_report(problem, x)
     elif not feasible:
@@ -700,7 +789,24 @@ def _status(problem: Problem, x: Array, ev: Evaluation, stages: list[StageResult
     return "feasible"
 
 
-def _reference(problem: Problem) -> dict[str, Any]:
+def _sample_sets(problem: ExoProblem, s: dict[str, Any], x: Array) -> dict[str, dict[str, Any]]:
+    """Each sample set's method, seed, size, human-feasible count and the ROM of ``x`` on it (with its
+    binomial standard error): ``training`` (the problem's own), ``selection`` and ``validation``."""
+    from exoopt.optimize.fidelity import binomial_se, training_info
+
+    x = np.asarray(x, float)[None, :]
+    tr = training_info(problem)
+    r = float(problem.rom(x)[0])
+    out = {"training": {**tr, "rom_percent": r, "rom_se": float(binomial_se(r, tr["n_human"]))}}
+    for role in ("selection", "validation"):
+        large = _large_set(problem, s, role)
+        if large is not None:
+            r = float(problem.rom(x, large.model)[0])
+            out[role] = {**large.info(), "rom_percent": r, "rom_se": float(binomial_se(r, large.n_human))}
+    return out
+
+
+def _reference(problem: Problem, s: dict[str, Any]) -> dict[str, Any]:
     """The file's design under the same model, with the same figures."""
     v = problem.full(np.zeros((1, problem.n_free)))
     x = np.array([problem.reference[n] for n in problem.free])
@@ -714,9 +820,10 @@ def _reference(problem: Problem) -> dict[str, Any]:
     out["design"].update(_rounded(problem.design_dict(x)))
     out.update({k: float(m[0]) for k, m in ev.metrics.items()})
     if isinstance(problem, ExoProblem) and "eps" not in problem.free:
-        vm = problem.validation_model()
-        if vm is not None:
-            out["validation_rom_percent"] = float(problem.rom(x[None, :], vm)[0])
+        sets = _sample_sets(problem, s, x)
+        for role in ("selection", "validation"):
+            if role in sets:
+                out[f"{role}_rom_percent"] = sets[role]["rom_percent"]
     if not math.isfinite(out["objective"]):  # pragma: no cover
         out["objective"] = None
     return out

@@ -114,6 +114,13 @@ OPTIMIZER_KEYS: dict[str, Any] = {
     "seed": "int",
     "elite": "int",
     "step": "number",
+    "polish": "bool",
+    "selection_samples": "int",
+    "validation_samples": "int",
+    "select_polish": "int",
+    "front_polish": "bool",
+    "front_population": "int",
+    "front_generations": "int",
 }
 REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi", "sfi")}
 
@@ -423,10 +430,22 @@ def _optimizer(where: str, mech: str, o: dict[str, Any], spec: ProblemSpec) -> d
         raise ProblemError(
             f"{where}: optimizer.method = {out['method']!r}: a Pareto objective takes nsga2 and only it takes nsga2"
         )
-    lows = {"population": 4, "generations": 1, "starts": 1, "seed": 0, "elite": 1}
+    lows = {
+        "population": 4,
+        "generations": 1,
+        "starts": 1,
+        "seed": 0,
+        "elite": 1,
+        "select_polish": 0,
+        "front_population": 4,
+        "front_generations": 0,
+    }
     for k, lo in lows.items():
         if k in out and out[k] < lo:
             raise ProblemError(f"{where}: optimizer.{k} = {out[k]} must be at least {lo}")
+    for k in ("selection_samples", "validation_samples"):
+        if k in out and (out[k] < 0 or out[k] == 1):
+            raise ProblemError(f"{where}: optimizer.{k} = {out[k]} must be 0 (off) or at least 2")
     if "step" in out and not out["step"] > 0:
         raise ProblemError(f"{where}: optimizer.step = {out['step']:g} must be positive")
     return out

@@ -1,13 +1,16 @@
 """The selection and validation sets, the selection stage and the validation figures of a ROM run."""
 
+import json
 import math
+import signal
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from exoopt.optimize import Problem
+from exoopt.optimize import Problem, optimize
+from exoopt.optimize.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
 from exoopt.optimize.fidelity import (
     SEED_BASE,
     binomial_se,
@@ -17,6 +20,9 @@ from exoopt.optimize.fidelity import (
     on_model,
     select_stage,
 )
+from exoopt.optimize.run import settings_for
+from exoopt.optimize.schema import ProblemError
+from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent
 PROBLEMS = ROOT / "problems"
@@ -126,3 +132,83 @@ def test_selection_stage_returns_the_best_candidate_on_the_selection_set(tmp_pat
     assert st2.objective == pytest.approx(ranked.max(), abs=1e-12)
     assert float(p.rom(st2.x[None, :], sel.model)[0]) == pytest.approx(st2.objective, abs=1e-12)
     assert on_model(p, sel.model).model is sel.model and p.model is not sel.model
+
+
+def test_rom_run_returns_the_selection_best_and_records_every_set(tmp_path):
+    p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
+    kw = {"seed": 2, "population": 20, "generations": 4, "refine": False}
+    r = optimize(p, **kw, selection_samples=20_000, validation_samples=25_000)
+    assert [s.method for s in r.stages] == ["de", "pattern", "select"]
+    sel = build_large_set(p, "selection", 20_000)
+    val = build_large_set(p, "validation", 25_000)
+    # the answer: the best on the selection set of every design the stages ranked
+    cand = np.vstack([r.stages[0].elite, r.stages[0].x, r.stages[1].x])
+    assert r.selection_rom_percent >= p.rom(cand, sel.model).max() - 1e-12
+    assert r.selection_rom_percent == pytest.approx(float(p.rom(r.x[None, :], sel.model)[0]), abs=1e-12)
+    # rom_percent stays the training set's; validation from the third set with its binomial SE
+    assert r.objective == pytest.approx(float(p.rom(r.x[None, :])[0]), abs=1e-12)
+    v = float(p.rom(r.x[None, :], val.model)[0])
+    assert r.validation_rom_percent == pytest.approx(v, abs=1e-12)
+    assert r.validation_rom_se == pytest.approx(100 * math.sqrt(v / 100 * (1 - v / 100) / val.n_human), rel=1e-12)
+    d = json.loads(json.dumps(r.to_dict()))
+    sets = d["sample_sets"]
+    assert sets["training"] == {
+        "method": "random",
+        "seed": 0,
+        "n_samples": 3000,
+        "n_human": p.model.n_human,
+        "rom_percent": r.objective,
+        "rom_se": pytest.approx(binomial_se(r.objective, p.model.n_human)),
+    }
+    assert sets["selection"]["n_samples"] == 20_000 and sets["selection"]["n_human"] == sel.n_human
+    assert sets["validation"]["seed"] == val.seed and sets["validation"]["rom_percent"] == r.validation_rom_percent
+    assert d["validation_rom_se"] == r.validation_rom_se
+    assert "selection_rom_percent" in d["reference"] and "validation_rom_percent" in d["reference"]
+    write_result_dir(r, tmp_path / "out", plots=False)
+    assert json.loads((tmp_path / "out" / "result.json").read_text())["sample_sets"] == sets
+
+
+def test_selection_off_keeps_the_training_best(tmp_path):
+    p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
+    r = optimize(p, seed=2, population=20, generations=4, refine=False, selection_samples=0, validation_samples=0)
+    assert [s.method for s in r.stages] == ["de", "pattern"]
+    assert r.objective >= max(s.objective for s in r.stages) - 1e-12
+    assert r.validation_rom_percent is None and set(r.sample_sets) == {"training"}
+
+
+def test_optimizer_keys_of_the_large_sets_are_checked(tmp_path):
+    text = (PROBLEMS / "seed000_table3_mode2_eps0.toml").read_text()
+    for bad, msg in (("selection_samples = 1", "0 \\(off\\) or at least 2"), ("select_polish = -1", "at least 0")):
+        f = tmp_path / "bad.toml"
+        f.write_text(text + bad + "\n")
+        with pytest.raises(ProblemError, match=msg):
+            Problem.from_toml(f)
+    f = tmp_path / "ok.toml"
+    f.write_text(text + "selection_samples = 0\nvalidation_samples = 40000\nselect_polish = 0\npolish = false\n")
+    assert Problem.from_toml(f).spec.optimizer["selection_samples"] == 0
+
+
+@pytest.mark.parametrize("after", ["de", "select"])
+def test_resumed_run_equals_the_uninterrupted_one_with_the_selection_stage(tmp_path, after):
+    f = tmp_path / "p.toml"
+    f.write_text('n_samples = 3000\nsampler = "random"\n' + (PROBLEMS / "seed000_task_B.toml").read_text())
+    p = Problem.from_toml(f)
+    kw = {"seed": 1, "population": 12, "generations": 3, "refine": False, "selection_samples": 20_000}
+    ref = optimize(p, **kw)
+    s = settings_for(p, kw)
+
+    class StopAfter(Checkpoint):
+        def stage_done(self, stage):
+            if stage.method == after:
+                request_stop(signal.SIGTERM)
+            super().stage_done(stage)
+
+    ck = StopAfter(tmp_path / "ck", Checkpoint.open(tmp_path / "ck", f, s, resume=False).identity)
+    with stop_on_signals(announce=False), pytest.raises(Interrupted):
+        optimize(p, **kw, checkpoint=ck)
+    again = Checkpoint.open(tmp_path / "ck", f, s, resume=True)
+    assert again.stages[-1].method == after
+    got = optimize(p, **kw, checkpoint=again)
+    assert np.array_equal(got.x, ref.x) and got.history == ref.history and got.n_evaluations == ref.n_evaluations
+    assert got.stages[-1].extra == ref.stages[-1].extra and np.array_equal(got.stages[-1].elite, ref.stages[-1].elite)
+    assert got.to_dict()["sample_sets"] == ref.to_dict()["sample_sets"]

@@ -15,13 +15,22 @@ ROOT = Path(__file__).parent.parent.parent
 PROBLEMS = ROOT / "problems"
 
 
+def sel_model(p):
+    from exoopt.optimize.fidelity import DEFAULT_LARGE_SAMPLES, build_large_set
+
+    return build_large_set(p, "selection", DEFAULT_LARGE_SAMPLES).model
+
+
 def test_rom_problem_stages_and_reference():
     p = Problem.from_toml(PROBLEMS / "seed000_table3_mode1_eps0.1.toml")
     r = optimize(p, seed=3, population=40, generations=6)
     glob, *_rest = r.stages
     assert glob.method == "de" and glob.n_evaluations == 40 * 6
-    # the answer is never worse than any stage's best
-    assert r.objective >= max(s.objective for s in r.stages) - 1e-12
+    assert [s.method for s in r.stages] == ["de", "ipopt-surrogate", "pattern", "select"]
+    # on the selection set, the answer is never worse than any training-set stage's best design
+    sel = r.stages[-1]
+    assert r.selection_rom_percent == pytest.approx(sel.objective, abs=1e-12)
+    assert sel.objective >= max(float(p.rom(s.x[None, :], sel_model(p))[0]) for s in r.stages[:-1]) - 1e-12
     assert r.objective == pytest.approx(r.metrics()["rom_percent"])
     # the reported ROM is the kernel's count of the reported design
     d = r.design

@@ -1,0 +1,344 @@
+"""Measure the selection stage, the refinements, the seeds and the fronts for docs/optimisation.md.
+
+Sections of ``docs/optimisation-results.json`` written here (``--rows``, comma-separated):
+
+- ``stages``: per Table 3 / Table 4 problem and seed (0, 1, 2) the global stage (DE 100 x 500,
+  its best 30 distinct designs kept), and for seed 0 also the IPOPT surrogate refinement and the
+  training-set compass search; cached per problem and seed as ``.npz`` in ``--cache`` (never
+  recomputed); not a section of the JSON itself, the input of the next ones;
+- ``fidelity``: per problem the design of the default pipeline (the selection stage over the
+  DE elite), the previous pipeline's design, the paper's design and the generic optimisers'
+  designs (scipy DE and pymoo GA, from the ``table3``/``tasks`` sections), each on the training,
+  the selection and the validation set, with binomial standard errors;
+- ``refinement``: per problem what the IPOPT surrogate and the compass searches add when the
+  selection set decides (selection and validation ROM of each variant, seconds);
+- ``seeds``: per problem and seed the global stage's best and the returned design on each set,
+  against the best design known (long runs: DE 100 x 1500 on the training set, two seeds, then
+  the selection stage; cached too);
+- ``fronts``: per mode the polished ROM-eps front against single-objective runs at
+  eps = 0, 0.05, ..., 0.3 (the default global stage at each eps, cached);
+- ``timing``: one default run of ``problems/seed000_table3_mode2_eps0.toml`` with its seconds
+  per stage and the load average.
+
+    python scripts/fidelity_study.py --cache .exoopt-study --rows fidelity,refinement,seeds,fronts,timing
+    python scripts/optimisation_tables.py --print-only      # then regenerates docs/optimisation.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from optimisation_tables import PROBLEMS, RESULTS, TABLE3, TASKS, _label  # noqa: E402
+
+NAMES = [n.removesuffix(".toml") for n in TABLE3 + TASKS]
+SEEDS = (0, 1, 2)
+LONG_SEEDS = (100, 101)
+FRONT_EPS = ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
+N_ELITE = 20  # the default [optimizer] elite of a ROM problem
+
+
+def _problem(name: str, cache: Path) -> Any:
+    from exoopt.optimize import Problem
+
+    f = PROBLEMS / f"{name}.toml"
+    if not f.exists():  # a Table 3 problem at another eps: the eps 0 file with eps changed
+        mode, eps = name.split("_mode")[1].split("_eps")
+        text = (PROBLEMS / f"seed000_table3_mode{mode}_eps0.toml").read_text()
+        f = cache / "problems" / f"{name}.toml"
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text(text.replace("\neps = 0.0\n", f"\neps = {eps}\n"))
+    return Problem.from_toml(f)
+
+
+def stage_run(name: str, seed: int, cache: Path, refine: bool) -> dict[str, Any]:
+    """The cached global stage (and for ``refine`` the IPOPT and compass stages) of one problem and seed."""
+    from exoopt.optimize import run as runner
+    from exoopt.optimize.stages import better, pattern_search
+
+    f = cache / "runs" / f"{name}_s{seed}.npz"
+    if f.exists():
+        d = dict(np.load(f))
+        if not refine or "t_ref" in d:
+            return d
+    p = _problem(name, cache)
+    s = runner.settings_for(p, {"seed": seed, "elite": 30, "refine": refine})
+    t = time.perf_counter()
+    glob = runner._global_stage(p, s, None)
+    out: dict[str, Any] = {"elite": glob.elite, "x_glob": glob.x, "rom_glob": glob.objective}
+    out["t_glob"] = time.perf_counter() - t
+    if refine:
+        t = time.perf_counter()
+        ref = next(iter(runner._refinements(p, glob, s, None)))(1)
+        out["t_ref"] = time.perf_counter() - t
+        x, ev = glob.x, glob.evaluation
+        if better(ref.evaluation, ev):
+            x, ev = ref.x, ref.evaluation
+        t = time.perf_counter()
+        pol = pattern_search(p, x, method="pattern", max_evaluations=4000)
+        out.update({"x_ref": ref.x, "rom_ref": ref.objective, "x_pol": pol.x, "rom_pol": pol.objective})
+        out["t_pol"] = time.perf_counter() - t
+    f.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(f, **out)
+    print(f"{name} seed {seed}: DE {out['rom_glob']:.3f} ({out['t_glob']:.0f} s)", file=sys.stderr)
+    return out
+
+
+def long_run(name: str, seed: int, cache: Path) -> dict[str, Any]:
+    """A long DE (100 x 1500 on the training set) of one problem, cached."""
+    from exoopt.optimize.front import de_search
+
+    f = cache / "long" / f"{name}_r{seed}.npz"
+    if f.exists():
+        return dict(np.load(f))
+    p = _problem(name, cache)
+    t = time.perf_counter()
+    x, rom, n = de_search(p, np.zeros((0, p.n_free)), population=100, generations=1500, rng=np.random.default_rng(seed))
+    out = {"x": x, "rom": rom, "n": n, "t": time.perf_counter() - t}
+    f.parent.mkdir(parents=True, exist_ok=True)
+    np.savez(f, **out)
+    return out
+
+
+class Sets:
+    """The problem with its selection and validation sets (the default sizes), built once."""
+
+    def __init__(self, name: str, cache: Path) -> None:
+        from exoopt.optimize.fidelity import DEFAULT_LARGE_SAMPLES, build_large_set
+
+        self.problem = _problem(name, cache)
+        self.sel = build_large_set(self.problem, "selection", DEFAULT_LARGE_SAMPLES)
+        self.val = build_large_set(self.problem, "validation", DEFAULT_LARGE_SAMPLES)
+
+    def figures(self, x: Any) -> dict[str, Any]:
+        from exoopt.optimize.fidelity import binomial_se
+
+        p = self.problem
+        X = np.asarray(x, float)[None, :]
+        out: dict[str, Any] = {"design": p.design_dict(X[0])}
+        for role, model, n in (
+            ("training", p.model, p.model.n_human),
+            ("selection", self.sel.model, self.sel.n_human),
+            ("validation", self.val.model, self.val.n_human),
+        ):
+            r = float(p.rom(X, model)[0])
+            out[role] = r
+            out[f"{role}_se"] = float(binomial_se(r, n))
+        return out
+
+    def select(self, candidates: Any, polish: bool = True) -> tuple[Any, float]:
+        from exoopt.optimize.fidelity import select_stage
+
+        st = select_stage(self.problem, np.asarray(candidates, float), self.sel, polish=polish)
+        return st.x, st.seconds
+
+
+def _x(problem: Any, design: dict[str, float]) -> Any:
+    return np.array([design[n] for n in problem.free], float)
+
+
+def _candidates(run: dict[str, Any], *extra: str) -> Any:
+    """The default pipeline's candidates: the DE best and elite (``N_ELITE``), then ``extra`` designs."""
+    return np.vstack([run["x_glob"][None, :], run["elite"][:N_ELITE], *(run[k][None, :] for k in extra)])
+
+
+def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
+    generic = {r["problem"]: r for r in res.get("table3", []) + res.get("tasks", [])}
+    rows, refinement, seeds = [], [], []
+    for name in NAMES:
+        S = Sets(name, cache)
+        p = S.problem
+        run0 = stage_run(name, 0, cache, refine=True)
+        x, t_sel = S.select(_candidates(run0))
+        row: dict[str, Any] = {"problem": f"problems/{name}.toml", "label": _label(f"problems/{name}.toml")}
+        row["sets"] = {
+            "training": {
+                "method": p.spec.options.get("sampler", "repulsion"),
+                "seed": 0,
+                "n_samples": p.model.samples.n_samples,
+                "n_human": p.model.n_human,
+            },
+            "selection": S.sel.info(),
+            "validation": S.val.info(),
+        }
+        row["exoopt"] = {
+            **S.figures(x),
+            "select_seconds": round(t_sel, 2),
+            "de_seconds": round(float(run0["t_glob"]), 2),
+        }
+        g = generic.get(f"problems/{name}.toml")
+        if g is not None:
+            row["exoopt_previous"] = S.figures(_x(p, g["exoopt"]["design"]))
+            row["de"] = S.figures(_x(p, g["de"]["design"]))
+            row["pymoo_ga"] = S.figures(_x(p, g["pymoo_ga"]["design"]))
+        row["paper"] = S.figures(p.reference_x())
+        rows.append(row)
+        # what each refinement adds once the selection set decides
+        variants = {
+            "rerank": S.select(_candidates(run0), polish=False),
+            "default": (x, t_sel),
+            "compass": S.select(_candidates(run0, "x_pol")),
+            "ipopt": S.select(_candidates(run0, "x_ref", "x_pol")),
+        }
+        refinement.append(
+            {
+                "problem": row["problem"],
+                "label": row["label"],
+                "ipopt_seconds": round(float(run0["t_ref"]), 2),
+                "compass_seconds": round(float(run0["t_pol"]), 2),
+                "training_de": float(run0["rom_glob"]),
+                "training_ipopt": float(run0["rom_ref"]),
+                "training_compass": float(run0["rom_pol"]),
+                **{k: {**S.figures(v[0]), "select_seconds": round(v[1], 2)} for k, v in variants.items()},
+            }
+        )
+        # seeds against the best design known
+        per_seed = []
+        known: list[Any] = [x]
+        for seed in SEEDS:
+            r = run0 if seed == 0 else stage_run(name, seed, cache, refine=False)
+            xs = x if seed == 0 else S.select(_candidates(r))[0]
+            known.append(xs)
+            per_seed.append({"seed": seed, "global_training": float(r["rom_glob"]), **S.figures(xs)})
+        longs = []
+        for ls in LONG_SEEDS:
+            lr = long_run(name, ls, cache)
+            xl = S.select(np.asarray(lr["x"])[None, :])[0]
+            known.append(xl)
+            longs.append(
+                {
+                    "seed": ls,
+                    "n_evaluations": int(lr["n"]),
+                    "seconds": round(float(lr["t"]), 1),
+                    "long_training": float(lr["rom"]),
+                    **S.figures(xl),
+                }
+            )
+        for k in ("de", "pymoo_ga", "exoopt_previous"):
+            if k in row:
+                known.append(_x(p, row[k]["design"]))
+        K = np.array(known)
+        sel_rom = p.rom(K, S.sel.model)
+        tr_rom = p.rom(K)
+        best = S.figures(K[int(np.argmax(sel_rom))])
+        seeds.append(
+            {
+                "problem": row["problem"],
+                "label": row["label"],
+                "seeds": per_seed,
+                "long": longs,
+                "best_known": best,
+                "best_known_training": float(tr_rom.max()),
+            }
+        )
+        print(
+            f"{name}: exoopt selection {row['exoopt']['selection']:.2f} validation {row['exoopt']['validation']:.2f}",
+            file=sys.stderr,
+        )
+    return {"rows": rows, "refinement": refinement, "seeds": seeds, "n_elite": N_ELITE}
+
+
+def fronts_section(cache: Path) -> dict[str, Any]:
+    from exoopt.optimize import Problem, optimize
+
+    out: dict[str, Any] = {}
+    for mode in (1, 2):
+        p = Problem.from_toml(PROBLEMS / f"seed000_pareto_mode{mode}.toml")
+        f = cache / "fronts" / f"mode{mode}_s0.json"
+        if f.exists():
+            d = json.loads(f.read_text())
+        else:
+            t = time.perf_counter()
+            r = optimize(p, seed=0)
+            d = {
+                "front": r.pareto,
+                "seconds": time.perf_counter() - t,
+                "stages": [
+                    {"method": s.method, "seconds": s.seconds, "evaluations": s.n_evaluations} for s in r.stages
+                ],
+                "nsga2_front": r.stages[0].extra["pareto_front"],
+                "load": os.getloadavg()[0],
+            }
+            f.parent.mkdir(parents=True, exist_ok=True)
+            f.write_text(json.dumps(d))
+        F = np.array([[q["eps"], q["rom_percent"]] for q in d["front"]])
+        N = np.array([[q["eps"], q["rom_percent"]] for q in d["nsga2_front"]])
+        rows = []
+        for e in FRONT_EPS:
+            ev = float(e)
+            single = float(stage_run(f"seed000_table3_mode{mode}_eps{e}", 0, cache, refine=False)["rom_glob"])
+            at = F[F[:, 0] >= ev - 1e-12, 1]
+            nat = N[N[:, 0] >= ev - 1e-12, 1]
+            rows.append(
+                {
+                    "eps": ev,
+                    "front": float(at.max()) if at.size else None,
+                    "nsga2": float(nat.max()) if nat.size else None,
+                    "single": single,
+                }
+            )
+        out[str(mode)] = {
+            "rows": rows,
+            "seconds": round(d["seconds"], 1),
+            "stages": d["stages"],
+            "n_points": len(d["front"]),
+            "load": d.get("load"),
+        }
+    return out
+
+
+def timing_section() -> dict[str, Any]:
+    from exoopt.optimize import Problem, optimize
+
+    load0 = os.getloadavg()[0]
+    t = time.perf_counter()
+    p = Problem.from_toml(PROBLEMS / "seed000_table3_mode2_eps0.toml")
+    r = optimize(p, seed=0)
+    total = time.perf_counter() - t
+    return {
+        "problem": "problems/seed000_table3_mode2_eps0.toml",
+        "seconds": round(total, 2),
+        "stages": [
+            {"method": s.method, "seconds": round(s.seconds, 2), "evaluations": s.n_evaluations} for s in r.stages
+        ],
+        "load_before": load0,
+        "load_after": os.getloadavg()[0],
+        "rom_percent": r.objective,
+        "validation_rom_percent": r.validation_rom_percent,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cache", default=str(ROOT / ".exoopt-study"), help="folder of the cached stage results")
+    ap.add_argument("--rows", default="fidelity,fronts,timing")
+    a = ap.parse_args(argv)
+    cache = Path(a.cache)
+    res = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    for sec in a.rows.split(","):
+        t = time.perf_counter()
+        if sec == "fidelity":
+            res["fidelity"] = fidelity_section(cache, res)
+        elif sec == "fronts":
+            res["fronts"] = fronts_section(cache)
+        elif sec == "timing":
+            res["timing"] = timing_section()
+        else:
+            ap.error(f"unknown section {sec!r}")
+        res.setdefault("seconds", {})[sec] = round(time.perf_counter() - t, 1)
+        RESULTS.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
