@@ -8,12 +8,12 @@ times larger and drawn independently of the training set and of each other, corr
 
 - the **selection set** re-ranks the global stage's elite and every refined candidate, the best
   few are polished there by a compass search, and the design returned is the best on it
-  (:func:`select_stage`);
+  (`select_stage()`);
 - the **validation set**, never used to choose anything, gives ``validation_rom_percent`` and
-  its binomial standard error (:func:`binomial_se`).
+  its binomial standard error (`binomial_se()`).
 
-Both are uniformly random rotations (:func:`~exoopt.sampling.so3.random_rotations`) with seeds
-derived from the training set's seed (:func:`large_set_seed`), so they are deterministic for a
+Both are uniformly random rotations ([`random_rotations()`][exoopt.sampling.random_rotations]) with seeds
+derived from the training set's seed (`large_set_seed()`), so they are deterministic for a
 problem and seed and share no rotation with the training set (a built-in repulsion or
 super-Fibonacci set, or a random one with another seed). Building one takes a fraction of a
 second, so nothing is cached on disk. The task, human model, IK mode, ``eps``, clearance,
@@ -107,7 +107,7 @@ class LargeSet:
 
 
 def training_info(problem: ExoProblem) -> dict[str, Any]:
-    """The problem's own sample set as :meth:`LargeSet.info` describes a large one."""
+    """The problem's own sample set as `LargeSet.info()` describes a large one."""
     o = problem.spec.options
     s = problem.model.samples
     if "samples" in o:
@@ -248,7 +248,7 @@ def rom_on(problem: ExoProblem, x: Array, large: LargeSet) -> tuple[float, float
 
 
 def se_of(rom_percent: float, n_human: int) -> float:
-    """:func:`binomial_se` of one ROM, as a float (NaN for ``n_human`` 0)."""
+    """`binomial_se()` of one ROM, as a float (NaN for ``n_human`` 0)."""
     return math.nan if n_human < 1 else float(binomial_se(rom_percent, n_human))
 
 

@@ -1,11 +1,11 @@
 """A pymoo algorithm's state as data, for a checkpoint, and back.
 
-:func:`capture` takes what a running DE, GA or NSGA-II needs to continue after its last
+`capture()` takes what a running DE, GA or NSGA-II needs to continue after its last
 generation — the generation counter, how far its termination is, the evaluation count, the
 random generator's bit-generator state, and the population: every design's ``X``, ``F``,
 ``G``, ``H`` and ``CV``, the per-design data pymoo keeps (``rank``, ``crowding``,
 ``n_gen``, ...) and which of its values were evaluated — as arrays, numbers and strings.
-:func:`restore` puts it into an algorithm built and set up afresh (same operators, problem,
+`restore()` puts it into an algorithm built and set up afresh (same operators, problem,
 termination and seed), so that its next generations are those of the uninterrupted run.
 No pymoo object is ever saved.
 """
@@ -53,7 +53,7 @@ def capture(algo: Any) -> dict[str, Any]:
 
 
 def restore(algo: Any, state: dict[str, Any]) -> None:
-    """Put a :func:`capture`\\ d state into ``algo``, built and ``setup`` as the original was.
+    """Put a `capture()`\\ d state into ``algo``, built and ``setup`` as the original was.
 
     Raises
     ------

@@ -19,7 +19,7 @@ A problem file (TOML) describes one design problem:
 
 Every violation (an unknown table or key, a wrong type, a lower bound above the upper, a
 bound outside the mechanism's valid range, an unknown variable, objective or constraint
-name) raises :class:`ProblemError` with one line naming the file and the key.
+name) raises [`ProblemError`][exoopt.optimize.ProblemError] with one line naming the file and the key.
 Keys may be spelt with ``-`` or ``_``.
 """
 
@@ -294,6 +294,12 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
             for v in value:
                 if v.count(":") != 1 or not all(part.strip() for part in v.split(":")):
                     raise ProblemError(f'{where}: constraints entry {v!r} must read "module:function"')
+                mod, fn = (part.strip() for part in v.split(":"))
+                if not all(part.isidentifier() for part in mod.split(".")) or not fn.isidentifier():
+                    raise ProblemError(
+                        f"{where}: constraints entry {v!r}: the module must be a plain dotted name of a file "
+                        'below the problem file\'s folder ("my_constraints", "pkg.mod") and the function a name'
+                    )
             spec.constraints = list(value)
             continue
         if key in COMMON_OPTIONS:
