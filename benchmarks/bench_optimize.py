@@ -2,14 +2,17 @@
 
 - the GA stage (population 500, 100 generations) on a Table 3 problem (target <= 10 s on 2 cores),
   and the default differential-evolution stage (population 100, 500 generations: the same 50,000 designs);
-- a whole ``optimize`` run of a Table 3 problem: global stage, refinement, polish, validation
-  (target <= 30 s; plots are written by the command line, timed separately here);
+- a whole ``optimize`` run of a Table 3 problem: global stage, selection stage on 150,000 rotations,
+  validation on another 150,000 (target <= 30 s; plots are written by the command line, timed
+  separately here);
+- a ROM-eps front: NSGA-II, then the eps-constraint polish at eps = 0, 0.05, ..., 0.3 (target <= 90 s);
 - the hard-margin solve (IPOPT exchange method) over the 150 recorded orientations (target <= 5 s);
 - Mustafa et al.'s complex search at n = 25 (target <= 60 s).
 
 Run: ``python benchmarks/bench_optimize.py``.
 """
 
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -32,7 +35,6 @@ def main() -> None:
     de = run_ga(p, population=100, generations=500, seed=0, algorithm="de")
     print(f"DE 100 x 500: {time.perf_counter() - t:.2f} s, {de.n_evaluations:,} designs, best ROM {de.objective:.2f} %")
 
-    p.validation_model()
     t = time.perf_counter()
     r = optimize(p, seed=0)
     run_s = time.perf_counter() - t
@@ -42,7 +44,16 @@ def main() -> None:
         plot_s = time.perf_counter() - t
     stages = ", ".join(f"{s.method} {s.seconds:.1f} s" for s in r.stages)
     print(f"optimize (Table 3 mode 2 eps 0): {run_s:.1f} s ({stages}); files and plots {plot_s:.1f} s; "
-          f"ROM {r.objective:.2f} %, validation {r.validation_rom_percent:.2f} %")
+          f"ROM {r.objective:.2f} %, selection {r.selection_rom_percent:.2f} %, "
+          f"validation {r.validation_rom_percent:.2f} ± {r.validation_rom_se:.2f} %; "
+          f"load average {os.getloadavg()[0]:.1f}")
+
+    f = Problem.from_toml(PROBLEMS / "seed000_pareto_mode1.toml")
+    t = time.perf_counter()
+    rf = optimize(f, seed=0)
+    stages = ", ".join(f"{s.method} {s.seconds:.1f} s" for s in rf.stages)
+    print(f"ROM-eps front, mode 1: {time.perf_counter() - t:.1f} s ({stages}); {len(rf.pareto)} points; "
+          f"load average {os.getloadavg()[0]:.1f}")
 
     h = Problem.from_toml(PROBLEMS / "seed000_hard_margin_reaching.toml")
     starts = sobol_points(h, 1, 0)

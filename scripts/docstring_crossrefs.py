@@ -58,8 +58,10 @@ def documented_objects(api_dir: Path) -> dict[int, str]:
                     continue
                 # a whole module: its public names (``__all__``, else those it defines)
                 names = getattr(obj, "__all__", None) or [
-                    n for n, v in vars(obj).items()
-                    if not n.startswith("_") and getattr(v, "__module__", None) == obj.__name__]
+                    n
+                    for n, v in vars(obj).items()
+                    if not n.startswith("_") and getattr(v, "__module__", None) == obj.__name__
+                ]
                 for name in names:
                     member = getattr(obj, name)
                     shown.setdefault(id(member), f"{ident}.{name}")
@@ -148,11 +150,17 @@ def docstring_spans(source: str) -> list[tuple[int, int, str | None]]:
 
     def visit(node: ast.AST, cls: str | None) -> None:
         body = getattr(node, "body", None)
-        if isinstance(body, list) and body and isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef
-                                                          | ast.AsyncFunctionDef):
+        if (
+            isinstance(body, list)
+            and body
+            and isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef)
+        ):
             first = body[0]
-            if (isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant)
-                    and isinstance(first.value.value, str)):
+            if (
+                isinstance(first, ast.Expr)
+                and isinstance(first.value, ast.Constant)
+                and isinstance(first.value.value, str)
+            ):
                 v = first.value
                 assert v.end_lineno is not None and v.end_col_offset is not None
                 start = offsets[v.lineno - 1] + v.col_offset
@@ -163,6 +171,7 @@ def docstring_spans(source: str) -> list[tuple[int, int, str | None]]:
                 visit(child, f"{cls}.{child.name}" if cls else child.name)
             elif isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef):
                 visit(child, cls)
+
     visit(tree, None)
     # attribute docstrings (a string right after an assignment) are rendered too
     for node in ast.walk(tree):
@@ -170,12 +179,21 @@ def docstring_spans(source: str) -> list[tuple[int, int, str | None]]:
         if not isinstance(body, list):
             continue
         for prev, cur in itertools.pairwise(body):
-            if (isinstance(prev, ast.Assign | ast.AnnAssign) and isinstance(cur, ast.Expr)
-                    and isinstance(cur.value, ast.Constant) and isinstance(cur.value.value, str)):
+            if (
+                isinstance(prev, ast.Assign | ast.AnnAssign)
+                and isinstance(cur, ast.Expr)
+                and isinstance(cur.value, ast.Constant)
+                and isinstance(cur.value.value, str)
+            ):
                 v = cur.value
                 assert v.end_lineno is not None and v.end_col_offset is not None
-                spans.append((offsets[v.lineno - 1] + v.col_offset, offsets[v.end_lineno - 1] + v.end_col_offset,
-                              node.name if isinstance(node, ast.ClassDef) else None))
+                spans.append(
+                    (
+                        offsets[v.lineno - 1] + v.col_offset,
+                        offsets[v.end_lineno - 1] + v.end_col_offset,
+                        node.name if isinstance(node, ast.ClassDef) else None,
+                    )
+                )
     return sorted(set(spans))
 
 
@@ -212,7 +230,7 @@ PARAM_LINE = re.compile(r"^\s*\*{0,2}\w[\w, *]*\s:\s")
 def break_point(line: str, width: int) -> int | None:
     """The last space before ``width`` outside backticks and brackets, or None."""
     depth, code, best = 0, False, None
-    for i, ch in enumerate(line[:width + 1]):
+    for i, ch in enumerate(line[: width + 1]):
         if ch == "`":
             code = not code
         elif not code and ch in "[(":
@@ -234,9 +252,9 @@ def wrap_long(text: str, first_indent: str, width: int = WIDTH) -> str:
             if cut is None:
                 break
             cut -= len(full_indent)
-            head, line = line[:cut].rstrip(), line[cut + 1:]
+            head, line = line[:cut].rstrip(), line[cut + 1 :]
             out.append(head)
-            indent = (first_indent if n == 0 else head[: len(head) - len(head.lstrip())])
+            indent = first_indent if n == 0 else head[: len(head) - len(head.lstrip())]
             if head.lstrip().startswith("- "):
                 indent += "  "
             line = indent + line.lstrip()

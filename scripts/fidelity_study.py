@@ -13,7 +13,7 @@ Sections of ``docs/optimisation-results.json`` written here (``--rows``, comma-s
 - ``refinement``: per problem what the IPOPT surrogate and the compass searches add when the
   selection set decides (selection and validation ROM of each variant, seconds);
 - ``seeds``: per problem and seed the global stage's best and the returned design on each set,
-  against the best design known (long runs: DE 100 x 1500 on the training set, two seeds, then
+  against the best design known (long runs: DE 100 x 1500 on the training set, seed 100, then
   the selection stage; cached too);
 - ``fronts``: per mode the polished ROM-eps front against single-objective runs at
   eps = 0, 0.05, ..., 0.3 (the default global stage at each eps, cached);
@@ -43,7 +43,7 @@ from optimisation_tables import PROBLEMS, RESULTS, TABLE3, TASKS, _label  # noqa
 
 NAMES = [n.removesuffix(".toml") for n in TABLE3 + TASKS]
 SEEDS = (0, 1, 2)
-LONG_SEEDS = (100, 101)
+LONG_SEEDS = (100,)
 FRONT_EPS = ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
 N_ELITE = 20  # the default [optimizer] elite of a ROM problem
 
@@ -136,30 +136,46 @@ class Sets:
             out[f"{role}_se"] = float(binomial_se(r, n))
         return out
 
-    def select(self, candidates: Any, polish: bool = True) -> tuple[Any, float]:
+    def select(self, candidates: Any, n_polish: int = 0) -> tuple[Any, float]:
         from exoopt.optimize.fidelity import select_stage
 
-        st = select_stage(self.problem, np.asarray(candidates, float), self.sel, polish=polish)
+        st = select_stage(self.problem, np.asarray(candidates, float), self.sel, n_polish=n_polish)
         return st.x, st.seconds
+
+    def paired(self, x: Any, y: Any) -> tuple[float, float]:
+        """Validation ROM of ``x`` minus that of ``y`` and its paired standard error (points)."""
+        from exoopt.exo.design import Design
+
+        p = self.problem
+        a, b = (p.designs_rad(np.asarray(v, float)[None, :])[0][0] for v in (x, y))
+        ca = self.val.model.classify(Design(*a))
+        cb = self.val.model.classify(Design(*b))
+        keep = ca >= 0
+        ra, rb = ca[keep] == 0, cb[keep] == 0
+        n = int(keep.sum())
+        d = (int(np.sum(ra & ~rb)) - int(np.sum(~ra & rb))) / n
+        se = float(np.sqrt(np.sum(ra != rb))) / n
+        return 100.0 * d, 100.0 * se
 
 
 def _x(problem: Any, design: dict[str, float]) -> Any:
     return np.array([design[n] for n in problem.free], float)
 
 
-def _candidates(run: dict[str, Any], *extra: str) -> Any:
-    """The default pipeline's candidates: the DE best and elite (``N_ELITE``), then ``extra`` designs."""
-    return np.vstack([run["x_glob"][None, :], run["elite"][:N_ELITE], *(run[k][None, :] for k in extra)])
+def _candidates(problem: Any, run: dict[str, Any], *extra: str) -> Any:
+    """The default pipeline's candidates: the DE best and elite (``N_ELITE``), ``extra`` designs, the file's design."""
+    rows = [run["x_glob"][None, :], run["elite"][:N_ELITE], *(run[k][None, :] for k in extra)]
+    return np.vstack([*rows, problem.reference_x()[None, :]])
 
 
 def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
     generic = {r["problem"]: r for r in res.get("table3", []) + res.get("tasks", [])}
-    rows, refinement, seeds = [], [], []
+    rows, refinement = [], []
     for name in NAMES:
         S = Sets(name, cache)
         p = S.problem
         run0 = stage_run(name, 0, cache, refine=True)
-        x, t_sel = S.select(_candidates(run0))
+        x, t_sel = S.select(_candidates(p, run0))
         row: dict[str, Any] = {"problem": f"problems/{name}.toml", "label": _label(f"problems/{name}.toml")}
         row["sets"] = {
             "training": {
@@ -182,13 +198,19 @@ def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
             row["de"] = S.figures(_x(p, g["de"]["design"]))
             row["pymoo_ga"] = S.figures(_x(p, g["pymoo_ga"]["design"]))
         row["paper"] = S.figures(p.reference_x())
+        row["paired"] = {
+            k: dict(zip(("difference", "se"), S.paired(x, _x(p, row[k]["design"])), strict=True))
+            for k in ("de", "pymoo_ga", "exoopt_previous", "paper")
+            if k in row
+        }
         rows.append(row)
         # what each refinement adds once the selection set decides
         variants = {
-            "rerank": S.select(_candidates(run0), polish=False),
+            "rerank": (x, t_sel),
             "default": (x, t_sel),
-            "compass": S.select(_candidates(run0, "x_pol")),
-            "ipopt": S.select(_candidates(run0, "x_ref", "x_pol")),
+            "select_polish": S.select(_candidates(p, run0), n_polish=3),
+            "compass": S.select(_candidates(p, run0, "x_pol")),
+            "ipopt": S.select(_candidates(p, run0, "x_ref", "x_pol")),
         }
         refinement.append(
             {
@@ -202,19 +224,35 @@ def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
                 **{k: {**S.figures(v[0]), "select_seconds": round(v[1], 2)} for k, v in variants.items()},
             }
         )
-        # seeds against the best design known
+        print(
+            f"{name}: exoopt selection {row['exoopt']['selection']:.2f} validation {row['exoopt']['validation']:.2f}",
+            file=sys.stderr,
+        )
+    return {"rows": rows, "refinement": refinement, "n_elite": N_ELITE}
+
+
+def seeds_section(cache: Path, res: dict[str, Any]) -> list[dict[str, Any]]:
+    """Seeds 0, 1, 2 of the default pipeline and the long runs against the best design known."""
+    fid = {r["problem"]: r for r in res["fidelity"]["rows"]}
+    seeds = []
+    for name in NAMES:
+        S = Sets(name, cache)
+        p = S.problem
+        row = fid[f"problems/{name}.toml"]
+        x = _x(p, row["exoopt"]["design"])
+        run0 = stage_run(name, 0, cache, refine=True)
         per_seed = []
         known: list[Any] = [x]
         for seed in SEEDS:
             r = run0 if seed == 0 else stage_run(name, seed, cache, refine=False)
-            xs = x if seed == 0 else S.select(_candidates(r))[0]
+            xs = x if seed == 0 else S.select(_candidates(p, r))[0]
             known.append(xs)
             per_seed.append({"seed": seed, "global_training": float(r["rom_glob"]), **S.figures(xs)})
         longs = []
         for ls in LONG_SEEDS:
             lr = long_run(name, ls, cache)
             xl = S.select(np.asarray(lr["x"])[None, :])[0]
-            known.append(xl)
+            known += [np.asarray(lr["x"]), xl]
             longs.append(
                 {
                     "seed": ls,
@@ -241,11 +279,7 @@ def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
                 "best_known_training": float(tr_rom.max()),
             }
         )
-        print(
-            f"{name}: exoopt selection {row['exoopt']['selection']:.2f} validation {row['exoopt']['validation']:.2f}",
-            file=sys.stderr,
-        )
-    return {"rows": rows, "refinement": refinement, "seeds": seeds, "n_elite": N_ELITE}
+    return seeds
 
 
 def fronts_section(cache: Path) -> dict[str, Any]:
@@ -328,7 +362,9 @@ def main(argv: list[str] | None = None) -> int:
     for sec in a.rows.split(","):
         t = time.perf_counter()
         if sec == "fidelity":
-            res["fidelity"] = fidelity_section(cache, res)
+            res["fidelity"] = {**res.get("fidelity", {}), **fidelity_section(cache, res)}
+        elif sec == "seeds":
+            res.setdefault("fidelity", {})["seeds"] = seeds_section(cache, res)
         elif sec == "fronts":
             res["fronts"] = fronts_section(cache)
         elif sec == "timing":

@@ -316,57 +316,6 @@ def _label(problem: str) -> str:
     return stem
 
 
-def rom_table(rows: list[dict[str, Any]]) -> str:
-    out = [
-        "| problem | paper (published) | paper's design, this model (validation) | exoopt best | exoopt validation "
-        "| exoopt with Carmichael & Liu's GA 500 × 100 (validation) "
-        "| DE best (validation) | pymoo GA best (validation) | evaluations | seconds exoopt / DE / GA |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for r in rows:
-        e, de, ga = r["exoopt"], r["de"], r["pymoo_ga"]
-        eg = r.get("exoopt_ga", {})
-        out.append(
-            f"| {_label(r['problem'])} | {_f(r['published_rom'])} | {_f(r['reference_rom'])} "
-            f"({_f(r['reference_validation'])}) | {_f(e['best'])} | {_f(e['validation'])} "
-            f"| {_f(eg.get('best'))} ({_f(eg.get('validation'))}) "
-            f"| {_f(de['best'])} ({_f(de['validation'])}) | {_f(ga['best'])} ({_f(ga['validation'])}) "
-            f"| {e['n_evaluations']:,} / {de['n_evaluations']:,} / {ga['n_evaluations']:,} "
-            f"| {e['seconds']:.1f} / {de['seconds']:.1f} / {ga['seconds']:.1f} |"
-        )
-    return "\n".join(out)
-
-
-def rom_verdict(rows: list[dict[str, Any]]) -> str:
-    lost = []
-    for r in rows:
-        e = r["exoopt"]["best"]
-        for k, name in (("de", "DE"), ("pymoo_ga", "pymoo GA")):
-            if r[k]["best"] > e + 1e-9:
-                lost.append(f"{_label(r['problem'])}: {name} {r[k]['best'] - e:+.2f} points")
-        if r["reference_rom"] > e + 1e-9:
-            lost.append(f"{_label(r['problem'])}: paper's design {r['reference_rom'] - e:+.2f} points")
-    val = []
-    for r in rows:
-        e = r["exoopt"]["validation"]
-        for v, name in (
-            (r["de"]["validation"], "DE"),
-            (r["pymoo_ga"]["validation"], "pymoo GA"),
-            (r["reference_validation"], "paper's design"),
-        ):
-            if v is not None and v > e + 1e-9:
-                val.append(f"{_label(r['problem'])}: {name} {v - e:+.2f}")
-    out = (
-        "On the optimisation sample set exoopt's best is at least as high as DE's, pymoo's GA's and the "
-        "paper's design's on every row."
-        if not lost
-        else "On the optimisation sample set exoopt's best is lower on: " + "; ".join(lost) + "."
-    )
-    if val:
-        out += " On the validation set exoopt's design is below another design on: " + "; ".join(val) + "."
-    return out
-
-
 def grid_table(grid: list[dict[str, Any]], table3: list[dict[str, Any]] | None) -> str:
     best = {r["problem"]: r["exoopt"]["best"] for r in table3 or []}
     out = [
@@ -382,34 +331,6 @@ def grid_table(grid: list[dict[str, Any]], table3: list[dict[str, Any]] | None) 
             f"| {_f(best.get(g['problem']))} | {g['seconds']:.1f} |"
         )
     return "\n".join(out)
-
-
-def pareto_table(pareto: dict[str, Any], table3: list[dict[str, Any]] | None) -> str:
-    t3 = {}
-    for r in table3 or []:
-        stem = Path(r["problem"]).stem
-        m, e = stem.split("_")[2:]
-        t3[(m[-1], float(e[3:]))] = r
-    out = [
-        "| mode | eps | front: largest eps ≤ eps (ROM %) | front: smallest eps ≥ eps (ROM %) "
-        "| Table 3 paper's design, this model | Table 3 exoopt best |",
-        "|---|---:|---|---|---:|---:|",
-    ]
-    for mode, p in sorted(pareto.items()):
-        for t in EPS_TARGETS:
-            a = p["at"][f"{t:g}"]
-            lo = f"{a['below']['eps']:.4f} ({a['below']['rom_percent']:.2f})" if a["below"] else "–"
-            hi = f"{a['above']['eps']:.4f} ({a['above']['rom_percent']:.2f})" if a["above"] else "–"
-            r = t3.get((mode, t))
-            out.append(
-                f"| {mode} | {t:g} | {lo} | {hi} | {_f(r['reference_rom'] if r else None)} "
-                f"| {_f(r['exoopt']['best'] if r else None)} |"
-            )
-    foot = "; ".join(
-        f"mode {m}: {p['n_points']} front points, {p['n_evaluations']:,} evaluations, {p['seconds']:.1f} s"
-        for m, p in sorted(pareto.items())
-    )
-    return "\n".join(out) + f"\n\n{foot}."
 
 
 def cable_table(rows: list[dict[str, Any]]) -> str:
@@ -478,21 +399,367 @@ def hard_table(h: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def markdown(res: dict[str, Any]) -> str:
+# ------------------------------------------------------------------ the selection stage, seeds, fronts
+def _pm(d: dict[str, Any], role: str) -> str:
+    return f"{d[role]:.2f} ± {d[role + '_se']:.2f}"
+
+
+def fidelity_table(fid: dict[str, Any]) -> str:
+    out = [
+        "| problem | human-feasible samples: training / selection / validation "
+        "| exoopt: training | selection | validation "
+        "| scipy DE: training / selection / validation | pymoo GA: training / selection / validation "
+        "| previous exoopt (validation) | paper's design (validation) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in fid["rows"]:
+        s = r["sets"]
+        e = r["exoopt"]
+
+        def three(k: str, r: dict[str, Any] = r) -> str:
+            d = r.get(k)
+            return "–" if d is None else f"{d['training']:.2f} / {d['selection']:.2f} / {d['validation']:.2f}"
+
+        prev = r.get("exoopt_previous")
+        out.append(
+            f"| {r['label']} | {s['training']['n_human']:,} / {s['selection']['n_human']:,} / "
+            f"{s['validation']['n_human']:,} | {_pm(e, 'training')} | {_pm(e, 'selection')} | {_pm(e, 'validation')} "
+            f"| {three('de')} | {three('pymoo_ga')} | {_f(prev['validation'] if prev else None)} "
+            f"| {_f(r['paper']['validation'])} |"
+        )
+    return "\n".join(out)
+
+
+def fidelity_verdict(fid: dict[str, Any]) -> str:
+    rows = fid["rows"]
+    lost, gaps = [], []
+    for r in rows:
+        e = r["exoopt"]
+        for k, name in (("de", "scipy DE"), ("pymoo_ga", "pymoo GA")):
+            if k in r and r[k]["validation"] > e["validation"] + 1e-9:
+                pr = r.get("paired", {}).get(k)
+                se = f" ± {pr['se']:.2f} paired standard error" if pr else ""
+                lost.append(f"{r['label']} ({name} {r[k]['validation'] - e['validation']:+.2f}{se})")
+        se = (e["selection_se"] ** 2 + e["validation_se"] ** 2) ** 0.5
+        gaps.append((abs(e["selection"] - e["validation"]) / se, r["label"], e["selection"] - e["validation"]))
+    worst = max(gaps)
+    n_out = sum(g[0] > 2 for g in gaps)
+    out = (
+        f"On the validation set exoopt's design is at least as high as both generic optimisers' "
+        f"on all {len(rows)} rows."
+        if not lost
+        else f"On the validation set exoopt's design is below a generic optimiser's on {len(lost)} of "
+        f"{len(rows)} rows: " + "; ".join(lost) + " (the paired standard error counts the samples on which the "
+        "two designs differ)."
+    )
+    drop = [r["exoopt"]["training"] - r["exoopt"]["validation"] for r in rows]
+    out += (
+        f" Training minus validation ROM of the returned design: {min(drop):+.2f} to {max(drop):+.2f} points "
+        f"(the optimism of the training set); between the selection and the validation set the difference is "
+        f"within two standard errors (of the difference of two independent counts) on {len(rows) - n_out} of "
+        f"{len(rows)} rows "
+        f"(largest: {worst[1]}, {worst[2]:+.2f} points, {worst[0]:.1f} standard errors)."
+    )
+    return out
+
+
+def refinement_table(fid: dict[str, Any]) -> str:
+    out = [
+        "| problem | default: elite re-ranked (selection / validation) "
+        "| + compass on the selection set (best 3) | + training-set compass | + IPOPT surrogate "
+        "| seconds: IPOPT / training compass / selection polish |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in fid["refinement"]:
+
+        def sv(k: str, r: dict[str, Any] = r) -> str:
+            return f"{r[k]['selection']:.2f} / {r[k]['validation']:.2f}"
+
+        out.append(
+            f"| {r['label']} | {sv('default')} | {sv('select_polish')} | {sv('compass')} | {sv('ipopt')} "
+            f"| {r['ipopt_seconds']:.1f} / {r['compass_seconds']:.1f} / {r['select_polish']['select_seconds']:.1f} |"
+        )
+    return "\n".join(out)
+
+
+def refinement_verdict(fid: dict[str, Any]) -> str:
+    ref = fid["refinement"]
     parts = []
+    for k, name in (
+        ("select_polish", "the compass search on the selection set"),
+        ("compass", "the training-set compass search"),
+        ("ipopt", "the IPOPT surrogate"),
+    ):
+        d = [r[k]["validation"] - r["default"]["validation"] for r in ref]
+        ds = [r[k]["selection"] - r["default"]["selection"] for r in ref]
+        se = [r["default"]["validation_se"] for r in ref]
+        over = [r["label"] for r, x, e in zip(ref, d, se, strict=True) if x > e]
+        parts.append(
+            f"{name} changes the selection-set ROM by {min(ds):+.2f} to {max(ds):+.2f} points and the validation ROM "
+            f"by {min(d):+.2f} to {max(d):+.2f} points (more than one validation standard error, "
+            f"{min(se):.2f}–{max(se):.2f} points, on " + (", ".join(over) if over else "no row") + ")"
+        )
+    t = [r["ipopt_seconds"] for r in ref]
+    return (
+        "Against the default re-ranking: "
+        + "; ".join(parts)
+        + f". The IPOPT surrogate took {min(t):.0f}–{max(t):.0f} s per row. So neither the IPOPT surrogate nor "
+        "a compass search is in the default pipeline (`refine = false`, `polish = false`, `select_polish = 0`); "
+        "each is one key away."
+    )
+
+
+def seeds_table(fid: dict[str, Any]) -> str:
+    out = [
+        "| problem | best design known: selection (training) | seed 0 / 1 / 2: selection ROM of the returned design "
+        "| largest shortfall (points) | global stage's training best, seed 0 / 1 / 2 | long runs' training best |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in fid["seeds"]:
+        b = r["best_known"]
+        sel = [s["selection"] for s in r["seeds"]]
+        gl = [s["global_training"] for s in r["seeds"]]
+        lg = max(x["long_training"] for x in r["long"])
+        out.append(
+            f"| {r['label']} | {b['selection']:.2f} ({r['best_known_training']:.2f}) "
+            f"| {' / '.join(f'{x:.2f}' for x in sel)} | {b['selection'] - min(sel):.2f} "
+            f"| {' / '.join(f'{x:.2f}' for x in gl)} | {lg:.2f} |"
+        )
+    return "\n".join(out)
+
+
+def seeds_verdict(fid: dict[str, Any]) -> str:
+    rows = fid["seeds"]
+    short = [(r["best_known"]["selection"] - min(s["selection"] for s in r["seeds"]), r["label"]) for r in rows]
+    over = [f"{lab} ({v:.2f})" for v, lab in short if v > 0.05 + 1e-9]
+    gshort = [(r["best_known_training"] - min(s["global_training"] for s in r["seeds"]), r["label"]) for r in rows]
+    gover = [f"{lab} ({v:.2f})" for v, lab in gshort if v > 0.05 + 1e-9]
+    return (
+        "On the selection set the returned design of every seed is within 0.05 points of the best design known on "
+        + (
+            f"all {len(rows)} rows."
+            if not over
+            else f"{len(rows) - len(over)} of {len(rows)} rows; further on " + "; ".join(over) + "."
+        )
+        + " On the training set the global stage's best of every seed is within 0.05 points of the best known on "
+        + (
+            f"all {len(rows)} rows."
+            if not gover
+            else f"{len(rows) - len(gover)} of {len(rows)} rows; further on " + "; ".join(gover) + "."
+        )
+    )
+
+
+def fronts_table(fr: dict[str, Any]) -> str:
+    out = [
+        "| mode | ε | NSGA-II alone: best ROM at ε' ≥ ε | polished front: best ROM at ε' ≥ ε "
+        "| single-objective run at ε | front − single run |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for mode, f in sorted(fr.items()):
+        for r in f["rows"]:
+            out.append(
+                f"| {mode} | {r['eps']:g} | {_f(r['nsga2'])} | {_f(r['front'])} | {r['single']:.2f} "
+                f"| {r['front'] - r['single']:+.2f} |"
+            )
+    foot = "; ".join(
+        f"mode {m}: {f['n_points']} front points, "
+        + ", ".join(f"{s['method']} {s['evaluations']:,} designs {s['seconds']:.0f} s" for s in f["stages"])
+        + f", {f['seconds']:.0f} s in all (load average {f['load']:.1f})"
+        for m, f in sorted(fr.items())
+    )
+    worst = min((r["front"] - r["single"], m, r["eps"]) for m, f in fr.items() for r in f["rows"])
+    return (
+        "\n".join(out)
+        + f"\n\n{foot}. Smallest margin of the front over the single run: {worst[0]:+.2f} points (mode {worst[1]}, "
+        f"ε = {worst[2]:g})."
+    )
+
+
+def timing_table(t: dict[str, Any]) -> str:
+    out = ["| stage | designs evaluated | seconds |", "|---|---:|---:|"]
+    for s in t["stages"]:
+        out.append(f"| {s['method']} | {s['evaluations']:,} | {s['seconds']:.1f} |")
+    out.append(f"| **whole run** (with building the sets and the report) | | **{t['seconds']:.1f}** |")
+    return "\n".join(out) + (
+        f"\n\n`{t['problem']}`, seed 0: ROM {t['rom_percent']:.2f} % (validation {t['validation_rom_percent']:.2f} %); "
+        f"load average {t['load_before']:.1f} before and {t['load_after']:.1f} after the run on the 2-core machine."
+    )
+
+
+def _ga_sentence(rows: list[dict[str, Any]]) -> str:
+    """How Carmichael & Liu's GA (same pipeline, previous version) compares with DE on the training set."""
+    lower = [r for r in rows if "exoopt_ga" in r and r["exoopt_ga"]["best"] < r["exoopt"]["best"] - 1e-9]
+    higher = [r for r in rows if "exoopt_ga" in r and r["exoopt_ga"]["best"] > r["exoopt"]["best"] + 1e-9]
+    d = [r["exoopt"]["best"] - r["exoopt_ga"]["best"] for r in lower]
+    return (
+        f"With Carmichael & Liu's GA (population 500 × 100) as the global stage instead of DE, the pipeline "
+        f"ended lower on {len(lower)} of {len(rows)} rows"
+        + (f" (by {min(d):.2f}–{max(d):.2f} points)" if d else "")
+        + f" and higher on {len(higher)} (training set; measured with the pipeline before the selection stage)."
+    )
+
+
+def measured_section(res: dict[str, Any]) -> str:
+    """The "Measured results" section of docs/optimisation.md, every figure from the results file."""
+    m = res.get("machine", {})
+    sec = res.get("seconds", {})
+    rows = (res.get("table3") or []) + (res.get("tasks") or [])
+    p: list[str] = [
+        "## Measured results",
+        "",
+        "<!-- generated by scripts/optimisation_tables.py --write-docs from optimisation-results.json; "
+        "edit the script, not this section -->",
+        "",
+        f"Measured on a shared machine with {m.get('cpus', 2)} cores ({m.get('processor', '')}; Python "
+        f"{m.get('python', '')}, numpy {m.get('numpy', '')}, scipy {m.get('scipy', '')}, pymoo {m.get('pymoo', '')}); "
+        "the raw numbers, designs and stages are in [`optimisation-results.json`](optimisation-results.json). "
+        "Regenerate them with",
+        "",
+        "```",
+        "python scripts/optimisation_tables.py --rows table3,tasks,grid,pareto,cable,hard   # generic optimisers",
+        "python scripts/fidelity_study.py --cache .exoopt-study --rows fidelity,fronts,timing",
+        "python scripts/optimisation_tables.py --print-only --write-docs   # this section from the JSON",
+        "```",
+        "",
+        "The figures are deterministic (every run is seeded); the seconds are wall-clock times on a machine "
+        "shared with other work. Wall time per section: "
+        + ", ".join(f"{k} {v:,.0f} s" for k, v in sorted(sec.items()))
+        + ".",
+        "",
+    ]
+    fid = res.get("fidelity")
+    if fid:
+        p += [
+            "### Carmichael & Liu's ROM problems on three sample sets (Table 3, Table 4)",
+            "",
+            "Each design's ROM on the problem's own 30,000-rotation set (*training*, where the global stage "
+            "searches), on the *selection* set (150,000 random rotations, where the default pipeline chooses) "
+            "and on the *validation* set (another 150,000, never used to choose), ± the binomial standard "
+            "error. exoopt: the default pipeline, seed 0. scipy DE and pymoo GA: the generic optimisers with "
+            "the same budget of design evaluations (their best on the training set; settings below); "
+            "previous exoopt: the design of the pipeline before the selection stage (DE, IPOPT surrogate, "
+            "compass search, chosen on the training set); the paper's design under the same model.",
+            "",
+            fidelity_table(fid),
+            "",
+            fidelity_verdict(fid),
+            "",
+            "The generic optimisers: **scipy DE** is `scipy.optimize.differential_evolution` on "
+            "`-problem.evaluate(X).objective` over the bounds, `popsize=20`, `maxiter = round(budget / 100) − 1`, "
+            "`vectorized=True, updating='deferred'`, `tol=0`, `polish=False`, `seed=0` (it stops early when every "
+            "member has the same ROM); **pymoo GA** is pymoo's GA with its default operators, population 100, "
+            "`budget // 100` generations.",
+            "",
+        ]
+        if rows:
+            p += [_ga_sentence(rows), ""]
+        p += [
+            "### What the refinements add once the selection set decides",
+            "",
+            "Selection and validation ROM of the returned design (seed 0): the default (the DE best, its "
+            "elite of 20 and the file's design re-ranked on the selection set); the same with the best three "
+            "polished by a compass search on the selection set; with the training-set compass search's design "
+            "among the candidates; with the IPOPT surrogate's design too.",
+            "",
+            refinement_table(fid),
+            "",
+            refinement_verdict(fid),
+            "",
+        ]
+    if fid and fid.get("seeds"):
+        p += [
+            "### Seeds 0, 1, 2 against the best design known",
+            "",
+            "The best design known for a problem is the best on the selection set of every design found: the "
+            "three seeds' returned designs, the generic optimisers', the previous pipeline's and a long run "
+            "(DE 100 × 1,500 = 150,000 designs on the training set from a Latin hypercube, seed 100, "
+            "its best as it is and after the selection stage).",
+            "",
+            seeds_table(fid),
+            "",
+            seeds_verdict(fid),
+            "",
+        ]
+    if res.get("fronts"):
+        p += [
+            "### Pareto fronts of ROM against ε",
+            "",
+            "`exoopt optimize problems/seed000_pareto_mode{1,2}.toml`, seed 0: NSGA-II (population 100, 100 "
+            "generations) then the ε-constraint polish (DE 100 × 300 and a compass search at each of ε = 0, "
+            "0.05, …, 0.3), then the non-dominated filter. Each row: the front's best ROM at ε' ≥ ε (training set), "
+            "before and after the polish, beside the default global stage of the single-objective problem at "
+            "that ε (DE 100 × 500, seed 0, training set).",
+            "",
+            fronts_table(res["fronts"]),
+            "",
+            "![ROM against ε, IK mode 2](img/pareto-mode2.png)",
+            "",
+            "The mode 1 front: [img/pareto-mode1.png](img/pareto-mode1.png). Squares: Table 3's designs under "
+            "the same model; diamonds: the polish's single-objective optima.",
+            "",
+        ]
+    if res.get("timing"):
+        p += ["### Time of the default run", "", timing_table(res["timing"]), ""]
     t3 = res.get("table3")
-    if "table3" in res or "tasks" in res:
-        rows = (res.get("table3") or []) + (res.get("tasks") or [])
-        parts += ["### ROM problems (1a)", "", rom_table(rows), "", rom_verdict(rows), ""]
     if "grid" in res:
-        parts += ["### Grid against optimiser (1b)", "", grid_table(res["grid"], t3), ""]
-    if "pareto" in res:
-        parts += ["### Pareto fronts (1c)", "", pareto_table(res["pareto"], t3), ""]
+        g = res["grid"]
+        best = {r["problem"]: r["exoopt"]["best"] for r in t3 or []}
+        diffs = ", ".join(
+            f"{_label(x['problem'])}: {best[x['problem']] - x['best_rom']:.2f} points below"
+            for x in g
+            if x["problem"] in best
+        )
+        p += [
+            "### The exhaustive 10° grid against the optimiser (Carmichael & Liu §4.1)",
+            "",
+            "`exoopt grid PROBLEM --step 10 --json`: every design of Table 2's bounds in 10° steps under the same "
+            "model, beside the previous pipeline's best of the same problem on the training set. Carmichael & Liu "
+            "report 83.7 % for their grid against 86.42 % for their GA (mode 2, ε = 0).",
+            "",
+            grid_table(g, t3),
+            "",
+            f"The grid's best against the optimiser's: {diffs}.",
+            "",
+        ]
     if "cable" in res:
-        parts += ["### Mustafa et al. (1d)", "", cable_table(res["cable"]), ""]
+        p += [
+            "### Mustafa et al.: the 3-3 rehabilitator",
+            "",
+            "`exoopt optimize problems/seed001_3_3.toml`: Mustafa et al.'s modified complex method, four restarts, "
+            "WMI first and GSCI between equal WMIs, then a compass search; beside Mustafa et al.'s design under "
+            "the same model and its published indices (why they differ: [reproduction](reproduction.md)). "
+            "`problems/seed001_3_3_arm_weight.toml` maximises the wrench-feasible share (WFI) under a 2 kg arm. "
+            "For every layout's optimum see [cable configurations](cable-configurations.md).",
+            "",
+            cable_table(res["cable"]),
+            "",
+        ]
     if "hard" in res:
-        parts += ["### Hard margins (1e)", "", hard_table(res["hard"]), ""]
-    return "\n".join(parts)
+        p += [
+            "### Hard margins: the smallest links that reach every recorded pose",
+            "",
+            "`exoopt optimize problems/seed000_hard_margin_reaching.toml`: minimise a1 + a2 such that every recorded "
+            "reaching orientation is reached with 5° of clearance and σ_min ≥ 0.2 (IK mode 2): a GA 200 × 50, the "
+            "IPOPT exchange method, a compass search. The minimum margins are after the clearance and ε are "
+            "subtracted, so 0 means a constraint is active.",
+            "",
+            hard_table(res["hard"]),
+            "",
+        ]
+    return "\n".join(p)
+
+
+def write_docs(res: dict[str, Any], page: Path = ROOT / "docs" / "optimisation.md") -> None:
+    """Replace the page's "## Measured results" section (to the end of the page) by :func:`measured_section`."""
+    text = page.read_text()
+    i = text.index("## Measured results")
+    page.write_text(text[:i] + measured_section(res).rstrip() + "\n")
+
+
+def markdown(res: dict[str, Any]) -> str:
+    """The measured results as markdown (what ``--write-docs`` puts into docs/optimisation.md)."""
+    return measured_section(res)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -500,6 +767,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rows", default=",".join(SECTIONS), help=f"sections to run: {', '.join(SECTIONS)}")
     ap.add_argument("--print-only", action="store_true", help="print the tables of the results file only")
     ap.add_argument("--results", default=str(RESULTS), help="the JSON file to update")
+    ap.add_argument("--write-docs", action="store_true", help="regenerate docs/optimisation.md's measured results")
     a = ap.parse_args(argv)
     path = Path(a.results)
     res: dict[str, Any] = json.loads(path.read_text()) if path.exists() else {}
@@ -519,6 +787,8 @@ def main(argv: list[str] | None = None) -> int:
             cur.setdefault("seconds", {})[s] = res["seconds"][s]
             res = cur
             path.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
+    if a.write_docs:
+        write_docs(res)
     print(markdown(res))
     return 0
 

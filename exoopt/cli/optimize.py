@@ -183,10 +183,13 @@ def summary(d: dict[str, Any], out: str) -> str:
     lines = [f"{d['status']}: {d['objective_name']} = {d['objective']:.6g}; design {design}"]
     ref = d["reference"]
     if "rom_percent" in d:
-        v = d.get("validation_rom_percent")
+        v, se, sel = d.get("validation_rom_percent"), d.get("validation_rom_se"), d.get("selection_rom_percent")
         lines.append(
             f"ROM {d['rom_percent']:.2f} %"
-            + (f" (independent sample set: {v:.2f} %)" if v is not None else "")
+            + (f", selection set {sel:.2f} %" if sel is not None else "")
+            + (f" (independent validation set: {v:.2f} %" if v is not None else "")
+            + (f" ± {se:.2f}" if v is not None and se is not None else "")
+            + (")" if v is not None else "")
             + f"; reference design {ref['rom_percent']:.2f} %"
         )
     else:

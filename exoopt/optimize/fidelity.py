@@ -46,8 +46,9 @@ Array = NDArray[np.float64]
 DEFAULT_LARGE_SAMPLES = 150_000
 #: Seeds of the large sets are these plus the training set's seed.
 SEED_BASE = {"selection": 1_000_003, "validation": 2_000_029}
-#: Distinct candidates re-ranked on the selection set, and how many of the best are polished there.
-SELECT_POLISH = 3
+#: How many of the best candidates the selection stage polishes by default (0: re-rank only; the
+#: polish changes the validation ROM by less than its standard error, see docs/optimisation.md).
+SELECT_POLISH = 0
 #: The polish on the selection set: compass search from this fraction of each range, down to ``POLISH_MIN``.
 POLISH_STEP = 0.02
 POLISH_MIN = 1e-3

@@ -110,12 +110,12 @@ def default_settings(problem: Problem) -> dict[str, Any]:
         "method": "de",
         "population": 100,
         "generations": 500,
-        "refine": True,
+        "refine": False,
         "seed": 0,
         "elite": 5,
         "starts": 32,
         "step": 10.0,
-        "polish": True,
+        "polish": False,
     }
     if problem.mechanism == "exo":
         out["validation_samples"] = DEFAULT_LARGE_SAMPLES
@@ -431,7 +431,12 @@ def optimize(
 
         assert isinstance(problem, ExoProblem)
         candidates = np.vstack(
-            [x[None, :], *(st.elite for st in stages if st.elite.size), *(st.x[None, :] for st in stages)]
+            [
+                x[None, :],
+                *(st.elite for st in stages if st.elite.size),
+                *(st.x[None, :] for st in stages),
+                problem.reference_x()[None, :],  # the file's design: the answer is never worse on the selection set
+            ]
         )
         sel = staged(lambda i: select_stage(problem, candidates, selection, n_polish=int(s["select_polish"])))
         x = sel.x

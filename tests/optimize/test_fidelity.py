@@ -136,7 +136,7 @@ def test_selection_stage_returns_the_best_candidate_on_the_selection_set(tmp_pat
 
 def test_rom_run_returns_the_selection_best_and_records_every_set(tmp_path):
     p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
-    kw = {"seed": 2, "population": 20, "generations": 4, "refine": False}
+    kw = {"seed": 2, "population": 20, "generations": 4, "refine": False, "polish": True}
     r = optimize(p, **kw, selection_samples=20_000, validation_samples=25_000)
     assert [s.method for s in r.stages] == ["de", "pattern", "select"]
     sel = build_large_set(p, "selection", 20_000)
@@ -168,9 +168,16 @@ def test_rom_run_returns_the_selection_best_and_records_every_set(tmp_path):
     assert json.loads((tmp_path / "out" / "result.json").read_text())["sample_sets"] == sets
 
 
+def test_default_rom_pipeline_is_de_then_selection(tmp_path):
+    p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
+    r = optimize(p, seed=2, population=20, generations=4, selection_samples=20_000)
+    assert [s.method for s in r.stages] == ["de", "select"]
+    assert r.settings["refine"] is False and r.settings["polish"] is False and r.settings["elite"] == 20
+
+
 def test_selection_off_keeps_the_training_best(tmp_path):
     p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
-    r = optimize(p, seed=2, population=20, generations=4, refine=False, selection_samples=0, validation_samples=0)
+    r = optimize(p, seed=2, population=20, generations=4, polish=True, selection_samples=0, validation_samples=0)
     assert [s.method for s in r.stages] == ["de", "pattern"]
     assert r.objective >= max(s.objective for s in r.stages) - 1e-12
     assert r.validation_rom_percent is None and set(r.sample_sets) == {"training"}

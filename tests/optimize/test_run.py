@@ -23,7 +23,7 @@ def sel_model(p):
 
 def test_rom_problem_stages_and_reference():
     p = Problem.from_toml(PROBLEMS / "seed000_table3_mode1_eps0.1.toml")
-    r = optimize(p, seed=3, population=40, generations=6)
+    r = optimize(p, seed=3, population=40, generations=6, refine=True, polish=True)
     glob, *_rest = r.stages
     assert glob.method == "de" and glob.n_evaluations == 40 * 6
     assert [s.method for s in r.stages] == ["de", "ipopt-surrogate", "pattern", "select"]
