@@ -8,8 +8,8 @@ factor dithered in [0.5, 1] per trial vector, crossover 0.9, one-to-one survival
 from the front's designs nearest to ``ε_t`` and from the polished designs of the targets done
 before it (warm starts), the rest of the population Latin-hypercube; its best design is then
 polished by a compass search on the exact count; last, a target's design is replaced by a
-larger target's where that one counts more (:func:`monotone_sweep`). The front reported is the non-dominated set
-of NSGA-II's designs and the polished ones (:func:`~exoopt.optimize.pareto.nondominated`),
+larger target's where that one counts more (`monotone_sweep()`). The front reported is the non-dominated set
+of NSGA-II's designs and the polished ones (`exoopt.optimize.pareto.nondominated()`),
 so no point is dominated by another and the front's best ROM at ``ε' >= ε_t`` is at least
 the polished ROM at ``ε_t``.
 
@@ -156,7 +156,7 @@ def polish_front(
         The front's designs (free variables with ``eps``, surface units).
     seed : int
     targets : ndarray, optional
-        Target margins (default: :func:`eps_targets` over the ε bounds).
+        Target margins (default: `eps_targets()` over the ε bounds).
     population, generations, warm : int
         DE per target, and how many front designs seed it.
     checkpoint : Checkpoint, optional
@@ -243,7 +243,7 @@ def merged_front(problem: ExoProblem, X: Array) -> tuple[Array, Any]:
 
 def front_rows(problem: ExoProblem, X: Array, ev: Any, selection: Any = None) -> list[dict[str, float]]:
     """The rows of ``pareto.csv``: ``rom_percent``, ``eps``, every variable, and with a selection
-    set (:class:`~exoopt.optimize.fidelity.LargeSet`) each design's ``selection_rom_percent``."""
+    set (`exoopt.optimize.fidelity.LargeSet`) each design's ``selection_rom_percent``."""
     full = problem.full(X)
     sel = problem.rom(X, selection.model) if selection is not None and len(X) else None
     rows = []
