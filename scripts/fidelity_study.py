@@ -29,7 +29,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -294,6 +296,12 @@ def fronts_section(cache: Path) -> dict[str, Any]:
         else:
             t = time.perf_counter()
             r = optimize(p, seed=0)
+            from exoopt.results import write_result_dir
+
+            with tempfile.TemporaryDirectory() as tmp:
+                write_result_dir(r, tmp)
+                (ROOT / "docs" / "img").mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(Path(tmp) / "pareto.png", ROOT / "docs" / "img" / f"pareto-mode{mode}.png")
             d = {
                 "front": r.pareto,
                 "seconds": time.perf_counter() - t,
@@ -334,19 +342,19 @@ def fronts_section(cache: Path) -> dict[str, Any]:
 def timing_section() -> dict[str, Any]:
     from exoopt.optimize import Problem, optimize
 
-    load0 = os.getloadavg()[0]
     t = time.perf_counter()
     p = Problem.from_toml(PROBLEMS / "seed000_table3_mode2_eps0.toml")
     r = optimize(p, seed=0)
     total = time.perf_counter() - t
+    one, five, _ = os.getloadavg()
     return {
         "problem": "problems/seed000_table3_mode2_eps0.toml",
         "seconds": round(total, 2),
         "stages": [
             {"method": s.method, "seconds": round(s.seconds, 2), "evaluations": s.n_evaluations} for s in r.stages
         ],
-        "load_before": load0,
-        "load_after": os.getloadavg()[0],
+        "load_1min": one,
+        "load_5min": five,
         "rom_percent": r.objective,
         "validation_rom_percent": r.validation_rom_percent,
     }

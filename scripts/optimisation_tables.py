@@ -26,6 +26,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
@@ -316,6 +317,130 @@ def _label(problem: str) -> str:
     return stem
 
 
+def rom_table(rows: list[dict[str, Any]]) -> str:
+    """Two tables (so that no column is hidden at the site's width): exoopt against the paper,
+    then the generic optimisers on the same model and budget."""
+    out = [
+        "| problem | paper (published) | paper's design, this model (validation) | exoopt best | exoopt validation "
+        "| exoopt with Carmichael & Liu's GA 500 × 100 (validation) |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        e, eg = r["exoopt"], r.get("exoopt_ga", {})
+        out.append(
+            f"| {_label(r['problem'])} | {_f(r['published_rom'])} | {_f(r['reference_rom'])} "
+            f"({_f(r['reference_validation'])}) | {_f(e['best'])} | {_f(e['validation'])} "
+            f"| {_f(eg.get('best'))} ({_f(eg.get('validation'))}) |"
+        )
+    out += [
+        "",
+        "| problem | exoopt best | DE best (validation) | pymoo GA best (validation) | evaluations exoopt / DE / GA "
+        "| seconds exoopt / DE / GA |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        e, de, ga = r["exoopt"], r["de"], r["pymoo_ga"]
+        out.append(
+            f"| {_label(r['problem'])} | {_f(e['best'])} | {_f(de['best'])} ({_f(de['validation'])}) "
+            f"| {_f(ga['best'])} ({_f(ga['validation'])}) "
+            f"| {e['n_evaluations']:,} / {de['n_evaluations']:,} / {ga['n_evaluations']:,} "
+            f"| {e['seconds']:.1f} / {de['seconds']:.1f} / {ga['seconds']:.1f} |"
+        )
+    return "\n".join(out)
+
+
+def _points(values: list[float]) -> str:
+    """``0.04–0.27`` (or one value) for a list of differences in points."""
+    lo, hi = min(values), max(values)
+    return f"{lo:.2f}" if abs(hi - lo) < 0.005 else f"{lo:.2f}–{hi:.2f}"
+
+
+def _rows(names: list[str]) -> str:
+    return "; ".join(names) if names else "none"
+
+
+def rom_facts(rows: list[dict[str, Any]]) -> dict[str, str]:
+    """The figures the prose of docs/optimisation.md quotes, computed from the same rows as its tables."""
+    tol = 1e-9
+    f: dict[str, str] = {"n_rows": str(len(rows))}
+    for r in rows:  # each row's figures, e.g. best_table3_mode2_eps0
+        stem = Path(r["problem"]).stem.replace("seed000_", "")
+        f[f"best_{stem}"] = _f(r["exoopt"]["best"])
+        f[f"validation_{stem}"] = _f(r["exoopt"]["validation"])
+        f[f"paper_design_{stem}"] = _f(r["reference_rom"])
+        f[f"de_{stem}"] = _f(r["de"]["best"])
+    with_ga = [r for r in rows if r.get("exoopt_ga", {}).get("best") is not None]
+    ga_lower = [
+        (_label(r["problem"]), r["exoopt"]["best"] - r["exoopt_ga"]["best"])
+        for r in with_ga
+        if r["exoopt_ga"]["best"] < r["exoopt"]["best"] - tol
+    ]
+    ga_higher = [
+        r
+        for r in rows
+        if r.get("exoopt_ga", {}).get("best") is not None and r["exoopt_ga"]["best"] > r["exoopt"]["best"] + tol
+    ]
+    f["ga_lower_rows"] = str(len(ga_lower))
+    f["ga_lower_by"] = _points([d for _, d in ga_lower]) if ga_lower else "0"
+    f["ga_higher_rows"] = str(len(ga_higher))
+    f["ga_lower_list"] = _rows([n for n, _ in ga_lower])
+    generic = [max(r["de"]["best"], r["pymoo_ga"]["best"]) for r in rows]
+    strict = [
+        (_label(r["problem"]), r["exoopt"]["best"] - g)
+        for r, g in zip(rows, generic, strict=True)
+        if r["exoopt"]["best"] > g + tol
+    ]
+    f["strictly_highest_rows"] = str(len(strict))
+    f["strictly_highest_by"] = _points([d for _, d in strict]) if strict else "0"
+    f["strictly_highest_list"] = _rows([n for n, _ in strict])
+    f["tied_rows"] = str(sum(abs(r["exoopt"]["best"] - g) <= tol for r, g in zip(rows, generic, strict=True)))
+    above_ref = [r["exoopt"]["best"] - r["reference_rom"] for r in rows]
+    f["above_paper_design_by"] = _points(above_ref)
+    above_pub = [_label(r["problem"]) for r in rows if r["exoopt"]["best"] > r["published_rom"] + tol]
+    f["above_published_list"] = _rows(above_pub)
+    drop = [r["exoopt"]["best"] - r["exoopt"]["validation"] for r in rows]
+    f["validation_drop_max"] = f"{max(drop):.2f}"
+    f["validation_rise_rows"] = str(sum(d < -tol for d in drop))
+    short = [
+        f"{_label(r['problem'])} after {r['de']['n_evaluations']:,}"
+        for r in rows
+        if r["de"]["n_evaluations"] < r["exoopt"]["n_evaluations"] - 100
+    ]
+    f["de_stopped_rows"] = str(len(short))
+    f["de_stopped_list"] = _rows(short)
+    return f
+
+
+def rom_verdict(rows: list[dict[str, Any]]) -> str:
+    lost = []
+    for r in rows:
+        e = r["exoopt"]["best"]
+        for k, name in (("de", "DE"), ("pymoo_ga", "pymoo GA")):
+            if r[k]["best"] > e + 1e-9:
+                lost.append(f"{_label(r['problem'])}: {name} {r[k]['best'] - e:+.2f} points")
+        if r["reference_rom"] > e + 1e-9:
+            lost.append(f"{_label(r['problem'])}: paper's design {r['reference_rom'] - e:+.2f} points")
+    val = []
+    for r in rows:
+        e = r["exoopt"]["validation"]
+        for v, name in (
+            (r["de"]["validation"], "DE"),
+            (r["pymoo_ga"]["validation"], "pymoo GA"),
+            (r["reference_validation"], "paper's design"),
+        ):
+            if v is not None and v > e + 1e-9:
+                val.append(f"{_label(r['problem'])}: {name} {v - e:+.2f}")
+    out = (
+        "On the optimisation sample set exoopt's best is at least as high as DE's, pymoo's GA's and the "
+        "paper's design's on every row."
+        if not lost
+        else "On the optimisation sample set exoopt's best is lower on: " + "; ".join(lost) + "."
+    )
+    if val:
+        out += " On the validation set exoopt's design is below another design on: " + "; ".join(val) + "."
+    return out
+
+
 def grid_table(grid: list[dict[str, Any]], table3: list[dict[str, Any]] | None) -> str:
     best = {r["problem"]: r["exoopt"]["best"] for r in table3 or []}
     out = [
@@ -331,6 +456,34 @@ def grid_table(grid: list[dict[str, Any]], table3: list[dict[str, Any]] | None) 
             f"| {_f(best.get(g['problem']))} | {g['seconds']:.1f} |"
         )
     return "\n".join(out)
+
+
+def pareto_table(pareto: dict[str, Any], table3: list[dict[str, Any]] | None) -> str:
+    t3 = {}
+    for r in table3 or []:
+        stem = Path(r["problem"]).stem
+        m, e = stem.split("_")[2:]
+        t3[(m[-1], float(e[3:]))] = r
+    out = [
+        "| mode | eps | front: largest eps ≤ eps (ROM %) | front: smallest eps ≥ eps (ROM %) "
+        "| Table 3 paper's design, this model | Table 3 exoopt best |",
+        "|---|---:|---|---|---:|---:|",
+    ]
+    for mode, p in sorted(pareto.items()):
+        for t in EPS_TARGETS:
+            a = p["at"][f"{t:g}"]
+            lo = f"{a['below']['eps']:.4f} ({a['below']['rom_percent']:.2f})" if a["below"] else "–"
+            hi = f"{a['above']['eps']:.4f} ({a['above']['rom_percent']:.2f})" if a["above"] else "–"
+            r = t3.get((mode, t))
+            out.append(
+                f"| {mode} | {t:g} | {lo} | {hi} | {_f(r['reference_rom'] if r else None)} "
+                f"| {_f(r['exoopt']['best'] if r else None)} |"
+            )
+    foot = "; ".join(
+        f"mode {m}: {p['n_points']} front points, {p['n_evaluations']:,} evaluations, {p['seconds']:.1f} s"
+        for m, p in sorted(pareto.items())
+    )
+    return "\n".join(out) + f"\n\n{foot}."
 
 
 def cable_table(rows: list[dict[str, Any]]) -> str:
@@ -583,7 +736,8 @@ def timing_table(t: dict[str, Any]) -> str:
     out.append(f"| **whole run** (with building the sets and the report) | | **{t['seconds']:.1f}** |")
     return "\n".join(out) + (
         f"\n\n`{t['problem']}`, seed 0: ROM {t['rom_percent']:.2f} % (validation {t['validation_rom_percent']:.2f} %); "
-        f"load average {t['load_before']:.1f} before and {t['load_after']:.1f} after the run on the 2-core machine."
+        f"load average {t['load_1min']:.1f} (1 minute) and {t['load_5min']:.1f} (5 minutes) at the end of the run "
+        "on the 2-core machine."
     )
 
 
@@ -600,166 +754,71 @@ def _ga_sentence(rows: list[dict[str, Any]]) -> str:
     )
 
 
-def measured_section(res: dict[str, Any]) -> str:
-    """The "Measured results" section of docs/optimisation.md, every figure from the results file."""
-    m = res.get("machine", {})
-    sec = res.get("seconds", {})
+def generated(res: dict[str, Any]) -> tuple[dict[str, str], dict[str, str]]:
+    """``(sections, facts)`` of docs/optimisation.md: the tables by name and the figures its prose
+    quotes, from one results file. The site's build writes them into the page (the markers
+    ``<!-- generated: NAME -->`` and ``{{ opt.NAME }}``), so prose and tables cannot disagree."""
+    sections: dict[str, str] = {}
+    facts: dict[str, str] = {}
     rows = (res.get("table3") or []) + (res.get("tasks") or [])
-    p: list[str] = [
-        "## Measured results",
-        "",
-        "<!-- generated by scripts/optimisation_tables.py --write-docs from optimisation-results.json; "
-        "edit the script, not this section -->",
-        "",
-        f"Measured on a shared machine with {m.get('cpus', 2)} cores ({m.get('processor', '')}; Python "
-        f"{m.get('python', '')}, numpy {m.get('numpy', '')}, scipy {m.get('scipy', '')}, pymoo {m.get('pymoo', '')}); "
-        "the raw numbers, designs and stages are in [`optimisation-results.json`](optimisation-results.json). "
-        "Regenerate them with",
-        "",
-        "```",
-        "python scripts/optimisation_tables.py --rows table3,tasks,grid,pareto,cable,hard   # generic optimisers",
-        "python scripts/fidelity_study.py --cache .exoopt-study --rows fidelity,fronts,timing",
-        "python scripts/optimisation_tables.py --print-only --write-docs   # this section from the JSON",
-        "```",
-        "",
-        "The figures are deterministic (every run is seeded); the seconds are wall-clock times on a machine "
-        "shared with other work. Wall time per section: "
-        + ", ".join(f"{k} {v:,.0f} s" for k, v in sorted(sec.items()))
-        + ".",
-        "",
-    ]
-    fid = res.get("fidelity")
-    if fid:
-        p += [
-            "### Carmichael & Liu's ROM problems on three sample sets (Table 3, Table 4)",
-            "",
-            "Each design's ROM on the problem's own 30,000-rotation set (*training*, where the global stage "
-            "searches), on the *selection* set (150,000 random rotations, where the default pipeline chooses) "
-            "and on the *validation* set (another 150,000, never used to choose), ± the binomial standard "
-            "error. exoopt: the default pipeline, seed 0. scipy DE and pymoo GA: the generic optimisers with "
-            "the same budget of design evaluations (their best on the training set; settings below); "
-            "previous exoopt: the design of the pipeline before the selection stage (DE, IPOPT surrogate, "
-            "compass search, chosen on the training set); the paper's design under the same model.",
-            "",
-            fidelity_table(fid),
-            "",
-            fidelity_verdict(fid),
-            "",
-            "The generic optimisers: **scipy DE** is `scipy.optimize.differential_evolution` on "
-            "`-problem.evaluate(X).objective` over the bounds, `popsize=20`, `maxiter = round(budget / 100) − 1`, "
-            "`vectorized=True, updating='deferred'`, `tol=0`, `polish=False`, `seed=0` (it stops early when every "
-            "member has the same ROM); **pymoo GA** is pymoo's GA with its default operators, population 100, "
-            "`budget // 100` generations.",
-            "",
-        ]
-        if rows:
-            p += [_ga_sentence(rows), ""]
-        p += [
-            "### What the refinements add once the selection set decides",
-            "",
-            "Selection and validation ROM of the returned design (seed 0): the default (the DE best, its "
-            "elite of 20 and the file's design re-ranked on the selection set); the same with the best three "
-            "polished by a compass search on the selection set; with the training-set compass search's design "
-            "among the candidates; with the IPOPT surrogate's design too.",
-            "",
-            refinement_table(fid),
-            "",
-            refinement_verdict(fid),
-            "",
-        ]
-    if fid and fid.get("seeds"):
-        p += [
-            "### Seeds 0, 1, 2 against the best design known",
-            "",
-            "The best design known for a problem is the best on the selection set of every design found: the "
-            "three seeds' returned designs, the generic optimisers', the previous pipeline's and a long run "
-            "(DE 100 × 1,500 = 150,000 designs on the training set from a Latin hypercube, seed 100, "
-            "its best as it is and after the selection stage).",
-            "",
-            seeds_table(fid),
-            "",
-            seeds_verdict(fid),
-            "",
-        ]
-    if res.get("fronts"):
-        p += [
-            "### Pareto fronts of ROM against ε",
-            "",
-            "`exoopt optimize problems/seed000_pareto_mode{1,2}.toml`, seed 0: NSGA-II (population 100, 100 "
-            "generations) then the ε-constraint polish (DE 100 × 300 and a compass search at each of ε = 0, "
-            "0.05, …, 0.3), then the non-dominated filter. Each row: the front's best ROM at ε' ≥ ε (training set), "
-            "before and after the polish, beside the default global stage of the single-objective problem at "
-            "that ε (DE 100 × 500, seed 0, training set).",
-            "",
-            fronts_table(res["fronts"]),
-            "",
-            "![ROM against ε, IK mode 2](img/pareto-mode2.png)",
-            "",
-            "The mode 1 front: [img/pareto-mode1.png](img/pareto-mode1.png). Squares: Table 3's designs under "
-            "the same model; diamonds: the polish's single-objective optima.",
-            "",
-        ]
-    if res.get("timing"):
-        p += ["### Time of the default run", "", timing_table(res["timing"]), ""]
+    if rows:
+        sections["rom-tables"] = rom_table(rows)
+        sections["rom-verdict"] = rom_verdict(rows)
+        facts.update(rom_facts(rows))
     t3 = res.get("table3")
     if "grid" in res:
-        g = res["grid"]
-        best = {r["problem"]: r["exoopt"]["best"] for r in t3 or []}
-        diffs = ", ".join(
-            f"{_label(x['problem'])}: {best[x['problem']] - x['best_rom']:.2f} points below"
-            for x in g
-            if x["problem"] in best
-        )
-        p += [
-            "### The exhaustive 10° grid against the optimiser (Carmichael & Liu §4.1)",
-            "",
-            "`exoopt grid PROBLEM --step 10 --json`: every design of Table 2's bounds in 10° steps under the same "
-            "model, beside the previous pipeline's best of the same problem on the training set. Carmichael & Liu "
-            "report 83.7 % for their grid against 86.42 % for their GA (mode 2, ε = 0).",
-            "",
-            grid_table(g, t3),
-            "",
-            f"The grid's best against the optimiser's: {diffs}.",
-            "",
-        ]
+        sections["grid-table"] = grid_table(res["grid"], t3)
+    if "pareto" in res:
+        sections["pareto-table"] = pareto_table(res["pareto"], t3)
     if "cable" in res:
-        p += [
-            "### Mustafa et al.: the 3-3 rehabilitator",
-            "",
-            "`exoopt optimize problems/seed001_3_3.toml`: Mustafa et al.'s modified complex method, four restarts, "
-            "WMI first and GSCI between equal WMIs, then a compass search; beside Mustafa et al.'s design under "
-            "the same model and its published indices (why they differ: [reproduction](reproduction.md)). "
-            "`problems/seed001_3_3_arm_weight.toml` maximises the wrench-feasible share (WFI) under a 2 kg arm. "
-            "For every layout's optimum see [cable configurations](cable-configurations.md).",
-            "",
-            cable_table(res["cable"]),
-            "",
-        ]
+        sections["cable-table"] = cable_table(res["cable"])
     if "hard" in res:
-        p += [
-            "### Hard margins: the smallest links that reach every recorded pose",
-            "",
-            "`exoopt optimize problems/seed000_hard_margin_reaching.toml`: minimise a1 + a2 such that every recorded "
-            "reaching orientation is reached with 5° of clearance and σ_min ≥ 0.2 (IK mode 2): a GA 200 × 50, the "
-            "IPOPT exchange method, a compass search. The minimum margins are after the clearance and ε are "
-            "subtracted, so 0 means a constraint is active.",
-            "",
-            hard_table(res["hard"]),
-            "",
-        ]
-    return "\n".join(p)
+        sections["hard-tables"] = hard_table(res["hard"])
+    fid = res.get("fidelity")
+    if fid:
+        sections["fidelity-table"] = fidelity_table(fid)
+        sections["fidelity-verdict"] = fidelity_verdict(fid)
+        sections["refinement-table"] = refinement_table(fid)
+        sections["refinement-verdict"] = refinement_verdict(fid)
+        if fid.get("seeds"):
+            sections["seeds-table"] = seeds_table(fid)
+            sections["seeds-verdict"] = seeds_verdict(fid)
+    if rows:
+        sections["ga-sentence"] = _ga_sentence(rows)
+    if res.get("fronts"):
+        sections["fronts-table"] = fronts_table(res["fronts"])
+    if res.get("timing"):
+        sections["timing-table"] = timing_table(res["timing"])
+    if "seconds" in res:
+        sections["seconds"] = ", ".join(f"{k} {v:,.0f} s" for k, v in sorted(res["seconds"].items()))
+    if "machine" in res:
+        m = res["machine"]
+        facts.update({f"machine_{k}": str(v) for k, v in m.items() if not isinstance(v, dict | list)})
+    return sections, facts
 
 
-def write_docs(res: dict[str, Any], page: Path = ROOT / "docs" / "optimisation.md") -> None:
-    """Replace the page's "## Measured results" section (to the end of the page) by :func:`measured_section`."""
-    text = page.read_text()
-    i = text.index("## Measured results")
-    page.write_text(text[:i] + measured_section(res).rstrip() + "\n")
+def fill(page: str, res: dict[str, Any]) -> str:
+    """``page`` with its generated sections and figures filled in from ``res``; an unknown name is an error."""
+    sections, facts = generated(res)
+
+    def section(m: re.Match[str]) -> str:
+        if m.group(1) not in sections:
+            raise KeyError(f"<!-- generated: {m.group(1)} -->: no such section in the results ({', '.join(sections)})")
+        return sections[m.group(1)]
+
+    def fact(m: re.Match[str]) -> str:
+        if m.group(1) not in facts:
+            raise KeyError(f"{{{{ opt.{m.group(1)} }}}}: no such figure in the results ({', '.join(facts)})")
+        return facts[m.group(1)]
+
+    page = re.sub(r"<!-- generated: ([\w-]+) -->", section, page)
+    return re.sub(r"\{\{ opt\.(\w+) \}\}", fact, page)
 
 
 def markdown(res: dict[str, Any]) -> str:
-    """The measured results as markdown (what ``--write-docs`` puts into docs/optimisation.md)."""
-    return measured_section(res)
+    """Every generated section of the results file, titled by its marker name."""
+    sections, _ = generated(res)
+    return "\n\n".join(f"<!-- {name} -->\n{text}" for name, text in sections.items())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -767,7 +826,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--rows", default=",".join(SECTIONS), help=f"sections to run: {', '.join(SECTIONS)}")
     ap.add_argument("--print-only", action="store_true", help="print the tables of the results file only")
     ap.add_argument("--results", default=str(RESULTS), help="the JSON file to update")
-    ap.add_argument("--write-docs", action="store_true", help="regenerate docs/optimisation.md's measured results")
     a = ap.parse_args(argv)
     path = Path(a.results)
     res: dict[str, Any] = json.loads(path.read_text()) if path.exists() else {}
@@ -787,8 +845,6 @@ def main(argv: list[str] | None = None) -> int:
             cur.setdefault("seconds", {})[s] = res["seconds"][s]
             res = cur
             path.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
-    if a.write_docs:
-        write_docs(res)
     print(markdown(res))
     return 0
 

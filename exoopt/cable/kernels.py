@@ -693,17 +693,25 @@ def interference_batch(phi, theta, sigma, P, B, pairs, humerus_length, humerus_r
         hx, hy, hz = humerus_length * m02, humerus_length * m12, humerus_length * m22
         lo = np.inf
         for i in range(m):
-            d = _segment_distance(
-                B[i, 0], B[i, 1], B[i, 2], W[i, 0], W[i, 1], W[i, 2], 0.0, 0.0, 0.0, hx, hy, hz
-            )
+            d = _segment_distance(B[i, 0], B[i, 1], B[i, 2], W[i, 0], W[i, 1], W[i, 2], 0.0, 0.0, 0.0, hx, hy, hz)
             lo = min(lo, d)
         arm[t] = lo - humerus_radius
         lo = np.inf
         for k in range(pairs.shape[0]):
             i, j = pairs[k, 0], pairs[k, 1]
             d = _segment_distance(
-                B[i, 0], B[i, 1], B[i, 2], W[i, 0], W[i, 1], W[i, 2],
-                B[j, 0], B[j, 1], B[j, 2], W[j, 0], W[j, 1], W[j, 2],
+                B[i, 0],
+                B[i, 1],
+                B[i, 2],
+                W[i, 0],
+                W[i, 1],
+                W[i, 2],
+                B[j, 0],
+                B[j, 1],
+                B[j, 2],
+                W[j, 0],
+                W[j, 1],
+                W[j, 2],
             )
             lo = min(lo, d)
         cab[t] = lo - clearance

@@ -5,17 +5,20 @@ stiffness, the stiffness-feasible share ``sfi`` (docs/cable-stiffness.md)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import CABLE_DEFAULT_DESIGN, Evaluation, Problem
+from exoopt.optimize.problem import Evaluation, Problem
 from exoopt.optimize.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
+#: The reference design of a problem file that gives none (mm).
+CABLE_DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
 
 
 @dataclass
@@ -27,8 +30,11 @@ class CableProblem(Problem):
     limits: Any = None
     load: Any = None
     expression: Expression | None = None
+    interference: Any = None
 
     mechanism = "cable"
+    polish_budget = 160  # a cable design costs ~500 times an exoskeleton design
+    design_picture = "workspace.png"
 
     @classmethod
     def build(cls, spec: ProblemSpec) -> CableProblem:
@@ -85,6 +91,13 @@ class CableProblem(Problem):
             )
         if "min_stiffness" in o and load is None:
             raise ProblemError(f"{where}: min_stiffness needs the arm's load (arm_mass, arm_com, tmin, tmax)")
+        interference = None
+        if o.get("interference", False):
+            from exoopt.cable.interference import Interference
+
+            interference = Interference(
+                **{k: float(o[k]) for k in ("humerus_length", "humerus_radius", "cable_clearance") if k in o}
+            )
         if not spec.objective:
             spec.objective = {"sense": "maximize", "terms": ["wmi"]}
         if "wfi" in spec.objective.get("terms", []) or "wfi" in spec.require:
@@ -104,7 +117,7 @@ class CableProblem(Problem):
             if spec.objective["sense"] == "minimize"
             else None
         )
-        return cls(
+        problem = cls(
             spec,
             DIMENSIONS,
             free,
@@ -116,14 +129,17 @@ class CableProblem(Problem):
             limits=limits,
             load=load,
             expression=expr,
+            interference=interference,
         )
+        problem.check_objective_at_reference()
+        return problem
 
     def scores(self, X: Array) -> Any:
         from exoopt.cable.design_eval import evaluate_designs
 
         v = self.full(X)
         D = np.stack([v[d] for d in DIMENSIONS], axis=1)
-        return evaluate_designs(self.family, D, self.n, self.limits, self.load)
+        return evaluate_designs(self.family, D, self.n, self.limits, self.load, self.interference)
 
     def evaluate(self, X: Array) -> Evaluation:
         X = np.atleast_2d(np.asarray(X, float))
@@ -133,13 +149,17 @@ class CableProblem(Problem):
             metrics["wfi"] = np.asarray(s.wfi, float)
         if s.sfi is not None:
             metrics["sfi"] = np.asarray(s.sfi, float)
+        if s.interference_free is not None:
+            metrics["interference_free"] = np.asarray(s.interference_free, float)
         viol = np.zeros(len(X))
         for k, v in self.spec.require.items():
             viol = viol + np.maximum(0.0, v - metrics[k])
         t = self.terms
         if self.expression is not None:
-            val = np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(X))
-            return Evaluation(np.stack([val, -metrics["wmi"]], 1), viol, val, metrics)
+            val = self.expression_values(X)
+            bad = ~np.isfinite(val)  # not a number: infeasible, never ranked by its value
+            key = np.where(bad, np.inf, val)
+            return Evaluation(np.stack([key, -metrics["wmi"]], 1), np.where(bad, np.inf, viol), val, metrics)
         if self.is_pareto:
             return Evaluation(np.stack([-metrics[t[0]], -metrics[t[1]]], 1), viol, metrics[t[0]], metrics)
         first = metrics[t[0]]
@@ -154,6 +174,13 @@ class CableProblem(Problem):
             "n": self.n,
             "theta_max_deg": self.limits.theta_max_deg,
             "profile": self.spec.options.get("profile"),
+            "interference": None
+            if self.interference is None
+            else {
+                "humerus_length_mm": self.interference.humerus_length,
+                "humerus_radius_mm": self.interference.humerus_radius,
+                "cable_clearance_mm": self.interference.cable_clearance,
+            },
             "load": None
             if self.load is None
             else {
@@ -165,3 +192,22 @@ class CableProblem(Problem):
                 "k_prime": self.load.k_prime if self.load.min_stiffness is not None else None,
             },
         }
+
+    def plot_design(self, x: Array, path: Path) -> Path:
+        """The workspace of design ``x`` (under the arm's load when the problem has one)."""
+        from exoopt.cable.design_eval import layout_builder
+        from exoopt.cable.workspace import arm_load, evaluate_workspace
+        from exoopt.plotting import plot_cable_workspace
+
+        v = self.design_dict(x)
+        layout = layout_builder(self.family)(v["r1"], v["r2"], v["d1"], v["d2"])
+        kw: dict[str, Any] = {}
+        if self.load is not None:
+            load = arm_load(self.load.mass_kg, self.load.com_mm)
+            kw = {"load": load, "t_min": self.load.t_min, "t_max": self.load.t_max}
+        res = evaluate_workspace(layout, self.n, self.limits, **kw)
+        plot_cable_workspace(res, path, layout=layout, limits=self.limits)
+        return path
+
+
+__all__ = ["CABLE_DEFAULT_DESIGN", "DIMENSIONS", "CableProblem"]

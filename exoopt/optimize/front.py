@@ -26,11 +26,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.problem import ExoProblem
 from exoopt.optimize.stages import StageResult, pattern_search, rank_order, take
 
 if TYPE_CHECKING:
     from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.optimize.exo_problem import ExoProblem
+    from exoopt.optimize.pipeline import Context, State
+    from exoopt.optimize.settings import Settings
 
 Array = NDArray[np.float64]
 
@@ -258,7 +260,37 @@ def front_rows(problem: ExoProblem, X: Array, ev: Any, selection: Any = None) ->
     return rows
 
 
+class FrontPolishStage:
+    """The ε-constraint polish of a ROM-ε front (``"front-polish"``), after NSGA-II: its result's
+    ``elite`` holds one polished design per target ε, ``extra["pareto_front"]`` the merged,
+    non-dominated front as ``pareto.csv`` rows (with each point's ROM on the selection set when
+    ``selection_samples`` is not 0). Checkpointed after every target."""
+
+    name = "front-polish"
+    record = True
+
+    def run(self, problem: Any, state: State, settings: Settings, context: Context) -> StageResult:
+        from exoopt.optimize.fidelity import large_set
+
+        nsga = state.global_stage
+        st = polish_front(
+            problem,
+            nsga.elite,
+            seed=int(settings.seed),
+            population=int(settings.front_population),
+            generations=int(settings.front_generations),
+            checkpoint=context.checkpoint,
+            stage_index=context.index,
+        )
+        Xf, evf = merged_front(problem, np.vstack([nsga.elite, st.elite]))
+        n = int(settings.selection_samples)
+        sel = large_set(problem, "selection", n) if n else None
+        st.extra["pareto_front"] = front_rows(problem, Xf, evf, sel)
+        return st
+
+
 __all__ = [
+    "FrontPolishStage",
     "eps_targets",
     "fixed_eps_problem",
     "front_rows",

@@ -31,8 +31,11 @@ def test_the_shorthand_detector_finds_the_shorthand():
 
 
 def test_no_shorthand_for_the_papers():
-    found = [f"{where}: {text[max(0, m.start() - 40):m.end() + 40]!r}"
-             for where, text in _user_texts() for m in SHORTHAND.finditer(text)]
+    found = [
+        f"{where}: {text[max(0, m.start() - 40) : m.end() + 40]!r}"
+        for where, text in _user_texts()
+        for m in SHORTHAND.finditer(text)
+    ]
     assert not found, "\n".join(found)
 
 

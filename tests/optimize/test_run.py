@@ -28,9 +28,11 @@ def test_rom_problem_stages_and_reference():
     assert glob.method == "de" and glob.n_evaluations == 40 * 6
     assert [s.method for s in r.stages] == ["de", "ipopt-surrogate", "pattern", "select"]
     # on the selection set, the answer is never worse than any training-set stage's best design
-    sel = r.stages[-1]
-    assert r.selection_rom_percent == pytest.approx(sel.objective, abs=1e-12)
-    assert sel.objective >= max(float(p.rom(s.x[None, :], sel_model(p))[0]) for s in r.stages[:-1]) - 1e-12
+    sel = r.stages[-1].extra["selection_rom_percent"]
+    assert r.selection_rom_percent == pytest.approx(sel, abs=1e-12)
+    assert sel >= max(float(p.rom(s.x[None, :], sel_model(p))[0]) for s in r.stages[:-1]) - 1e-12
+    # the stage's own figures are on the problem's sample set, like every stage's
+    assert r.stages[-1].objective == pytest.approx(r.objective, abs=1e-12)
     assert r.objective == pytest.approx(r.metrics()["rom_percent"])
     # the reported ROM is the kernel's count of the reported design
     d = r.design
