@@ -48,6 +48,8 @@ SEEDS = (0, 1, 2)
 LONG_SEEDS = (100,)
 FRONT_EPS = ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
 N_ELITE = 20  # the default [optimizer] elite of a ROM problem
+#: ``--cached-only``: the seeds section uses only the global stages already cached.
+CACHED_ONLY = False
 
 
 def _problem(name: str, cache: Path) -> Any:
@@ -246,6 +248,8 @@ def seeds_section(cache: Path, res: dict[str, Any]) -> list[dict[str, Any]]:
         per_seed = []
         known: list[Any] = [x]
         for seed in SEEDS:
+            if seed != 0 and CACHED_ONLY and not (cache / "runs" / f"{name}_s{seed}.npz").exists():
+                continue  # not measured (yet): left out of the table, not computed here
             r = run0 if seed == 0 else stage_run(name, seed, cache, refine=False)
             xs = x if seed == 0 else S.select(_candidates(p, r))[0]
             known.append(xs)
@@ -363,8 +367,11 @@ def timing_section() -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cache", default=str(ROOT / ".exoopt-study"), help="folder of the cached stage results")
-    ap.add_argument("--rows", default="fidelity,fronts,timing")
+    ap.add_argument("--rows", default="fidelity,seeds,fronts,timing")
+    ap.add_argument("--cached-only", action="store_true", help="seeds: leave out the runs not cached")
     a = ap.parse_args(argv)
+    global CACHED_ONLY
+    CACHED_ONLY = a.cached_only
     cache = Path(a.cache)
     res = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
     for sec in a.rows.split(","):

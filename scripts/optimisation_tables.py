@@ -664,18 +664,19 @@ def refinement_verdict(fid: dict[str, Any]) -> str:
 
 def seeds_table(fid: dict[str, Any]) -> str:
     out = [
-        "| problem | best design known: selection (training) | seed 0 / 1 / 2: selection ROM of the returned design "
-        "| largest shortfall (points) | global stage's training best, seed 0 / 1 / 2 | long runs' training best |",
+        "| problem | best design known: selection (training) | selection ROM of the returned design, per seed "
+        "| largest shortfall (points) | global stage's training best, per seed | long run's training best |",
         "|---|---:|---:|---:|---:|---:|",
     ]
     for r in fid["seeds"]:
         b = r["best_known"]
         sel = [s["selection"] for s in r["seeds"]]
         gl = [s["global_training"] for s in r["seeds"]]
+        seeds = " / ".join(str(s["seed"]) for s in r["seeds"])
         lg = max(x["long_training"] for x in r["long"])
         out.append(
             f"| {r['label']} | {b['selection']:.2f} ({r['best_known_training']:.2f}) "
-            f"| {' / '.join(f'{x:.2f}' for x in sel)} | {b['selection'] - min(sel):.2f} "
+            f"| {' / '.join(f'{x:.2f}' for x in sel)} (seeds {seeds}) | {b['selection'] - min(sel):.2f} "
             f"| {' / '.join(f'{x:.2f}' for x in gl)} | {lg:.2f} |"
         )
     return "\n".join(out)
