@@ -15,6 +15,13 @@ Every run is seeded, so the figures are deterministic (the seconds are not). Eac
 updates its sections of ``docs/optimisation-results.json`` (others are kept), then prints the
 markdown tables of every section the file holds. ``--print-only`` prints them without running.
 
+docs/optimisation.md does not hold copies of these tables: its markers ``<!-- generated: NAME -->``
+(``rom-tables``, ``rom-verdict``, ``grid-table``, ``pareto-table``, ``cable-table``,
+``hard-tables``, ``seconds``) and the figures its prose quotes, ``{{ opt.NAME }}`` (see
+``rom_facts``), are filled in from the results file by the site's build (``fill``, called by
+``scripts/mkdocs_hooks.py``). Updating the JSON updates the page; write new prose figures as
+``{{ opt.NAME }}``, adding the figure to ``rom_facts`` if it is not there yet.
+
     python scripts/optimisation_tables.py --rows table3,tasks
     python scripts/optimisation_tables.py --rows grid,pareto,cable,hard
     python scripts/optimisation_tables.py --print-only
@@ -628,6 +635,8 @@ def main(argv: list[str] | None = None) -> int:
             res = cur
             path.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
     print(markdown(res))
+    print("(docs/optimisation.md takes these tables from the results file when the site is built: "
+          "nothing to paste)", file=sys.stderr)
     return 0
 
 

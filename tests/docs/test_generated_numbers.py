@@ -66,3 +66,13 @@ def test_the_pages_quote_the_results_file(tables):
         assert f"| {row['exoopt']['best']:.2f} |" in line
     # a figure in the prose is one of the file's, not typed by hand
     assert not re.search(r"on (five|seven) rows", page)
+
+
+def test_readme_quotes_the_results_file(tables):
+    """The README is read on its own (no build fills it in): its figures of the main problem are checked."""
+    res = json.loads((ROOT / "docs" / "optimisation-results.json").read_text(encoding="utf-8"))
+    f = tables.rom_facts(res["table3"] + res["tasks"])
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    assert f"reaches {f['paper_design_table3_mode2_eps0']} % here" in readme
+    assert f"exoopt's best {f['best_table3_mode2_eps0']} %" in readme
+    assert f"also {f['validation_table3_mode2_eps0']} % on an" in readme
