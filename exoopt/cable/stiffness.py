@@ -20,6 +20,7 @@ it cannot treat (a flat tension polytope, a rank-deficient ``A``) to clarabel.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -100,6 +101,13 @@ class StiffnessResult:
     dual: Array | None = None
 
 
+#: Clarabel settings of the retries of a convex solve that settled nothing.
+RETRY_SETTINGS: tuple[dict[str, float], ...] = (
+    {"max_iter": 2000},
+    {"max_iter": 5000, "tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7},
+)
+
+
 class MaxStiffnessSDP:
     """``max t s.t. sym(K0 + sum T_i G_i) >= t I, A T + w = 0, t_min <= T <= t_max`` (cvxpy + clarabel).
 
@@ -144,16 +152,26 @@ class MaxStiffnessSDP:
         self.lo.value = np.full(self.m, float(t_min))
         self.hi.value = np.full(self.m, float(t_max))
         nan = np.full(self.m, np.nan)
-        try:
-            self.problem.solve(solver=cp.CLARABEL)
-        except cp.error.SolverError as exc:
-            return StiffnessResult(False, nan, float("nan"), f"solver error: {exc}")
-        st = self.problem.status
-        if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.T.value is not None:
-            T = np.clip(np.asarray(self.T.value, float), t_min, t_max)
-            lam, _ = lambda_min_sci(full_stiffness(self.K0.value, Gs, T))
-            return StiffnessResult(True, T, float(lam), st, np.asarray(self.lmi.dual_value, float))
-        return StiffnessResult(False, nan, float("nan"), st)
+        first = ""
+        # a solve that settles nothing (user_limit, infeasible_inaccurate, a solver error) is
+        # retried with more iterations, then looser tolerances; if none settles it the pose is
+        # unresolved ("unresolved: <first status>"), not infeasible
+        for settings in ({}, *RETRY_SETTINGS):
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # "solution may be inaccurate": the status says it
+                    self.problem.solve(solver=cp.CLARABEL, **settings)
+                st = str(self.problem.status)
+            except cp.error.SolverError as exc:
+                st = f"solver error: {exc}"
+            first = first or st
+            if st in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.T.value is not None:
+                T = np.clip(np.asarray(self.T.value, float), t_min, t_max)
+                lam, _ = lambda_min_sci(full_stiffness(self.K0.value, Gs, T))
+                return StiffnessResult(True, T, float(lam), st, np.asarray(self.lmi.dual_value, float))
+            if st == cp.INFEASIBLE:
+                return StiffnessResult(False, nan, float("nan"), st)
+        return StiffnessResult(False, nan, float("nan"), f"unresolved: {first}")
 
 
 @dataclass
@@ -173,6 +191,9 @@ class StiffnessBatch:
         infeasible pose, a clarabel solve, or one decided by a threshold from above).
     n_clarabel : int
         Poses the fast method handed to clarabel.
+    status : (n,) object
+        ``"optimal"``, ``"infeasible"`` or, for a clarabel solve no retry settled,
+        ``"unresolved: <solver status>"`` (``feasible`` False there, but not known to be infeasible).
     """
 
     feasible: NDArray[np.bool_]
@@ -180,6 +201,7 @@ class StiffnessBatch:
     lambda_min: Array
     upper_bound: Array
     n_clarabel: int = 0
+    status: Any = None
 
 
 def max_stiffness_tensions(
@@ -247,12 +269,14 @@ def max_stiffness_tensions(
         feas = np.zeros(n, bool)
         T, lam, ub = np.full((n, m), np.nan), np.full(n, np.nan), np.full(n, np.inf)
         redo = np.arange(n)
+    status = np.where(feas, "optimal", "infeasible").astype(object)
     if redo.size:
         sdp = MaxStiffnessSDP(m)
         for i in redo:
             r = sdp(K0[i], Gs[i], A[i], w[i], t_min, t_max)
             feas[i], T[i], lam[i], ub[i] = r.feasible, r.T, r.lambda_min, np.inf
-    return StiffnessBatch(feas, T, lam, ub, int(redo.size) if method == "fast" else 0)
+            status[i] = r.status if r.status.startswith("unresolved") else ("optimal" if r.feasible else "infeasible")
+    return StiffnessBatch(feas, T, lam, ub, int(redo.size) if method == "fast" else 0, status)
 
 
 def pose_tensions(
@@ -307,8 +331,7 @@ def pose_tensions(
     K0, G = stiffness_terms(R, layout, k_prime)
     if objective == "max-stiffness":
         res = max_stiffness_tensions(A, w, K0, G, t_min, t_max, method)
-        feas, T = res.feasible, res.T
-        st = np.where(feas, "optimal", "infeasible").astype(object)
+        feas, T, st = res.feasible, res.T, res.status
     else:
         feas, T, st = minimal_tensions(A, w, t_min, t_max, 1 if objective == "min-sum" else 2, method, status=True)
     lam, sci = np.full(len(R), np.nan), np.full(len(R), np.nan)

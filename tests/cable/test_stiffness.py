@@ -213,3 +213,23 @@ def test_flat_tension_polytope_is_handed_to_clarabel():
     np.testing.assert_allclose(res.T[1:], 50.0, atol=1e-6)
     lam, _ = lambda_min_sci(full_stiffness(K0[1:], G[1:], np.full((5, lay.m), 50.0)))
     np.testing.assert_allclose(res.lambda_min[1:], lam, rtol=1e-6)
+
+
+def test_an_sdp_solve_that_settles_nothing_is_retried_then_unresolved(monkeypatch):
+    """max-stiffness: a status other than optimal or infeasible is retried and, if it stays, the pose
+    is unresolved with that status, never infeasible (here clarabel is made to stop every time)."""
+    import cvxpy as cp
+
+    lay = layout_3_3(398, 103, 148, 96)
+    R = tilt_torsion_matrix(0.3, 0.5, 0.1)[None]
+    A, _ = structure_matrix(R, lay)
+    K0, G = stiffness_terms(R, lay, KP)
+    w = arm_moment(R, 2.0, 150.0)
+    ok = max_stiffness_tensions(A, w, K0, G, T_MIN, T_MAX, "clarabel")
+    assert ok.feasible[0] and ok.status.tolist() == ["optimal"]
+    calls = []
+    monkeypatch.setattr(cp.Problem, "solve", lambda self, *a, **k: calls.append(k))
+    monkeypatch.setattr(cp.Problem, "status", property(lambda self: "user_limit"))
+    stuck = max_stiffness_tensions(A, w, K0, G, T_MIN, T_MAX, "clarabel")
+    assert not stuck.feasible[0] and stuck.status.tolist() == ["unresolved: user_limit"]
+    assert len(calls) == 3 and calls[0] == {"solver": cp.CLARABEL} and calls[1]["max_iter"] == 2000
