@@ -43,7 +43,7 @@ exoopt() {{
 }}
 """
 BLOCK_TIMEOUT = 600  # seconds per shell block
-LANGUAGES = {"python", "bash", "text", "toml", "csv", "json", "pycon"}
+LANGUAGES = {"python", "bash", "text", "toml", "csv", "json", "pycon", "mermaid"}
 
 
 def run_shell(example) -> None:
