@@ -87,4 +87,5 @@ def test_readme_quotes_the_results_file(tables):
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert f"reaches {f['paper_design_table3_mode2_eps0']} % here" in readme
     assert f"exoopt's best {f['best_table3_mode2_eps0']} %" in readme
-    assert f"also {f['validation_table3_mode2_eps0']} % on an" in readme
+    e = next(r["exoopt"] for r in res["fidelity"]["rows"] if r["problem"].endswith("table3_mode2_eps0.toml"))
+    assert f"{e['validation']:.2f} ± {e['validation_se']:.2f} % on the independent validation" in readme
