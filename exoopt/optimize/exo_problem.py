@@ -8,7 +8,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,6 +17,9 @@ from exoopt.exo.design import REFERENCE_DESIGN_DEG
 from exoopt.optimize.expression import Expression, parse_expression
 from exoopt.optimize.problem import Evaluation, Problem, build_rom_model
 from exoopt.optimize.schema import EXO_VARIABLES, ProblemError, ProblemSpec
+
+if TYPE_CHECKING:
+    from exoopt.optimize.settings import Settings
 
 Array = NDArray[np.float64]
 
@@ -119,12 +122,10 @@ class ExoProblem(Problem):
 
         return f
 
-
-
     # -- what differs from a cable problem -----------------------------------------------------------
     def settings_kind(self) -> str:
         if self.is_pareto:
-            return "pareto"
+            return "exo-pareto"
         return "exo-minimize" if self.sense == "minimize" else "exo-maximize"
 
     def refinement_stages(self) -> list[str]:
@@ -142,15 +143,34 @@ class ExoProblem(Problem):
         """The validation on an independent sample set (not when ``eps`` is searched)."""
         return [] if "eps" in self.free else ["validate"]
 
-    def validation_report(self, x: Array) -> dict[str, Any]:
-        """``validation_rom_percent``: the ROM of ``x`` on an independent sample set (empty when
-        ``eps`` is searched or the samples come from a file)."""
+    def front_stages(self, settings: Settings) -> list[str]:
+        """The ε-constraint polish of a ROM-ε front (``front_polish``)."""
+        return ["front-polish"] if settings.front_polish and "eps" in self.free else []
+
+    def selection_stages(self, settings: Settings) -> list[str]:
+        """The selection stage of a ROM problem with a selection set (``selection_samples`` > 0)."""
+        if self.sense != "maximize" or "eps" in self.free or "samples" in self.spec.options:
+            return []
+        return ["select"] if settings.selection_samples > 0 else []
+
+    def validation_report(self, x: Array, settings: Settings | None = None) -> dict[str, Any]:
+        """The sets of [`exoopt.optimize.fidelity`][exoopt.optimize.fidelity] and ``x`` on them:
+        ``sample_sets`` (each set's method, seed, size, human-feasible count and the ROM of ``x``
+        with its binomial standard error), ``selection_rom_percent``, ``validation_rom_percent``
+        and ``validation_rom_se`` (empty when ``eps`` is searched; no large set when the samples
+        come from a file or its size is 0)."""
+        from exoopt.optimize.fidelity import sample_sets
+
         if "eps" in self.free:
             return {}
-        vm = self.validation_model()
-        if vm is None:
-            return {}
-        return {"validation_rom_percent": float(self.rom(np.asarray(x)[None, :], vm)[0])}
+        sets = sample_sets(self, settings, x)
+        out: dict[str, Any] = {"sample_sets": sets}
+        if "selection" in sets:
+            out["selection_rom_percent"] = sets["selection"]["rom_percent"]
+        if "validation" in sets:
+            out["validation_rom_percent"] = sets["validation"]["rom_percent"]
+            out["validation_rom_se"] = sets["validation"]["rom_se"]
+        return out
 
     def model_dict(self) -> dict[str, Any]:
         m = self.model
@@ -177,6 +197,9 @@ class ExoProblem(Problem):
     def result_fields(self, result: Any) -> dict[str, Any]:
         return {
             "validation_rom_percent": result.validation_rom_percent,
+            "validation_rom_se": result.validation_rom_se,
+            "selection_rom_percent": result.selection_rom_percent,
+            **({"sample_sets": result.sample_sets} if result.sample_sets else {}),
             "min_margins": result.min_margins,
             "margin_units": result.margin_units,
         }

@@ -234,23 +234,33 @@ class Problem:
     def stage_names(self, settings: Settings) -> list[str]:
         """The pipeline of this problem: keys of `STAGES`, in order.
 
-        A Pareto objective: the global stage alone; otherwise the global stage, the
-        refinements (``refine`` on), the compass search (``polish``); then the final stages.
+        A Pareto objective: the global stage and the kind's front stages; otherwise the global
+        stage, the refinements (``refine`` on), the compass search (``polish`` on), the kind's
+        selection stages; then the final stages.
         """
         if self.is_pareto:
-            return [settings.method, *self.final_stages()]
+            return [settings.method, *self.front_stages(settings), *self.final_stages()]
         refine = self.refinement_stages() if settings.refine else []
-        return [settings.method, *refine, "polish", *self.final_stages()]
+        polish = ["polish"] if settings.polish else []
+        return [settings.method, *refine, *polish, *self.selection_stages(settings), *self.final_stages()]
+
+    def front_stages(self, settings: Settings) -> list[str]:
+        """Names of the stages run after the global stage of a Pareto objective (none here)."""
+        return []
+
+    def selection_stages(self, settings: Settings) -> list[str]:
+        """Names of the stages that choose among the candidates on other evidence (none here)."""
+        return []
 
     def model_dict(self) -> dict[str, Any]:  # pragma: no cover - every kind has its own
         """The model in effect, as ``result.json`` reports it."""
         raise NotImplementedError
 
-    def validation_report(self, x: Array) -> dict[str, Any]:
+    def validation_report(self, x: Array, settings: Settings | None = None) -> dict[str, Any]:
         """Figures of design ``x`` on an independent evaluation (none here)."""
         return {}
 
-    def reference_report(self) -> dict[str, Any]:
+    def reference_report(self, settings: Settings | None = None) -> dict[str, Any]:
         """The file's design under the same model, with the same figures (``result.json``'s ``reference``)."""
         v = self.full(np.zeros((1, self.n_free)))
         x = np.array([self.reference[n] for n in self.free])
@@ -263,7 +273,7 @@ class Problem:
         }
         out["design"].update(rounded(self.design_dict(x)))
         out.update({k: float(m[0]) for k, m in ev.metrics.items()})
-        out.update(self.validation_report(x))
+        out.update({k: v for k, v in self.validation_report(x, settings).items() if k != "sample_sets"})
         if not math.isfinite(out["objective"]):  # pragma: no cover
             out["objective"] = None
         return out

@@ -4,17 +4,19 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
 
 - *maximise ROM* (exoskeleton): a global stage (differential evolution by default, population
   100 for 500 generations; Carmichael & Liu's GA, multistart, grid or the complex method on request)
-  over the exact counting kernel; IPOPT refinement of a smooth surrogate of the count from
-  the global stage's elite (a refined design is accepted only if its exact count is at least
-  the incumbent's); a compass search on the exact count; the best design is then evaluated
-  on an independent sample set (validation).
+  over the exact counting kernel; on request IPOPT refinement of a smooth surrogate of the count
+  and a compass search on the exact count; then the selection stage: the elite, every refined
+  design and the file's design re-ranked on a large independent sample set, the best returned
+  ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]); the design is then evaluated on a
+  third, independent set (validation).
 - *minimise an expression* with ``reached_percent`` (exoskeleton): a GA with the requirement
   as a constraint; with ``reached_percent = 100`` IPOPT solves ``min f s.t. g_ij >= m_i`` for
   every required sample and constraint by an exchange method from the GA's best designs and
   Sobol starts; the result is verified by the exact kernel.
 - *cable problems*: the modified complex search of Mustafa et al. (default), or a GA, then a
   compass search.
-- *Pareto fronts* (``maximize = ["rom", "eps"]`` or ``["wmi", "gsci"]``): NSGA-II.
+- *Pareto fronts* (``maximize = ["rom", "eps"]`` or ``["wmi", "gsci"]``): NSGA-II; a ROM-ε front
+  is then polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]).
 
 A design replaces the incumbent only when it ranks ahead of it by the exact evaluation, so
 a failed refinement never makes the answer worse.
@@ -62,6 +64,9 @@ class OptimizeResult:
     settings: Settings
     seconds: float
     validation_rom_percent: float | None = None
+    validation_rom_se: float | None = None
+    selection_rom_percent: float | None = None
+    sample_sets: dict[str, dict[str, Any]] = field(default_factory=dict)
     min_margins: dict[str, float] = field(default_factory=dict)
     margin_units: dict[str, str] = field(default_factory=dict)
     violations: dict[str, Any] = field(default_factory=dict)
@@ -170,6 +175,9 @@ def optimize(
     generations: int | None = None,
     starts: int | None = None,
     refine: bool | None = None,
+    selection_samples: int | None = None,
+    validation_samples: int | None = None,
+    polish: bool | None = None,
     progress: Progress | None = None,
     executor: Executor | None = None,
     checkpoint: Checkpoint | None = None,
@@ -182,8 +190,9 @@ def optimize(
         From [`Problem.from_toml()`][exoopt.optimize.Problem.from_toml].
     seed : int, optional
         Overrides ``[optimizer] seed``; the same problem and seed give the same result.
-    method, population, generations, starts, refine : optional
-        Override the file's ``[optimizer]`` table.
+    method, population, generations, starts, refine, selection_samples, validation_samples, polish : optional
+        Override the file's ``[optimizer]`` table (``selection_samples = 0`` turns the selection
+        stage off, ``validation_samples = 0`` the validation).
     progress : callable, optional
         ``progress(stage, generation, best, designs_per_second)``.
     executor : Executor, optional
@@ -207,7 +216,8 @@ def optimize(
         after the checkpoint was written.
     """
     overrides = {"seed": seed, "method": method, "population": population, "generations": generations}
-    settings = settings_for(problem, {**overrides, "starts": starts, "refine": refine})
+    more = {"selection_samples": selection_samples, "validation_samples": validation_samples, "polish": polish}
+    settings = settings_for(problem, {**overrides, "starts": starts, "refine": refine, **more})
     t0 = time.perf_counter()
     ck = checkpoint
     state = State()
@@ -232,16 +242,19 @@ def _finish(problem: Problem, state: State, settings: Settings, t0: float, repor
     x, ev = state.incumbent()
     problem.check_objective_found(float(ev.objective[0]))
     x = np.asarray(x, float)
-    ref = problem.reference_report()
+    ref = problem.reference_report(settings)
     status = _status(problem, x, ev, state.stages)
     fronts = [st.extra["pareto_front"] for st in state.stages if "pareto_front" in st.extra]
-    pareto: list[dict[str, float]] = fronts[0] if fronts else []
+    pareto: list[dict[str, float]] = fronts[-1] if fronts else []  # the last stage's front (after a polish)
     res = OptimizeResult(problem, status, x, ev, ref, state.stages, settings, 0.0, pareto=pareto)
     margins = problem.margins_report(x, ev, status != "infeasible")
     res.min_margins = margins.get("min_margins", {})
     res.margin_units = margins.get("margin_units", {})
     res.violations = margins.get("violations", {})
     res.validation_rom_percent = reports.get("validation_rom_percent")
+    res.validation_rom_se = reports.get("validation_rom_se")
+    res.selection_rom_percent = reports.get("selection_rom_percent")
+    res.sample_sets = reports.get("sample_sets", {})
     res.history = [{"stage": st.method, **h} for st in state.stages for h in st.history]
     res.seconds = time.perf_counter() - t0
     return res
