@@ -579,3 +579,162 @@ def max_stiffness_batch(A, w, K0, G, lo, hi, vertices, rtol, threshold, max_newt
             s22 += T[t, i] * G[t, i, 2, 2]
         lam[t], _ = _sym_eig_min_max(s00, s01, s02, s11, s12, s22)
     return status, T, lam, ub
+
+
+# ---------------------------------------------------------------- peak (min-max) tensions
+#
+# ``min tau  s.t.  A T + w = 0,  lo <= T_i <= tau``: the smallest largest cable tension that
+# holds the moment ``w`` with every tension at least ``lo``. The polyhedron in ``(T, tau)``
+# is pointed, so the optimum is a vertex: 3 equations and ``m + 1`` unknowns leave ``m - 2``
+# active bounds, at least one of them ``T_i = tau`` (``tau`` appears in no other). Each
+# vertex has two free tensions, some at ``lo`` and the rest (at least one) at ``tau``, and
+# solves the 3 x 3 system ``[a_f1, a_f2, sum_hi a_i] (T_f1, T_f2, tau) = -w - lo sum_lo a_i``;
+# all ``C(m, 2) (2^(m-2) - 1)`` of them are enumerated. A pose is wrench-feasible under
+# ``lo <= T <= hi`` exactly when its peak is at most ``hi``.
+
+
+def peak_faces(m: int) -> NDArray[np.int8]:
+    """Vertex codes of the min-max tension LP, ``(faces, m)``: 0 free (exactly two), 1 at
+    the lower bound, 2 at the peak (at least one)."""
+    rows = [c for c in itertools.product((0, 1, 2), repeat=m) if c.count(0) == 2 and 2 in c]
+    return np.array(rows, np.int8).reshape(-1, m)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _peak_vertex(A, w, code, lo, out, tolf, bound):
+    """Peak tension at one vertex (``out`` gets the tensions); +inf if infeasible, singular or
+    not below ``bound`` (the best vertex so far)."""
+    m = A.shape[1]
+    r0, r1, r2 = -w[0], -w[1], -w[2]
+    h0 = h1 = h2 = 0.0
+    f0 = -1
+    f1 = -1
+    for i in range(m):
+        c = code[i]
+        if c == 0:
+            if f0 < 0:
+                f0 = i
+            else:
+                f1 = i
+        elif c == 1:
+            r0 -= A[0, i] * lo
+            r1 -= A[1, i] * lo
+            r2 -= A[2, i] * lo
+        else:
+            h0 += A[0, i]
+            h1 += A[1, i]
+            h2 += A[2, i]
+    a0, a1, a2 = A[0, f0], A[1, f0], A[2, f0]
+    b0, b1, b2 = A[0, f1], A[1, f1], A[2, f1]
+    # Cramer's rule on M = [a b h]; the cofactors of the third column give tau first
+    x0 = a1 * b2 - a2 * b1
+    x1 = a2 * b0 - a0 * b2
+    x2 = a0 * b1 - a1 * b0
+    det = x0 * h0 + x1 * h1 + x2 * h2
+    scale = math.sqrt((a0 * a0 + a1 * a1 + a2 * a2) * (b0 * b0 + b1 * b1 + b2 * b2) * (h0 * h0 + h1 * h1 + h2 * h2))
+    if not abs(det) > 1e-12 * scale:
+        return np.inf
+    tau = (x0 * r0 + x1 * r1 + x2 * r2) / det
+    tol = tolf * max(1.0, abs(tau))
+    if tau < lo - tol or tau >= bound:
+        return np.inf
+    # T_f0 = det[r b h] / det, T_f1 = det[a r h] / det
+    t0 = (r0 * (b1 * h2 - b2 * h1) + r1 * (b2 * h0 - b0 * h2) + r2 * (b0 * h1 - b1 * h0)) / det
+    t1 = (a0 * (r1 * h2 - r2 * h1) + a1 * (r2 * h0 - r0 * h2) + a2 * (r0 * h1 - r1 * h0)) / det
+    if t0 < lo - tol or t1 < lo - tol or t0 > tau + tol or t1 > tau + tol:
+        return np.inf
+    tau = max(tau, lo)
+    for i in range(m):
+        if code[i] == 1:
+            out[i] = lo
+        elif code[i] == 2:
+            out[i] = tau
+    out[f0] = min(max(t0, lo), tau)
+    out[f1] = min(max(t1, lo), tau)
+    return tau
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _peak_pose(A, w, lo, faces, cand, T, tolf):
+    best = np.inf
+    for f in range(faces.shape[0]):
+        tau = _peak_vertex(A, w, faces[f], lo, cand, tolf, best)
+        if tau < best:
+            best = tau
+            for i in range(A.shape[1]):
+                T[i] = cand[i]
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy")
+def peak_tension_batch(A, w, lo, faces):
+    """Exact min-max tensions for many poses.
+
+    Parameters
+    ----------
+    A : (n, 3, m) structure matrices (m); w : (n, 3) external moments (N m);
+    lo : lower tension bound (N); faces : :func:`peak_faces`.
+
+    Returns
+    -------
+    peak : (n,) the smallest achievable largest tension (N); +inf where no tensions
+    ``>= lo`` hold the moment. T : (n, m) the tensions of the optimal vertex (N, NaN where
+    infeasible).
+    """
+    n = A.shape[0]
+    m = A.shape[2]
+    peak = np.full(n, np.inf)
+    T = np.full((n, m), np.nan)
+    cand = np.empty(m)
+    tolf = 1e-9
+    for t in range(n):
+        peak[t] = _peak_pose(A[t], w[t], lo, faces, cand, T[t], tolf)
+        if peak[t] == np.inf:
+            for i in range(m):
+                T[t, i] = np.nan
+    return peak, T
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _peak_design(phi, theta, sigma, P, B, w, lo, faces, out):
+    m = P.shape[0]
+    A = np.empty((3, m))
+    L = np.empty(m)
+    cand = np.empty(m)
+    T = np.empty(m)
+    for t in range(phi.shape[0]):
+        _pose_columns(phi[t], theta[t], sigma[t], P, B, A, L)
+        out[t] = _peak_pose(A, w[t], lo, faces, cand, T, 1e-9)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _peak_designs_serial(phi, theta, sigma, P, B, w, lo, faces):
+    out = np.empty((P.shape[0], phi.shape[0]))
+    for d in range(P.shape[0]):
+        _peak_design(phi, theta, sigma, P[d], B[d], w, lo, faces, out[d])
+    return out
+
+
+@numba.njit(cache=True, parallel=True, error_model="numpy")
+def _peak_designs_parallel(phi, theta, sigma, P, B, w, lo, faces):
+    out = np.empty((P.shape[0], phi.shape[0]))
+    for d in numba.prange(P.shape[0]):
+        _peak_design(phi, theta, sigma, P[d], B[d], w, lo, faces, out[d])
+    return out
+
+
+#: Pose-design pairs below which :func:`peak_tension_designs` runs in one thread (threads cost
+#: more to wake than a small batch takes).
+PEAK_PARALLEL_PAIRS = 4000
+
+
+def peak_tension_designs(phi, theta, sigma, P, B, w, lo, faces):
+    """Peak tensions of ``k`` designs at ``n`` poses: ``(k, n)`` N (+inf where infeasible).
+
+    ``phi, theta, sigma`` ``(n,)`` rad; ``P``, ``B`` ``(k, m, 3)`` platform and base points
+    of each design's cables (mm); ``w`` ``(n, 3)`` N m; ``lo`` N. Designs run in parallel
+    threads when there are at least two and :data:`PEAK_PARALLEL_PAIRS` pose-design pairs.
+    """
+    if P.shape[0] >= 2 and P.shape[0] * phi.shape[0] >= PEAK_PARALLEL_PAIRS:
+        return _peak_designs_parallel(phi, theta, sigma, P, B, w, lo, faces)
+    return _peak_designs_serial(phi, theta, sigma, P, B, w, lo, faces)

@@ -11,8 +11,9 @@ from +x towards +y.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -131,3 +132,84 @@ def build_layout(name: str, r1: float, r2: float, d1: float, d2: float, twist_de
     if name in ("4-4", "5-5", "6-6"):
         return layout_n_n(int(name[0]), r1, r2, d1, d2, twist_deg)
     raise ValueError(f"unknown layout {name!r}; choose one of {', '.join(LAYOUTS)} or give points and cables")
+
+
+@dataclass(frozen=True)
+class AffineFamily:
+    """A layout family whose attachment points are affine in the design ``(r1, r2, d1, d2)`` (mm).
+
+    Every parametric layout of exoopt (3-3, N-N with a twist, the configurations of
+    :mod:`exoopt.cable.configurations`) puts its points on rings of radius ``r1`` / ``r2`` in
+    the planes ``z = -d1`` / ``z' = d2``, so each point is affine in the design. The family
+    holds that affine map per cable, ``P(x) = P0 + JP (x - x0)`` and ``B(x) = B0 + JB (x - x0)``,
+    taken from the numerical builder, so that the symbolic structure matrix
+    (:func:`~exoopt.cable.statics.structure_matrix_function`) can carry the design as a variable.
+
+    Attributes
+    ----------
+    x0 : ndarray, shape (4,)
+        The design the map is expanded about (mm).
+    platform0, base0 : ndarray, shape (m, 3)
+        Platform points (humerus frame) and base points (base frame) of each cable at ``x0`` (mm).
+    platform_jac, base_jac : ndarray, shape (m, 3, 4)
+        Their derivatives with respect to the design (mm per mm).
+    name : str
+    """
+
+    x0: Array
+    platform0: Array
+    base0: Array
+    platform_jac: Array
+    base_jac: Array
+    name: str = "family"
+
+    @property
+    def m(self) -> int:
+        """Number of cables."""
+        return int(self.platform0.shape[0])
+
+    @classmethod
+    def from_builder(
+        cls, build: Callable[[float, float, float, float], CableLayout], x0: Sequence[float], name: str = "family"
+    ) -> AffineFamily:
+        """The affine map of ``build`` about ``x0`` (mm), checked at two other designs.
+
+        Raises
+        ------
+        ValueError
+            The builder's points are not affine in the design (relative error above 1e-9).
+        """
+        x0a = np.asarray(x0, float).reshape(4)
+        lay0 = build(*x0a)
+        P0, B0 = lay0.cable_platform_points(), lay0.cable_base_points()
+        JP, JB = np.empty(P0.shape + (4,)), np.empty(B0.shape + (4,))
+        for k in range(4):
+            step = max(1.0, abs(x0a[k]))
+            lay = build(*(x0a + step * np.eye(4)[k]))
+            JP[..., k] = (lay.cable_platform_points() - P0) / step
+            JB[..., k] = (lay.cable_base_points() - B0) / step
+        fam = cls(x0a, P0, B0, JP, JB, name)
+        for delta in (np.array([0.37, 0.21, -0.43, 0.29]), np.array([-0.18, 0.33, 0.51, -0.27])):
+            x = x0a + delta * np.maximum(1.0, np.abs(x0a))
+            lay = build(*x)
+            P, B = fam.points(x)
+            scale = max(1.0, float(np.abs(P0).max()), float(np.abs(B0).max()))
+            err = max(np.abs(P - lay.cable_platform_points()).max(), np.abs(B - lay.cable_base_points()).max())
+            if err > 1e-9 * scale:
+                raise ValueError(f"layout family {name!r} is not affine in (r1, r2, d1, d2)")
+        return fam
+
+    def points(self, x: Any) -> tuple[Any, Any]:
+        """``(P, B)`` of each cable at design ``x`` (mm): ``(m, 3)`` arrays for numbers.
+
+        For a CasADi column ``x`` (4 x 1) returns lists of ``m`` 3 x 1 expressions.
+        """
+        if isinstance(x, np.ndarray | list | tuple):
+            dx = np.asarray(x, float).reshape(4) - self.x0
+            return self.platform0 + self.platform_jac @ dx, self.base0 + self.base_jac @ dx
+        import casadi as ca
+
+        dx = x - ca.DM(self.x0)
+        P = [ca.DM(self.platform0[i]) + ca.DM(self.platform_jac[i]) @ dx for i in range(self.m)]
+        B = [ca.DM(self.base0[i]) + ca.DM(self.base_jac[i]) @ dx for i in range(self.m)]
+        return P, B

@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.cable.layout import CableLayout
+from exoopt.cable.layout import AffineFamily, CableLayout
 from exoopt.ops import CASADI, NUMPY, Ops
 
 Array = NDArray[np.float64]
@@ -70,9 +70,8 @@ def structure_matrix(R: Array, layout: CableLayout) -> tuple[Array, Array]:
     return np.moveaxis(a, 0, -2), L
 
 
-def structure_matrix_function(layout: CableLayout) -> ca.Function:
-    """CasADi function ``(phi, theta, sigma) -> (A[3 x m], L[m])`` of :func:`cable_column` (rad, m, mm)."""
-    phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")
+def tilt_torsion_sx(phi: Any, theta: Any, sigma: Any) -> Any:
+    """``R = Rz(phi) Ry(theta) Rz(sigma - phi)`` as a CasADi 3 x 3 expression (rad)."""
 
     def rz(t: Any) -> Any:
         return ca.vertcat(
@@ -82,18 +81,64 @@ def structure_matrix_function(layout: CableLayout) -> ca.Function:
     ry = ca.vertcat(
         ca.horzcat(ca.cos(theta), 0, ca.sin(theta)), ca.horzcat(0, 1, 0), ca.horzcat(-ca.sin(theta), 0, ca.cos(theta))
     )
-    R = rz(phi) @ ry @ rz(sigma - phi)
+    return rz(phi) @ ry @ rz(sigma - phi)
+
+
+def structure_matrix_function(layout: CableLayout | AffineFamily) -> ca.Function:
+    """CasADi function of :func:`cable_column`: ``(phi, theta, sigma) -> (A[3 x m], L[m])``.
+
+    For an [`AffineFamily`][exoopt.cable.layout.AffineFamily] the design is an input too:
+    ``(design[4], phi, theta, sigma) -> (A, L)`` with ``design = (r1, r2, d1, d2)`` in mm, so
+    that the structure matrix can be differentiated with respect to the design (the cable NLP
+    of :mod:`exoopt.optimize.cable_nlp`). Angles in rad, ``A`` in m, ``L`` in mm.
+    """
+    phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")
+    R = tilt_torsion_sx(phi, theta, sigma)
+    if isinstance(layout, AffineFamily):
+        design = ca.SX.sym("design", 4)
+        plat, base = layout.points(design)
+        inputs, names = [design, phi, theta, sigma], ["design", "phi", "theta", "sigma"]
+    else:
+        plat = [ca.DM(P) for P in layout.cable_platform_points()]
+        base = [ca.DM(B) for B in layout.cable_base_points()]
+        inputs, names = [phi, theta, sigma], ["phi", "theta", "sigma"]
     cols, lens = [], []
-    for P, B in zip(layout.cable_platform_points(), layout.cable_base_points(), strict=True):
-        a, L = cable_column(R @ ca.DM(P), ca.DM(B), CASADI)
+    for P, B in zip(plat, base, strict=True):
+        a, L = cable_column(R @ P, B, CASADI)
         cols.append(a)
         lens.append(L)
+    return ca.Function("structure_matrix", inputs, [ca.horzcat(*cols), ca.vertcat(*lens)], names, ["A", "L"])
+
+
+def stiffness_terms_function(family: AffineFamily, k_prime: float) -> ca.Function:
+    """CasADi ``(design[4], phi, theta, sigma) -> (K0[3x3], G[3 x 3m])`` of the full stiffness.
+
+    ``K(T) = K0 + sum_i T_i G_i`` as in :func:`exoopt.cable.stiffness.stiffness_terms`:
+    ``K0 = k' A diag(1/L) A^T`` (eq. (3), N m/rad, ``L`` in m) and ``G_i = -da_i/dw`` (m/rad),
+    the columns' derivatives under a small platform rotation ``w``, obtained here by
+    differentiating :func:`cable_column` at ``p_i = (I + [w]x) R P_i`` (the same definition as
+    the structure matrix, not a second formula). ``G`` stacks the ``G_i`` side by side.
+    """
+    phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")
+    design = ca.SX.sym("design", 4)
+    wv = ca.SX.sym("w", 3)
+    R = tilt_torsion_sx(phi, theta, sigma)
+    wx = ca.vertcat(ca.horzcat(0, -wv[2], wv[1]), ca.horzcat(wv[2], 0, -wv[0]), ca.horzcat(-wv[1], wv[0], 0))
+    plat, base = family.points(design)
+    K0 = ca.SX.zeros(3, 3)
+    Gs = []
+    for P, B in zip(plat, base, strict=True):
+        a, L = cable_column((ca.SX.eye(3) + wx) @ (R @ P), B, CASADI)
+        a0 = ca.substitute(a, wv, ca.SX.zeros(3))
+        L0 = ca.substitute(L, wv, ca.SX.zeros(3))
+        K0 = K0 + k_prime * (a0 @ a0.T) / (L0 * MM)
+        Gs.append(-ca.substitute(ca.jacobian(a, wv), wv, ca.SX.zeros(3)))
     return ca.Function(
-        "structure_matrix",
-        [phi, theta, sigma],
-        [ca.horzcat(*cols), ca.vertcat(*lens)],
-        ["phi", "theta", "sigma"],
-        ["A", "L"],
+        "stiffness_terms",
+        [design, phi, theta, sigma],
+        [K0, ca.horzcat(*Gs)],
+        ["design", "phi", "theta", "sigma"],
+        ["K0", "G"],
     )
 
 

@@ -117,3 +117,61 @@ def minimal_tensions(
     prob = MinimalTensions(m, norm)
     sols = [prob(A[i], w[i], t_min, t_max) for i in range(A.shape[0])]
     return np.array([s.feasible for s in sols], bool), np.array([s.T for s in sols]).reshape(A.shape[0], m)
+
+
+def peak_tensions(A: Array, w: Array, t_min: float) -> tuple[Array, Array]:
+    """The smallest largest tension that holds each pose's moment with every tension ``>= t_min``.
+
+    ``min tau  s.t.  A T + w = 0,  t_min <= T <= tau`` per pose, exactly, by the vertex
+    enumeration of :func:`exoopt.cable.kernels.peak_tension_batch`. A pose is wrench-feasible
+    under ``t_min <= T <= t_max`` exactly when its peak is at most ``t_max``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, 3, m)
+        Structure matrices (m).
+    w : ndarray, shape (n, 3)
+        External moments (N m).
+    t_min : float
+        Lower tension bound (N).
+
+    Returns
+    -------
+    peak : ndarray, shape (n,)
+        N; +inf where no tensions ``>= t_min`` hold the moment.
+    T : ndarray, shape (n, m)
+        The min-max tensions (N; NaN where infeasible).
+    """
+    from exoopt.cable.kernels import peak_faces, peak_tension_batch
+
+    A = np.ascontiguousarray(np.asarray(A, float))
+    w = np.ascontiguousarray(np.asarray(w, float))
+    return peak_tension_batch(A, w, float(t_min), peak_faces(A.shape[-1]))  # type: ignore[no-any-return]
+
+
+class PeakTensionLP:
+    """``min tau s.t. A T + w = 0, t_min <= T <= tau`` posed once in cvxpy, solved per pose by clarabel
+    (the reference for :func:`peak_tensions`)."""
+
+    def __init__(self, m: int):
+        self.m = m
+        self.A = cp.Parameter((3, m))
+        self.w = cp.Parameter(3)
+        self.lo = cp.Parameter()
+        self.T = cp.Variable(m)
+        self.tau = cp.Variable()
+        cons = [self.A @ self.T + self.w == 0, self.T >= self.lo, self.T <= self.tau]
+        self.problem = cp.Problem(cp.Minimize(self.tau), cons)
+
+    def __call__(self, A: Array, w: Array, t_min: float) -> tuple[float, Array]:
+        """``(peak N, T (m,) N)`` of one pose; ``(inf, NaN)`` when infeasible."""
+        self.A.value = np.asarray(A, float)
+        self.w.value = np.asarray(w, float)
+        self.lo.value = float(t_min)
+        try:
+            self.problem.solve(solver=cp.CLARABEL)
+        except cp.error.SolverError:
+            return float("inf"), np.full(self.m, np.nan)
+        if self.problem.status in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE) and self.T.value is not None:
+            return float(np.asarray(self.tau.value)), np.asarray(self.T.value, float)
+        return float("inf"), np.full(self.m, np.nan)

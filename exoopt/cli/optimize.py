@@ -165,6 +165,18 @@ def summary(d: dict[str, Any], out: str) -> str:
             + (f" (independent sample set: {v:.2f} %)" if v is not None else "")
             + f"; reference design {ref['rom_percent']:.2f} %"
         )
+    elif "poses_verified" in d:
+        pk = d.get("peak_tension")
+        slack = d.get("smallest_tension_slack")
+        lines.append(
+            f"{d['poses_held']} of {d['poses_verified']} poses verified to hold the load (exact LP"
+            + (", SDP" if "lambda_min_smallest" in d else "")
+            + f"); peak tension {pk:.4g} N"
+            + (f", smallest slack to tmax {slack:.4g} N" if slack is not None else "")
+            + f"; reference design: peak {ref['peak_tension']:.4g} N, {ref['held_percent']:.1f} % of the poses held"
+            if pk is not None
+            else f"no pose holds the load; reference design holds {ref['held_percent']:.1f} % of the poses"
+        )
     else:
         extra = "".join(f", {k} {d[k]:.3f}" for k in ("wfi", "sfi") if d.get(k) is not None)
         lines.append(

@@ -96,6 +96,10 @@ class Problem:
     def from_spec(spec: ProblemSpec) -> Problem:
         if spec.mechanism == "exo":
             return ExoProblem.build(spec)
+        if "poses" in spec.options:
+            from exoopt.optimize.cable_task import CableTaskProblem
+
+            return CableTaskProblem.build(spec)
         from exoopt.optimize.cable_problem import CableProblem
 
         return CableProblem.build(spec)

@@ -70,6 +70,20 @@ def default_settings(problem: Problem) -> dict[str, Any]:
             "starts": 1,
             "step": 10.0,
         }
+    from exoopt.optimize.cable_task import CableTaskProblem
+
+    if isinstance(problem, CableTaskProblem):
+        # the global stage only seeds IPOPT, which does the fine work on every pose
+        return {
+            "method": "complex",
+            "population": 24,
+            "generations": 10,
+            "refine": True,
+            "seed": 0,
+            "elite": 3,
+            "starts": 3,
+            "step": 25.0,
+        }
     if problem.mechanism == "cable":
         return {
             "method": "complex",
@@ -182,6 +196,12 @@ class OptimizeResult:
             d["margin_units"] = self.margin_units
         if p.spec.require:
             d["require"] = dict(p.spec.require)
+        from exoopt.optimize.cable_task import CableTaskProblem
+
+        if isinstance(p, CableTaskProblem):
+            from exoopt.optimize.cable_nlp import task_report
+
+            d.update(task_report(p, self.stages))
         if self.violations:
             d["violations"] = self.violations
         if p.spec.published:
@@ -354,6 +374,19 @@ def optimize(
 
     glob = staged(lambda i: _global_stage(problem, s, progress, executor, ck, i))
     x, ev = glob.x, glob.evaluation
+
+    from exoopt.optimize.cable_task import CableTaskProblem
+
+    if isinstance(problem, CableTaskProblem):
+        from exoopt.optimize.cable_nlp import refine_task_stage, task_starts, verification_stage
+
+        if s["refine"]:
+            starts0 = task_starts(problem, glob, int(s["starts"]), int(s["seed"]))
+            st = staged(lambda i: refine_task_stage(problem, starts0, executor=executor, checkpoint=ck, stage_index=i))
+            if better(st.evaluation, ev):
+                x, ev = st.x, st.evaluation
+        staged(lambda i: verification_stage(problem, x))
+        return _finish(problem, x, ev, stages, s, t0)
 
     if s["refine"]:
         for run_refinement in _refinements(problem, glob, s, progress, executor, ck):
@@ -656,8 +689,15 @@ def _finish(
     t0: float,
     pareto: list[dict[str, float]] | None = None,
 ) -> OptimizeResult:
+    from exoopt.optimize.cable_task import CableTaskProblem
+
     ref = _reference(problem)
-    status = _status(problem, x, ev, stages)
+    if isinstance(problem, CableTaskProblem):
+        from exoopt.optimize.cable_nlp import task_status
+
+        status = task_status(problem, x, stages)
+    else:
+        status = _status(problem, x, ev, stages)
     feasible = status != "infeasible"
     res = OptimizeResult(problem, status, np.asarray(x, float), ev, ref, stages, s, 0.0, pareto=pareto or [])
     if isinstance(problem, ExoProblem):
@@ -670,6 +710,18 @@ def _finish(
                 res.validation_rom_percent = float(problem.rom(np.asarray(x)[None, :], vm)[0])
         if not feasible:
             res.violations = violation_report(problem, x)
+    elif isinstance(problem, CableTaskProblem):
+        if not feasible:
+            from exoopt.optimize.cable_nlp import task_report
+
+            rep = task_report(problem, stages)
+            res.violations = {
+                "wrench_feasible_percent": {
+                    "required": problem.percent,
+                    "achieved": 100.0 * rep["poses_held"] / problem.n_poses,
+                },
+                "failing_poses": rep.get("failing_poses", []),
+            }
     elif not feasible:
         res.violations = {
             k: {"required": v, "achieved": float(ev.metrics[k][0])}

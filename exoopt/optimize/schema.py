@@ -91,6 +91,8 @@ CABLE_OPTIONS: dict[str, Any] = {
     "tension_stiffness": "bool",
     "k_prime": "number",
     "min_stiffness": "number",
+    "poses": "str",
+    "moment": ("list", 3),
 }
 COMMON_OPTIONS: dict[str, Any] = {"description": "str", "mechanism": "str", "published": "table"}
 TABLES = ("bounds", "objective", "require", "optimizer")
@@ -114,7 +116,12 @@ OPTIMIZER_KEYS: dict[str, Any] = {
     "elite": "int",
     "step": "number",
 }
-REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi", "sfi")}
+REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi", "sfi", "wrench_feasible_percent", "min_stiffness")}
+#: Requirements of a cable task of poses (``poses = "file.csv"``) and of the workspace partition.
+TASK_REQUIRE_KEYS = ("wrench_feasible_percent", "min_stiffness")
+#: The objective of a cable task that is not an expression of the design: the largest cable
+#: tension needed at any pose of the task (N).
+PEAK_TENSION = "peak_tension"
 
 
 class ProblemError(ValueError):
@@ -282,6 +289,8 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
     spec.bounds = _bounds(where, mech, _norm_keys(where, raw.get("bounds", {}), "bounds."), options)
     spec.objective = _objective(where, mech, raw.get("objective"), spec)
     spec.require = _require(where, mech, _norm_keys(where, raw.get("require", {})))
+    if mech == "cable":
+        _check_task(where, spec)
     spec.optimizer = _optimizer(where, mech, _norm_keys(where, raw.get("optimizer", {})), spec)
     return spec
 
@@ -318,6 +327,58 @@ def _check_options(where: str, mech: str, o: dict[str, Any]) -> None:
             raise ProblemError(f"{where}: k_prime = {o['k_prime']:g} N must be positive")
 
 
+def _check_task(where: str, spec: ProblemSpec) -> None:
+    """A cable problem is either over the workspace partition or over a task of poses."""
+    o = spec.options
+    task = "poses" in o
+    if task:
+        for k in ("n", "theta_max", "profile"):
+            if k in o:
+                raise ProblemError(f"{where}: {k} describes the workspace partition, not a task of poses (remove it)")
+        if "min_stiffness" in o:
+            raise ProblemError(f"{where}: min_stiffness of a task of poses goes in [require] (min_stiffness = K)")
+        if "arm_mass" in o and "moment" in o:
+            raise ProblemError(f"{where}: give the load as arm_mass (with arm_com) or as moment, not both")
+        if "arm_mass" not in o and "moment" not in o:
+            raise ProblemError(f"{where}: poses = {o['poses']!r} needs a load: arm_mass (with arm_com) or moment")
+        if "moment" in o and "arm_com" in o:
+            raise ProblemError(f"{where}: arm_com belongs to arm_mass, not to moment (remove it)")
+        if "tension_stiffness" in o:
+            raise ProblemError(f"{where}: tension_stiffness is an evaluation option of exoopt cable (remove it)")
+        terms = spec.objective.get("terms")
+        if spec.objective and spec.objective["sense"] != "minimize":
+            raise ProblemError(
+                f"{where}: objective.maximize = {terms!r}: a task of poses minimises an expression of the design "
+                'or "peak_tension"'
+            )
+        if terms == PEAK_TENSION and "min_stiffness" in spec.require:
+            raise ProblemError(
+                f'{where}: objective.minimize = "peak_tension" with require.min_stiffness is not supported '
+                "(the stiffest tensions are not the min-max ones); minimise an expression of the design"
+            )
+        for k in spec.require:
+            if k not in TASK_REQUIRE_KEYS:
+                raise ProblemError(
+                    f"{where}: require.{k} scores the workspace partition; a task of poses requires "
+                    f"{' or '.join(TASK_REQUIRE_KEYS)}"
+                )
+        if "tmin" in o and o["tmin"] < 0:
+            raise ProblemError(f"{where}: tmin = {o['tmin']:g} N must not be negative: a cable can only pull")
+        if "tmax" in o and not o["tmax"] > 0:
+            raise ProblemError(f"{where}: tmax = {o['tmax']:g} N must be positive")
+        if "arm_mass" in o and o["arm_mass"] < 0:
+            raise ProblemError(f"{where}: arm_mass = {o['arm_mass']:g} kg must not be negative")
+        if "arm_com" in o and o["arm_com"] < 0:
+            raise ProblemError(f"{where}: arm_com = {o['arm_com']:g} mm must not be negative")
+    else:
+        for k in ("moment",):
+            if k in o:
+                raise ProblemError(f'{where}: {k} is the load of a task of poses (give poses = "file.csv")')
+        for k in spec.require:
+            if k in TASK_REQUIRE_KEYS:
+                raise ProblemError(f'{where}: require.{k} needs a task of poses (poses = "file.csv")')
+
+
 def _bounds(where: str, mech: str, b: dict[str, Any], options: dict[str, Any]) -> dict[str, tuple[float, float]]:
     valid = dict(EXO_VARIABLES) if mech == "exo" else dict(CABLE_VARIABLES)
     if mech == "exo":
@@ -352,6 +413,10 @@ def _objective(where: str, mech: str, raw: Any, spec: ProblemSpec) -> dict[str, 
             raise ProblemError(f"{where}: objective.minimize = {text!r} must be an expression string")
         from exoopt.optimize.expression import ExpressionError, parse_expression
 
+        if mech == "cable" and text.strip() == PEAK_TENSION:
+            if "poses" not in spec.options:
+                raise ProblemError(f'{where}: objective.minimize = "peak_tension" needs a task: poses = "file.csv"')
+            return {"sense": "minimize", "terms": PEAK_TENSION}
         names = list(EXO_VARIABLES if mech == "exo" else CABLE_VARIABLES)
         try:
             parse_expression(text, names)
@@ -380,7 +445,12 @@ def _require(where: str, mech: str, r: dict[str, Any]) -> dict[str, float]:
         if k not in REQUIRE_KEYS[mech]:
             raise ProblemError(f"{where}: require.{k}: unknown requirement (known: {', '.join(REQUIRE_KEYS[mech])})")
         x = _check_type(where, f"require.{k}", v, "number")
-        hi = 100.0 if k == "reached_percent" else 1.0
+        if k == "min_stiffness":
+            if not x > 0.0:
+                raise ProblemError(f"{where}: require.min_stiffness = {x:g} N m/rad must be positive")
+            out[k] = x
+            continue
+        hi = 100.0 if k in ("reached_percent", "wrench_feasible_percent") else 1.0
         if not 0.0 < x <= hi:
             raise ProblemError(f"{where}: require.{k} = {x:g} must be in (0, {hi:g}]")
         out[k] = x

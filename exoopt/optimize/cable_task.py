@@ -1,0 +1,357 @@
+"""Cable design for a task of poses: hold a load at every pose with bounded tensions.
+
+A cable problem file that names ``poses = "exercise.csv"`` (columns ``phi,theta,sigma``,
+tilt-and-torsion in degrees, resolved from the problem file's folder) and a load
+(``arm_mass`` with ``arm_com``, or a fixed ``moment``) with ``tmin``/``tmax`` is a
+:class:`CableTaskProblem`. Per pose ``j`` the question is an LP in the ``m`` cable tensions;
+the design couples the poses through the structure matrix ``A(x, R_j)``.
+
+The exact per-pose figure is the **peak tension** ``p_j(x) = min { tau : A T + w_j = 0,
+t_min <= T <= tau }`` (:func:`~exoopt.cable.tensions.peak_tensions`): the pose holds the load
+within ``[t_min, t_max]`` exactly when ``p_j <= t_max``. With ``[require] min_stiffness = K``
+a held pose must also reach ``lambda_min(sym K(T)) >= K`` for some such tensions (the SDP of
+:mod:`exoopt.cable.stiffness`).
+
+Figures (``Evaluation.metrics``): ``held_percent`` (poses that hold the load, and the
+stiffness floor where asked), ``peak_tension`` (largest peak over the held poses, N) and
+``tension_slack`` (``t_max`` minus it, N). Objectives: an expression of ``r1, r2, d1, d2``
+or ``peak_tension``; the requirement ``wrench_feasible_percent`` (default 100).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.optimize.expression import Expression, parse_expression
+from exoopt.optimize.problem import CABLE_DEFAULT_DESIGN, Evaluation, Problem
+from exoopt.optimize.schema import CABLE_VARIABLES, PEAK_TENSION, ProblemError, ProblemSpec
+
+Array = NDArray[np.float64]
+DIMENSIONS = tuple(CABLE_VARIABLES)
+#: Relative tolerance of the exact per-pose checks (a peak within ``t_max (1 + TOL)`` holds).
+TOL = 1e-9
+#: Peak tension reported for a design that holds no pose at all (N).
+NO_POSE = 1e12
+G = 9.81
+
+
+def read_poses(path: str, where: str) -> Array:
+    """Poses ``(n, 3)`` in radians from a CSV ``phi,theta,sigma`` in degrees.
+
+    Raises
+    ------
+    ProblemError
+        Unreadable file, missing column, a non-finite cell, a tilt outside [0, 180] or a
+        torsion outside [-180, 180] degrees; the message names the problem file, the key and the row.
+    """
+    from exoopt.csvfiles import InputError, read_table
+
+    try:
+        deg = read_table(path, ("phi", "theta", "sigma"), "poses")
+    except InputError as exc:
+        raise ProblemError(f"{where}: poses: {exc}") from None
+    for col, name, lo, hi in ((0, "phi", -360.0, 360.0), (1, "theta", 0.0, 180.0), (2, "sigma", -180.0, 180.0)):
+        bad = np.flatnonzero((deg[:, col] < lo) | (deg[:, col] > hi))
+        if bad.size:
+            i = int(bad[0])
+            raise ProblemError(
+                f"{where}: poses file {path!r} line {i + 2}: {name} {deg[i, col]:g} deg is outside [{lo:g}, {hi:g}]"
+            )
+    return np.radians(deg)
+
+
+@dataclass
+class TaskScores:
+    """Exact per-pose figures of ``k`` designs at ``n`` poses.
+
+    ``peak`` ``(k, n)`` N (+inf where no tensions ``>= t_min`` hold the pose); ``held``
+    ``(k, n)`` bool (peak within ``t_max`` and, where asked, the stiffness floor reached).
+    """
+
+    peak: Array
+    held: NDArray[np.bool_]
+
+
+@dataclass
+class CableTaskProblem(Problem):
+    """A rehabilitator design over ``r1, r2, d1, d2`` (mm) for a task of poses (module docstring).
+
+    Attributes
+    ----------
+    build_layout : callable
+        ``(r1, r2, d1, d2) -> CableLayout``.
+    family : AffineFamily
+        The same layouts as an affine map of the design (for the symbolic NLP).
+    poses : ndarray, shape (n, 3)
+        ``phi, theta, sigma`` (rad).
+    R : ndarray, shape (n, 3, 3)
+    w : ndarray, shape (n, 3)
+        The load's moment at each pose (N m, base frame).
+    t_min, t_max : float
+        Tension bounds (N).
+    percent : float
+        Poses that must hold the load (%).
+    min_stiffness : float or None
+        ``lambda_min(sym K(T))`` floor (N m/rad).
+    k_prime : float
+        Cables' axial stiffness (N), for ``K(T)``.
+    expression : Expression or None
+        The minimised expression (None for ``peak_tension``).
+    """
+
+    build_layout: Any = None
+    family: Any = None
+    layout_name: str = "3-3"
+    poses: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    R: Array = field(default_factory=lambda: np.zeros((0, 3, 3)))
+    w: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    t_min: float = 0.0
+    t_max: float = 1000.0
+    percent: float = 100.0
+    min_stiffness: float | None = None
+    k_prime: float = 1e4
+    expression: Expression | None = None
+    load: dict[str, Any] = field(default_factory=dict)
+
+    mechanism = "cable"
+
+    @property
+    def threaded(self) -> bool:
+        return True
+
+    @property
+    def n_poses(self) -> int:
+        return int(self.poses.shape[0])
+
+    @property
+    def minimizes_peak(self) -> bool:
+        return self.terms == PEAK_TENSION
+
+    @property
+    def n_required(self) -> int:
+        """Poses that must hold the load: ``ceil(percent n / 100)``."""
+        return int(np.ceil(self.percent * self.n_poses / 100.0 - 1e-9))
+
+    # -- construction ---------------------------------------------------------------------------
+    @classmethod
+    def build(cls, spec: ProblemSpec) -> CableTaskProblem:
+        from exoopt.cable.design_eval import layout_builder
+        from exoopt.cable.layout import AffineFamily, layout_n_n
+        from exoopt.cable.pose import tilt_torsion_matrix
+        from exoopt.cable.statics import arm_moment
+
+        o = spec.options
+        where = f"problem file {str(spec.path)!r}" if spec.path else "problem"
+        name = o.get("layout", "3-3")
+        if name.lower().endswith(".json"):
+            raise ProblemError(
+                f"{where}: layout = {name!r}: optimisation varies a parametric layout "
+                "(3-3, N-N or a configuration name), not a file of points"
+            )
+        ref = {d: float(o.get(d, CABLE_DEFAULT_DESIGN[d])) for d in DIMENSIONS}
+        x0 = [ref[d] for d in DIMENSIONS]
+        try:
+            if "twist" in o:
+                parts = name.split("-")
+                if not (len(parts) == 2 and parts[0] == parts[1] and parts[0].isdigit() and name != "3-3"):
+                    raise ProblemError(f"{where}: twist applies to N-N layouts, not {name!r}")
+                nk, tw = int(parts[0]), float(o["twist"])
+                build: Any = lambda r1, r2, d1, d2: layout_n_n(nk, r1, r2, d1, d2, tw)  # noqa: E731
+            else:
+                build = layout_builder(name)
+            family = AffineFamily.from_builder(build, x0, name)
+        except ValueError as exc:
+            raise ProblemError(f"{where}: layout = {name!r}: {exc}") from None
+        poses = read_poses(spec.resolve(o["poses"]), where)
+        R = tilt_torsion_matrix(poses[:, 0], poses[:, 1], poses[:, 2])
+        if "moment" in o:
+            w = np.broadcast_to(np.asarray(o["moment"], float), (len(R), 3)).copy()
+            load: dict[str, Any] = {"moment_nm": list(o["moment"])}
+        else:
+            mass, com = float(o["arm_mass"]), float(o.get("arm_com", 150.0))
+            w = np.asarray(arm_moment(R, mass, com, G), float)
+            load = {"arm_mass_kg": mass, "arm_com_mm": com}
+        t_min, t_max = float(o.get("tmin", 0.0)), float(o.get("tmax", 1000.0))
+        if t_min > t_max:
+            raise ProblemError(f"{where}: tmin = {t_min:g} N exceeds tmax = {t_max:g} N")
+        if not spec.objective:
+            spec.objective = {"sense": "minimize", "terms": PEAK_TENSION}
+        expr = None
+        if spec.objective["terms"] != PEAK_TENSION:
+            expr = parse_expression(spec.objective["terms"], list(DIMENSIONS))
+        free = tuple(d for d in DIMENSIONS if d in spec.bounds)
+        if not free:
+            raise ProblemError(f"{where}: [bounds] names no variable, so there is nothing to optimise")
+        load.update({"t_min": t_min, "t_max": t_max})
+        ms = spec.require.get("min_stiffness")
+        kp = float(o.get("k_prime", 1e4))
+        if ms is not None:
+            load.update({"min_stiffness": ms, "k_prime": kp})
+        elif "k_prime" in o:
+            raise ProblemError(f"{where}: k_prime applies with [require] min_stiffness only (remove it)")
+        return cls(
+            spec,
+            DIMENSIONS,
+            free,
+            np.array([spec.bounds[d][0] for d in free]),
+            np.array([spec.bounds[d][1] for d in free]),
+            ref,
+            build_layout=build,
+            family=family,
+            layout_name=name,
+            poses=poses,
+            R=R,
+            w=w,
+            t_min=t_min,
+            t_max=t_max,
+            percent=float(spec.require.get("wrench_feasible_percent", 100.0)),
+            min_stiffness=ms,
+            k_prime=kp,
+            expression=expr,
+            load=load,
+        )
+
+    # -- exact per-pose figures -------------------------------------------------------------
+    def designs_mm(self, X: Array) -> Array:
+        """``(k, 4)`` designs ``r1, r2, d1, d2`` (mm) from free variables ``(k, n_free)``."""
+        v = self.full(X)
+        return np.stack([v[d] for d in DIMENSIONS], axis=1)
+
+    def peaks(self, X: Array, poses: NDArray[np.int64] | None = None) -> Array:
+        """Exact peak tensions ``(k, n)`` N of designs ``X`` at every pose (or the ``poses`` given)."""
+        from exoopt.cable.kernels import peak_faces, peak_tension_designs
+
+        D = self.designs_mm(X)
+        idx = np.arange(self.n_poses) if poses is None else np.asarray(poses, np.int64)
+        P = np.empty((len(D), self.family.m, 3))
+        B = np.empty_like(P)
+        for i, d in enumerate(D):
+            P[i], B[i] = self.family.points(d)
+        ph, th, sg = (np.ascontiguousarray(self.poses[idx, c]) for c in range(3))
+        w = np.ascontiguousarray(self.w[idx])
+        out = peak_tension_designs(ph, th, sg, P, B, w, self.t_min, peak_faces(P.shape[1]))
+        return np.asarray(out, float)
+
+    def holds_peak(self, peak: Array) -> NDArray[np.bool_]:
+        """Where a peak tension (N) is within ``t_max`` (relative tolerance :data:`TOL`)."""
+        return np.asarray(peak <= self.t_max * (1.0 + TOL))
+
+    def stiff_enough(self, x: Array, poses: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Whether some tensions within the bounds hold the load at ``poses`` with
+        ``lambda_min(sym K(T)) >= min_stiffness`` (design ``x``, free variables)."""
+        from exoopt.cable.stiffness import stiffness_feasible
+
+        assert self.min_stiffness is not None
+        if len(poses) == 0:
+            return np.zeros(0, bool)
+        lay = self.build_layout(*self.designs_mm(np.asarray(x)[None, :])[0])
+        stiff, _ = stiffness_feasible(
+            self.R[poses], lay, self.w[poses], self.t_min, self.t_max, self.k_prime, self.min_stiffness * (1 - TOL)
+        )
+        return np.asarray(stiff)
+
+    def task_scores(self, X: Array) -> TaskScores:
+        """Exact peaks and held poses of designs ``X`` ``(k, n_free)``."""
+        X = np.atleast_2d(np.asarray(X, float))
+        peak = self.peaks(X)
+        held = self.holds_peak(peak)
+        if self.min_stiffness is not None:
+            for i in range(len(X)):
+                j = np.flatnonzero(held[i])
+                held[i, j] = self.stiff_enough(X[i], j)
+        return TaskScores(peak, held)
+
+    def objective_values(self, X: Array, peak_held: Array) -> Array:
+        """The objective per design: the expression, or the largest peak over the held poses (N)."""
+        if self.expression is None:
+            return peak_held
+        return np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(np.atleast_2d(X)))
+
+    def evaluate(self, X: Array) -> Evaluation:
+        X = np.atleast_2d(np.asarray(X, float))
+        s = self.task_scores(X)
+        n = self.n_poses
+        held_pct = 100.0 * s.held.sum(axis=1) / n
+        pk = np.where(s.held, s.peak, -np.inf).max(axis=1, initial=-np.inf)
+        pk = np.where(np.isfinite(pk), pk, NO_POSE)
+        short = np.maximum(0.0, self.n_required - s.held.sum(axis=1)) * (100.0 / n)
+        # a continuous guide between equal counts: how far the failing poses' peaks are above t_max
+        # (each failing pose adds less than one pose's share, so fewer failing poses always rank first)
+        excess = np.where(s.held, 0.0, np.nan_to_num((s.peak - self.t_max) / max(self.t_max, 1e-12), posinf=1e12))
+        excess = np.clip(excess, 0.0, None)
+        frac = np.where(s.held, 0.0, excess / (1.0 + excess))
+        nfail = np.maximum((~s.held).sum(axis=1), 1)
+        viol = np.where(short > 0, short + (100.0 / n) * 0.5 * (1.0 + frac.sum(axis=1) / nfail), 0.0)
+        obj = self.objective_values(X, pk)
+        metrics = {"held_percent": held_pct, "peak_tension": pk, "tension_slack": self.t_max - pk}
+        keys = np.stack([obj, pk] if self.expression is not None else [obj], 1)
+        return Evaluation(keys, viol, obj, metrics)
+
+    def model_dict(self) -> dict[str, Any]:
+        return {
+            "mechanism": "cable",
+            "layout": self.layout_name,
+            "poses": self.spec.options.get("poses"),
+            "n_poses": self.n_poses,
+            "load": dict(self.load),
+            "required_percent": self.percent,
+        }
+
+    # -- verification -------------------------------------------------------------------------
+    def verify(self, x: Array) -> dict[str, Any]:
+        """Pose-by-pose verification of one design (free variables) by the exact LP (and SDP).
+
+        Every pose's min-max tensions come from the exact vertex enumeration
+        (:func:`~exoopt.cable.tensions.peak_tensions`); with ``min_stiffness`` the poses are
+        re-solved by clarabel's SDP (:class:`~exoopt.cable.stiffness.MaxStiffnessSDP`) for the
+        stiffness-optimal tensions and ``lambda_min``.
+
+        Returns
+        -------
+        dict
+            ``held`` ``(n,)`` bool, ``peak`` ``(n,)`` N, ``T`` ``(n, m)`` N (NaN where no
+            tensions hold the pose), ``lambda_min`` ``(n,)`` N m/rad or None, and the summary:
+            ``n_poses``, ``n_held``, ``failing`` (pose indices), ``peak_tension``,
+            ``smallest_tension_slack`` (N, ``t_max`` minus the largest tension at the worst pose)
+            and ``slack_pose`` (its index).
+        """
+        from exoopt.cable.statics import structure_matrix
+        from exoopt.cable.stiffness import MaxStiffnessSDP, full_stiffness, lambda_min_sci, stiffness_terms
+        from exoopt.cable.tensions import peak_tensions
+
+        d = self.designs_mm(np.asarray(x)[None, :])[0]
+        lay = self.build_layout(*d)
+        A, _ = structure_matrix(self.R, lay)
+        peak, T = peak_tensions(A, self.w, self.t_min)
+        held = self.holds_peak(peak)
+        lam = None
+        if self.min_stiffness is not None:
+            K0, Gm = stiffness_terms(self.R, lay, self.k_prime)
+            sdp = MaxStiffnessSDP(lay.m)
+            lam = np.full(self.n_poses, np.nan)
+            for j in np.flatnonzero(np.isfinite(peak)):
+                r = sdp(K0[j], Gm[j], A[j], self.w[j], self.t_min, self.t_max)
+                if r.feasible:
+                    T[j] = r.T
+                    lam[j] = lambda_min_sci(full_stiffness(K0[j], Gm[j], r.T))[0]
+            held = held & (np.nan_to_num(lam, nan=-np.inf) >= self.min_stiffness * (1 - 1e-7))
+        top = np.max(np.where(np.isfinite(T), T, -np.inf), axis=1)
+        slack = np.where(np.isfinite(peak), self.t_max - top, -np.inf)
+        worst = int(np.argmin(slack))
+        pk = float(np.max(peak[held])) if held.any() else None
+        return {
+            "held": held,
+            "peak": peak,
+            "T": T,
+            "lambda_min": lam,
+            "n_poses": self.n_poses,
+            "n_held": int(held.sum()),
+            "failing": [int(i) for i in np.flatnonzero(~held)],
+            "peak_tension": pk,
+            "smallest_tension_slack": float(slack[worst]) if np.isfinite(slack[worst]) else None,
+            "slack_pose": worst,
+        }
