@@ -114,8 +114,35 @@ class TaskNLP:
             D = (Ks - Lm @ Lm.T) / self.kscale
             g.append(ca.vertcat(D[0, 0], D[1, 0], D[1, 1], D[2, 0], D[2, 1], D[2, 2]))
         self.pose_fn = ca.Function("pose_constraints", [d, t, tau, lc, ang, w], [ca.vertcat(*g)])
+        self.interf: Any = None
+        self.n_sep = 0
+        if p.interference is not None:
+            self._interference()
         self.ng_pose = int(self.pose_fn.size1_out(0))
         self._solvers: dict[int, ca.Function] = {}
+
+    def _interference(self) -> None:
+        """The per-pose smooth interference constraints of
+        [`interference_constraints`][exoopt.cable.interference.interference_constraints], with
+        the design and the pose as inputs: ``(design[4], ang[3], sep[n_sep]) -> g >= 0``."""
+        from exoopt.cable.interference import interference_constraints
+        from exoopt.cable.statics import tilt_torsion_sx
+
+        p = self.problem
+        cables = p.build_layout(*self.d0).cables
+        d = ca.MX.sym("design", 4)
+        ang = ca.MX.sym("ang", 3)
+        plat, base = p.family.points(d)
+        nb = 1 + max(i for i, _ in cables)
+        npf = 1 + max(j for _, j in cables)
+        bpts = [base[next(c for c, (i, _) in enumerate(cables) if i == b)] for b in range(nb)]
+        ppts = [plat[next(c for c, (_, j) in enumerate(cables) if j == q)] for q in range(npf)]
+        R = tilt_torsion_sx(ang[0], ang[1], ang[2])
+        ic = interference_constraints(R, bpts, ppts, cables, p.interference)
+        self.interf = ic
+        self.n_sep = int(ic.x.shape[0])
+        self.interf_fn = ca.Function("interference", [d, ang, ic.x], [ic.g])
+        self.ng_interf = int(ic.g.shape[0])
 
     # -- variables ----------------------------------------------------------------------------
     def design(self, u: Any) -> Any:
@@ -131,7 +158,7 @@ class TaskNLP:
         return ca.vertcat(*parts)
 
     def n_vars(self, k: int) -> int:
-        return self.nf + self.m * k + (1 if self.peak else 0) + (6 * k if self.stiff else 0)
+        return self.nf + self.m * k + (1 if self.peak else 0) + (6 * k if self.stiff else 0) + self.n_sep * k
 
     def split(self, z: Array, k: int) -> tuple[Array, Array, float, Array]:
         """``(u (nf,), t (m, k), tau, lc (6, k))`` from the NLP's variable vector."""
@@ -160,7 +187,11 @@ class TaskNLP:
         ang = ca.reshape(par[: 3 * k], 3, k)
         w = ca.reshape(par[3 * k :], 3, k)
         d = self.design(u)
-        gm = self.pose_fn.map(k)(d, t, tau, lc, ang, w)
+        i += 6 * k if self.stiff else 0
+        gm = ca.vec(self.pose_fn.map(k)(d, t, tau, lc, ang, w))
+        if self.interf is not None:
+            sep = ca.reshape(z[i : i + self.n_sep * k], self.n_sep, k)
+            gm = ca.vertcat(gm, ca.vec(self.interf_fn.map(k)(d, ang, sep)))
         if self.peak:
             f = tau
         else:
@@ -181,7 +212,7 @@ class TaskNLP:
             "print_time": False,
             "error_on_fail": False,
         }
-        problem: dict[str, Any] = {"x": z, "p": par, "f": f, "g": ca.vec(gm)}
+        problem: dict[str, Any] = {"x": z, "p": par, "f": f, "g": gm}
         self._solvers[k] = ca.nlpsol(f"cable_task_{k}", "ipopt", problem, opts)
         return self._solvers[k]
 
@@ -200,11 +231,18 @@ class TaskNLP:
             lo6 = np.tile(np.array([0.0, -np.inf, 0.0, -np.inf, -np.inf, 0.0]), k)
             lbx.append(lo6)
             ubx.append(np.full(6 * k, np.inf))
+        if self.interf is not None:
+            lbx.append(np.tile(self.interf.lbx, k))
+            ubx.append(np.tile(self.interf.ubx, k))
         lg = np.zeros(self.ng_pose)
         ug = np.zeros(self.ng_pose)
         if self.peak:
             lg[3 : 3 + self.m] = -np.inf
-        return np.concatenate(lbx), np.concatenate(ubx), np.tile(lg, k), np.tile(ug, k)
+        lgs, ugs = [np.tile(lg, k)], [np.tile(ug, k)]
+        if self.interf is not None:
+            lgs.append(np.zeros(self.ng_interf * k))
+            ugs.append(np.full(self.ng_interf * k, np.inf))
+        return np.concatenate(lbx), np.concatenate(ubx), np.concatenate(lgs), np.concatenate(ugs)
 
     def initial(self, u: Array, poses: NDArray[np.int64], warm: dict[int, Array]) -> Array:
         """Variables at design ``u`` for ``poses``: min-max tensions of the exact LP (or ``warm``
@@ -236,6 +274,8 @@ class TaskNLP:
                 Lr = np.linalg.cholesky(M)
                 Lc[r] = [Lr[0, 0], Lr[1, 0], Lr[1, 1], Lr[2, 0], Lr[2, 1], Lr[2, 2]]
             parts.append((Lc / math.sqrt(self.kscale)).reshape(-1))
+        if self.interf is not None:
+            parts.extend(self.interf.start(p.R[j], lay, p.interference) for j in poses)
         return np.concatenate(parts)
 
     def params(self, poses: NDArray[np.int64]) -> Array:
@@ -258,6 +298,9 @@ def check_poses(problem: CableTaskProblem, x: Array, poses: NDArray[np.int64]) -
     """
     peak = problem.peaks(x[None, :], poses)[0]
     held = problem.holds_peak(peak)
+    if problem.interference is not None:
+        ok = np.flatnonzero(held)
+        held[ok] = problem.interference_free(x, poses[ok])
     if problem.min_stiffness is not None:
         ok = np.flatnonzero(held)
         held[ok] = problem.stiff_enough(x, poses[ok])

@@ -116,6 +116,7 @@ class CableTaskProblem(Problem):
     k_prime: float = 1e4
     expression: Expression | None = None
     load: dict[str, Any] = field(default_factory=dict)
+    interference: Any = None
 
     mechanism = "cable"
 
@@ -193,6 +194,17 @@ class CableTaskProblem(Problem):
             load.update({"min_stiffness": ms, "k_prime": kp})
         elif "k_prime" in o:
             raise ProblemError(f"{where}: k_prime applies with [require] min_stiffness only (remove it)")
+        interference = None
+        geo = {k: float(o[k]) for k in ("humerus_length", "humerus_radius", "cable_clearance") if k in o}
+        if geo and not o.get("interference", False):
+            raise ProblemError(f"{where}: {', '.join(geo)} apply only with interference = true (add it, or remove them)")
+        if o.get("interference", False):
+            from exoopt.cable.interference import Interference
+
+            try:
+                interference = Interference(**geo)
+            except ValueError as exc:
+                raise ProblemError(f"{where}: {exc}") from None
         return cls(
             spec,
             DIMENSIONS,
@@ -213,6 +225,7 @@ class CableTaskProblem(Problem):
             k_prime=kp,
             expression=expr,
             load=load,
+            interference=interference,
         )
 
     # -- exact per-pose figures -------------------------------------------------------------
@@ -254,13 +267,32 @@ class CableTaskProblem(Problem):
         )
         return np.asarray(stiff)
 
+    def interference_free(self, x: Array, poses: NDArray[np.int64]) -> NDArray[np.bool_]:
+        """Whether every cable-arm and cable-cable margin is ``>= 0`` at ``poses`` (exact kernel;
+        all True without ``interference = true``)."""
+        if self.interference is None or len(poses) == 0:
+            return np.ones(len(poses), bool)
+        arm, cab = self.interference_margins(x, poses)
+        return np.asarray((arm >= -1e-9) & (cab >= -1e-9))
+
+    def interference_margins(self, x: Array, poses: NDArray[np.int64]) -> tuple[Array, Array]:
+        """Smallest cable-arm and cable-cable margin (mm) of design ``x`` at ``poses``."""
+        from exoopt.cable.interference import margins_batch
+
+        lay = self.build_layout(*self.designs_mm(np.asarray(x)[None, :])[0])
+        ph, th, sg = (self.poses[poses, c] for c in range(3))
+        return margins_batch(ph, th, sg, lay, self.interference)
+
     def task_scores(self, X: Array) -> TaskScores:
         """Exact peaks and held poses of designs ``X`` ``(k, n_free)``."""
         X = np.atleast_2d(np.asarray(X, float))
         peak = self.peaks(X)
         held = self.holds_peak(peak)
-        if self.min_stiffness is not None:
-            for i in range(len(X)):
+        for i in range(len(X)):
+            if self.interference is not None:
+                j = np.flatnonzero(held[i])
+                held[i, j] = self.interference_free(X[i], j)
+            if self.min_stiffness is not None:
                 j = np.flatnonzero(held[i])
                 held[i, j] = self.stiff_enough(X[i], j)
         return TaskScores(peak, held)
@@ -299,6 +331,13 @@ class CableTaskProblem(Problem):
             "n_poses": self.n_poses,
             "load": dict(self.load),
             "required_percent": self.percent,
+            "interference": None
+            if self.interference is None
+            else {
+                "humerus_length_mm": self.interference.humerus_length,
+                "humerus_radius_mm": self.interference.humerus_radius,
+                "cable_clearance_mm": self.interference.cable_clearance,
+            },
         }
 
     # -- verification -------------------------------------------------------------------------
@@ -339,6 +378,11 @@ class CableTaskProblem(Problem):
                     T[j] = r.T
                     lam[j] = lambda_min_sci(full_stiffness(K0[j], Gm[j], r.T))[0]
             held = held & (np.nan_to_num(lam, nan=-np.inf) >= self.min_stiffness * (1 - 1e-7))
+        clearance = None
+        if self.interference is not None:
+            arm, cab = self.interference_margins(x, np.arange(self.n_poses))
+            clearance = np.minimum(arm, cab)
+            held = held & (clearance >= -1e-9)
         top = np.max(np.where(np.isfinite(T), T, -np.inf), axis=1)
         slack = np.where(np.isfinite(peak), self.t_max - top, -np.inf)
         worst = int(np.argmin(slack))
@@ -348,6 +392,7 @@ class CableTaskProblem(Problem):
             "peak": peak,
             "T": T,
             "lambda_min": lam,
+            "clearance": clearance,
             "n_poses": self.n_poses,
             "n_held": int(held.sum()),
             "failing": [int(i) for i in np.flatnonzero(~held)],

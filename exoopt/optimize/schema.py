@@ -92,6 +92,10 @@ CABLE_OPTIONS: dict[str, Any] = {
     "tension_stiffness": "bool",
     "k_prime": "number",
     "min_stiffness": "number",
+    "interference": "bool",
+    "humerus_length": "number",
+    "humerus_radius": "number",
+    "cable_clearance": "number",
     "poses": "str",
     "moment": ("list", 3),
 }
