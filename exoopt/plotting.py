@@ -676,3 +676,66 @@ def plot_cable_poses(poses_deg, force_closure, sci, path: str | os.PathLike[str]
     fig.suptitle(f"{title}\nforce closure at {int(fc.sum())} of {len(fc)} poses", fontsize=10)
     fig.tight_layout()
     _save(fig, path)
+
+
+def plot_task_tensions(
+    tensions,
+    held,
+    t_min: float,
+    t_max: float,
+    path: str | os.PathLike[str],
+    title: str = "",
+    reference_peak=None,
+    reference_label: str = "reference design",
+) -> None:
+    """Cable tensions along a task of poses (``exoopt optimize`` of a cable task: ``tensions.png``).
+
+    One line per cable against the pose's number in the task, the bounds ``t_min`` and
+    ``t_max`` dashed, poses that do not hold the load crossed out at the bottom, and (when
+    given) another design's peak tension per pose in grey.
+
+    Parameters
+    ----------
+    tensions : ndarray, shape (n, m)
+        Tensions (N) per pose and cable; NaN where no tensions hold the pose.
+    held : ndarray of bool, shape (n,)
+    t_min, t_max : float
+        Tension bounds (N).
+    path : path-like
+        The PNG written (atomically).
+    title : str
+    reference_peak : ndarray, shape (n,), optional
+        Peak tension (N) of another design per pose (inf where it cannot hold the pose).
+    reference_label : str
+    """
+    plt = _pyplot()
+    T = np.asarray(tensions, float)
+    ok = np.asarray(held, bool)
+    n, m = T.shape
+    k = np.arange(1, n + 1)
+    fig, ax = plt.subplots(figsize=(9, 4.4), dpi=100)
+    styles = ["-", "--", "-.", ":"]
+    for c in range(m):
+        ax.plot(k, T[:, c], ls=styles[c % 4], lw=1.2, marker="osD^v<>p"[c % 8], ms=3, label=f"t{c + 1}")
+    top = float(np.nanmax(T)) if np.isfinite(T).any() else t_max
+    if reference_peak is not None:
+        rp = np.asarray(reference_peak, float)
+        shown = np.where(np.isfinite(rp), rp, np.nan)
+        ax.plot(k, shown, c="0.55", lw=2.0, alpha=0.6, label=f"peak, {reference_label}", zorder=0)
+        if np.isfinite(shown).any():
+            top = max(top, float(np.nanmax(shown)))
+    ax.axhline(t_min, c="0.3", ls="--", lw=0.8)
+    if t_max <= 2.0 * top:
+        ax.axhline(t_max, c="#b2182b", ls="--", lw=0.8, label=f"t_max {t_max:g} N")
+        top = max(top, t_max)
+    if np.any(~ok):
+        ax.scatter(k[~ok], np.full(int((~ok).sum()), t_min), marker="x", c="#b2182b", s=30, label="not held", zorder=5)
+    ax.set_ylim(0.0, 1.08 * top)
+    ax.set_xlim(0.5, n + 0.5)
+    ax.set_xlabel("pose of the task")
+    ax.set_ylabel("cable tension (N)")
+    ax.grid(True, color="0.92")
+    ax.legend(ncol=4, fontsize=8, frameon=False, loc="upper left")
+    ax.set_title(f"{title}\n{int(ok.sum())} of {n} poses hold the load", fontsize=9)
+    fig.tight_layout()
+    _save(fig, path)

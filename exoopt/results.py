@@ -7,7 +7,12 @@
   ``stage,generation,n_evaluations,best,mean,n_feasible,best_violation``;
 - ``convergence.png`` -- best and mean objective per generation;
 - ``rom-map.png`` (exoskeleton) or ``workspace.png`` (cable) -- the best design;
-- ``pareto.csv`` and ``pareto.png`` for a Pareto objective.
+- ``pareto.csv`` and ``pareto.png`` for a Pareto objective;
+- for a cable task of poses, ``tensions.csv`` (per pose: whether it holds the load, its peak
+  tension, the tensions that hold it, the slack to each bound, ``lambda_min`` with
+  ``min_stiffness``, the smallest interference margin with ``interference``) and
+  ``tensions.png`` (the tensions along the task, the reference design's peak beside them)
+  instead of ``workspace.png``.
 """
 
 from __future__ import annotations
@@ -54,6 +59,10 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
     write_history(result, out / "history.csv")
     written.append(out / "history.csv")
     p = result.problem
+    task = _verification(result)
+    if task is not None:
+        write_tensions(result, task, out / "tensions.csv")
+        written.append(out / "tensions.csv")
     if result.pareto:
         cols = pareto_columns(result)
         write_csv(out / "pareto.csv", cols, [[_fmt(r[c]) for c in cols] for r in result.pareto])
@@ -73,6 +82,8 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
         written.append(out / "pareto.png")
     if p.mechanism == "exo":
         written.append(_rom_map(result, out / "rom-map.png"))
+    elif task is not None:
+        written.append(_task_tensions(result, task, out / "tensions.png"))
     else:
         written.append(_workspace(result, out / "workspace.png"))
     return written
@@ -121,4 +132,62 @@ def _workspace(result: Any, path: Path) -> Path:
         kw = {"load": arm_load(p.load.mass_kg, p.load.com_mm), "t_min": p.load.t_min, "t_max": p.load.t_max}
     res = evaluate_workspace(layout, p.n, p.limits, **kw)
     plot_cable_workspace(res, path, layout=layout, limits=p.limits)
+    return path
+
+
+def _verification(result: Any) -> dict[str, Any] | None:
+    """The final verification of a cable task (the ``verify`` stage's record), or None."""
+    for st in reversed(result.stages):
+        if st.method == "verify" and "verification" in st.extra:
+            return dict(st.extra["verification"])
+    return None
+
+
+def tension_columns(m: int, stiffness: bool, interference: bool) -> list[str]:
+    """Header of ``tensions.csv``."""
+    cols = ["pose", "phi", "theta", "sigma", "held", "peak"] + [f"t{i + 1}" for i in range(m)]
+    cols += ["slack_tmin", "slack_tmax"]
+    if stiffness:
+        cols.append("lambda_min")
+    if interference:
+        cols.append("clearance")
+    return cols
+
+
+def write_tensions(result: Any, v: dict[str, Any], path: str | os.PathLike[str]) -> None:
+    """``tensions.csv`` of a verified cable task (angles in degrees, tensions in N, ``lambda_min``
+    in N m/rad, clearance in mm; empty cells where a pose cannot be held)."""
+    p = result.problem
+    deg = np.degrees(p.poses)
+    m = p.family.m
+    lam, clr = v.get("lambda_min"), v.get("clearance")
+    cols = tension_columns(m, lam is not None, clr is not None)
+    rows = []
+    for j in range(p.n_poses):
+        t = [np.nan if x is None else float(x) for x in v["tensions"][j]]
+        ok = all(np.isfinite(t))
+        row = [str(j + 1), *(_fmt(float(a)) for a in deg[j]), str(int(v["held"][j]))]
+        row.append("" if v["peak"][j] is None else _fmt(float(v["peak"][j])))
+        row += [_fmt(x) if ok else "" for x in t]
+        row += [_fmt(min(t) - p.t_min), _fmt(p.t_max - max(t))] if ok else ["", ""]
+        if lam is not None:
+            row.append("" if lam[j] is None else _fmt(float(lam[j])))
+        if clr is not None:
+            row.append("" if clr[j] is None else _fmt(float(clr[j])))
+        rows.append(row)
+    write_csv(path, cols, rows)
+
+
+def _task_tensions(result: Any, v: dict[str, Any], path: Path) -> Path:
+    from exoopt.plotting import plot_task_tensions
+
+    p = result.problem
+    T = np.array([[np.nan if x is None else float(x) for x in row] for row in v["tensions"]])
+    ref = np.array([p.reference[n] for n in p.free], float)
+    ref_peak = p.peaks(ref[None, :])[0]
+    d = result.design
+    title = f"{p.layout_name} layout r1 {d['r1']:.0f}, r2 {d['r2']:.0f}, d1 {d['d1']:.0f}, d2 {d['d2']:.0f} mm"
+    r = p.reference
+    label = f"reference {r['r1']:.0f}/{r['r2']:.0f}/{r['d1']:.0f}/{r['d2']:.0f} mm"
+    plot_task_tensions(T, v["held"], p.t_min, p.t_max, path, title, ref_peak, label)
     return path

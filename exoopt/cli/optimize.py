@@ -174,7 +174,13 @@ def summary(d: dict[str, Any], out: str) -> str:
             + (", SDP" if "lambda_min_smallest" in d else "")
             + f"); peak tension {pk:.4g} N"
             + (f", smallest slack to tmax {slack:.4g} N" if slack is not None else "")
-            + f"; reference design: peak {ref['peak_tension']:.4g} N, {ref['held_percent']:.1f} % of the poses held"
+            + "; reference design: "
+            + (
+                f"peak {ref['peak_tension_all_poses']:.4g} N over every pose"
+                if ref.get("peak_tension_all_poses") is not None
+                else "some pose cannot be held by any tensions"
+            )
+            + f", {ref['held_percent']:.1f} % of the poses held"
             if pk is not None
             else f"no pose holds the load; reference design holds {ref['held_percent']:.1f} % of the poses"
         )

@@ -278,6 +278,26 @@ class TaskNLP:
             parts.extend(self.interf.start(p.R[j], lay, p.interference) for j in poses)
         return np.concatenate(parts)
 
+    def solve_fixed(self, x: Array, poses: NDArray[np.int64]) -> tuple[str, Array]:
+        """Solve the NLP on ``poses`` with the design held at ``x`` (free variables, mm).
+
+        The NLP's own verdict on a design: IPOPT's status (``Solve_Succeeded`` when tensions
+        exist that satisfy every constraint of every pose, ``Infeasible_Problem_Detected`` when
+        it finds none) and the tensions ``(m, len(poses))`` N it returns.
+        """
+        k = len(poses)
+        u = self.to_unit(x)
+        lbx, ubx, lbg, ubg = self.bounds(k)
+        lbx[: self.nf] = u
+        ubx[: self.nf] = u
+        # a cold start (every tension at mid-range), not the exact LP's answer
+        mid = np.full(self.m, 0.5 * (self.problem.t_min + self.t_hi))
+        z0 = np.clip(self.initial(u, poses, {int(j): mid for j in poses}), lbx, ubx)
+        sol = self.solver(k)
+        out = sol(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=self.params(poses))
+        _, t, _, _ = self.split(np.asarray(out["x"], float).reshape(-1), k)
+        return str(sol.stats().get("return_status", "unknown")), t * self.tscale
+
     def params(self, poses: NDArray[np.int64]) -> Array:
         p = self.problem
         return np.concatenate([p.poses[poses].reshape(-1), p.w[poses].reshape(-1)])

@@ -13,8 +13,10 @@ a held pose must also reach ``lambda_min(sym K(T)) >= K`` for some such tensions
 :mod:`exoopt.cable.stiffness`).
 
 Figures (``Evaluation.metrics``): ``held_percent`` (poses that hold the load, and the
-stiffness floor where asked), ``peak_tension`` (largest peak over the held poses, N) and
-``tension_slack`` (``t_max`` minus it, N). Objectives: an expression of ``r1, r2, d1, d2``
+stiffness floor where asked), ``peak_tension`` (largest peak over the held poses, N),
+``tension_slack`` (``t_max`` minus it, N) and ``peak_tension_all_poses`` (the largest peak
+over every pose whatever ``t_max``; +inf, ``null`` in JSON, when some pose cannot be held by
+any tensions). Objectives: an expression of ``r1, r2, d1, d2``
 or ``peak_tension``; the requirement ``wrench_feasible_percent`` (default 100).
 """
 
@@ -197,7 +199,9 @@ class CableTaskProblem(Problem):
         interference = None
         geo = {k: float(o[k]) for k in ("humerus_length", "humerus_radius", "cable_clearance") if k in o}
         if geo and not o.get("interference", False):
-            raise ProblemError(f"{where}: {', '.join(geo)} apply only with interference = true (add it, or remove them)")
+            raise ProblemError(
+                f"{where}: {', '.join(geo)} apply only with interference = true (add it, or remove them)"
+            )
         if o.get("interference", False):
             from exoopt.cable.interference import Interference
 
@@ -319,7 +323,12 @@ class CableTaskProblem(Problem):
         nfail = np.maximum((~s.held).sum(axis=1), 1)
         viol = np.where(short > 0, short + (100.0 / n) * 0.5 * (1.0 + frac.sum(axis=1) / nfail), 0.0)
         obj = self.objective_values(X, pk)
-        metrics = {"held_percent": held_pct, "peak_tension": pk, "tension_slack": self.t_max - pk}
+        metrics = {
+            "held_percent": held_pct,
+            "peak_tension": pk,
+            "tension_slack": self.t_max - pk,
+            "peak_tension_all_poses": s.peak.max(axis=1, initial=-np.inf),
+        }
         keys = np.stack([obj, pk] if self.expression is not None else [obj], 1)
         return Evaluation(keys, viol, obj, metrics)
 

@@ -359,6 +359,8 @@ def _is(name: str) -> Callable[[Any], bool]:
 
 
 _SAMPLE_KEYS = ("n", "x", "cand", "top_x", "top_ev", "stats")
+#: Fields of a start's record in the cable NLP stage (:func:`exoopt.optimize.cable_nlp.exchange`).
+_NLP_KEYS = ("x", "objective", "feasible", "n_violated", "converged", "solves")
 #: Fields of a pymoo algorithm's saved state (see :mod:`exoopt.optimize.pymoo_state`).
 PYMOO_KEYS = ("n_iter", "perc", "n_eval", "random", "X", "F", "G", "H", "CV", "data", "evaluated")
 
@@ -380,6 +382,7 @@ def check_current(current: Any) -> None:
         "complex": ("done",),
         "refine": ("done",),
         "grid": ("done",),
+        "cable-nlp": ("done",),
     }.get(kind, ())
     for key in needs:
         _need(key in current, f"the running {kind} stage's state has no {key!r}")
@@ -401,6 +404,18 @@ def check_current(current: Any) -> None:
         )
     elif kind == "grid":
         _check_done(kind, current["done"], lambda v: isinstance(v, np.ndarray) and v.ndim == 1, "a block of figures")
+    elif kind == "cable-nlp":
+        _check_done(
+            kind,
+            current["done"],
+            lambda v: (
+                isinstance(v, dict)
+                and all(k in v for k in _NLP_KEYS)
+                and isinstance(v["x"], list)
+                and all(isinstance(z, float) for z in v["x"])
+            ),
+            "a start's exchange record",
+        )
     elif kind == "sample":
         _check_done(
             kind,
