@@ -155,3 +155,51 @@ def test_arm_moment_by_hand():
     R = tilt_torsion_matrix(0.0, np.pi / 2, 0.0)
     np.testing.assert_allclose(R[:, 2], [1, 0, 0], atol=1e-15)
     np.testing.assert_allclose(arm_moment(R, 2.0, 150.0), [0, 0, -2 * 9.81 * 0.15], atol=1e-12)
+
+
+# ------------------------------------------------------------------ the design as a symbolic input
+
+
+def test_affine_family_reproduces_the_builder_and_refuses_a_non_affine_one():
+    from exoopt.cable.layout import AffineFamily, layout_3_3, layout_n_n
+
+    rng = np.random.default_rng(1)
+    for build in (layout_3_3, lambda r1, r2, d1, d2: layout_n_n(5, r1, r2, d1, d2, 20.0)):
+        fam = AffineFamily.from_builder(build, (300.0, 120.0, 100.0, 150.0))
+        for x in rng.uniform([200, 100, 0, 50], [400, 150, 200, 300], (5, 4)):
+            P, B = fam.points(x)
+            lay = build(*x)
+            np.testing.assert_allclose(P, lay.cable_platform_points(), atol=1e-9)
+            np.testing.assert_allclose(B, lay.cable_base_points(), atol=1e-9)
+
+    def curved(r1, r2, d1, d2):
+        return layout_3_3(r1, r2, d1 + 1e-3 * r1**2, d2)
+
+    with pytest.raises(ValueError, match="not affine"):
+        AffineFamily.from_builder(curved, (300.0, 120.0, 100.0, 150.0))
+
+
+def test_structure_matrix_and_stiffness_with_the_design_as_input_equal_the_numpy_forms():
+    from exoopt.cable.layout import AffineFamily, layout_3_3
+    from exoopt.cable.pose import tilt_torsion_matrix
+    from exoopt.cable.statics import stiffness_terms_function, structure_matrix_function
+    from exoopt.cable.stiffness import stiffness_terms
+
+    fam = AffineFamily.from_builder(layout_3_3, (300.0, 120.0, 100.0, 150.0))
+    S = structure_matrix_function(fam)
+    K = stiffness_terms_function(fam, 5000.0)
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        x = rng.uniform([200, 100, 0, 50], [400, 150, 200, 300])
+        ang = (rng.uniform(-np.pi, np.pi), rng.uniform(0, 2.4), rng.uniform(-1.5, 1.5))
+        R = tilt_torsion_matrix(*ang)
+        lay = layout_3_3(*x)
+        A, L = structure_matrix(R, lay)
+        As, Ls = S(x, *ang)
+        np.testing.assert_allclose(np.asarray(As), A, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(np.asarray(Ls).ravel(), L, rtol=1e-12)
+        K0, G = stiffness_terms(R, lay, 5000.0)
+        K0s, Gs = K(x, *ang)
+        np.testing.assert_allclose(np.asarray(K0s), K0, rtol=1e-10, atol=1e-10)
+        Gs = np.asarray(Gs).reshape(3, lay.m, 3).transpose(1, 0, 2)
+        np.testing.assert_allclose(Gs, G, rtol=1e-10, atol=1e-12)

@@ -79,3 +79,75 @@ def test_minimal_tensions_methods_agree():
     np.testing.assert_allclose(T1[f1], T2[f2], rtol=1e-6, atol=1e-4)
     with pytest.raises(ValueError, match="method 'simplex'"):
         minimal_tensions(A, w, 2.0, 400.0, 1, "simplex")
+
+
+# ------------------------------------------------------------------ peak (min-max) tensions
+
+
+def test_peak_faces_count():
+    from exoopt.cable.kernels import peak_faces
+
+    assert len(peak_faces(6)) == 15 * (2**4 - 1)  # two free tensions, the others at t_min or the peak
+    assert len(peak_faces(4)) == 6 * 3
+
+
+@pytest.mark.parametrize("m", [4, 6])
+def test_peak_tensions_equal_the_min_max_lp(m):
+    from exoopt.cable.tensions import PeakTensionLP, peak_tensions
+
+    rng = np.random.default_rng(70 + m)
+    lp = PeakTensionLP(m)
+    n_feasible = n_infeasible = 0
+    for _ in range(5):
+        r = rng.uniform([200, 100, 0, 50], [400, 150, 200, 300])
+        lay = layout_3_3(*r) if m == 6 else layout_n_n(4, *r)
+        n = 30
+        R = tilt_torsion_matrix(rng.uniform(-np.pi, np.pi, n), rng.uniform(0, 2.4, n), rng.uniform(-1.5, 1.5, n))
+        A, _ = structure_matrix(R, lay)
+        w = arm_moment(R, rng.uniform(0.5, 4), rng.uniform(50, 300))
+        t_min = rng.uniform(0, 20)
+        peak, T = peak_tensions(A, w, t_min)
+        for i in range(n):
+            ref, _ = lp(A[i], w[i], t_min)
+            assert np.isfinite(ref) == np.isfinite(peak[i])
+            if np.isfinite(ref):
+                n_feasible += 1
+                assert peak[i] == pytest.approx(ref, rel=1e-6, abs=1e-7)
+                np.testing.assert_allclose(A[i] @ T[i] + w[i], 0, atol=1e-9)
+                assert T[i].min() >= t_min - 1e-12 and T[i].max() == pytest.approx(peak[i], rel=1e-12)
+                # the pose holds under [t_min, t_max] exactly when the peak is at most t_max
+                above, below = (
+                    minimal_tensions(A[i : i + 1], w[i : i + 1], t_min, peak[i] * (1 + 1e-6), 1)[0][0],
+                    (minimal_tensions(A[i : i + 1], w[i : i + 1], t_min, peak[i] * (1 - 1e-4), 1)[0][0]),
+                )
+                assert above and not below
+            else:
+                n_infeasible += 1
+    assert n_feasible > 10 and n_infeasible > 3
+
+
+def test_peak_kernel_over_designs_equals_one_design_at_a_time_across_its_thread_threshold():
+    from exoopt.cable import kernels
+    from exoopt.cable.kernels import PEAK_PARALLEL_PAIRS, peak_faces, peak_tension_designs
+    from exoopt.cable.tensions import peak_tensions
+
+    rng = np.random.default_rng(5)
+    n = 700
+    phi, theta, sigma = rng.uniform(-np.pi, np.pi, n), rng.uniform(0, 2.4, n), rng.uniform(-1.5, 1.5, n)
+    R = tilt_torsion_matrix(phi, theta, sigma)
+    w = arm_moment(R, 2.0, 150.0)
+    for k in (1, 3, 8):  # 700, 2,100 and 5,600 pose-design pairs around PEAK_PARALLEL_PAIRS
+        D = rng.uniform([200, 100, 0, 50], [400, 150, 200, 300], (k, 4))
+        lays = [layout_3_3(*d) for d in D]
+        P = np.array([lay.cable_platform_points() for lay in lays])
+        B = np.array([lay.cable_base_points() for lay in lays])
+        got = peak_tension_designs(phi, theta, sigma, P, B, w, 5.0, peak_faces(6))
+        assert (k * n >= PEAK_PARALLEL_PAIRS) == (k >= 8)
+        serial = kernels._peak_designs_serial(phi, theta, sigma, P, B, w, 5.0, peak_faces(6))
+        assert np.array_equal(got, serial)
+        for i, lay in enumerate(lays):
+            A, _ = structure_matrix(R, lay)
+            one, _ = peak_tensions(A, w, 5.0)
+            fin = np.isfinite(one)
+            assert np.array_equal(np.isfinite(got[i]), fin)
+            np.testing.assert_allclose(got[i][fin], one[fin], rtol=1e-9)
