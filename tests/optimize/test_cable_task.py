@@ -77,7 +77,7 @@ def test_an_infeasible_task_reports_the_least_violating_design_and_its_failing_p
     X = rng.uniform(p.lower, p.upper, (500, 4))
     held = p.task_scores(X).held.sum(axis=1)
     assert held.max() <= v["n_held"]
-    rc, out, err = run(
+    rc, out, _err = run(
         [
             "optimize",
             str(f),
@@ -103,8 +103,8 @@ def test_min_stiffness_designs_pass_the_sdp_at_every_pose(tmp_path):
     r = optimize(p, **SMALL)
     d = r.to_dict()
     assert r.exit_status == 0 and d["lambda_min_smallest"] >= 150.0 * (1 - 1e-7)
-    from exoopt.cable.stiffness import MaxStiffnessSDP, stiffness_terms
     from exoopt.cable.statics import structure_matrix
+    from exoopt.cable.stiffness import MaxStiffnessSDP, stiffness_terms
 
     lay = p.build_layout(*p.designs_mm(r.x[None])[0])
     A, _ = structure_matrix(p.R, lay)
@@ -214,7 +214,7 @@ def test_a_bad_poses_file_is_one_line_and_exit_2(tmp_path, capsys, csv_text, nee
     f = tmp_path / "p.toml"
     f.write_text(TASK.format(top="", objective='"r1"', tables=""))
     out = tmp_path / "out"
-    rc, so, se = run(["optimize", str(f), "--out", str(out)], capsys)
+    rc, _so, se = run(["optimize", str(f), "--out", str(out)], capsys)
     assert rc == 2 and needle in se and len(se.strip().splitlines()) == 1 and "Traceback" not in se
     assert not (out / "result.json").exists()
 
