@@ -2,7 +2,7 @@
 
 ``write_result_dir(result, folder)`` writes, each file atomically:
 
-- ``result.json`` -- :meth:`~exoopt.optimize.run.OptimizeResult.to_dict`;
+- ``result.json`` -- `to_dict()`;
 - ``history.csv`` -- one row per generation of every stage:
   ``stage,generation,n_evaluations,best,mean,n_feasible,best_violation``;
 - ``convergence.png`` -- best and mean objective per generation;
@@ -25,6 +25,43 @@ import numpy as np
 
 from exoopt.csvfiles import write_csv
 from exoopt.fileio import atomic_write, dumps_json
+
+#: Every file :func:`write_result_dir` may write: a fresh run removes these from its folder first
+#: (:func:`remove_earlier_results`), so no file of another run is left beside its own.
+RESULT_FILES = (
+    "result.json",
+    "history.csv",
+    "convergence.png",
+    "rom-map.png",
+    "workspace.png",
+    "pareto.csv",
+    "pareto.png",
+)
+
+
+def remove_earlier_results(folder: str | os.PathLike[str]) -> list[str]:
+    """Remove the :data:`RESULT_FILES` of an earlier run from ``folder``; returns the names removed.
+
+    Only those names, and only regular files or links, are removed; anything else in the
+    folder is left as it is. A missing folder removes nothing.
+    """
+    removed = []
+    for name in RESULT_FILES:
+        p = Path(folder) / name
+        if p.is_symlink() or p.is_file():
+            p.unlink()
+            removed.append(name)
+    return removed
+
+
+__all__ = [
+    "HISTORY_COLUMNS",
+    "RESULT_FILES",
+    "pareto_columns",
+    "remove_earlier_results",
+    "write_history",
+    "write_result_dir",
+]
 
 HISTORY_COLUMNS = ("stage", "generation", "n_evaluations", "best", "mean", "n_feasible", "best_violation")
 
@@ -90,7 +127,7 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
 
 
 def _reference_points(result: Any) -> list[tuple[float, float, str]]:
-    """Seed 000's Table 3 designs of the problem's mode under the same model (exoskeleton fronts)."""
+    """Carmichael & Liu's Table 3 designs of the problem's mode under the same model (exoskeleton fronts)."""
     p = result.problem
     if p.mechanism != "exo":
         x = np.array([p.reference[n] for n in p.free])

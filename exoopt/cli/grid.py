@@ -1,7 +1,7 @@
-"""``exoopt grid``: exhaustive search over a grid of 3R designs (seed 000 §4.1).
+"""``exoopt grid``: exhaustive search over a grid of 3R designs (Carmichael & Liu §4.1).
 
-The grid is evaluated in blocks of :data:`GRID_BLOCK` designs, the work items of
-``--scheduler``/``--workers`` (:mod:`exoopt.parallel`); ``--checkpoint DIR`` saves every
+The grid is evaluated in blocks of `GRID_BLOCK` designs, the work items of
+``--scheduler``/``--workers`` (`exoopt.parallel`); ``--checkpoint DIR`` saves every
 finished block and ``--resume DIR`` evaluates only the blocks not yet done (the built-in grid
 and a problem file's alike).
 """
@@ -69,7 +69,7 @@ MODEL_OPTIONS = (
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``exoopt grid`` to ``subparsers`` and return its parser."""
     p: argparse.ArgumentParser = subparsers.add_parser(
-        NAME, help="exhaustive search over a grid of designs (seed 000 §4.1)"
+        NAME, help="exhaustive search over a grid of designs (Carmichael & Liu §4.1)"
     )
     p.add_argument(
         "problem_file",
@@ -130,6 +130,9 @@ def open_checkpoint(
     from exoopt.optimize.checkpoint import Checkpoint, CheckpointError
 
     folder = a.resume if a.resume is not None else a.checkpoint
+    for option, value in (("--resume", a.resume), ("--checkpoint", a.checkpoint)):
+        if value == "":
+            raise InputError(f"{option} '' is empty: give a folder name")
     if a.resume is not None and a.checkpoint is not None and os.path.abspath(a.resume) != os.path.abspath(a.checkpoint):
         raise InputError(f"--resume {a.resume!r} continues that checkpoint; --checkpoint {a.checkpoint!r} is another")
     if folder is None:
