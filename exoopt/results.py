@@ -26,8 +26,8 @@ import numpy as np
 from exoopt.csvfiles import write_csv
 from exoopt.fileio import atomic_write, dumps_json
 
-#: Every file :func:`write_result_dir` may write: a fresh run removes these from its folder first
-#: (:func:`remove_earlier_results`), so no file of another run is left beside its own.
+#: Every file [`write_result_dir()`][exoopt.results.write_result_dir] may write: a fresh run removes these from its folder first
+#: (`remove_earlier_results()`), so no file of another run is left beside its own.
 RESULT_FILES = (
     "result.json",
     "history.csv",
@@ -40,7 +40,7 @@ RESULT_FILES = (
 
 
 def remove_earlier_results(folder: str | os.PathLike[str]) -> list[str]:
-    """Remove the :data:`RESULT_FILES` of an earlier run from ``folder``; returns the names removed.
+    """Remove the `RESULT_FILES` of an earlier run from ``folder``; returns the names removed.
 
     Only those names, and only regular files or links, are removed; anything else in the
     folder is left as it is. A missing folder removes nothing.

@@ -699,7 +699,7 @@ def peak_tension_batch(A, w, lo, faces):
     Parameters
     ----------
     A : (n, 3, m) structure matrices (m); w : (n, 3) external moments (N m);
-    lo : lower tension bound (N); faces : :func:`peak_faces`.
+    lo : lower tension bound (N); faces : `peak_faces()`.
 
     Returns
     -------
@@ -749,7 +749,7 @@ def _peak_designs_parallel(phi, theta, sigma, P, B, w, lo, faces):
     return out
 
 
-#: Pose-design pairs below which :func:`peak_tension_designs` runs in one thread (threads cost
+#: Pose-design pairs below which `peak_tension_designs()` runs in one thread (threads cost
 #: more to wake than a small batch takes).
 PEAK_PARALLEL_PAIRS = 4000
 
@@ -759,7 +759,7 @@ def peak_tension_designs(phi, theta, sigma, P, B, w, lo, faces):
 
     ``phi, theta, sigma`` ``(n,)`` rad; ``P``, ``B`` ``(k, m, 3)`` platform and base points
     of each design's cables (mm); ``w`` ``(n, 3)`` N m; ``lo`` N. Designs run in parallel
-    threads when there are at least two and :data:`PEAK_PARALLEL_PAIRS` pose-design pairs.
+    threads when there are at least two and `PEAK_PARALLEL_PAIRS` pose-design pairs.
     """
     if P.shape[0] >= 2 and P.shape[0] * phi.shape[0] >= PEAK_PARALLEL_PAIRS:
         return _peak_designs_parallel(phi, theta, sigma, P, B, w, lo, faces)

@@ -139,11 +139,11 @@ class AffineFamily:
     """A layout family whose attachment points are affine in the design ``(r1, r2, d1, d2)`` (mm).
 
     Every parametric layout of exoopt (3-3, N-N with a twist, the configurations of
-    :mod:`exoopt.cable.configurations`) puts its points on rings of radius ``r1`` / ``r2`` in
+    `exoopt.cable.configurations`) puts its points on rings of radius ``r1`` / ``r2`` in
     the planes ``z = -d1`` / ``z' = d2``, so each point is affine in the design. The family
     holds that affine map per cable, ``P(x) = P0 + JP (x - x0)`` and ``B(x) = B0 + JB (x - x0)``,
     taken from the numerical builder, so that the symbolic structure matrix
-    (:func:`~exoopt.cable.statics.structure_matrix_function`) can carry the design as a variable.
+    (`exoopt.cable.statics.structure_matrix_function()`) can carry the design as a variable.
 
     Attributes
     ----------

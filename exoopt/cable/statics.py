@@ -91,12 +91,12 @@ def tilt_torsion_sx(phi: Any, theta: Any, sigma: Any) -> Any:
 
 
 def structure_matrix_function(layout: CableLayout | AffineFamily) -> ca.Function:
-    """CasADi function of :func:`cable_column`: ``(phi, theta, sigma) -> (A[3 x m], L[m])``.
+    """CasADi function of `cable_column()`: ``(phi, theta, sigma) -> (A[3 x m], L[m])``.
 
-    For an [`AffineFamily`][exoopt.cable.layout.AffineFamily] the design is an input too:
+    For an `AffineFamily` the design is an input too:
     ``(design[4], phi, theta, sigma) -> (A, L)`` with ``design = (r1, r2, d1, d2)`` in mm, so
     that the structure matrix can be differentiated with respect to the design (the cable NLP
-    of :mod:`exoopt.optimize.cable_nlp`). Angles in rad, ``A`` in m, ``L`` in mm.
+    of `exoopt.optimize.cable_nlp`). Angles in rad, ``A`` in m, ``L`` in mm.
     """
     phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")
     R = tilt_torsion_sx(phi, theta, sigma)
@@ -119,10 +119,10 @@ def structure_matrix_function(layout: CableLayout | AffineFamily) -> ca.Function
 def stiffness_terms_function(family: AffineFamily, k_prime: float) -> ca.Function:
     """CasADi ``(design[4], phi, theta, sigma) -> (K0[3x3], G[3 x 3m])`` of the full stiffness.
 
-    ``K(T) = K0 + sum_i T_i G_i`` as in :func:`exoopt.cable.stiffness.stiffness_terms`:
+    ``K(T) = K0 + sum_i T_i G_i`` as in `exoopt.cable.stiffness.stiffness_terms()`:
     ``K0 = k' A diag(1/L) A^T`` (eq. (3), N m/rad, ``L`` in m) and ``G_i = -da_i/dw`` (m/rad),
     the columns' derivatives under a small platform rotation ``w``, obtained here by
-    differentiating :func:`cable_column` at ``p_i = (I + [w]x) R P_i`` (the same definition as
+    differentiating `cable_column()` at ``p_i = (I + [w]x) R P_i`` (the same definition as
     the structure matrix, not a second formula). ``G`` stacks the ``G_i`` side by side.
     """
     phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")

@@ -123,7 +123,7 @@ def peak_tensions(A: Array, w: Array, t_min: float) -> tuple[Array, Array]:
     """The smallest largest tension that holds each pose's moment with every tension ``>= t_min``.
 
     ``min tau  s.t.  A T + w = 0,  t_min <= T <= tau`` per pose, exactly, by the vertex
-    enumeration of :func:`exoopt.cable.kernels.peak_tension_batch`. A pose is wrench-feasible
+    enumeration of `exoopt.cable.kernels.peak_tension_batch()`. A pose is wrench-feasible
     under ``t_min <= T <= t_max`` exactly when its peak is at most ``t_max``.
 
     Parameters
@@ -151,7 +151,7 @@ def peak_tensions(A: Array, w: Array, t_min: float) -> tuple[Array, Array]:
 
 class PeakTensionLP:
     """``min tau s.t. A T + w = 0, t_min <= T <= tau`` posed once in cvxpy, solved per pose by clarabel
-    (the reference for :func:`peak_tensions`)."""
+    (the reference for `peak_tensions()`)."""
 
     def __init__(self, m: int):
         self.m = m

@@ -4,7 +4,7 @@ Writes ``result.json``, ``history.csv``, ``convergence.png`` and the best design
 (exoskeleton) or workspace plot (cable) into ``--out``; ``pareto.csv``/``pareto.png`` for a
 Pareto objective. Exit status 0 when a design meets every requirement, 1 when none was
 found (the least-violating design is reported, with what it violates), 2 on bad input.
-A fresh run first removes an earlier run's files (:data:`~exoopt.results.RESULT_FILES` and
+A fresh run first removes an earlier run's files (`exoopt.results.RESULT_FILES` and
 the checkpoint) from the folder, once every input has passed its checks.
 
 The run's state is saved atomically to ``checkpoint.json`` (data only: a JSON manifest and

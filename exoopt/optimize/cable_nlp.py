@@ -1,21 +1,21 @@
 """Cable design with hard margins: the design and every pose's tensions as one NLP, solved by IPOPT.
 
-For a [`CableTaskProblem`][exoopt.optimize.cable_task.CableTaskProblem] the variables are
+For a `CableTaskProblem` the variables are
 the free design variables ``x`` (mm, scaled to [0, 1] inside), per active pose ``j`` the
 cable tensions ``T_j`` (N, scaled by a typical tension) and, for ``peak_tension``, one epigraph
 variable ``tau``. Per pose:
 
 - ``A(x, R_j) T_j + w_j = 0`` (three equations, scaled by the largest load moment), with
   ``A`` the symbolic structure matrix of
-  [`structure_matrix_function`][exoopt.cable.statics.structure_matrix_function] over the
+  `structure_matrix_function` over the
   layout's affine design map (one definition of the columns, differentiated exactly by CasADi);
 - ``t_min <= T_j <= t_max`` (variable bounds) and, for ``peak_tension``, ``T_j <= tau``;
 - with ``min_stiffness = K``: ``sym K(x, R_j, T_j) - K I = L_j L_j^T`` with ``L_j`` a lower
   triangular factor as extra variables (diagonal ``>= 0``), the smooth form of the 3 x 3
-  semidefinite condition (:func:`~exoopt.cable.statics.stiffness_terms_function`).
+  semidefinite condition (`exoopt.cable.statics.stiffness_terms_function()`).
 
 The objective is the design expression (e.g. ``r1 + r2``) or ``tau``. The NLP holds the
-*active* poses only; :func:`exchange` solves it, checks every required pose by the exact LP
+*active* poses only; `exchange()` solves it, checks every required pose by the exact LP
 (and SDP), adds every pose the new design violates and solves again, warm-started, until no
 required pose is violated (Hettich & Kortanek, SIAM Review 35, 1993). A solve's design
 replaces the start's incumbent only when it is verified feasible on every required pose and
@@ -56,7 +56,7 @@ MAX_ITER = 400
 class TaskNLP:
     """The NLP of a cable task on a set of active poses (module docstring).
 
-    Built once per problem; :meth:`solver` gives (and caches) the IPOPT solver for ``k``
+    Built once per problem; `solver()` gives (and caches) the IPOPT solver for ``k``
     active poses.
 
     Parameters
@@ -492,7 +492,7 @@ def refine_task_stage(
     """IPOPT with the exchange over poses from each start (free variables, mm; ``(k, n_free)``).
 
     Each start is one work item, checkpointed as it finishes (``{"index", "kind":
-    "cable-nlp", "done": {start: record}}``, records as :func:`exchange` returns them). The
+    "cable-nlp", "done": {start: record}}``, records as `exchange()` returns them). The
     stage's design is the best verified one over the starts, or, when none is feasible, the one
     that violates the fewest required poses.
     """
@@ -547,7 +547,7 @@ def verification_stage(problem: CableTaskProblem, x: Array) -> StageResult:
 
     ``extra["verification"]`` holds, as plain lists, per pose: ``held``, ``peak`` (N, None where
     no tensions hold it), ``tensions`` (N), ``lambda_min`` (N m/rad, with ``min_stiffness``), and
-    the summary of :meth:`CableTaskProblem.verify`.
+    the summary of `CableTaskProblem.verify()`.
     """
     t0 = time.perf_counter()
     x = np.asarray(x, float)

@@ -3,14 +3,14 @@
 A cable problem file that names ``poses = "exercise.csv"`` (columns ``phi,theta,sigma``,
 tilt-and-torsion in degrees, resolved from the problem file's folder) and a load
 (``arm_mass`` with ``arm_com``, or a fixed ``moment``) with ``tmin``/``tmax`` is a
-:class:`CableTaskProblem`. Per pose ``j`` the question is an LP in the ``m`` cable tensions;
+`CableTaskProblem`. Per pose ``j`` the question is an LP in the ``m`` cable tensions;
 the design couples the poses through the structure matrix ``A(x, R_j)``.
 
 The exact per-pose figure is the **peak tension** ``p_j(x) = min { tau : A T + w_j = 0,
-t_min <= T <= tau }`` (:func:`~exoopt.cable.tensions.peak_tensions`): the pose holds the load
+t_min <= T <= tau }`` (`exoopt.cable.tensions.peak_tensions()`): the pose holds the load
 within ``[t_min, t_max]`` exactly when ``p_j <= t_max``. With ``[require] min_stiffness = K``
 a held pose must also reach ``lambda_min(sym K(T)) >= K`` for some such tensions (the SDP of
-:mod:`exoopt.cable.stiffness`).
+`exoopt.cable.stiffness`).
 
 Figures (``Evaluation.metrics``): ``held_percent`` (poses that hold the load, and the
 stiffness floor where asked), ``peak_tension`` (largest peak over the held poses, N),
@@ -254,7 +254,7 @@ class CableTaskProblem(Problem):
         return np.asarray(out, float)
 
     def holds_peak(self, peak: Array) -> NDArray[np.bool_]:
-        """Where a peak tension (N) is within ``t_max`` (relative tolerance :data:`TOL`)."""
+        """Where a peak tension (N) is within ``t_max`` (relative tolerance `TOL`)."""
         return np.asarray(peak <= self.t_max * (1.0 + TOL))
 
     def stiff_enough(self, x: Array, poses: NDArray[np.int64]) -> NDArray[np.bool_]:
@@ -354,8 +354,8 @@ class CableTaskProblem(Problem):
         """Pose-by-pose verification of one design (free variables) by the exact LP (and SDP).
 
         Every pose's min-max tensions come from the exact vertex enumeration
-        (:func:`~exoopt.cable.tensions.peak_tensions`); with ``min_stiffness`` the poses are
-        re-solved by clarabel's SDP (:class:`~exoopt.cable.stiffness.MaxStiffnessSDP`) for the
+        (`exoopt.cable.tensions.peak_tensions()`); with ``min_stiffness`` the poses are
+        re-solved by clarabel's SDP (`exoopt.cable.stiffness.MaxStiffnessSDP`) for the
         stiffness-optimal tensions and ``lambda_min``.
 
         Returns
