@@ -67,6 +67,7 @@ nav:
       - Optimise for my task from recorded orientations: howto/recorded-task.md
       - Add a constraint: howto/add-constraint.md
       - Minimal tensions for my load: howto/minimal-tensions.md
+      - Design a rehabilitator for an exercise: howto/exercise-rehabilitator.md
       - Run on a cluster: cluster.md
   - Command line: cli.md
   - Pictures: gallery.md

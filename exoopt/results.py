@@ -26,8 +26,9 @@ import numpy as np
 from exoopt.csvfiles import write_csv
 from exoopt.fileio import atomic_write, dumps_json
 
-#: Every file [`write_result_dir()`][exoopt.results.write_result_dir] may write: a fresh run removes these from its folder first
-#: (`remove_earlier_results()`), so no file of another run is left beside its own.
+#: Every file [`write_result_dir()`][exoopt.results.write_result_dir] may write: a fresh run removes
+#: these from its folder first (`remove_earlier_results()`), so no file of another run is left beside
+#: its own.
 RESULT_FILES = (
     "result.json",
     "history.csv",
@@ -36,6 +37,8 @@ RESULT_FILES = (
     "workspace.png",
     "pareto.csv",
     "pareto.png",
+    "tensions.csv",
+    "tensions.png",
 )
 
 

@@ -627,69 +627,94 @@ def peak_faces(m: int) -> NDArray[np.int8]:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _peak_vertex(A, w, code, lo, out, tolf, bound):
-    """Peak tension at one vertex (``out`` gets the tensions); +inf if infeasible, singular or
-    not below ``bound`` (the best vertex so far)."""
-    m = A.shape[1]
-    r0, r1, r2 = -w[0], -w[1], -w[2]
-    h0 = h1 = h2 = 0.0
-    f0 = -1
-    f1 = -1
-    for i in range(m):
-        c = code[i]
-        if c == 0:
-            if f0 < 0:
-                f0 = i
-            else:
-                f1 = i
-        elif c == 1:
-            r0 -= A[0, i] * lo
-            r1 -= A[1, i] * lo
-            r2 -= A[2, i] * lo
-        else:
-            h0 += A[0, i]
-            h1 += A[1, i]
-            h2 += A[2, i]
-    a0, a1, a2 = A[0, f0], A[1, f0], A[2, f0]
-    b0, b1, b2 = A[0, f1], A[1, f1], A[2, f1]
-    # Cramer's rule on M = [a b h]; the cofactors of the third column give tau first
-    x0 = a1 * b2 - a2 * b1
-    x1 = a2 * b0 - a0 * b2
-    x2 = a0 * b1 - a1 * b0
-    det = x0 * h0 + x1 * h1 + x2 * h2
-    scale = math.sqrt((a0 * a0 + a1 * a1 + a2 * a2) * (b0 * b0 + b1 * b1 + b2 * b2) * (h0 * h0 + h1 * h1 + h2 * h2))
-    if not abs(det) > 1e-12 * scale:
-        return np.inf
-    tau = (x0 * r0 + x1 * r1 + x2 * r2) / det
-    tol = tolf * max(1.0, abs(tau))
-    if tau < lo - tol or tau >= bound:
-        return np.inf
-    # T_f0 = det[r b h] / det, T_f1 = det[a r h] / det
-    t0 = (r0 * (b1 * h2 - b2 * h1) + r1 * (b2 * h0 - b0 * h2) + r2 * (b0 * h1 - b1 * h0)) / det
-    t1 = (a0 * (r1 * h2 - r2 * h1) + a1 * (r2 * h0 - r0 * h2) + a2 * (r0 * h1 - r1 * h0)) / det
-    if t0 < lo - tol or t1 < lo - tol or t0 > tau + tol or t1 > tau + tol:
-        return np.inf
-    tau = max(tau, lo)
-    for i in range(m):
-        if code[i] == 1:
-            out[i] = lo
-        elif code[i] == 2:
-            out[i] = tau
-    out[f0] = min(max(t0, lo), tau)
-    out[f1] = min(max(t1, lo), tau)
-    return tau
+def _face_triples(faces):
+    """``(f0, f1, mask)`` of each vertex code: the two free cables and the bit mask of those at the peak."""
+    k = faces.shape[0]
+    f0 = np.empty(k, np.int64)
+    f1 = np.empty(k, np.int64)
+    mask = np.empty(k, np.int64)
+    for f in range(k):
+        a = -1
+        b = -1
+        mk = 0
+        for i in range(faces.shape[1]):
+            if faces[f, i] == 0:
+                if a < 0:
+                    a = i
+                else:
+                    b = i
+            elif faces[f, i] == 2:
+                mk |= 1 << i
+        f0[f], f1[f], mask[f] = a, b, mk
+    return f0, f1, mask
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _peak_pose(A, w, lo, faces, cand, T, tolf):
+def _subset_sums(A, sums):
+    """``sums[mask]`` = the sum of the columns of ``A`` in ``mask`` (``(2^m, 3)``)."""
+    sums[0, 0] = sums[0, 1] = sums[0, 2] = 0.0
+    for mk in range(1, sums.shape[0]):
+        low = mk & -mk
+        i = 0
+        while (1 << i) != low:
+            i += 1
+        prev = mk ^ low
+        sums[mk, 0] = sums[prev, 0] + A[0, i]
+        sums[mk, 1] = sums[prev, 1] + A[1, i]
+        sums[mk, 2] = sums[prev, 2] + A[2, i]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _peak_pose(A, w, lo, f0s, f1s, masks, sums, T, tolf):
+    """Min-max tensions of one pose (``T`` gets them); returns the peak, +inf if infeasible.
+
+    Vertex by vertex: the free cables ``a = a_f0``, ``b = a_f1``, the peak cables' sum
+    ``h = sums[mask]`` and ``r = -w - lo (sum of the others)``; Cramer's rule on ``[a b h]``
+    gives ``tau`` first (the cofactors of ``h``), so a vertex not below the best so far costs
+    one determinant.
+    """
+    m = A.shape[1]
+    _subset_sums(A, sums)
+    full = (1 << m) - 1
+    s0, s1, s2 = sums[full, 0], sums[full, 1], sums[full, 2]
     best = np.inf
-    for f in range(faces.shape[0]):
-        tau = _peak_vertex(A, w, faces[f], lo, cand, tolf, best)
-        if tau < best:
-            best = tau
-            for i in range(A.shape[1]):
-                T[i] = cand[i]
-    return best
+    bf = -1
+    bt0 = bt1 = 0.0
+    for f in range(f0s.shape[0]):
+        i0, i1, mk = f0s[f], f1s[f], masks[f]
+        a0, a1, a2 = A[0, i0], A[1, i0], A[2, i0]
+        b0, b1, b2 = A[0, i1], A[1, i1], A[2, i1]
+        h0, h1, h2 = sums[mk, 0], sums[mk, 1], sums[mk, 2]
+        r0 = -w[0] - lo * (s0 - a0 - b0 - h0)
+        r1 = -w[1] - lo * (s1 - a1 - b1 - h1)
+        r2 = -w[2] - lo * (s2 - a2 - b2 - h2)
+        x0 = a1 * b2 - a2 * b1
+        x1 = a2 * b0 - a0 * b2
+        x2 = a0 * b1 - a1 * b0
+        det = x0 * h0 + x1 * h1 + x2 * h2
+        scale2 = (a0 * a0 + a1 * a1 + a2 * a2) * (b0 * b0 + b1 * b1 + b2 * b2) * (h0 * h0 + h1 * h1 + h2 * h2)
+        if not det * det > 1e-24 * scale2:
+            continue
+        tau = (x0 * r0 + x1 * r1 + x2 * r2) / det
+        tol = tolf * max(1.0, abs(tau))
+        if tau < lo - tol or tau >= best:
+            continue
+        t0 = (r0 * (b1 * h2 - b2 * h1) + r1 * (b2 * h0 - b0 * h2) + r2 * (b0 * h1 - b1 * h0)) / det
+        t1 = (a0 * (r1 * h2 - r2 * h1) + a1 * (r2 * h0 - r0 * h2) + a2 * (r0 * h1 - r1 * h0)) / det
+        if t0 < lo - tol or t1 < lo - tol or t0 > tau + tol or t1 > tau + tol:
+            continue
+        best, bf, bt0, bt1 = tau, f, t0, t1
+    if bf < 0:
+        for i in range(m):
+            T[i] = np.nan
+        return np.inf
+    tau = max(best, lo)
+    mk = masks[bf]
+    for i in range(m):
+        T[i] = tau if (mk >> i) & 1 else lo
+    T[f0s[bf]] = min(max(bt0, lo), tau)
+    T[f1s[bf]] = min(max(bt1, lo), tau)
+    return tau
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -709,48 +734,59 @@ def peak_tension_batch(A, w, lo, faces):
     """
     n = A.shape[0]
     m = A.shape[2]
+    f0s, f1s, masks = _face_triples(faces)
+    sums = np.empty((1 << m, 3))
     peak = np.full(n, np.inf)
     T = np.full((n, m), np.nan)
-    cand = np.empty(m)
-    tolf = 1e-9
     for t in range(n):
-        peak[t] = _peak_pose(A[t], w[t], lo, faces, cand, T[t], tolf)
-        if peak[t] == np.inf:
-            for i in range(m):
-                T[t, i] = np.nan
+        peak[t] = _peak_pose(A[t], w[t], lo, f0s, f1s, masks, sums, T[t], 1e-9)
     return peak, T
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _peak_design(phi, theta, sigma, P, B, w, lo, faces, out):
+def _peak_design(phi, theta, sigma, P, B, w, lo, f0s, f1s, masks, out, start, stop):
     m = P.shape[0]
     A = np.empty((3, m))
     L = np.empty(m)
-    cand = np.empty(m)
     T = np.empty(m)
-    for t in range(phi.shape[0]):
+    sums = np.empty((1 << m, 3))
+    for t in range(start, stop):
         _pose_columns(phi[t], theta[t], sigma[t], P, B, A, L)
-        out[t] = _peak_pose(A, w[t], lo, faces, cand, T, 1e-9)
+        out[t] = _peak_pose(A, w[t], lo, f0s, f1s, masks, sums, T, 1e-9)
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _peak_designs_serial(phi, theta, sigma, P, B, w, lo, faces):
-    out = np.empty((P.shape[0], phi.shape[0]))
+    f0s, f1s, masks = _face_triples(faces)
+    n = phi.shape[0]
+    out = np.empty((P.shape[0], n))
     for d in range(P.shape[0]):
-        _peak_design(phi, theta, sigma, P[d], B[d], w, lo, faces, out[d])
+        _peak_design(phi, theta, sigma, P[d], B[d], w, lo, f0s, f1s, masks, out[d], 0, n)
     return out
+
+
+#: Poses per work item of the threaded kernel.
+PEAK_CHUNK = 256
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def _peak_designs_parallel(phi, theta, sigma, P, B, w, lo, faces):
-    out = np.empty((P.shape[0], phi.shape[0]))
-    for d in numba.prange(P.shape[0]):
-        _peak_design(phi, theta, sigma, P[d], B[d], w, lo, faces, out[d])
+    f0s, f1s, masks = _face_triples(faces)
+    n = phi.shape[0]
+    k = P.shape[0]
+    chunks = (n + PEAK_CHUNK - 1) // PEAK_CHUNK
+    out = np.empty((k, n))
+    for job in numba.prange(k * chunks):
+        d = job // chunks
+        c = job % chunks
+        _peak_design(
+            phi, theta, sigma, P[d], B[d], w, lo, f0s, f1s, masks, out[d], c * PEAK_CHUNK, min(n, (c + 1) * PEAK_CHUNK)
+        )
     return out
 
 
-#: Pose-design pairs below which `peak_tension_designs()` runs in one thread (threads cost
-#: more to wake than a small batch takes).
+#: Pose-design pairs below which `peak_tension_designs()` runs in one
+#: thread (threads cost more to wake than a small batch takes).
 PEAK_PARALLEL_PAIRS = 4000
 
 
@@ -758,10 +794,11 @@ def peak_tension_designs(phi, theta, sigma, P, B, w, lo, faces):
     """Peak tensions of ``k`` designs at ``n`` poses: ``(k, n)`` N (+inf where infeasible).
 
     ``phi, theta, sigma`` ``(n,)`` rad; ``P``, ``B`` ``(k, m, 3)`` platform and base points
-    of each design's cables (mm); ``w`` ``(n, 3)`` N m; ``lo`` N. Designs run in parallel
-    threads when there are at least two and `PEAK_PARALLEL_PAIRS` pose-design pairs.
+    of each design's cables (mm); ``w`` ``(n, 3)`` N m; ``lo`` N. Work items of
+    `PEAK_CHUNK` poses of one design run in parallel threads when there are at least
+    `PEAK_PARALLEL_PAIRS` pose-design pairs.
     """
-    if P.shape[0] >= 2 and P.shape[0] * phi.shape[0] >= PEAK_PARALLEL_PAIRS:
+    if P.shape[0] * phi.shape[0] >= PEAK_PARALLEL_PAIRS:
         return _peak_designs_parallel(phi, theta, sigma, P, B, w, lo, faces)
     return _peak_designs_serial(phi, theta, sigma, P, B, w, lo, faces)
 

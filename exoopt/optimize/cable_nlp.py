@@ -48,7 +48,10 @@ INNER_MARGIN = 1e-6
 #: Poses in the first active set.
 INITIAL_ACTIVE = 10
 #: Exchange rounds per start.
-MAX_ROUNDS = 15
+MAX_ROUNDS = 40
+#: Violated poses added per exchange round at most (the worst first): a design far from
+#: feasible violates hundreds of poses of a long task, most of them held once the worst are.
+MAX_ADD = 12
 #: IPOPT iterations per solve.
 MAX_ITER = 400
 
@@ -348,6 +351,7 @@ def exchange(
     initial_active: int = INITIAL_ACTIVE,
     max_rounds: int = MAX_ROUNDS,
     all_poses: bool = False,
+    max_add: int | None = MAX_ADD,
 ) -> dict[str, Any]:
     """The exchange method from one start ``x0`` (free variables, mm).
 
@@ -363,6 +367,9 @@ def exchange(
         Solves at most.
     all_poses : bool
         Solve on every required pose at once (no exchange; the reference the exchange is tested against).
+    max_add : int or None
+        Poses added per round at most (the violated ones with the largest peak tensions);
+        None adds every violated pose.
 
     Returns
     -------
@@ -449,7 +456,11 @@ def exchange(
         if status == "Infeasible_Problem_Detected" or not new.any():
             inc_converged = bool(rec["success"] and not new.any() and nv == 0 and rec["accepted"])
             break
-        active |= new
+        add = np.flatnonzero(new)
+        if max_add is not None and add.size > max_add:
+            # the worst first: poses that cannot be held at all, then by peak tension
+            add = add[np.argsort(-np.nan_to_num(pk[add], posinf=1e300), kind="stable")[:max_add]]
+        active[add] = True
     return {
         "start": int(start),
         "x0": [float(v) for v in x0],

@@ -128,7 +128,7 @@ def test_peak_tensions_equal_the_min_max_lp(m):
 
 def test_peak_kernel_over_designs_equals_one_design_at_a_time_across_its_thread_threshold():
     from exoopt.cable import kernels
-    from exoopt.cable.kernels import PEAK_PARALLEL_PAIRS, peak_faces, peak_tension_designs
+    from exoopt.cable.kernels import PEAK_CHUNK, PEAK_PARALLEL_PAIRS, peak_faces, peak_tension_designs
     from exoopt.cable.tensions import peak_tensions
 
     rng = np.random.default_rng(5)
@@ -136,13 +136,13 @@ def test_peak_kernel_over_designs_equals_one_design_at_a_time_across_its_thread_
     phi, theta, sigma = rng.uniform(-np.pi, np.pi, n), rng.uniform(0, 2.4, n), rng.uniform(-1.5, 1.5, n)
     R = tilt_torsion_matrix(phi, theta, sigma)
     w = arm_moment(R, 2.0, 150.0)
-    for k in (1, 3, 8):  # 700, 2,100 and 5,600 pose-design pairs around PEAK_PARALLEL_PAIRS
+    for k in (1, 3, 8):  # 700, 2,100 and 5,600 pose-design pairs around PEAK_PARALLEL_PAIRS (3 chunks each)
         D = rng.uniform([200, 100, 0, 50], [400, 150, 200, 300], (k, 4))
         lays = [layout_3_3(*d) for d in D]
         P = np.array([lay.cable_platform_points() for lay in lays])
         B = np.array([lay.cable_base_points() for lay in lays])
         got = peak_tension_designs(phi, theta, sigma, P, B, w, 5.0, peak_faces(6))
-        assert (k * n >= PEAK_PARALLEL_PAIRS) == (k >= 8)
+        assert (k * n >= PEAK_PARALLEL_PAIRS) == (k >= 8) and n > 2 * PEAK_CHUNK
         serial = kernels._peak_designs_serial(phi, theta, sigma, P, B, w, 5.0, peak_faces(6))
         assert np.array_equal(got, serial)
         for i, lay in enumerate(lays):
