@@ -41,6 +41,8 @@ RUNS: dict[str, tuple[str, str]] = {
     "pareto-mode2.png": ("problems/seed000_pareto_mode2.toml", "pareto.png"),
     "pareto-mode1.png": ("problems/seed000_pareto_mode1.toml", "pareto.png"),
     "convergence.png": ("problems/seed000_table3_mode2_eps0.toml", "convergence.png"),
+    "exercise-tensions.png": ("problems/seed001_exercise_smallest.toml", "tensions.png"),
+    "exercise-motors-tensions.png": ("problems/seed001_exercise_motors.toml", "tensions.png"),
 }
 
 
