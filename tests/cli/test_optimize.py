@@ -31,7 +31,13 @@ def test_every_shipped_problem_runs(path, tmp_path, capsys):
         "versions",
     ):
         assert key in d
-    assert ("rom_percent" in d) if d["model"]["mechanism"] == "exo" else ("wmi" in d and "gsci" in d)
+    if d["model"]["mechanism"] == "exo":
+        assert "rom_percent" in d
+    elif "poses" in d["model"]:  # a cable task of poses: verified pose by pose
+        assert d["poses_verified"] == d["model"]["n_poses"] and "peak_tension" in d
+        assert (tmp_path / "r" / "tensions.csv").is_file()
+    else:
+        assert "wmi" in d and "gsci" in d
     assert (tmp_path / "r" / "history.csv").read_text().startswith("stage,generation,n_evaluations,best,mean")
 
 

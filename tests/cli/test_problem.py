@@ -106,7 +106,9 @@ def test_tensions_accepts_shipped_cable_files(path, poses_csv, capsys):
     d = json.loads(capsys.readouterr().out)
     assert rc == 0 and d["n_poses"] == 30
     if not load:  # the file's arm; a command-line moment replaces it, with a warning
-        assert d["t_min"] == 5.0 and d["t_max"] == 300.0
+        import tomllib
+
+        assert d["t_min"] == 5.0 and d["t_max"] == tomllib.loads(path.read_text())["tmax"]
         assert main(["tensions", "--problem", str(path), "--poses", poses_csv, "--moment", "0,0,0"]) == 0
         assert "--arm-mass (from the problem file) is ignored with --moment" in capsys.readouterr().err
     if "[published]" in path.read_text():
