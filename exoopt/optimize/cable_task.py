@@ -305,7 +305,7 @@ class CableTaskProblem(Problem):
         """The objective per design: the expression, or the largest peak over the held poses (N)."""
         if self.expression is None:
             return peak_held
-        return np.asarray(self.expression.numpy(self.full(X)), float) * np.ones(len(np.atleast_2d(X)))
+        return self.expression_values(np.atleast_2d(X))
 
     def evaluate(self, X: Array) -> Evaluation:
         X = np.atleast_2d(np.asarray(X, float))
@@ -323,13 +323,18 @@ class CableTaskProblem(Problem):
         nfail = np.maximum((~s.held).sum(axis=1), 1)
         viol = np.where(short > 0, short + (100.0 / n) * 0.5 * (1.0 + frac.sum(axis=1) / nfail), 0.0)
         obj = self.objective_values(X, pk)
+        if self.expression is not None:
+            bad = ~np.isfinite(obj)  # not a number: infeasible, never ranked by its value
+            viol = np.where(bad, np.inf, viol)
+            keys = np.stack([np.where(bad, np.inf, obj), pk], 1)
+        else:
+            keys = obj[:, None]
         metrics = {
             "held_percent": held_pct,
             "peak_tension": pk,
             "tension_slack": self.t_max - pk,
             "peak_tension_all_poses": s.peak.max(axis=1, initial=-np.inf),
         }
-        keys = np.stack([obj, pk] if self.expression is not None else [obj], 1)
         return Evaluation(keys, viol, obj, metrics)
 
     def model_dict(self) -> dict[str, Any]:
