@@ -36,6 +36,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.cable_task import CableTaskProblem
+from exoopt.optimize.pipeline import Context, State
+from exoopt.optimize.problem import Problem
+from exoopt.optimize.settings import Settings
 from exoopt.optimize.stages import StageResult, better
 
 Array = NDArray[np.float64]
@@ -502,24 +505,25 @@ def refine_task_stage(
 ) -> StageResult:
     """IPOPT with the exchange over poses from each start (free variables, mm; ``(k, n_free)``).
 
-    Each start is one work item, checkpointed as it finishes (``{"index", "kind":
-    "cable-nlp", "done": {start: record}}``, records as `exchange()` returns them). The
-    stage's design is the best verified one over the starts, or, when none is feasible, the one
-    that violates the fewest required poses.
+    Each start is one work item of
+    [`run_resumable`][exoopt.optimize.resumable.run_resumable], checkpointed as it finishes
+    (kind ``"cable-nlp"``; the records as [`exchange`][exoopt.optimize.cable_nlp.exchange]
+    returns them, plain JSON values). The stage's design is the best verified one over the
+    starts, or, when none is feasible, the one that violates the fewest required poses.
     """
-    from exoopt.parallel import SerialExecutor
+    from exoopt.optimize.resumable import run_resumable
 
     t0 = time.perf_counter()
     X0 = np.atleast_2d(np.asarray(starts, float))
-    saved = checkpoint.running(stage_index, "cable-nlp") if checkpoint is not None else None
-    done: dict[int, dict[str, Any]] = {int(k): v for k, v in saved["done"].items()} if saved is not None else {}
-    todo = [k for k in range(len(X0)) if k not in done]
-    items = [(X0[k], k) for k in todo]
-    for j, rec in (executor or SerialExecutor()).imap(exchange_start, problem, items):
-        done[todo[j]] = rec
-        if checkpoint is not None:
-            checkpoint.step({"index": stage_index, "kind": "cable-nlp", "done": done})
-    recs = [done[k] for k in range(len(X0))]
+    recs = run_resumable(
+        exchange_start,
+        problem,
+        [(X0[k], k) for k in range(len(X0))],
+        kind="cable-nlp",
+        index=stage_index,
+        executor=executor,
+        checkpoint=checkpoint,
+    )
     best_x: Array | None = None
     best_ev = None
     best_rec: dict[str, Any] | None = None
@@ -599,47 +603,36 @@ def task_starts(problem: CableTaskProblem, glob: StageResult, starts: int, seed:
     return np.vstack([elite, sobol_points(problem, int(starts), int(seed) + 7)])
 
 
-def task_status(problem: CableTaskProblem, x: Array, stages: list[StageResult]) -> str:
-    """``infeasible`` (the verification finds fewer held poses than required), ``optimal`` (the
-    design is IPOPT's converged solution of the exchange, verified), else ``feasible``."""
-    ver = next((s for s in reversed(stages) if s.method == "verify"), None)
-    if ver is None or ver.extra["verification"]["n_held"] < problem.n_required:
-        return "infeasible"
-    for st in stages:
-        solver = st.extra.get("solver", {})
-        if st.method == "ipopt-exchange" and solver.get("converged") and np.allclose(st.x, x, rtol=0, atol=1e-9):
-            return "optimal"
-    return "feasible"
+class TaskRefineStage:
+    """The IPOPT stage of a cable task (``refine-cable-task``): the exchange method from the global
+    stage's best designs and ``starts`` Sobol points
+    ([`refine_task_stage`][exoopt.optimize.cable_nlp.refine_task_stage])."""
+
+    name = "refine-cable-task"
+    record = True
+
+    def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
+        task = _task(problem)
+        starts = task_starts(task, state.global_stage, settings.starts, settings.seed)
+        return refine_task_stage(
+            task, starts, executor=context.executor, checkpoint=context.checkpoint, stage_index=context.index
+        )
 
 
-def task_report(problem: CableTaskProblem, stages: list[StageResult]) -> dict[str, Any]:
-    """The ``result.json`` fields of a verified cable task (degrees at the surface)."""
-    ver = next((s for s in reversed(stages) if s.method == "verify"), None)
-    if ver is None:
-        return {}
-    v = ver.extra["verification"]
-    deg = np.degrees(problem.poses)
+class TaskVerifyStage:
+    """The verification of a cable task's final design pose by pose (``verify-cable-task``;
+    [`verification_stage`][exoopt.optimize.cable_nlp.verification_stage]). Recorded, so that the
+    result lists it and the problem's final check reads it; its design is the incumbent's."""
 
-    def pose(j: int) -> dict[str, Any]:
-        return {
-            "index": int(j),
-            "phi": round(float(deg[j, 0]), 6),
-            "theta": round(float(deg[j, 1]), 6),
-            "sigma": round(float(deg[j, 2]), 6),
-            "peak": v["peak"][j],
-        }
+    name = "verify-cable-task"
+    record = True
 
-    out: dict[str, Any] = {
-        "peak_tension": v["peak_tension"],
-        "smallest_tension_slack": v["smallest_tension_slack"],
-        "smallest_tension_slack_pose": pose(v["slack_pose"]),
-        "poses_verified": v["n_poses"],
-        "poses_held": v["n_held"],
-        "poses_required": problem.n_required,
-    }
-    if v["lambda_min"] is not None:
-        lam = [z for z, h in zip(v["lambda_min"], v["held"], strict=True) if h and z is not None]
-        out["lambda_min_smallest"] = min(lam) if lam else None
-    if v["failing"]:
-        out["failing_poses"] = [pose(j) for j in v["failing"]]
-    return out
+    def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
+        x, _ = state.incumbent()
+        return verification_stage(_task(problem), np.asarray(x, float))
+
+
+def _task(problem: Problem) -> CableTaskProblem:
+    if not isinstance(problem, CableTaskProblem):
+        raise TypeError(f"the cable-task stages take a cable task of poses, not a {type(problem).__name__}")
+    return problem

@@ -23,14 +23,18 @@ or ``peak_tension``; the requirement ``wrench_feasible_percent`` (default 100).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import CABLE_DEFAULT_DESIGN, Evaluation, Problem
-from exoopt.optimize.schema import CABLE_VARIABLES, PEAK_TENSION, ProblemError, ProblemSpec
+from exoopt.optimize.problem import Evaluation, Problem
+from exoopt.optimize.schema import CABLE_VARIABLES, METHODS, PEAK_TENSION, ProblemError, ProblemSpec
+
+if TYPE_CHECKING:
+    from exoopt.optimize.settings import Settings
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
@@ -39,6 +43,10 @@ TOL = 1e-9
 #: Peak tension reported for a design that holds no pose at all (N).
 NO_POSE = 1e12
 G = 9.81
+#: The reference design of a problem file that gives none (mm).
+DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
+#: Stage names of a task's pipeline (keys of [`STAGES`][exoopt.optimize.registry.STAGES]).
+REFINE_STAGE, VERIFY_STAGE = "refine-cable-task", "verify-cable-task"
 
 
 def read_poses(path: str, where: str) -> Array:
@@ -121,6 +129,8 @@ class CableTaskProblem(Problem):
     interference: Any = None
 
     mechanism = "cable"
+    kind = "cable-task"
+    design_picture = "tensions.png"
 
     @property
     def threaded(self) -> bool:
@@ -155,7 +165,7 @@ class CableTaskProblem(Problem):
                 f"{where}: layout = {name!r}: optimisation varies a parametric layout "
                 "(3-3, N-N or a configuration name), not a file of points"
             )
-        ref = {d: float(o.get(d, CABLE_DEFAULT_DESIGN[d])) for d in DIMENSIONS}
+        ref = {d: float(o.get(d, DEFAULT_DESIGN[d])) for d in DIMENSIONS}
         x0 = [ref[d] for d in DIMENSIONS]
         try:
             if "twist" in o:
@@ -414,3 +424,141 @@ class CableTaskProblem(Problem):
             "smallest_tension_slack": float(slack[worst]) if np.isfinite(slack[worst]) else None,
             "slack_pose": worst,
         }
+
+    # -- the pipeline and the report (what differs from the other kinds) ------------------------
+    def settings_kind(self) -> str:
+        return "cable-task"
+
+    def allowed_methods(self) -> tuple[str, ...]:
+        return tuple(m for m in METHODS["cable"] if m != "nsga2")
+
+    def stage_names(self, settings: Settings) -> list[str]:
+        """The global stage, IPOPT with the exchange over poses (``refine`` on), the verification."""
+        return [settings.method, *([REFINE_STAGE] if settings.refine else []), VERIFY_STAGE]
+
+    @staticmethod
+    def verification_of(stages: list[Any]) -> dict[str, Any] | None:
+        """The record of the last verification stage in ``stages`` (None if there is none)."""
+        for st in reversed(stages):
+            if st.method == "verify" and "verification" in st.extra:
+                return dict(st.extra["verification"])
+        return None
+
+    def final_check(self, x: Array, stages: list[Any]) -> bool:
+        """The verification found at least ``n_required`` poses holding the load."""
+        v = self.verification_of(stages)
+        return v is not None and int(v["n_held"]) >= self.n_required
+
+    def report(self, stages: list[Any]) -> dict[str, Any]:
+        """The ``result.json`` fields of a verified task (degrees at the surface)."""
+        v = self.verification_of(stages)
+        if v is None:
+            return {}
+        deg = np.degrees(self.poses)
+
+        def pose(j: int) -> dict[str, Any]:
+            return {
+                "index": int(j),
+                "phi": round(float(deg[j, 0]), 6),
+                "theta": round(float(deg[j, 1]), 6),
+                "sigma": round(float(deg[j, 2]), 6),
+                "peak": v["peak"][j],
+            }
+
+        out: dict[str, Any] = {
+            "peak_tension": v["peak_tension"],
+            "smallest_tension_slack": v["smallest_tension_slack"],
+            "smallest_tension_slack_pose": pose(v["slack_pose"]),
+            "poses_verified": v["n_poses"],
+            "poses_held": v["n_held"],
+            "poses_required": self.n_required,
+        }
+        if v["lambda_min"] is not None:
+            lam = [z for z, h in zip(v["lambda_min"], v["held"], strict=True) if h and z is not None]
+            out["lambda_min_smallest"] = min(lam) if lam else None
+        if v["failing"]:
+            out["failing_poses"] = [pose(j) for j in v["failing"]]
+        return out
+
+    def result_fields(self, result: Any) -> dict[str, Any]:
+        return self.report(result.stages)
+
+    def margins_report(self, x: Array, ev: Evaluation, feasible: bool) -> dict[str, Any]:
+        """For a design that misses the requirement: the share of poses held and every failing pose."""
+        if feasible:
+            return {}
+        v = self.verify(np.asarray(x, float))
+        deg = np.degrees(self.poses)
+        return {
+            "violations": {
+                "wrench_feasible_percent": {
+                    "required": self.percent,
+                    "achieved": 100.0 * v["n_held"] / self.n_poses,
+                },
+                "failing_poses": [
+                    {
+                        "index": int(j),
+                        "phi": round(float(deg[j, 0]), 6),
+                        "theta": round(float(deg[j, 1]), 6),
+                        "sigma": round(float(deg[j, 2]), 6),
+                        "peak": float(v["peak"][j]) if np.isfinite(v["peak"][j]) else None,
+                    }
+                    for j in v["failing"]
+                ],
+            }
+        }
+
+    # -- the result folder ----------------------------------------------------------------------
+    def tension_columns(self) -> list[str]:
+        """Header of ``tensions.csv``."""
+        cols = ["pose", "phi", "theta", "sigma", "held", "peak"] + [f"t{i + 1}" for i in range(self.family.m)]
+        cols += ["slack_tmin", "slack_tmax"]
+        if self.min_stiffness is not None:
+            cols.append("lambda_min")
+        if self.interference is not None:
+            cols.append("clearance")
+        return cols
+
+    def write_result_files(self, result: Any, folder: Path) -> list[Path]:
+        """``tensions.csv``: per pose of the verified design (angles in degrees, tensions in N,
+        ``lambda_min`` in N m/rad, clearance in mm; empty cells where a pose cannot be held)."""
+        from exoopt.csvfiles import write_csv
+
+        v = self.verify(np.asarray(result.x, float))
+
+        def fmt(z: float) -> str:
+            return f"{z:.10g}"
+
+        deg = np.degrees(self.poses)
+        rows = []
+        for j in range(self.n_poses):
+            t = np.asarray(v["T"][j], float)
+            ok = bool(np.all(np.isfinite(t)))
+            row = [str(j + 1), *(fmt(float(a)) for a in deg[j]), str(int(v["held"][j]))]
+            row.append(fmt(float(v["peak"][j])) if np.isfinite(v["peak"][j]) else "")
+            row += [fmt(float(z)) for z in t] if ok else [""] * len(t)
+            row += [fmt(float(t.min() - self.t_min)), fmt(float(self.t_max - t.max()))] if ok else ["", ""]
+            if v["lambda_min"] is not None:
+                lam = v["lambda_min"][j]
+                row.append(fmt(float(lam)) if np.isfinite(lam) else "")
+            if v["clearance"] is not None:
+                c = v["clearance"][j]
+                row.append(fmt(float(c)) if np.isfinite(c) else "")
+            rows.append(row)
+        path = Path(folder) / "tensions.csv"
+        write_csv(path, self.tension_columns(), rows)
+        return [path]
+
+    def plot_design(self, x: Array, path: Path) -> Path:
+        """``tensions.png``: the tensions along the task, the reference design's peak beside them."""
+        from exoopt.plotting import plot_task_tensions
+
+        v = self.verify(np.asarray(x, float))
+        ref = np.array([self.reference[n] for n in self.free], float)
+        ref_peak = self.peaks(ref[None, :])[0]
+        d = self.design_dict(np.asarray(x, float))
+        title = f"{self.layout_name} layout r1 {d['r1']:.0f}, r2 {d['r2']:.0f}, d1 {d['d1']:.0f}, d2 {d['d2']:.0f} mm"
+        r = self.reference
+        label = f"reference {r['r1']:.0f}/{r['r2']:.0f}/{r['d1']:.0f}/{r['d2']:.0f} mm"
+        plot_task_tensions(v["T"], v["held"], self.t_min, self.t_max, path, title, ref_peak, label)
+        return path

@@ -187,6 +187,12 @@ class ProblemSpec:
         return p if os.path.isabs(p) else str(self.folder / p)
 
     @property
+    def kind(self) -> str:
+        """The kind of problem (``Problem.kinds``): ``"cable-task"`` for a cable problem over a task of
+        poses (``poses = "file.csv"``), else the mechanism."""
+        return "cable-task" if self.mechanism == "cable" and "poses" in self.options else self.mechanism
+
+    @property
     def variables(self) -> dict[str, tuple[float, float]]:
         """Valid range of every design variable of the mechanism."""
         return dict(EXO_VARIABLES) if self.mechanism == "exo" else dict(CABLE_VARIABLES)
