@@ -45,7 +45,7 @@ NO_POSE = 1e12
 G = 9.81
 #: The reference design of a problem file that gives none (mm).
 DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
-#: Stage names of a task's pipeline (keys of [`STAGES`][exoopt.optimize.registry.STAGES]).
+#: Stage names of a task's pipeline (keys of `STAGES`).
 REFINE_STAGE, VERIFY_STAGE = "refine-cable-task", "verify-cable-task"
 
 

@@ -97,7 +97,7 @@ class Problem:
     polish_budget: ClassVar[int] = 4000
     #: File name of the best design's picture in a result folder.
     design_picture: ClassVar[str] = "design.png"
-    #: The kinds of problem, by [`ProblemSpec.kind`][exoopt.optimize.ProblemSpec.kind] (each
+    #: The kinds of problem, by `ProblemSpec.kind` (each
     #: subclass adds itself when it is defined, under its ``kind``, by default its mechanism).
     kinds: ClassVar[dict[str, type[Problem]]] = {}
 
