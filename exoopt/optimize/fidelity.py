@@ -38,7 +38,7 @@ from exoopt.optimize.stages import StageResult, pattern_search, rank_order, take
 
 if TYPE_CHECKING:
     from exoopt.evaluate import RomModel
-    from exoopt.optimize.problem import ExoProblem
+    from exoopt.optimize.exo_problem import ExoProblem
 
 Array = NDArray[np.float64]
 
