@@ -74,8 +74,10 @@ def write_history(result: Any, path: str | os.PathLike[str]) -> None:
 
 
 def pareto_columns(result: Any) -> list[str]:
-    """``eps, rom_percent`` then the design variables (exoskeleton); ``wmi, gsci`` then them (cable)."""
-    return list(result.problem.pareto_columns())
+    """``eps, rom_percent`` then the design variables (exoskeleton); ``wmi, gsci`` then them (cable);
+    last ``selection_rom_percent`` (each point's ROM on the selection set) when the run has one."""
+    last = ["selection_rom_percent"] if result.pareto and "selection_rom_percent" in result.pareto[0] else []
+    return list(result.problem.pareto_columns()) + last
 
 
 def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = True) -> list[Path]:
@@ -105,7 +107,23 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
     written.append(out / "convergence.png")
     if result.pareto:
         x, y = p.pareto_axes()
-        plot_pareto(result.pareto, x, y, out / "pareto.png", p.pareto_reference_points(), title=p.describe())
+        plot_pareto(
+            result.pareto,
+            x,
+            y,
+            out / "pareto.png",
+            p.pareto_reference_points(),
+            title=p.describe(),
+            optima=_optima(result),
+        )
         written.append(out / "pareto.png")
     written.append(p.plot_design(result.x, out / p.design_picture))
     return written
+
+
+def _optima(result: Any) -> list[tuple[float, float]]:
+    """The single-objective optima of a front's ε-constraint polish (``(eps, rom)`` per target)."""
+    for st in result.stages:
+        if st.method == "front-polish":
+            return [(float(e), float(r)) for e, r in zip(st.extra["targets"], st.extra["rom"], strict=True)]
+    return []

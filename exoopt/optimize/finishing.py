@@ -38,7 +38,7 @@ class ValidationStage:
     def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
         t0 = time.perf_counter()
         x, ev = state.incumbent()
-        report = problem.validation_report(np.asarray(x))
+        report = problem.validation_report(np.asarray(x), settings)
         return StageResult("validation", x, ev, 0, time.perf_counter() - t0, "done", extra=report)
 
 

@@ -91,7 +91,8 @@ class State:
     def add(self, st: StageResult) -> None:
         """Record a finished stage; its design becomes the incumbent when it ranks ahead."""
         self.stages.append(st)
-        if self.evaluation is None or better(st.evaluation, self.evaluation):
+        # a stage that decides on other evidence (the selection set) says so in its result
+        if st.extra.get("replaces_incumbent") or self.evaluation is None or better(st.evaluation, self.evaluation):
             self.x, self.evaluation = st.x, st.evaluation
 
     def incumbent(self) -> tuple[Array, Evaluation]:

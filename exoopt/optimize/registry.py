@@ -6,7 +6,9 @@ A new stage is one file (its class, see [`exoopt.optimize.pipeline`][exoopt.opti
 from __future__ import annotations
 
 from exoopt.optimize.exo_refine import HardRefineStage, RomRefineStage
+from exoopt.optimize.fidelity import SelectStage
 from exoopt.optimize.finishing import PolishStage, ValidationStage
+from exoopt.optimize.front import FrontPolishStage
 from exoopt.optimize.global_stages import ComplexStage, EvolutionStage, GridStage, MultistartStage
 from exoopt.optimize.pareto import Nsga2Stage
 from exoopt.optimize.pipeline import Stage
@@ -24,8 +26,11 @@ STAGES: dict[str, Stage] = {
     # refinements
     "refine-rom": RomRefineStage(),
     "refine-hard": HardRefineStage(),
+    # fronts
+    "front-polish": FrontPolishStage(),
     # finishing
     "polish": PolishStage(),
+    "select": SelectStage(),
     "validate": ValidationStage(),
 }
 

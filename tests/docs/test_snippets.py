@@ -48,10 +48,18 @@ LANGUAGES = {"python", "bash", "text", "toml", "csv", "json", "pycon", "mermaid"
 
 def run_shell(example) -> None:
     source = str(example.parsed)
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
-               MPLBACKEND="Agg")
-    done = subprocess.run(["bash", "-euo", "pipefail", "-c", SHELL_PRELUDE + source], cwd=example.namespace["_cwd"],
-                          env=env, capture_output=True, text=True, timeout=BLOCK_TIMEOUT, stdin=subprocess.DEVNULL)
+    env = dict(
+        os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg"
+    )
+    done = subprocess.run(
+        ["bash", "-euo", "pipefail", "-c", SHELL_PRELUDE + source],
+        cwd=example.namespace["_cwd"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=BLOCK_TIMEOUT,
+        stdin=subprocess.DEVNULL,
+    )
     if done.returncode != 0:
         raise AssertionError(f"exit status {done.returncode}\n$ {source}\n{done.stdout[-2000:]}\n{done.stderr[-3000:]}")
 
@@ -82,8 +90,10 @@ def write_or_compare(example) -> None:
     target.write_text(text, encoding="utf-8")
 
 
-SYBIL = Sybil(parsers=[SkipParser(), PythonCodeBlockParser(), CodeBlockParser("bash", run_shell), FileBlockParser()],
-              path=str(ROOT))
+SYBIL = Sybil(
+    parsers=[SkipParser(), PythonCodeBlockParser(), CodeBlockParser("bash", run_shell), FileBlockParser()],
+    path=str(ROOT),
+)
 
 
 def fences(page: Path) -> list[tuple[int, str]]:
@@ -103,9 +113,11 @@ def test_every_fence_names_its_language(page):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("page", [p for p in PAGES if any(i.split(" ")[0] in ("python", "bash") or "title=" in i
-                                                           for _, i in fences(p))],
-                         ids=lambda p: str(p.relative_to(ROOT)))
+@pytest.mark.parametrize(
+    "page",
+    [p for p in PAGES if any(i.split(" ")[0] in ("python", "bash") or "title=" in i for _, i in fences(p))],
+    ids=lambda p: str(p.relative_to(ROOT)),
+)
 def test_page_runs(page, tmp_path, monkeypatch):
     for name in ("problems", "examples"):
         (tmp_path / name).symlink_to(ROOT / name, target_is_directory=True)
@@ -127,6 +139,10 @@ def test_page_runs(page, tmp_path, monkeypatch):
 
 def test_the_shell_budget_reaches_exoopt_optimize(tmp_path):
     """The wrapper passes the budget after the page's own options (argparse keeps the last)."""
-    done = subprocess.run(["bash", "-c", SHELL_PRELUDE.replace("command exoopt", "echo") + "exoopt optimize p.toml"],
-                          capture_output=True, text=True, check=True)
+    done = subprocess.run(
+        ["bash", "-c", SHELL_PRELUDE.replace("command exoopt", "echo") + "exoopt optimize p.toml"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     assert done.stdout.split() == ["optimize", "p.toml", *OPTIMIZE_BUDGET.split()]
