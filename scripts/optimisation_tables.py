@@ -15,6 +15,13 @@ Every run is seeded, so the figures are deterministic (the seconds are not). Eac
 updates its sections of ``docs/optimisation-results.json`` (others are kept), then prints the
 markdown tables of every section the file holds. ``--print-only`` prints them without running.
 
+docs/optimisation.md does not hold copies of these tables: its markers ``<!-- generated: NAME -->``
+(``rom-tables``, ``rom-verdict``, ``grid-table``, ``pareto-table``, ``cable-table``,
+``hard-tables``, ``seconds``) and the figures its prose quotes, ``{{ opt.NAME }}`` (see
+``rom_facts``), are filled in from the results file by the site's build (``fill``, called by
+``scripts/mkdocs_hooks.py``). Updating the JSON updates the page; write new prose figures as
+``{{ opt.NAME }}``, adding the figure to ``rom_facts`` if it is not there yet.
+
     python scripts/optimisation_tables.py --rows table3,tasks
     python scripts/optimisation_tables.py --rows grid,pareto,cable,hard
     python scripts/optimisation_tables.py --print-only
@@ -370,17 +377,26 @@ def rom_facts(rows: list[dict[str, Any]]) -> dict[str, str]:
         f[f"paper_design_{stem}"] = _f(r["reference_rom"])
         f[f"de_{stem}"] = _f(r["de"]["best"])
     with_ga = [r for r in rows if r.get("exoopt_ga", {}).get("best") is not None]
-    ga_lower = [(_label(r["problem"]), r["exoopt"]["best"] - r["exoopt_ga"]["best"]) for r in with_ga
-                if r["exoopt_ga"]["best"] < r["exoopt"]["best"] - tol]
-    ga_higher = [r for r in rows if r.get("exoopt_ga", {}).get("best") is not None
-                 and r["exoopt_ga"]["best"] > r["exoopt"]["best"] + tol]
+    ga_lower = [
+        (_label(r["problem"]), r["exoopt"]["best"] - r["exoopt_ga"]["best"])
+        for r in with_ga
+        if r["exoopt_ga"]["best"] < r["exoopt"]["best"] - tol
+    ]
+    ga_higher = [
+        r
+        for r in rows
+        if r.get("exoopt_ga", {}).get("best") is not None and r["exoopt_ga"]["best"] > r["exoopt"]["best"] + tol
+    ]
     f["ga_lower_rows"] = str(len(ga_lower))
     f["ga_lower_by"] = _points([d for _, d in ga_lower]) if ga_lower else "0"
     f["ga_higher_rows"] = str(len(ga_higher))
     f["ga_lower_list"] = _rows([n for n, _ in ga_lower])
     generic = [max(r["de"]["best"], r["pymoo_ga"]["best"]) for r in rows]
-    strict = [(_label(r["problem"]), r["exoopt"]["best"] - g) for r, g in zip(rows, generic, strict=True)
-              if r["exoopt"]["best"] > g + tol]
+    strict = [
+        (_label(r["problem"]), r["exoopt"]["best"] - g)
+        for r, g in zip(rows, generic, strict=True)
+        if r["exoopt"]["best"] > g + tol
+    ]
     f["strictly_highest_rows"] = str(len(strict))
     f["strictly_highest_by"] = _points([d for _, d in strict]) if strict else "0"
     f["strictly_highest_list"] = _rows([n for n, _ in strict])
@@ -392,8 +408,11 @@ def rom_facts(rows: list[dict[str, Any]]) -> dict[str, str]:
     drop = [r["exoopt"]["best"] - r["exoopt"]["validation"] for r in rows]
     f["validation_drop_max"] = f"{max(drop):.2f}"
     f["validation_rise_rows"] = str(sum(d < -tol for d in drop))
-    short = [f"{_label(r['problem'])} after {r['de']['n_evaluations']:,}" for r in rows
-             if r["de"]["n_evaluations"] < r["exoopt"]["n_evaluations"] - 100]
+    short = [
+        f"{_label(r['problem'])} after {r['de']['n_evaluations']:,}"
+        for r in rows
+        if r["de"]["n_evaluations"] < r["exoopt"]["n_evaluations"] - 100
+    ]
     f["de_stopped_rows"] = str(len(short))
     f["de_stopped_list"] = _rows(short)
     return f
@@ -540,6 +559,209 @@ def hard_table(h: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+# ------------------------------------------------------------------ the selection stage, seeds, fronts
+def _pm(d: dict[str, Any], role: str) -> str:
+    return f"{d[role]:.2f} ± {d[role + '_se']:.2f}"
+
+
+def fidelity_table(fid: dict[str, Any]) -> str:
+    out = [
+        "| problem | human-feasible samples: training / selection / validation "
+        "| exoopt: training | selection | validation "
+        "| scipy DE: training / selection / validation | pymoo GA: training / selection / validation "
+        "| previous exoopt (validation) | paper's design (validation) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in fid["rows"]:
+        s = r["sets"]
+        e = r["exoopt"]
+
+        def three(k: str, r: dict[str, Any] = r) -> str:
+            d = r.get(k)
+            return "–" if d is None else f"{d['training']:.2f} / {d['selection']:.2f} / {d['validation']:.2f}"
+
+        prev = r.get("exoopt_previous")
+        out.append(
+            f"| {r['label']} | {s['training']['n_human']:,} / {s['selection']['n_human']:,} / "
+            f"{s['validation']['n_human']:,} | {_pm(e, 'training')} | {_pm(e, 'selection')} | {_pm(e, 'validation')} "
+            f"| {three('de')} | {three('pymoo_ga')} | {_f(prev['validation'] if prev else None)} "
+            f"| {_f(r['paper']['validation'])} |"
+        )
+    return "\n".join(out)
+
+
+def fidelity_verdict(fid: dict[str, Any]) -> str:
+    rows = fid["rows"]
+    lost, gaps = [], []
+    for r in rows:
+        e = r["exoopt"]
+        for k, name in (("de", "scipy DE"), ("pymoo_ga", "pymoo GA")):
+            if k in r and r[k]["validation"] > e["validation"] + 1e-9:
+                pr = r.get("paired", {}).get(k)
+                se = f" ± {pr['se']:.2f} paired standard error" if pr else ""
+                lost.append(f"{r['label']} ({name} {r[k]['validation'] - e['validation']:+.2f}{se})")
+        se = (e["selection_se"] ** 2 + e["validation_se"] ** 2) ** 0.5
+        gaps.append((abs(e["selection"] - e["validation"]) / se, r["label"], e["selection"] - e["validation"]))
+    worst = max(gaps)
+    n_out = sum(g[0] > 2 for g in gaps)
+    out = (
+        f"On the validation set exoopt's design is at least as high as both generic optimisers' "
+        f"on all {len(rows)} rows."
+        if not lost
+        else f"On the validation set exoopt's design is below a generic optimiser's on {len(lost)} of "
+        f"{len(rows)} rows: " + "; ".join(lost) + " (the paired standard error counts the samples on which the "
+        "two designs differ)."
+    )
+    drop = [r["exoopt"]["training"] - r["exoopt"]["validation"] for r in rows]
+    out += (
+        f" Training minus validation ROM of the returned design: {min(drop):+.2f} to {max(drop):+.2f} points "
+        f"(the optimism of the training set); between the selection and the validation set the difference is "
+        f"within two standard errors (of the difference of two independent counts) on {len(rows) - n_out} of "
+        f"{len(rows)} rows "
+        f"(largest: {worst[1]}, {worst[2]:+.2f} points, {worst[0]:.1f} standard errors)."
+    )
+    return out
+
+
+def refinement_table(fid: dict[str, Any]) -> str:
+    out = [
+        "| problem | default: elite re-ranked (selection / validation) "
+        "| + compass on the selection set (best 3) | + training-set compass | + IPOPT surrogate "
+        "| seconds: IPOPT / training compass / selection polish |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in fid["refinement"]:
+
+        def sv(k: str, r: dict[str, Any] = r) -> str:
+            return f"{r[k]['selection']:.2f} / {r[k]['validation']:.2f}"
+
+        out.append(
+            f"| {r['label']} | {sv('default')} | {sv('select_polish')} | {sv('compass')} | {sv('ipopt')} "
+            f"| {r['ipopt_seconds']:.1f} / {r['compass_seconds']:.1f} / {r['select_polish']['select_seconds']:.1f} |"
+        )
+    return "\n".join(out)
+
+
+def refinement_verdict(fid: dict[str, Any]) -> str:
+    ref = fid["refinement"]
+    parts = []
+    for k, name in (
+        ("select_polish", "the compass search on the selection set"),
+        ("compass", "the training-set compass search"),
+        ("ipopt", "the IPOPT surrogate"),
+    ):
+        d = [r[k]["validation"] - r["default"]["validation"] for r in ref]
+        ds = [r[k]["selection"] - r["default"]["selection"] for r in ref]
+        se = [r["default"]["validation_se"] for r in ref]
+        over = [r["label"] for r, x, e in zip(ref, d, se, strict=True) if x > e]
+        parts.append(
+            f"{name} changes the selection-set ROM by {min(ds):+.2f} to {max(ds):+.2f} points and the validation ROM "
+            f"by {min(d):+.2f} to {max(d):+.2f} points (more than one validation standard error, "
+            f"{min(se):.2f}–{max(se):.2f} points, on " + (", ".join(over) if over else "no row") + ")"
+        )
+    t = [r["ipopt_seconds"] for r in ref]
+    return (
+        "Against the default re-ranking: "
+        + "; ".join(parts)
+        + f". The IPOPT surrogate took {min(t):.0f}–{max(t):.0f} s per row. So neither the IPOPT surrogate nor "
+        "a compass search is in the default pipeline (`refine = false`, `polish = false`, `select_polish = 0`); "
+        "each is one key away."
+    )
+
+
+def seeds_table(fid: dict[str, Any]) -> str:
+    out = [
+        "| problem | best design known: selection (training) | selection ROM of the returned design, per seed "
+        "| largest shortfall (points) | global stage's training best, per seed | long run's training best |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in fid["seeds"]:
+        b = r["best_known"]
+        sel = [s["selection"] for s in r["seeds"]]
+        gl = [s["global_training"] for s in r["seeds"]]
+        seeds = " / ".join(str(s["seed"]) for s in r["seeds"])
+        lg = max(x["long_training"] for x in r["long"])
+        out.append(
+            f"| {r['label']} | {b['selection']:.2f} ({r['best_known_training']:.2f}) "
+            f"| {' / '.join(f'{x:.2f}' for x in sel)} (seeds {seeds}) | {b['selection'] - min(sel):.2f} "
+            f"| {' / '.join(f'{x:.2f}' for x in gl)} | {lg:.2f} |"
+        )
+    return "\n".join(out)
+
+
+def seeds_verdict(fid: dict[str, Any]) -> str:
+    rows = fid["seeds"]
+    short = [(r["best_known"]["selection"] - min(s["selection"] for s in r["seeds"]), r["label"]) for r in rows]
+    over = [f"{lab} ({v:.2f})" for v, lab in short if v > 0.05 + 1e-9]
+    gshort = [(r["best_known_training"] - min(s["global_training"] for s in r["seeds"]), r["label"]) for r in rows]
+    gover = [f"{lab} ({v:.2f})" for v, lab in gshort if v > 0.05 + 1e-9]
+    return (
+        "On the selection set the returned design of every seed is within 0.05 points of the best design known on "
+        + (
+            f"all {len(rows)} rows."
+            if not over
+            else f"{len(rows) - len(over)} of {len(rows)} rows; further on " + "; ".join(over) + "."
+        )
+        + " On the training set the global stage's best of every seed is within 0.05 points of the best known on "
+        + (
+            f"all {len(rows)} rows."
+            if not gover
+            else f"{len(rows) - len(gover)} of {len(rows)} rows; further on " + "; ".join(gover) + "."
+        )
+    )
+
+
+def fronts_table(fr: dict[str, Any]) -> str:
+    out = [
+        "| mode | ε | NSGA-II alone: best ROM at ε' ≥ ε | polished front: best ROM at ε' ≥ ε "
+        "| single-objective run at ε | front − single run |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for mode, f in sorted(fr.items()):
+        for r in f["rows"]:
+            out.append(
+                f"| {mode} | {r['eps']:g} | {_f(r['nsga2'])} | {_f(r['front'])} | {r['single']:.2f} "
+                f"| {r['front'] - r['single']:+.2f} |"
+            )
+    foot = "; ".join(
+        f"mode {m}: {f['n_points']} front points, "
+        + ", ".join(f"{s['method']} {s['evaluations']:,} designs {s['seconds']:.0f} s" for s in f["stages"])
+        + f", {f['seconds']:.0f} s in all (load average {f['load']:.1f})"
+        for m, f in sorted(fr.items())
+    )
+    worst = min((r["front"] - r["single"], m, r["eps"]) for m, f in fr.items() for r in f["rows"])
+    return (
+        "\n".join(out)
+        + f"\n\n{foot}. Smallest margin of the front over the single run: {worst[0]:+.2f} points (mode {worst[1]}, "
+        f"ε = {worst[2]:g})."
+    )
+
+
+def timing_table(t: dict[str, Any]) -> str:
+    out = ["| stage | designs evaluated | seconds |", "|---|---:|---:|"]
+    for s in t["stages"]:
+        out.append(f"| {s['method']} | {s['evaluations']:,} | {s['seconds']:.1f} |")
+    out.append(f"| **whole run** (with building the sets and the report) | | **{t['seconds']:.1f}** |")
+    return "\n".join(out) + (
+        f"\n\n`{t['problem']}`, seed 0: ROM {t['rom_percent']:.2f} % (validation {t['validation_rom_percent']:.2f} %); "
+        f"load average {t['load_1min']:.1f} (1 minute) and {t['load_5min']:.1f} (5 minutes) at the end of the run "
+        "on the 2-core machine."
+    )
+
+
+def _ga_sentence(rows: list[dict[str, Any]]) -> str:
+    """How Carmichael & Liu's GA (same pipeline, previous version) compares with DE on the training set."""
+    lower = [r for r in rows if "exoopt_ga" in r and r["exoopt_ga"]["best"] < r["exoopt"]["best"] - 1e-9]
+    higher = [r for r in rows if "exoopt_ga" in r and r["exoopt_ga"]["best"] > r["exoopt"]["best"] + 1e-9]
+    d = [r["exoopt"]["best"] - r["exoopt_ga"]["best"] for r in lower]
+    return (
+        f"With Carmichael & Liu's GA (population 500 × 100) as the global stage instead of DE, the pipeline "
+        f"ended lower on {len(lower)} of {len(rows)} rows"
+        + (f" (by {min(d):.2f}–{max(d):.2f} points)" if d else "")
+        + f" and higher on {len(higher)} (training set; measured with the pipeline before the selection stage)."
+    )
+
+
 def generated(res: dict[str, Any]) -> tuple[dict[str, str], dict[str, str]]:
     """``(sections, facts)`` of docs/optimisation.md: the tables by name and the figures its prose
     quotes, from one results file. The site's build writes them into the page (the markers
@@ -560,6 +782,21 @@ def generated(res: dict[str, Any]) -> tuple[dict[str, str], dict[str, str]]:
         sections["cable-table"] = cable_table(res["cable"])
     if "hard" in res:
         sections["hard-tables"] = hard_table(res["hard"])
+    fid = res.get("fidelity")
+    if fid:
+        sections["fidelity-table"] = fidelity_table(fid)
+        sections["fidelity-verdict"] = fidelity_verdict(fid)
+        sections["refinement-table"] = refinement_table(fid)
+        sections["refinement-verdict"] = refinement_verdict(fid)
+        if fid.get("seeds"):
+            sections["seeds-table"] = seeds_table(fid)
+            sections["seeds-verdict"] = seeds_verdict(fid)
+    if rows:
+        sections["ga-sentence"] = _ga_sentence(rows)
+    if res.get("fronts"):
+        sections["fronts-table"] = fronts_table(res["fronts"])
+    if res.get("timing"):
+        sections["timing-table"] = timing_table(res["timing"])
     if "seconds" in res:
         sections["seconds"] = ", ".join(f"{k} {v:,.0f} s" for k, v in sorted(res["seconds"].items()))
     if "machine" in res:
@@ -587,20 +824,9 @@ def fill(page: str, res: dict[str, Any]) -> str:
 
 
 def markdown(res: dict[str, Any]) -> str:
-    parts = []
-    t3 = res.get("table3")
-    if "table3" in res or "tasks" in res:
-        rows = (res.get("table3") or []) + (res.get("tasks") or [])
-        parts += ["### ROM problems (1a)", "", rom_table(rows), "", rom_verdict(rows), ""]
-    if "grid" in res:
-        parts += ["### Grid against optimiser (1b)", "", grid_table(res["grid"], t3), ""]
-    if "pareto" in res:
-        parts += ["### Pareto fronts (1c)", "", pareto_table(res["pareto"], t3), ""]
-    if "cable" in res:
-        parts += ["### Mustafa et al. (1d)", "", cable_table(res["cable"]), ""]
-    if "hard" in res:
-        parts += ["### Hard margins (1e)", "", hard_table(res["hard"]), ""]
-    return "\n".join(parts)
+    """Every generated section of the results file, titled by its marker name."""
+    sections, _ = generated(res)
+    return "\n\n".join(f"<!-- {name} -->\n{text}" for name, text in sections.items())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -628,6 +854,8 @@ def main(argv: list[str] | None = None) -> int:
             res = cur
             path.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
     print(markdown(res))
+    print("(docs/optimisation.md takes these tables from the results file when the site is built: "
+          "nothing to paste)", file=sys.stderr)
     return 0
 
 

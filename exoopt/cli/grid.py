@@ -243,7 +243,6 @@ def run(a: argparse.Namespace) -> int:
     blocks = [G[s : s + chunk] for s in starts]
     try:
         with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
-
             ticker = ProgressLines(a, len(G))
             best_rom = -np.inf
 

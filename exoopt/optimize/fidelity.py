@@ -39,6 +39,8 @@ from exoopt.optimize.stages import StageResult, pattern_search, rank_order, take
 if TYPE_CHECKING:
     from exoopt.evaluate import RomModel
     from exoopt.optimize.exo_problem import ExoProblem
+    from exoopt.optimize.pipeline import Context, State
+    from exoopt.optimize.settings import Settings
 
 Array = NDArray[np.float64]
 
@@ -46,8 +48,9 @@ Array = NDArray[np.float64]
 DEFAULT_LARGE_SAMPLES = 150_000
 #: Seeds of the large sets are these plus the training set's seed.
 SEED_BASE = {"selection": 1_000_003, "validation": 2_000_029}
-#: Distinct candidates re-ranked on the selection set, and how many of the best are polished there.
-SELECT_POLISH = 3
+#: How many of the best candidates the selection stage polishes by default (0: re-rank only; the
+#: polish changes the validation ROM by less than its standard error, see docs/optimisation.md).
+SELECT_POLISH = 0
 #: The polish on the selection set: compass search from this fraction of each range, down to ``POLISH_MIN``.
 POLISH_STEP = 0.02
 POLISH_MIN = 1e-3
@@ -146,6 +149,63 @@ def build_large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet 
         raise ValueError(f"the {role} set of {n_samples} rotations holds no human-feasible sample of the task")
     model = problem.model.replace(samples=samples)
     return LargeSet(role, "random", seed, int(n_samples), model)
+
+
+def large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet | None:
+    """[`build_large_set`][exoopt.optimize.fidelity.build_large_set], built once per problem, role and size."""
+    cache: dict[tuple[str, int], LargeSet | None] = problem.__dict__.setdefault("_large_sets", {})
+    if (role, n_samples) not in cache:
+        cache[(role, n_samples)] = build_large_set(problem, role, n_samples)
+    return cache[(role, n_samples)]
+
+
+def sample_sets(problem: ExoProblem, settings: Settings | None, x: Array) -> dict[str, dict[str, Any]]:
+    """Each sample set's method, seed, size and human-feasible count with the ROM of ``x`` on it and
+    its binomial standard error: ``training`` (the problem's own), and with ``settings`` the
+    ``selection`` set (of a maximise-ROM problem) and the ``validation`` set when their sizes are not 0."""
+    X = np.asarray(x, float)[None, :]
+    tr = training_info(problem)
+    r = float(problem.rom(X)[0])
+    out = {"training": {**tr, "rom_percent": r, "rom_se": float(binomial_se(r, tr["n_human"]))}}
+    if settings is None:
+        return out
+    sizes = {"selection": settings.selection_samples if problem.sense == "maximize" else 0}
+    sizes["validation"] = settings.validation_samples
+    for role, n in sizes.items():
+        large = large_set(problem, role, int(n)) if n else None
+        if large is not None:
+            r = float(problem.rom(X, large.model)[0])
+            out[role] = {**large.info(), "rom_percent": r, "rom_se": float(binomial_se(r, large.n_human))}
+    return out
+
+
+class SelectStage:
+    """The selection stage (``"select"``): the incumbent, every recorded stage's elite and design and
+    the file's reference design re-ranked on the selection set (``selection_samples`` rotations),
+    the best ``select_polish`` polished there; the best on the selection set becomes the incumbent
+    whatever its ROM on the training set (its result says ``replaces_incumbent``). The result's
+    ``evaluation`` is on the problem's own sample set, like every stage's;
+    ``extra["selection_rom_percent"]`` is the chosen design's ROM on the selection set."""
+
+    name = "select"
+    record = True
+
+    def run(self, problem: Any, state: State, settings: Settings, context: Context) -> StageResult:
+        sel = large_set(problem, "selection", int(settings.selection_samples))
+        assert sel is not None
+        x, _ = state.incumbent()
+        candidates = np.vstack(
+            [
+                np.asarray(x, float)[None, :],
+                *(st.elite for st in state.stages if st.elite.size),
+                *(st.x[None, :] for st in state.stages),
+                problem.reference_x()[None, :],
+            ]
+        )
+        st = select_stage(problem, candidates, sel, n_polish=int(settings.select_polish))
+        ev = problem.evaluate(st.x[None, :])
+        extra = {**st.extra, "selection_rom_percent": st.objective, "replaces_incumbent": True}
+        return StageResult(st.method, st.x, ev, st.n_evaluations, st.seconds, st.status, st.history, st.elite, extra)
 
 
 def on_model(problem: ExoProblem, model: RomModel) -> ExoProblem:
@@ -255,12 +315,15 @@ def se_of(rom_percent: float, n_human: int) -> float:
 __all__ = [
     "DEFAULT_LARGE_SAMPLES",
     "LargeSet",
+    "SelectStage",
     "binomial_se",
     "build_large_set",
     "distinct",
+    "large_set",
     "large_set_seed",
     "on_model",
     "rom_on",
+    "sample_sets",
     "select_stage",
     "training_info",
 ]

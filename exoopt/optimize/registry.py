@@ -7,7 +7,9 @@ from __future__ import annotations
 
 from exoopt.optimize.cable_nlp import TaskRefineStage, TaskVerifyStage
 from exoopt.optimize.exo_refine import HardRefineStage, RomRefineStage
+from exoopt.optimize.fidelity import SelectStage
 from exoopt.optimize.finishing import PolishStage, ValidationStage
+from exoopt.optimize.front import FrontPolishStage
 from exoopt.optimize.global_stages import ComplexStage, EvolutionStage, GridStage, MultistartStage
 from exoopt.optimize.pareto import Nsga2Stage
 from exoopt.optimize.pipeline import Stage
@@ -26,8 +28,11 @@ STAGES: dict[str, Stage] = {
     "refine-rom": RomRefineStage(),
     "refine-hard": HardRefineStage(),
     "refine-cable-task": TaskRefineStage(),
+    # fronts
+    "front-polish": FrontPolishStage(),
     # finishing
     "polish": PolishStage(),
+    "select": SelectStage(),
     "validate": ValidationStage(),
     "verify-cable-task": TaskVerifyStage(),
 }

@@ -61,6 +61,11 @@ OPTIMIZER_LIMITS: dict[str, tuple[int, int]] = {
     "starts": (1, 10_000),
     "seed": (0, 2**32 - 1),
     "elite": (1, 100_000),
+    "select_polish": (0, 1000),
+    "front_population": (4, 100_000),
+    "front_generations": (0, 100_000),
+    "selection_samples": (0, 20_000_000),
+    "validation_samples": (0, 20_000_000),
 }
 
 #: Model options: key -> expected type ("number", "int", "str", "bool", ("list", k)).
@@ -131,6 +136,13 @@ OPTIMIZER_KEYS: dict[str, Any] = {
     "seed": "int",
     "elite": "int",
     "step": "number",
+    "polish": "bool",
+    "selection_samples": "int",
+    "validation_samples": "int",
+    "select_polish": "int",
+    "front_polish": "bool",
+    "front_population": "int",
+    "front_generations": "int",
 }
 REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi", "sfi", "wrench_feasible_percent", "min_stiffness")}
 #: Requirements of a cable task of poses (``poses = "file.csv"``) and of the workspace partition.
@@ -536,6 +548,9 @@ def _optimizer(where: str, mech: str, o: dict[str, Any], spec: ProblemSpec) -> d
             raise ProblemError(f"{where}: optimizer.{k} = {out[k]} must be at least {lo}")
         if k in out and out[k] > hi:
             raise ProblemError(f"{where}: optimizer.{k} = {out[k]} must be at most {hi:,}")
+    for k in ("selection_samples", "validation_samples"):
+        if out.get(k) == 1:
+            raise ProblemError(f"{where}: optimizer.{k} = 1 must be 0 (off) or at least 2")
     if "step" in out and not out["step"] > 0:
         raise ProblemError(f"{where}: optimizer.step = {out['step']:g} must be positive")
     return out

@@ -47,6 +47,18 @@ class Settings(Mapping[str, Any]):
         Multistart starts, complex restarts, Sobol starts of the hard-margin refinement.
     step : float
         Grid step (surface units: degrees, mm).
+    polish : bool
+        Whether the compass search on the problem's sample set runs after the refinements.
+    selection_samples, validation_samples : int
+        Rotations of the selection and the validation set of a ROM problem
+        ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]); 0 turns the selection stage
+        or the validation off.
+    select_polish : int
+        Best candidates the selection stage polishes on the selection set (0: re-rank only).
+    front_polish : bool
+        Whether a ROM-ε front is polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]).
+    front_population, front_generations : int
+        The polish's DE per target ε.
     """
 
     method: str
@@ -57,6 +69,13 @@ class Settings(Mapping[str, Any]):
     elite: int
     starts: int
     step: float
+    polish: bool = True
+    selection_samples: int = 0
+    validation_samples: int = 0
+    select_polish: int = 0
+    front_polish: bool = False
+    front_population: int = 100
+    front_generations: int = 300
 
     # -- the mapping view (the order of the fields, as result.json lists them) --------------------
     def __getitem__(self, key: str) -> Any:
@@ -86,7 +105,18 @@ class Settings(Mapping[str, Any]):
 
 
 _NAMES = tuple(f.name for f in fields(Settings))
-_INTS = ("population", "generations", "seed", "elite", "starts")
+_INTS = (
+    "population",
+    "generations",
+    "seed",
+    "elite",
+    "starts",
+    "selection_samples",
+    "validation_samples",
+    "select_polish",
+    "front_population",
+    "front_generations",
+)
 
 
 def _typed(key: str, v: Any) -> Any:
@@ -95,7 +125,7 @@ def _typed(key: str, v: Any) -> Any:
         if not isinstance(v, str):
             raise ValueError(f"method {v!r} is not a name")
         return v
-    if key == "refine":
+    if key in ("refine", "polish", "front_polish"):
         return bool(v)
     if key == "step":
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
@@ -112,18 +142,38 @@ def _typed(key: str, v: Any) -> Any:
     return int(v)
 
 
+#: Rotations of the default selection and validation sets.
+LARGE_SAMPLES = 150_000
+
 #: The defaults per kind of problem (`settings_kind`).
 DEFAULTS: dict[str, Settings] = {
     # Pareto fronts: NSGA-II
-    "pareto": Settings("nsga2", 100, 100, False, 0, 10, 1, 10.0),
+    "pareto": Settings("nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=False),
+    # ROM-eps fronts: NSGA-II, then the eps-constraint polish; the selection set's ROM per point
+    "exo-pareto": Settings(
+        "nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=True, selection_samples=LARGE_SAMPLES
+    ),
     # cable rehabilitators: Mustafa et al.'s modified complex search, four restarts
     "cable": Settings("complex", 40, 25, True, 0, 4, 4, 25.0),
     # cable tasks of poses: a short complex search seeds IPOPT, which does the fine work on every pose
     "cable-task": Settings("complex", 24, 10, True, 0, 3, 3, 25.0),
     # exoskeleton, minimise an expression: a GA with the requirement as a constraint
-    "exo-minimize": Settings("ga", 200, 50, True, 0, 6, 3, 10.0),
-    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs
-    "exo-maximize": Settings("de", 100, 500, True, 0, 5, 32, 10.0),
+    "exo-minimize": Settings("ga", 200, 50, True, 0, 6, 3, 10.0, validation_samples=LARGE_SAMPLES),
+    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs, then its elite of 20
+    # re-ranked on the selection set (the IPOPT surrogate and the compass searches: measured, off)
+    "exo-maximize": Settings(
+        "de",
+        100,
+        500,
+        False,
+        0,
+        20,
+        32,
+        10.0,
+        polish=False,
+        selection_samples=LARGE_SAMPLES,
+        validation_samples=LARGE_SAMPLES,
+    ),
 }
 
 
@@ -152,6 +202,9 @@ def settings_for(problem: Problem, overrides: Mapping[str, Any] | None = None) -
             raise ValueError(f"{k} {s[k]} must be at least {lo}")
         if s[k] > hi:
             raise ValueError(f"{k} {s[k]} must be at most {hi:,}")
+    for k in ("selection_samples", "validation_samples"):
+        if s[k] == 1:
+            raise ValueError(f"{k} 1 must be 0 (off) or at least 2")
     if s.method == "nsga2":
         need, have = nsga2_memory(s.population), physical_memory()
         if have is not None and need > have // 2:

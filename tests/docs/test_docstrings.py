@@ -35,19 +35,24 @@ def test_no_docstring_needs_rewriting(crossrefs, capsys):
 def test_roles_become_links_to_shown_objects_and_code_otherwise(crossrefs, shown):
     import exoopt.evaluate as ev
 
-    text = (":class:`RomModel`, :func:`~exoopt.exo.design.Design.from_degrees`, "
-            ":mod:`~exoopt.constraints.kernels`, :class:`ValueError`, :meth:`evaluate`")
+    text = (
+        ":class:`RomModel`, :func:`~exoopt.exo.design.Design.from_degrees`, "
+        ":mod:`~exoopt.constraints.kernels`, :class:`ValueError`, :meth:`evaluate`"
+    )
     out = crossrefs.rewrite(text, ev, "RomModel", shown)
-    assert out == ("[`RomModel`][exoopt.evaluate.RomModel], [`from_degrees()`][exoopt.exo.Design.from_degrees], "
-                   "`exoopt.constraints.kernels`, `ValueError`, [`evaluate()`][exoopt.evaluate.RomModel.evaluate]")
+    assert out == (
+        "[`RomModel`][exoopt.evaluate.RomModel], [`from_degrees()`][exoopt.exo.Design.from_degrees], "
+        "`exoopt.constraints.kernels`, `ValueError`, [`evaluate()`][exoopt.evaluate.RomModel.evaluate]"
+    )
     assert crossrefs.rewrite(out, ev, "RomModel", shown) == out  # idempotent
 
 
 def test_stale_links_are_repointed_or_become_code(crossrefs, shown):
     import exoopt.evaluate as ev
 
-    out = crossrefs.rewrite("[`Design`][exoopt.exo.design.Design] [`x`][exoopt.constraints.kernels.count_design]",
-                            ev, None, shown)
+    out = crossrefs.rewrite(
+        "[`Design`][exoopt.exo.design.Design] [`x`][exoopt.constraints.kernels.count_design]", ev, None, shown
+    )
     assert out == "[`Design`][exoopt.exo.Design] `x`"
 
 
@@ -71,8 +76,19 @@ def test_long_lines_are_broken_outside_links(crossrefs):
 
 
 #: The modules the API reference documents (docs/api/*.md).
-API_MODULES = ("exoopt.evaluate", "exoopt.tasks", "exoopt.exo", "exoopt.human", "exoopt.cable", "exoopt.constraints",
-               "exoopt.optimize", "exoopt.sampling", "exoopt.plotting", "exoopt.render", "exoopt.results")
+API_MODULES = (
+    "exoopt.evaluate",
+    "exoopt.tasks",
+    "exoopt.exo",
+    "exoopt.human",
+    "exoopt.cable",
+    "exoopt.constraints",
+    "exoopt.optimize",
+    "exoopt.sampling",
+    "exoopt.plotting",
+    "exoopt.render",
+    "exoopt.results",
+)
 
 
 @pytest.mark.parametrize("name", API_MODULES)

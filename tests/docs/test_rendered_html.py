@@ -65,8 +65,13 @@ class PageText(HTMLParser):
 
 def build_site(site: Path) -> None:
     pytest.importorskip("mkdocs", reason="the docs extra builds the site: pip install '.[docs]'")
-    subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)],
-                   cwd=ROOT, check=True, capture_output=True, text=True)
+    subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
 
 
 @pytest.fixture(scope="session")
@@ -105,7 +110,7 @@ def _offences(pages: dict[str, PageText], find) -> list[str]:
 
 
 def _around(text: str, m: re.Match[str]) -> str:
-    return text[max(0, m.start() - 50):m.end() + 30]
+    return text[max(0, m.start() - 50) : m.end() + 30]
 
 
 def test_no_raw_sphinx_role(pages):
@@ -144,20 +149,28 @@ def test_papers_named_by_authors(pages):
 def test_the_checks_catch_what_they_are_for():
     """Each check fires on a page showing its flaw (the checks cannot pass vacuously)."""
     bad = PageText()
-    bad.feed("<p>see :func:`x` and [`RomModel`][exoopt.nowhere.RomModel]</p>"
-             "<p>options:\n- --a: one\n- --b: two</p><p>the ``(3, n)`` array</p>"
-             "<blockquote><blockquote><p>&gt;&gt;&gt; a = 1 &gt;&gt;&gt; a</p></blockquote></blockquote>"
-             "<p>the seed 000 best design</p><pre><code>:func:`ok in code`</code></pre>")
+    bad.feed(
+        "<p>see :func:`x` and [`RomModel`][exoopt.nowhere.RomModel]</p>"
+        "<p>options:\n- --a: one\n- --b: two</p><p>the ``(3, n)`` array</p>"
+        "<blockquote><blockquote><p>&gt;&gt;&gt; a = 1 &gt;&gt;&gt; a</p></blockquote></blockquote>"
+        "<p>the seed 000 best design</p><pre><code>:func:`ok in code`</code></pre>"
+    )
     prose = "".join(bad.prose)
     assert ROLE.search(prose) and UNRESOLVED.search(prose) and "``" in prose and SHORTHAND.search(prose)
     assert any(LIST_IN_PARAGRAPH.search(p) for p in bad.paragraphs)
     assert any(">>>" in t for t in bad.blockquote_text)
     good = PageText()
-    good.feed("<p>see <a href='x'><code>RomModel</code></a> and <code>seed000_task_A.toml</code></p>"
-              "<ul><li>one</li></ul><pre><code>:func:`x`</code></pre>")
+    good.feed(
+        "<p>see <a href='x'><code>RomModel</code></a> and <code>seed000_task_A.toml</code></p>"
+        "<ul><li>one</li></ul><pre><code>:func:`x`</code></pre>"
+    )
     prose = "".join(good.prose)
-    assert not (ROLE.search(prose) or UNRESOLVED.search(prose) or SHORTHAND.search(prose)
-                or any(LIST_IN_PARAGRAPH.search(p) for p in good.paragraphs))
+    assert not (
+        ROLE.search(prose)
+        or UNRESOLVED.search(prose)
+        or SHORTHAND.search(prose)
+        or any(LIST_IN_PARAGRAPH.search(p) for p in good.paragraphs)
+    )
 
 
 def test_tutorial_is_executed_with_its_pictures(site, pages):
@@ -175,6 +188,9 @@ def test_site_is_self_contained(site):
     """MathJax is served with the site; no page loads a script or stylesheet from another host."""
     assert (site / "javascripts" / "mathjax" / "tex-svg-full.js").stat().st_size > 1_000_000
     remote = re.compile(r"<(?:script[^>]+src|link(?![^>]*rel=\"canonical\")[^>]+href)=\"(?:https?:)?//[^\"]+\"")
-    found = [f"{p.relative_to(site)}: {m.group(0)[:100]}" for p in site.rglob("*.html")
-             for m in remote.finditer(p.read_text(encoding="utf-8"))]
+    found = [
+        f"{p.relative_to(site)}: {m.group(0)[:100]}"
+        for p in site.rglob("*.html")
+        for m in remote.finditer(p.read_text(encoding="utf-8"))
+    ]
     assert not found, "\n".join(found)
