@@ -8,7 +8,11 @@
 - ``convergence.png`` -- best and mean objective per generation;
 - ``rom-map.png`` (exoskeleton) or ``workspace.png`` (cable) -- the best design
   (the problem's ``plot_design``);
-- ``pareto.csv`` and ``pareto.png`` for a Pareto objective.
+- ``pareto.csv`` and ``pareto.png`` for a Pareto objective;
+- the files only the problem's kind writes (its ``write_result_files``): for a cable task of
+  poses ``tensions.csv`` (per pose: whether it holds the load, its peak tension, the tensions
+  that hold it, the slack to each bound, ``lambda_min`` with ``min_stiffness``, the smallest
+  interference margin with ``interference``), and ``tensions.png`` as its design picture.
 """
 
 from __future__ import annotations
@@ -32,6 +36,8 @@ RESULT_FILES = (
     "workspace.png",
     "pareto.csv",
     "pareto.png",
+    "tensions.csv",
+    "tensions.png",
 )
 
 
@@ -92,6 +98,7 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
     write_history(result, out / "history.csv")
     written.append(out / "history.csv")
     p = result.problem
+    written += p.write_result_files(result, out)
     if result.pareto:
         cols = pareto_columns(result)
         write_csv(out / "pareto.csv", cols, [[_fmt(r[c]) for c in cols] for r in result.pareto])

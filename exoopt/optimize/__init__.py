@@ -5,7 +5,8 @@ This layer sits above both mechanisms' evaluation layers and is imported by none
 - `exoopt.optimize.schema` -- the problem-file schema (strict, one module);
 - `exoopt.optimize.problem` -- the problem object every optimiser takes (the base, with
   what differs between mechanisms as methods), one kind per module:
-  `exoopt.optimize.exo_problem`, `exoopt.optimize.cable_problem`;
+  `exoopt.optimize.exo_problem`, `exoopt.optimize.cable_problem`, `exoopt.optimize.cable_task`
+  (a cable design for a task of poses, with its NLP and stages in `exoopt.optimize.cable_nlp`);
 - `exoopt.optimize.settings` -- the typed ``[optimizer]`` settings and their defaults;
 - `exoopt.optimize.pipeline` / `exoopt.optimize.registry` -- the shape of a stage
   and the table of every stage (how to add one: `exoopt.optimize.pipeline`);
@@ -27,6 +28,7 @@ Example
 """
 
 from exoopt.optimize.cable_problem import CableProblem
+from exoopt.optimize.cable_task import CableTaskProblem
 from exoopt.optimize.exo_problem import ExoProblem
 from exoopt.optimize.problem import Evaluation, Problem
 from exoopt.optimize.run import OptimizeResult, optimize
@@ -34,6 +36,7 @@ from exoopt.optimize.schema import ProblemError, ProblemSpec, load_problem
 
 __all__ = [
     "CableProblem",
+    "CableTaskProblem",
     "Evaluation",
     "ExoProblem",
     "OptimizeResult",

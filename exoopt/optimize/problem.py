@@ -97,12 +97,15 @@ class Problem:
     polish_budget: ClassVar[int] = 4000
     #: File name of the best design's picture in a result folder.
     design_picture: ClassVar[str] = "design.png"
-    #: The kinds of problem, by mechanism (each subclass adds itself when it is defined).
+    #: The kinds of problem, by `ProblemSpec.kind` (each
+    #: subclass adds itself when it is defined, under its ``kind``, by default its mechanism).
     kinds: ClassVar[dict[str, type[Problem]]] = {}
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
-        if "mechanism" in cls.__dict__:
+        if "kind" in cls.__dict__:
+            Problem.kinds[cls.__dict__["kind"]] = cls
+        elif "mechanism" in cls.__dict__:
             Problem.kinds[cls.mechanism] = cls
 
     # -- construction ---------------------------------------------------------------------------
@@ -118,7 +121,7 @@ class Problem:
         The kinds are registered when their modules are imported, which the package
         [`exoopt.optimize`][exoopt.optimize] does before any of its modules can be used.
         """
-        return Problem.kinds[spec.mechanism].build(spec)
+        return Problem.kinds[spec.kind].build(spec)
 
     @classmethod
     def build(cls, spec: ProblemSpec) -> Problem:  # pragma: no cover - every kind has its own
@@ -295,6 +298,16 @@ class Problem:
     def result_fields(self, result: Any) -> dict[str, Any]:
         """Entries of ``result.json`` only this kind reports (after ``reference``)."""
         return {}
+
+    def final_check(self, x: Array, stages: list[Any]) -> bool:
+        """Whether the run's own final check of design ``x`` (e.g. a verification stage in
+        ``stages``) confirms it; False makes the status ``infeasible``. True here."""
+        return True
+
+    def write_result_files(self, result: Any, folder: Path) -> list[Path]:
+        """Files of the result folder only this kind writes (beside ``result.json``, with or
+        without pictures); none here."""
+        return []
 
     # -- finishing pictures ------------------------------------------------------------------------
     def pareto_columns(self) -> list[str]:

@@ -5,6 +5,7 @@ A new stage is one file (its class, see [`exoopt.optimize.pipeline`][exoopt.opti
 
 from __future__ import annotations
 
+from exoopt.optimize.cable_nlp import TaskRefineStage, TaskVerifyStage
 from exoopt.optimize.exo_refine import HardRefineStage, RomRefineStage
 from exoopt.optimize.fidelity import SelectStage
 from exoopt.optimize.finishing import PolishStage, ValidationStage
@@ -26,12 +27,14 @@ STAGES: dict[str, Stage] = {
     # refinements
     "refine-rom": RomRefineStage(),
     "refine-hard": HardRefineStage(),
+    "refine-cable-task": TaskRefineStage(),
     # fronts
     "front-polish": FrontPolishStage(),
     # finishing
     "polish": PolishStage(),
     "select": SelectStage(),
     "validate": ValidationStage(),
+    "verify-cable-task": TaskVerifyStage(),
 }
 
 

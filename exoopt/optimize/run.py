@@ -263,7 +263,7 @@ def _finish(problem: Problem, state: State, settings: Settings, t0: float, repor
 def _status(problem: Problem, x: Array, ev: Evaluation, stages: list[StageResult]) -> str:
     """``infeasible`` (a requirement missed), ``optimal`` (a certificate: every sample reached, or
     the design is IPOPT's converged, verified solution of the hard-margin NLP), else ``feasible``."""
-    if float(ev.violation[0]) > 0:
+    if float(ev.violation[0]) > 0 or not problem.final_check(x, stages):
         return "infeasible"
     if problem.sense == "maximize" and "rom_percent" in ev.metrics and float(ev.metrics["rom_percent"][0]) >= 100.0:
         return "optimal"

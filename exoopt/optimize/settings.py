@@ -155,6 +155,8 @@ DEFAULTS: dict[str, Settings] = {
     ),
     # cable rehabilitators: Mustafa et al.'s modified complex search, four restarts
     "cable": Settings("complex", 40, 25, True, 0, 4, 4, 25.0),
+    # cable tasks of poses: a short complex search seeds IPOPT, which does the fine work on every pose
+    "cable-task": Settings("complex", 24, 10, True, 0, 3, 3, 25.0),
     # exoskeleton, minimise an expression: a GA with the requirement as a constraint
     "exo-minimize": Settings("ga", 200, 50, True, 0, 6, 3, 10.0, validation_samples=LARGE_SAMPLES),
     # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs, then its elite of 20

@@ -7,7 +7,13 @@
 """
 
 from exoopt.plotting.base import lambert_lateral
-from exoopt.plotting.cable import cable_workspace_figure, layout_dimensions, plot_cable_poses, plot_cable_workspace
+from exoopt.plotting.cable import (
+    cable_workspace_figure,
+    layout_dimensions,
+    plot_cable_poses,
+    plot_cable_workspace,
+    plot_task_tensions,
+)
 from exoopt.plotting.exo import OUTCOMES, plot_rom_map, plot_rom_maps, rom_map_figure
 from exoopt.plotting.optimiser import plot_convergence, plot_pareto
 
@@ -22,5 +28,6 @@ __all__ = [
     "plot_pareto",
     "plot_rom_map",
     "plot_rom_maps",
+    "plot_task_tensions",
     "rom_map_figure",
 ]
