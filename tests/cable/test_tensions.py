@@ -151,6 +151,8 @@ def test_peak_kernel_over_designs_equals_one_design_at_a_time_across_its_thread_
             fin = np.isfinite(one)
             assert np.array_equal(np.isfinite(got[i]), fin)
             np.testing.assert_allclose(got[i][fin], one[fin], rtol=1e-9)
+
+
 # the pose where clarabel stops on user_limit (min-norm, default 3-3 layout, a 2 kg arm at 150 mm)
 HARD_POSE = np.radians([83.8174, 76.9041, -6.6403])
 
@@ -214,3 +216,32 @@ def test_auto_method_on_both_sides_of_its_cable_switch(m, monkeypatch):
     np.testing.assert_allclose(T[feas].sum(1), fast_T[feas].sum(1), rtol=1e-6)
     np.testing.assert_allclose(slow_T[feas].sum(1), fast_T[feas].sum(1), rtol=1e-6)
     np.testing.assert_allclose(np.einsum("nij,nj->ni", A[feas], T[feas]), -w[feas], atol=1e-6)
+
+
+def test_peak_tension_scales_with_the_load_and_the_lower_bound():
+    """The min-max LP is homogeneous: scaling the moment and t_min by c > 0 scales the peak by c."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from exoopt.cable.tensions import peak_tensions
+
+    @settings(max_examples=40, deadline=None, derandomize=True)
+    @given(
+        st.tuples(st.floats(200, 400), st.floats(100, 150), st.floats(0, 200), st.floats(50, 300)),
+        st.tuples(st.floats(-3.1, 3.1), st.floats(0.05, 2.4), st.floats(-1.5, 1.5)),
+        st.floats(0.5, 4.0),
+        st.floats(0.0, 20.0),
+        st.floats(0.1, 10.0),
+    )
+    def check(design, pose, mass, t_min, c):
+        R = tilt_torsion_matrix(*pose)[None]
+        A, _ = structure_matrix(R, layout_3_3(*design))
+        w = arm_moment(R, mass, 150.0)
+        p1, T1 = peak_tensions(A, w, t_min)
+        p2, _ = peak_tensions(A, c * w, c * t_min)
+        assert np.isfinite(p1[0]) == np.isfinite(p2[0])
+        if np.isfinite(p1[0]):
+            assert p2[0] == pytest.approx(c * p1[0], rel=1e-7, abs=1e-9)
+            assert T1[0].max() == pytest.approx(p1[0], rel=1e-12)
+
+    check()

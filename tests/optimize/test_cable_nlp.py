@@ -150,3 +150,31 @@ def test_peak_tension_is_the_largest_of_the_per_pose_min_max_lps(tmp_path):
             assert ev.violation[0] > 0
         np.testing.assert_allclose(p.peaks(x[None])[0][np.isfinite(ref)], ref[np.isfinite(ref)], rtol=1e-6)
         assert np.array_equal(np.isfinite(p.peaks(x[None])[0]), np.isfinite(ref))
+
+
+def test_a_failed_solve_never_replaces_a_better_incumbent(tmp_path, monkeypatch):
+    from exoopt.optimize import cable_nlp
+
+    p = Problem.from_toml(task_file(tmp_path, n=15, tmax=25.0))
+    x0 = np.array([400.0, 150.0, 72.0, 189.4])  # holds every pose with 25 N (peak about 22.9 N)
+    held0, _ = check_poses(p, x0, np.arange(p.n_poses))
+    assert held0.all()
+    monkeypatch.setattr(cable_nlp, "MAX_ITER", 1)  # every IPOPT solve stops before it converges
+    r = exchange(TaskNLP(p), x0)
+    assert all(not s["success"] for s in r["solves"])
+    assert r["feasible"] and not r["converged"]
+    assert r["objective"] <= x0[0] + x0[1] + 1e-9
+    assert check_poses(p, np.array(r["x"]), np.arange(p.n_poses))[0].all()
+
+
+def test_a_fixed_moment_is_the_load_of_every_pose(tmp_path):
+    f = task_file(tmp_path, n=10, objective='"peak_tension"', tmax=300.0)
+    f.write_text(f.read_text().replace("arm-mass = 2.0\narm-com = 150.0\n", "moment = [0.5, -1.0, 2.0]\n"))
+    p = Problem.from_toml(f)
+    np.testing.assert_array_equal(p.w, np.tile([0.5, -1.0, 2.0], (p.n_poses, 1)))
+    assert p.model_dict()["load"]["moment_nm"] == [0.5, -1.0, 2.0]
+    x = p.reference_x()
+    A, _ = structure_matrix(p.R, p.build_layout(*p.designs_mm(x[None])[0]))
+    lp = PeakTensionLP(6)
+    ref = max(lp(A[j], p.w[j], p.t_min)[0] for j in range(p.n_poses))
+    assert p.evaluate(x[None]).objective[0] == pytest.approx(ref, rel=1e-6)
