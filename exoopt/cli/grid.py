@@ -170,6 +170,20 @@ def open_checkpoint(
     """
     from exoopt.optimize.checkpoint import Checkpoint, CheckpointError
 
+    folder = checkpoint_folder(a)
+    if folder is None:
+        return None, None
+    try:
+        return Checkpoint.open(folder, problem_file, settings, resume=a.resume is not None), folder
+    except CheckpointError as exc:
+        raise InputError(str(exc)) from None
+
+
+def checkpoint_folder(a: argparse.Namespace) -> str | None:
+    """The folder of ``--checkpoint DIR`` or ``--resume DIR`` (None without either), checked.
+
+    Called before any work, so that a bad option never costs a sample set's construction.
+    """
     folder = a.resume if a.resume is not None else a.checkpoint
     for option, value in (("--resume", a.resume), ("--checkpoint", a.checkpoint)):
         if value == "":
@@ -185,10 +199,7 @@ def open_checkpoint(
         raise InputError(f"--checkpoint {folder!r}: folder {parent!r} does not exist")
     if a.resume is not None and not os.path.isdir(folder):
         raise InputError(f"--resume {folder!r} is not a folder")
-    try:
-        return Checkpoint.open(folder, problem_file, settings, resume=a.resume is not None), folder
-    except CheckpointError as exc:
-        raise InputError(str(exc)) from None
+    return folder
 
 
 def run(a: argparse.Namespace) -> int:
@@ -217,6 +228,7 @@ def run(a: argparse.Namespace) -> int:
     collision = collision_from_args(a)
     task = task_from_args(a)
     check_output_path(a.out, "--out")
+    checkpoint_folder(a)
     executor = executor_from_args(a)
     samples = SampleSet.from_quaternions(
         rotation_set(progress=note, tick=IterationBar(a, "repulsion")).quaternions, task
@@ -321,6 +333,7 @@ def run_problem(a: argparse.Namespace) -> int:
     ignored_options(a, typed, "with a problem file (the file's model is searched; edit the file to change it)")
     top = parse_int(a.top, "--top", 1)
     check_output_path(a.out, "--out")
+    checkpoint_folder(a)
     try:
         spec = load_problem(a.problem_file)
         if not spec.bounds:
