@@ -191,7 +191,7 @@ def checkpoint_folder(a: argparse.Namespace) -> str | None:
     if a.resume is not None and a.checkpoint is not None and os.path.abspath(a.resume) != os.path.abspath(a.checkpoint):
         raise InputError(f"--resume {a.resume!r} continues that checkpoint; --checkpoint {a.checkpoint!r} is another")
     if folder is None:
-        return None, None
+        return None
     if os.path.exists(folder) and not os.path.isdir(folder):
         raise InputError(f"--checkpoint {folder!r} exists and is not a folder")
     parent = os.path.dirname(os.path.abspath(folder))
