@@ -48,23 +48,34 @@ def _sym_eig_min_max(s00, s01, s02, s11, s12, s22):
     return e3, e1
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _pose_columns(phi, theta, sigma, P, B, A, L):
-    """Fill ``A`` (3, m; metres) and ``L`` (m; mm) for one tilt-and-torsion pose."""
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _tilt_torsion_matrix(phi, theta, sigma):
+    """The entries of ``R = Rz(phi) Ry(theta) Rz(sigma - phi)`` (tilt-and-torsion, rad), row by row.
+
+    The one fast form of [`tilt_torsion_matrix`][exoopt.cable.pose.tilt_torsion_matrix],
+    shared by every kernel here (tested against it).
+    """
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     ps = sigma - phi
     cp, sp = math.cos(ps), math.sin(ps)
-    # R = Rz(phi) Ry(theta) Rz(sigma - phi)
-    m00 = cf * ct * cp - sf * sp
-    m01 = -cf * ct * sp - sf * cp
-    m02 = cf * st
-    m10 = sf * ct * cp + cf * sp
-    m11 = -sf * ct * sp + cf * cp
-    m12 = sf * st
-    m20 = -st * cp
-    m21 = st * sp
-    m22 = ct
+    return (
+        cf * ct * cp - sf * sp,
+        -cf * ct * sp - sf * cp,
+        cf * st,
+        sf * ct * cp + cf * sp,
+        -sf * ct * sp + cf * cp,
+        sf * st,
+        -st * cp,
+        st * sp,
+        ct,
+    )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _pose_columns(phi, theta, sigma, P, B, A, L):
+    """Fill ``A`` (3, m; metres) and ``L`` (m; mm) for one tilt-and-torsion pose."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = _tilt_torsion_matrix(phi, theta, sigma)
     m = P.shape[0]
     for i in range(m):
         px = m00 * P[i, 0] + m01 * P[i, 1] + m02 * P[i, 2]
@@ -868,20 +879,7 @@ def interference_batch(phi, theta, sigma, P, B, pairs, humerus_length, humerus_r
     cab = np.empty(n)
     W = np.empty((m, 3))
     for t in range(n):
-        cf, sf = math.cos(phi[t]), math.sin(phi[t])
-        ct, st = math.cos(theta[t]), math.sin(theta[t])
-        ps = sigma[t] - phi[t]
-        cp, sp = math.cos(ps), math.sin(ps)
-        # R = Rz(phi) Ry(theta) Rz(sigma - phi), as in _pose_columns
-        m00 = cf * ct * cp - sf * sp
-        m01 = -cf * ct * sp - sf * cp
-        m02 = cf * st
-        m10 = sf * ct * cp + cf * sp
-        m11 = -sf * ct * sp + cf * cp
-        m12 = sf * st
-        m20 = -st * cp
-        m21 = st * sp
-        m22 = ct
+        m00, m01, m02, m10, m11, m12, m20, m21, m22 = _tilt_torsion_matrix(phi[t], theta[t], sigma[t])
         for i in range(m):
             W[i, 0] = m00 * P[i, 0] + m01 * P[i, 1] + m02 * P[i, 2]
             W[i, 1] = m10 * P[i, 0] + m11 * P[i, 1] + m12 * P[i, 2]
