@@ -28,7 +28,7 @@ from exoopt.cable.layout import DESIGN_BOUNDS_MM, RING_DIMENSIONS, CableLayout, 
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
 from exoopt.cable.stiffness import stiffness_feasible
-from exoopt.cable.tensions import minimal_tensions
+from exoopt.cable.tensions import count_unresolved, minimal_tensions
 from exoopt.cable.workspace import (
     WorkspaceLimits,
     global_stiffness_conditioning_index,
@@ -71,6 +71,9 @@ class DesignScores:
     wfi: Array | None = None
     sfi: Array | None = None
     interference_free: Array | None = None
+    #: Per design ``(k,)``: poses whose minimal tensions no solve settled (counted as not
+    #: wrench-feasible in ``wfi``, but not known to be infeasible); None without a load.
+    n_unresolved: NDArray[np.intp] | None = None
 
     def keys(self) -> Array:
         """``(k, 2)`` keys to minimise lexicographically: ``(-wmi, -gsci)``."""
@@ -183,6 +186,7 @@ class CableDesignProblem:
         k = full.shape[0]
         wmi, gsci = np.empty(k), np.empty(k)
         wfi = np.empty(k) if self.load is not None else None
+        unres = np.zeros(k, np.intp) if self.load is not None else None
         sfi = np.empty(k) if self.load is not None and self.load.min_stiffness is not None else None
         share = np.empty(k) if self.interference is not None else None
         for i, (r1, r2, d1, d2) in enumerate(full):
@@ -203,14 +207,16 @@ class CableDesignProblem:
             if wfi is not None and self.load is not None:
                 R, w = self.R[sel], self.w[sel]
                 A, _ = structure_matrix(R, lay)
-                feas, _ = minimal_tensions(A, w, float(self.load.t_min), float(self.load.t_max), 1)
+                feas, _, st = minimal_tensions(A, w, float(self.load.t_min), float(self.load.t_max), 1, status=True)
+                if unres is not None:
+                    unres[i] = count_unresolved(st)
                 wfi[i] = float(np.sum(wt[feas])) / den
                 if sfi is not None and self.load.min_stiffness is not None:
                     lo, hi = float(self.load.t_min), float(self.load.t_max)
                     stiff, _ = stiffness_feasible(R, lay, w, lo, hi, self.load.k_prime, self.load.min_stiffness)
                     sfi[i] = float(np.sum(wt[stiff])) / den
         self.n_evaluations += k
-        return DesignScores(full, wmi, gsci, wfi, sfi, share)
+        return DesignScores(full, wmi, gsci, wfi, sfi, share, unres)
 
     def __call__(self, x: ArrayLike) -> Array:
         """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for `exoopt.optimize.complex.complex_search()`."""

@@ -195,6 +195,12 @@ def minimal_tensions(
     return feas, T, st
 
 
+def count_unresolved(status: Any) -> int:
+    """How many of the statuses ``(n,)`` of [`minimal_tensions()`][exoopt.cable.tensions.minimal_tensions]
+    are unresolved (no solve settled the pose: not feasible, but not known to be infeasible)."""
+    return sum(1 for s in np.asarray(status, dtype=object).ravel() if str(s).startswith("unresolved"))
+
+
 def peak_tensions(A: Array, w: Array, t_min: float) -> tuple[Array, Array]:
     """The smallest largest tension that holds each pose's moment with every tension ``>= t_min``.
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,7 +24,7 @@ from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, geometric_stiffness, stiffness_matrix, structure_matrix
 from exoopt.cable.stiffness import lambda_min_sci, stiffness_feasible
-from exoopt.cable.tensions import minimal_tensions
+from exoopt.cable.tensions import count_unresolved, minimal_tensions
 
 Array = NDArray[np.float64]
 
@@ -103,6 +104,10 @@ class WorkspaceResult:
     wrench_feasible: NDArray[np.bool_] | None = None
     wfi: float | None = None
     n_sci_eq3_fallback: int = 0
+    #: Poses whose minimal tensions no solve settled (clarabel beyond the enumerated cable
+    #: counts, after its retries): counted as not wrench-feasible (WFI) or as eq. (3)
+    #: fallbacks (tension SCI), but not known to be infeasible.
+    n_unresolved: int = 0
     stiffness_feasible: NDArray[np.bool_] | None = None
     sfi: float | None = None
     min_stiffness: float | None = None
@@ -189,7 +194,8 @@ def evaluate_workspace(
         R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
         A, _ = structure_matrix(R, layout)
         wl = np.asarray(load(R), float)
-        feas, _ = minimal_tensions(A, wl, float(t_min), float(t_max), 1)
+        feas, _, st = minimal_tensions(A, wl, float(t_min), float(t_max), 1, status=True)
+        res.n_unresolved += count_unresolved(st)
         wf = np.zeros(part.phi.size, bool)
         wf[idx] = feas
         wf &= free
@@ -206,7 +212,8 @@ def evaluate_workspace(
     if tension_stiffness:
         idx = np.flatnonzero(ach)
         R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
-        full, ok = tension_sci(R, layout, load, t_min, t_max, k_prime)
+        full, ok, n_unres = tension_sci(R, layout, load, t_min, t_max, k_prime, with_unresolved=True)
+        res.n_unresolved += n_unres
         sci2 = res.sci.copy()
         sci2[idx[ok]] = full[ok]
         res.sci = sci2
@@ -222,21 +229,26 @@ def tension_sci(
     t_min: float,
     t_max: float,
     k_prime: float,
-) -> tuple[Array, NDArray[np.bool_]]:
+    with_unresolved: bool = False,
+) -> Any:
     """SCI of the full stiffness ``K = k' A diag(1/L) A^T + K_g(T)`` at orientations ``R``.
 
     ``T`` are the minimal tensions (sum) holding ``load`` (zero when None) within
     ``[t_min, t_max]``; ``ok`` is False where none exist (SCI then NaN). The SCI is that of
-    K's symmetric part. Returns ``(sci, ok)``, each ``(k,)``.
+    K's symmetric part. Returns ``(sci, ok)``, each ``(k,)``; with ``with_unresolved``
+    also the number of poses whose tensions no solve settled (``ok`` False there, but not
+    known to be infeasible).
     """
     if not (np.isfinite(k_prime) and k_prime > 0.0 and t_max > 0.0):
         raise ValueError(f"tension stiffness needs k_prime > 0 (got {k_prime}) and t_max > 0 (got {t_max})")
     A, L = structure_matrix(R, layout)
     wl = np.asarray(load(R), float) if load is not None else np.zeros((len(R), 3))
-    ok, T = minimal_tensions(A, wl, float(t_min), float(min(t_max, 1e12)), 1)
+    ok, T, st = minimal_tensions(A, wl, float(t_min), float(min(t_max, 1e12)), 1, status=True)
     K = stiffness_matrix(A, L, k_prime)
     K[ok] += geometric_stiffness(R[ok], layout, T[ok])
     _, sci = lambda_min_sci(K)
+    if with_unresolved:
+        return np.where(ok, sci, np.nan), ok, count_unresolved(st)
     return np.where(ok, sci, np.nan), ok
 
 

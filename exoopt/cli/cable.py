@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from typing import Any
 
 import numpy as np
@@ -161,9 +162,16 @@ def run(a: argparse.Namespace) -> int:
 
             i = np.flatnonzero(fc)
             Rp = tilt_torsion_matrix(phi[i], theta[i], sigma[i])
-            full, ok = tension_sci(
-                Rp, layout, load_kw.get("load"), load_kw["t_min"], load_kw["t_max"], load_kw["k_prime"]
+            full, ok, n_unres = tension_sci(
+                Rp,
+                layout,
+                load_kw.get("load"),
+                load_kw["t_min"],
+                load_kw["t_max"],
+                load_kw["k_prime"],
+                with_unresolved=True,
             )
+            res.n_unresolved += n_unres
             sci[i[ok]] = full[ok]
         table = np.degrees(poses)
     else:
@@ -216,6 +224,14 @@ def run(a: argparse.Namespace) -> int:
         }
     if res.wfi is not None:
         out["wfi"] = res.wfi
+    if res.wfi is not None or res.n_sci_eq3_fallback:
+        out["n_unresolved"] = res.n_unresolved
+    if res.n_unresolved:
+        print(
+            f"warning: {res.n_unresolved} poses unresolved: clarabel settled no minimal tensions there after its "
+            "retries; they count as not wrench-feasible (WFI) / eq. (3) SCI, but are not known to be infeasible",
+            file=sys.stderr,
+        )
     if res.sfi is not None:
         out["sfi"] = res.sfi
         out["min_stiffness"] = res.min_stiffness

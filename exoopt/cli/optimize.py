@@ -185,6 +185,12 @@ def summary(d: dict[str, Any], out: str) -> str:
         lines.append(
             f"WMI {d['wmi']:.3f}, GSCI {d['gsci']:.3f}{extra}; reference WMI {ref['wmi']:.3f}, GSCI {ref['gsci']:.3f}"
         )
+        if d.get("n_unresolved_poses"):
+            print(
+                f"warning: the best design's WFI counts {d['n_unresolved_poses']:.0f} poses as not wrench-feasible "
+                "that no tension solve settled (clarabel stopped without an answer after its retries)",
+                file=sys.stderr,
+            )
     if d.get("published"):
         pub = ", ".join(f"{k} {v:g}" for k, v in d["published"].items())
         lines.append(f"published for the reference design: {pub} (why they differ: docs/reproduction.md)")

@@ -148,6 +148,9 @@ class CableProblem(Problem):
         metrics = {"wmi": np.asarray(s.wmi, float), "gsci": np.asarray(s.gsci, float)}
         if s.wfi is not None:
             metrics["wfi"] = np.asarray(s.wfi, float)
+        if s.n_unresolved is not None:
+            # poses no tension solve settled (counted as not wrench-feasible, but not known to be infeasible)
+            metrics["n_unresolved_poses"] = np.asarray(s.n_unresolved, float)
         if s.sfi is not None:
             metrics["sfi"] = np.asarray(s.sfi, float)
         if s.interference_free is not None:

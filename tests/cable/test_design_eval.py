@@ -97,3 +97,18 @@ def test_every_configuration_name_is_a_family():
         ref = configuration(c.name).build(300.0, 120.0, 40.0, 150.0)
         assert lay.m == c.m and lay.cables == ref.cables
         assert np.allclose(lay.base, ref.base) and np.allclose(lay.platform, ref.platform)
+
+
+def test_unresolved_poses_are_counted_per_design(monkeypatch):
+    from exoopt.cable import tensions as mod
+
+    p = CableDesignProblem("12-12", n=4, load=ArmLoad(2.0, 300.0, t_max=200.0))  # 12 cables: clarabel
+    X = np.array([[300.0, 120.0, 100.0, 200.0], [250.0, 110.0, 120.0, 180.0]])
+    clean = p.evaluate(X)
+    assert clean.n_unresolved is not None and np.all(clean.n_unresolved == 0)
+    stuck = mod.TensionResult(False, np.full(12, np.nan), "unresolved: user_limit", resolved=False)
+    monkeypatch.setattr(mod.MinimalTensions, "__call__", lambda self, *a: stuck)
+    s = p.evaluate(X)
+    n_poses = p.R.shape[0]
+    assert s.n_unresolved is not None and s.n_unresolved.tolist() == [n_poses, n_poses]
+    assert np.all(s.wfi == 0.0)

@@ -126,3 +126,34 @@ def test_stiffness_feasible_share():
     assert low.sfi == pytest.approx(low.wfi, abs=1e-12)
     with pytest.raises(ValueError, match="needs a load"):
         evaluate_workspace(lay, 4, min_stiffness=1.0, t_max=10.0)
+
+
+def _stuck_clarabel(monkeypatch, stuck_every: int = 1):
+    """Make every ``stuck_every``-th clarabel pose unresolved (a solver that stops on ``user_limit``)."""
+    from exoopt.cable import tensions as mod
+
+    real = mod.MinimalTensions.__call__
+    calls = [0]
+
+    def call(self, A, w, t_min, t_max):
+        calls[0] += 1
+        if calls[0] % stuck_every == 0:
+            return mod.TensionResult(False, np.full(self.m, np.nan), "unresolved: user_limit", resolved=False)
+        return real(self, A, w, t_min, t_max)
+
+    monkeypatch.setattr(mod.MinimalTensions, "__call__", call)
+    return calls
+
+
+def test_unresolved_poses_are_counted_not_silently_infeasible(monkeypatch):
+    from exoopt.cable.layout import layout_n_n
+
+    lay = layout_n_n(12, 300.0, 120.0, 100.0, 200.0)  # 12 cables: the auto method is clarabel
+    load = arm_load(2.0, 300.0)
+    clean = evaluate_workspace(lay, 4, load=load, t_max=200.0, tension_stiffness=True)
+    assert clean.n_unresolved == 0
+    calls = _stuck_clarabel(monkeypatch, stuck_every=3)
+    res = evaluate_workspace(lay, 4, load=load, t_max=200.0, tension_stiffness=True)
+    assert calls[0] > 0
+    # every third clarabel solve is stuck: over the WFI and the tension-SCI passes
+    assert res.n_unresolved == calls[0] // 3 > 0

@@ -228,3 +228,18 @@ def test_degenerate_layout_files_refused(tmp_path, spec, needle, capsys):
     f.write_text(json.dumps({**spec, "cables": [[0, 0], [1, 1], [2, 2], [3, 3]]}))
     rc, out, err = run(["cable", "--layout", str(f), "--n", "3"], capsys)
     assert rc == 2 and out == "" and err.count("\n") == 1 and needle in err and str(f) in err
+
+
+def test_cable_counts_and_warns_about_unresolved_poses(capsys, monkeypatch):
+    from exoopt.cable import tensions as mod
+
+    stuck = mod.TensionResult(False, np.full(12, np.nan), "unresolved: user_limit", resolved=False)
+    base = ["cable", "--layout", "12-12", "--r1", "300", "--r2", "120", "--d1", "100", "--d2", "200", "--n", "4"]
+    args = [*base, "--json", "--arm-mass", "2", "--tmax", "200"]
+    rc, out, err = run(args, capsys)
+    assert rc == 0 and json.loads(out)["n_unresolved"] == 0 and "unresolved" not in err
+    monkeypatch.setattr(mod.MinimalTensions, "__call__", lambda self, *a: stuck)
+    rc, out, err = run(args, capsys)
+    d = json.loads(out)
+    assert rc == 0 and d["n_unresolved"] > 0 and d["wfi"] == 0.0
+    assert f"warning: {d['n_unresolved']} poses unresolved" in err
