@@ -39,11 +39,7 @@ markdown_extensions:
       permalink: true
   - attr_list
   - md_in_html
-  - pymdownx.superfences:
-      custom_fences:
-        - name: mermaid
-          class: mermaid
-          format: !!python/name:pymdownx.superfences.fence_code_format
+  - pymdownx.superfences   # no mermaid fences: Material would load mermaid.js from a CDN
   - pymdownx.highlight
   - pymdownx.arithmatex:
       generic: true

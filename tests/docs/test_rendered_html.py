@@ -184,13 +184,31 @@ def test_tutorial_is_executed_with_its_pictures(site, pages):
         assert (site / "tutorials" / picture).stat().st_size > 10_000
 
 
+REMOTE = re.compile(r"<(?:script[^>]+src|link(?![^>]*rel=\"canonical\")[^>]+href)=\"(?:https?:)?//[^\"]+\"")
+#: Material for MkDocs fetches mermaid.js from a CDN when a page holds a mermaid diagram, from
+#: its bundled script, so the page's HTML names no remote host: the diagram itself is the sign.
+MERMAID = re.compile(r"<[^>]+class=\"[^\"]*\bmermaid\b[^\"]*\"")
+
+
+def _remote_loads(html: str) -> list[str]:
+    return [m.group(0)[:100] for m in REMOTE.finditer(html)] + [
+        f"mermaid diagram (mermaid.js comes from a CDN): {m.group(0)[:80]}" for m in MERMAID.finditer(html)
+    ]
+
+
 def test_site_is_self_contained(site):
     """MathJax is served with the site; no page loads a script or stylesheet from another host."""
     assert (site / "javascripts" / "mathjax" / "tex-svg-full.js").stat().st_size > 1_000_000
-    remote = re.compile(r"<(?:script[^>]+src|link(?![^>]*rel=\"canonical\")[^>]+href)=\"(?:https?:)?//[^\"]+\"")
-    found = [
-        f"{p.relative_to(site)}: {m.group(0)[:100]}"
-        for p in site.rglob("*.html")
-        for m in remote.finditer(p.read_text(encoding="utf-8"))
-    ]
+    pages = sorted(site.rglob("*.html"))
+    found = [f"{p.relative_to(site)}: {hit}" for p in pages for hit in _remote_loads(p.read_text(encoding="utf-8"))]
     assert not found, "\n".join(found)
+
+
+def test_self_contained_check_catches_remote_loads():
+    assert _remote_loads('<script src="https://unpkg.com/x.js"></script>')
+    assert _remote_loads('<link rel="stylesheet" href="//fonts.example.org/a.css">')
+    assert _remote_loads('<pre class="mermaid"><code>flowchart LR</code></pre>')
+    assert not _remote_loads(
+        '<script src="../javascripts/mathjax/tex-svg-full.js"></script><link rel="canonical" href="https://x/">'
+        '<pre class="text"><code>mermaid</code></pre>'
+    )

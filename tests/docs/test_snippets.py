@@ -43,7 +43,8 @@ exoopt() {{
 }}
 """
 BLOCK_TIMEOUT = 600  # seconds per shell block
-LANGUAGES = {"python", "bash", "text", "toml", "csv", "json", "pycon", "mermaid"}
+#: No mermaid: Material would load mermaid.js from a CDN, and the site loads nothing from another host.
+LANGUAGES = {"python", "bash", "text", "toml", "csv", "json", "pycon"}
 
 
 def run_shell(example) -> None:
