@@ -88,6 +88,15 @@ class Interference:
                 raise ValueError(f"{name} = {v:g} mm is above 10,000 mm (a shoulder device is not that large)")
             object.__setattr__(self, name, v)
 
+    def to_json(self) -> dict[str, float]:
+        """The geometry as reported in results: ``humerus_length_mm``, ``humerus_radius_mm``,
+        ``cable_clearance_mm`` (mm)."""
+        return {
+            "humerus_length_mm": self.humerus_length,
+            "humerus_radius_mm": self.humerus_radius,
+            "cable_clearance_mm": self.cable_clearance,
+        }
+
 
 # ---------------------------------------------------------------- exact segment distance
 

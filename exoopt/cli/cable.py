@@ -217,11 +217,7 @@ def run(a: argparse.Namespace) -> int:
         out["interference_free"] = res.interference_free_share
         out["n_interference_free"] = int(np.count_nonzero(free))
         out["n_force_closure_interference_free"] = int(np.count_nonzero(fc & free))
-        out["interference"] = {
-            "humerus_length_mm": interference.humerus_length,
-            "humerus_radius_mm": interference.humerus_radius,
-            "cable_clearance_mm": interference.cable_clearance,
-        }
+        out["interference"] = interference.to_json()
     if res.wfi is not None:
         out["wfi"] = res.wfi
     if res.wfi is not None or res.n_sci_eq3_fallback:

@@ -174,11 +174,7 @@ def run(a: argparse.Namespace) -> int:
     if free is not None and interference is not None:
         out["n_interference_free"] = int(np.count_nonzero(free))
         out["n_feasible_interference_free"] = int(np.count_nonzero(feas & free))
-        out["interference"] = {
-            "humerus_length_mm": interference.humerus_length,
-            "humerus_radius_mm": interference.humerus_radius,
-            "cable_clearance_mm": interference.cable_clearance,
-        }
+        out["interference"] = interference.to_json()
     if a.per_pose is not None:
         out["per_pose_file"] = a.per_pose
     else:

@@ -12,7 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import Evaluation, Problem
+from exoopt.optimize.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
 from exoopt.published import seed001_design
 
@@ -122,8 +122,7 @@ class CableProblem(Problem):
             spec,
             DIMENSIONS,
             free,
-            np.array([spec.bounds[d][0] for d in free]),
-            np.array([spec.bounds[d][1] for d in free]),
+            *free_bounds(spec.bounds, free),
             ref,
             family=family,
             n=int(o.get("n", 25)),
@@ -178,13 +177,7 @@ class CableProblem(Problem):
             "n": self.n,
             "theta_max_deg": self.limits.theta_max_deg,
             "profile": self.spec.options.get("profile"),
-            "interference": None
-            if self.interference is None
-            else {
-                "humerus_length_mm": self.interference.humerus_length,
-                "humerus_radius_mm": self.interference.humerus_radius,
-                "cable_clearance_mm": self.interference.cable_clearance,
-            },
+            "interference": None if self.interference is None else self.interference.to_json(),
             "load": None
             if self.load is None
             else {

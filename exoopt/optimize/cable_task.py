@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import Evaluation, Problem
+from exoopt.optimize.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.schema import CABLE_VARIABLES, METHODS, PEAK_TENSION, ProblemError, ProblemSpec
 
 if TYPE_CHECKING:
@@ -223,8 +223,7 @@ class CableTaskProblem(Problem):
             spec,
             DIMENSIONS,
             free,
-            np.array([spec.bounds[d][0] for d in free]),
-            np.array([spec.bounds[d][1] for d in free]),
+            *free_bounds(spec.bounds, free),
             ref,
             build_layout=build,
             family=family,
@@ -355,13 +354,7 @@ class CableTaskProblem(Problem):
             "n_poses": self.n_poses,
             "load": dict(self.load),
             "required_percent": self.percent,
-            "interference": None
-            if self.interference is None
-            else {
-                "humerus_length_mm": self.interference.humerus_length,
-                "humerus_radius_mm": self.interference.humerus_radius,
-                "cable_clearance_mm": self.interference.cable_clearance,
-            },
+            "interference": None if self.interference is None else self.interference.to_json(),
         }
 
     # -- verification -------------------------------------------------------------------------

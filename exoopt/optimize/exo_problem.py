@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 
 from exoopt.exo.design import REFERENCE_DESIGN_DEG
 from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import Evaluation, Problem, build_rom_model
+from exoopt.optimize.problem import Evaluation, Problem, build_rom_model, free_bounds
 from exoopt.optimize.schema import EXO_VARIABLES, ProblemError, ProblemSpec
 
 if TYPE_CHECKING:
@@ -62,8 +62,7 @@ class ExoProblem(Problem):
             spec,
             names,
             free,
-            np.array([bounds[n][0] for n in free]),
-            np.array([bounds[n][1] for n in free]),
+            *free_bounds(bounds, free),
             ref,
             model=model,
             expression=expr,

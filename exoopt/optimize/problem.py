@@ -332,6 +332,11 @@ class Problem:
         raise NotImplementedError
 
 
+def free_bounds(bounds: dict[str, tuple[float, float]], free: tuple[str, ...]) -> tuple[Array, Array]:
+    """The ``(lower, upper)`` arrays ``(len(free),)`` of the free variables' bounds, in ``free`` order."""
+    return np.array([bounds[d][0] for d in free], float), np.array([bounds[d][1] for d in free], float)
+
+
 def rounded(d: dict[str, float]) -> dict[str, float]:
     """Values rounded to 10 decimals (the designs of ``result.json``)."""
     return {k: round(float(v), 10) for k, v in d.items()}

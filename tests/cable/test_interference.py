@@ -326,3 +326,10 @@ def test_kernel_equals_the_numpy_definition(name, u, angles):
     ka, kc = margins_batch(phi, theta, sigma, lay)
     np.testing.assert_allclose(ka, arm.min(1), atol=1e-8)
     np.testing.assert_allclose(kc, cab.min(1), atol=1e-8)
+
+
+def test_geometry_to_json_names_each_length_in_mm():
+    from exoopt.cable.interference import Interference
+
+    g = Interference(humerus_length=300.0, humerus_radius=45.0, cable_clearance=2.5)
+    assert g.to_json() == {"humerus_length_mm": 300.0, "humerus_radius_mm": 45.0, "cable_clearance_mm": 2.5}
