@@ -104,6 +104,27 @@ def canonical_quaternions(q: ArrayLike) -> Array:
     return np.where(q[..., :1] < 0.0, -q, q)
 
 
+def quaternion_product(a: ArrayLike, b: ArrayLike) -> Array:
+    """Hamilton product ``a b`` of quaternions ``(w, x, y, z)`` (broadcast over leading axes).
+
+    The rotation of ``a b`` is the rotation of ``b`` followed by that of ``a``:
+    ``matrix_from_quaternion(a b) == matrix_from_quaternion(a) @ matrix_from_quaternion(b)``.
+    """
+    a = np.asarray(a, float)
+    b = np.asarray(b, float)
+    w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
+    w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
+    return np.stack(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ],
+        axis=-1,
+    )
+
+
 def rotation_angle_between(q1: ArrayLike, q2: ArrayLike) -> Array:
     """Angle (rad) of the rotation taking ``q1`` to ``q2``: ``2 acos |q1 . q2|``."""
     d = np.abs(np.sum(np.asarray(q1, float) * np.asarray(q2, float), axis=-1))

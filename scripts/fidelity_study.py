@@ -3,12 +3,13 @@
 Sections of ``docs/optimisation-results.json`` written here (``--rows``, comma-separated):
 
 - ``stages``: per Table 3 / Table 4 problem and seed (0, 1, 2) the global stage (DE 100 x 500,
-  its best 30 distinct designs kept), and for seed 0 also the IPOPT surrogate refinement and the
-  training-set compass search; cached per problem and seed as ``.npz`` in ``--cache`` (never
-  recomputed); not a section of the JSON itself, the input of the next ones;
-- ``fidelity``: per problem the design of the default pipeline (the selection stage over the
-  DE elite), the previous pipeline's design, the paper's design and the generic optimisers'
-  designs (scipy DE and pymoo GA, from the ``table3``/``tasks`` sections), each on the training,
+  its best 100 distinct designs kept, as the default pipeline hands them on), and for seed 0
+  also the IPOPT surrogate refinement and the training-set compass search; cached per problem
+  and seed as ``.npz`` in ``--cache`` (never recomputed); not a section of the JSON itself, the input of the next ones;
+- ``fidelity``: per problem the design of the default pipeline (the selection stage from the
+  DE's elite: re-ranked, DE on the selection set, compass polish), the previous pipeline's
+  design, the paper's design and the generic optimisers' designs
+  (scipy DE and pymoo GA, from the ``table3``/``tasks`` sections), each on the training,
   the selection and the validation set, with binomial standard errors;
 - ``refinement``: per problem what the IPOPT surrogate and the compass searches add when the
   selection set decides (selection and validation ROM of each variant, seconds);
@@ -47,7 +48,7 @@ NAMES = [n.removesuffix(".toml") for n in TABLE3 + TASKS]
 SEEDS = (0, 1, 2)
 LONG_SEEDS = (100,)
 FRONT_EPS = ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
-N_ELITE = 20  # the default [optimizer] elite of a ROM problem
+N_ELITE = 100  # the default [optimizer] elite of a ROM problem
 #: ``--cached-only``: the seeds section uses only the global stages already cached.
 CACHED_ONLY = False
 
@@ -65,33 +66,34 @@ def _problem(name: str, cache: Path) -> Any:
     return Problem.from_toml(f)
 
 
-def stage_run(name: str, seed: int, cache: Path, refine: bool) -> dict[str, Any]:
-    """The cached global stage (and for ``refine`` the IPOPT and compass stages) of one problem and seed."""
-    from exoopt.optimize import run as runner
-    from exoopt.optimize.stages import better, pattern_search
+def stage_run(name: str, seed: int, cache: Path, refine: bool, elite: bool = True) -> dict[str, Any]:
+    """The cached global stage (and for ``refine`` the IPOPT and compass stages) of one problem and seed
+    (``elite=False``: a cached run with a smaller elite will do)."""
+    from exoopt.optimize import optimize
+    from exoopt.optimize.settings import settings_for
+    from exoopt.optimize.stages import run_ga
 
     f = cache / "runs" / f"{name}_s{seed}.npz"
+    old: dict[str, Any] = {}
     if f.exists():
-        d = dict(np.load(f))
-        if not refine or "t_ref" in d:
-            return d
+        old = dict(np.load(f))
+        if (not elite or len(old["elite"]) >= N_ELITE) and (not refine or "t_ref" in old):
+            return old
     p = _problem(name, cache)
-    s = runner.settings_for(p, {"seed": seed, "elite": 30, "refine": refine})
+    s = settings_for(p, {"seed": seed, "elite": N_ELITE})
     t = time.perf_counter()
-    glob = runner._global_stage(p, s, None)
+    glob = run_ga(p, population=s.population, generations=s.generations, seed=seed, n_elite=N_ELITE, algorithm=s.method)
     out: dict[str, Any] = {"elite": glob.elite, "x_glob": glob.x, "rom_glob": glob.objective}
     out["t_glob"] = time.perf_counter() - t
-    if refine:
-        t = time.perf_counter()
-        ref = next(iter(runner._refinements(p, glob, s, None)))(1)
-        out["t_ref"] = time.perf_counter() - t
-        x, ev = glob.x, glob.evaluation
-        if better(ref.evaluation, ev):
-            x, ev = ref.x, ref.evaluation
-        t = time.perf_counter()
-        pol = pattern_search(p, x, method="pattern", max_evaluations=4000)
+    if "t_ref" in old:  # the refinements of a cache with a smaller elite (the same DE run, deterministic)
+        assert np.allclose(old["x_glob"], glob.x), "the cached global stage is not this one"
+        out.update({k: old[k] for k in ("x_ref", "rom_ref", "x_pol", "rom_pol", "t_ref", "t_pol")})
+    elif refine:  # the pipeline with the IPOPT surrogate and the training-set compass search, no selection
+        r = optimize(p, seed=seed, refine=True, polish=True, selection_samples=0, validation_samples=0)
+        ref, pol = r.stages[1], r.stages[2]
+        assert np.allclose(r.stages[0].x, glob.x), "the pipeline's global stage is not this one"
         out.update({"x_ref": ref.x, "rom_ref": ref.objective, "x_pol": pol.x, "rom_pol": pol.objective})
-        out["t_pol"] = time.perf_counter() - t
+        out.update({"t_ref": ref.seconds, "t_pol": pol.seconds})
     f.parent.mkdir(parents=True, exist_ok=True)
     np.savez(f, **out)
     print(f"{name} seed {seed}: DE {out['rom_glob']:.3f} ({out['t_glob']:.0f} s)", file=sys.stderr)
@@ -140,10 +142,11 @@ class Sets:
             out[f"{role}_se"] = float(binomial_se(r, n))
         return out
 
-    def select(self, candidates: Any, n_polish: int = 0) -> tuple[Any, float]:
+    def select(self, candidates: Any, seed: int, **kw: Any) -> tuple[Any, float]:
+        """The selection stage (`select_stage`, its defaults unless ``kw`` says otherwise) from ``candidates``."""
         from exoopt.optimize.fidelity import select_stage
 
-        st = select_stage(self.problem, np.asarray(candidates, float), self.sel, n_polish=n_polish)
+        st = select_stage(self.problem, np.asarray(candidates, float), self.sel, seed=seed, **kw)
         return st.x, st.seconds
 
     def paired(self, x: Any, y: Any) -> tuple[float, float]:
@@ -179,7 +182,7 @@ def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
         S = Sets(name, cache)
         p = S.problem
         run0 = stage_run(name, 0, cache, refine=True)
-        x, t_sel = S.select(_candidates(p, run0))
+        x, t_sel = S.select(_candidates(p, run0), 0)
         row: dict[str, Any] = {"problem": f"problems/{name}.toml", "label": _label(f"problems/{name}.toml")}
         row["sets"] = {
             "training": {
@@ -210,11 +213,11 @@ def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
         rows.append(row)
         # what each refinement adds once the selection set decides
         variants = {
-            "rerank": (x, t_sel),
+            "rerank": S.select(_candidates(p, run0), 0, generations=0, n_polish=0),
+            "de_only": S.select(_candidates(p, run0), 0, n_polish=0),
             "default": (x, t_sel),
-            "select_polish": S.select(_candidates(p, run0), n_polish=3),
-            "compass": S.select(_candidates(p, run0, "x_pol")),
-            "ipopt": S.select(_candidates(p, run0, "x_ref", "x_pol")),
+            "compass": S.select(_candidates(p, run0, "x_pol"), 0),
+            "ipopt": S.select(_candidates(p, run0, "x_ref", "x_pol"), 0),
         }
         refinement.append(
             {
@@ -251,13 +254,13 @@ def seeds_section(cache: Path, res: dict[str, Any]) -> list[dict[str, Any]]:
             if seed != 0 and CACHED_ONLY and not (cache / "runs" / f"{name}_s{seed}.npz").exists():
                 continue  # not measured (yet): left out of the table, not computed here
             r = run0 if seed == 0 else stage_run(name, seed, cache, refine=False)
-            xs = x if seed == 0 else S.select(_candidates(p, r))[0]
+            xs = x if seed == 0 else S.select(_candidates(p, r), seed)[0]
             known.append(xs)
             per_seed.append({"seed": seed, "global_training": float(r["rom_glob"]), **S.figures(xs)})
         longs = []
         for ls in LONG_SEEDS:
             lr = long_run(name, ls, cache)
-            xl = S.select(np.asarray(lr["x"])[None, :])[0]
+            xl = S.select(np.asarray(lr["x"])[None, :], ls)[0]
             known += [np.asarray(lr["x"]), xl]
             longs.append(
                 {
@@ -322,7 +325,9 @@ def fronts_section(cache: Path) -> dict[str, Any]:
         rows = []
         for e in FRONT_EPS:
             ev = float(e)
-            single = float(stage_run(f"seed000_table3_mode{mode}_eps{e}", 0, cache, refine=False)["rom_glob"])
+            single = float(
+                stage_run(f"seed000_table3_mode{mode}_eps{e}", 0, cache, refine=False, elite=False)["rom_glob"]
+            )
             at = F[F[:, 0] >= ev - 1e-12, 1]
             nat = N[N[:, 0] >= ev - 1e-12, 1]
             rows.append(

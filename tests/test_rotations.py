@@ -49,3 +49,19 @@ def test_rotation_angle_treats_antipodes_as_one():
     np.testing.assert_allclose(rotation_angle_between(q, -q), 0.0, atol=1e-7)
     q2 = np.array([np.cos(0.25), np.sin(0.25), 0, 0])
     np.testing.assert_allclose(rotation_angle_between([1, 0, 0, 0], q2), 0.5)
+
+
+def test_quaternion_product_composes_rotations() -> None:
+    from exoopt.rotations import matrix_from_quaternion, quaternion_product
+    from exoopt.sampling import random_rotations
+
+    a, b = random_rotations(50, 3), random_rotations(50, 4)
+    ab = quaternion_product(a, b)
+    np.testing.assert_allclose(np.linalg.norm(ab, axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(
+        matrix_from_quaternion(ab), matrix_from_quaternion(a) @ matrix_from_quaternion(b), atol=1e-12
+    )
+    # the identity (1, 0, 0, 0) on either side
+    e = np.array([1.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(quaternion_product(e, b), b, atol=0)
+    np.testing.assert_allclose(quaternion_product(b, e), b, atol=0)

@@ -3,19 +3,26 @@
 The global search counts reached samples on the problem's own (training) set — 30,000
 rotations by default, about 5,200 of them human-feasible — because it evaluates tens of
 thousands of designs. A design picked as the best of so many on one set is fitted to that set:
-its ROM on other rotations is lower (the optimiser's *optimism*). Two further sets, each many
-times larger and drawn independently of the training set and of each other, correct for it:
+its ROM on other rotations is lower (the optimiser's *optimism*), and on a few problems the
+training set's best lies in a basin that is a point lower elsewhere. Two further sets, each
+many times larger and drawn independently of the training set and of each other, correct for it:
 
-- the **selection set** re-ranks the global stage's elite and every refined candidate, the best
-  few are polished there by a compass search, and the design returned is the best on it
-  (`select_stage()`);
-- the **validation set**, never used to choose anything, gives ``validation_rom_percent`` and
-  its binomial standard error (`binomial_se()`).
+- the **selection set** (1,000,000 rotations by default, about 174,000 human-feasible over the
+  whole space) is where the design is finished (`select_stage()`): the global stage's elite,
+  every refined design and the file's design are re-ranked on it, a short differential
+  evolution started from them searches on it, the best few are polished there by a compass
+  search, and the design returned is the best on it. Its rotations are a super-Fibonacci set
+  turned by one random rotation
+  ([`rotated_super_fibonacci_rotations`][exoopt.sampling.rotated_super_fibonacci_rotations]):
+  an unbiased, randomised quasi-Monte Carlo set whose ROM varies about four times less from
+  seed to seed than that of as many random rotations, so the search on it chases less noise;
+- the **validation set** (as many uniformly random rotations,
+  [`random_rotations`][exoopt.sampling.random_rotations]), never used to choose anything, gives
+  ``validation_rom_percent`` and its binomial standard error (`binomial_se()`).
 
-Both are uniformly random rotations ([`random_rotations()`][exoopt.sampling.random_rotations]) with seeds
-derived from the training set's seed (`large_set_seed()`), so they are deterministic for a
-problem and seed and share no rotation with the training set (a built-in repulsion or
-super-Fibonacci set, or a random one with another seed). Building one takes a fraction of a
+Both have seeds derived from the training set's seed (`large_set_seed()`), so they are
+deterministic for a problem and seed and share no rotation with the training set (a built-in
+repulsion or super-Fibonacci set, or a random one with another seed). Building one takes about a
 second, so nothing is cached on disk. The task, human model, IK mode, ``eps``, clearance,
 collision model and constraint set are the problem's: a task problem (A, B, a recorded task)
 keeps the rotations in its own region, so its region is sampled at the same density as the
@@ -45,12 +52,16 @@ if TYPE_CHECKING:
 Array = NDArray[np.float64]
 
 #: Default size (rotations over the whole space) of the selection and of the validation set.
-DEFAULT_LARGE_SAMPLES = 150_000
+DEFAULT_LARGE_SAMPLES = 1_000_000
+#: How each large set's rotations are drawn.
+METHODS = {"selection": "super-fibonacci-rotated", "validation": "random"}
 #: Seeds of the large sets are these plus the training set's seed.
 SEED_BASE = {"selection": 1_000_003, "validation": 2_000_029}
-#: How many of the best candidates the selection stage polishes by default (0: re-rank only; the
-#: polish changes the validation ROM by less than its standard error, see docs/optimisation.md).
-SELECT_POLISH = 0
+#: How many of the best candidates the selection stage polishes by default (0: none).
+SELECT_POLISH = 2
+#: The selection stage's differential evolution: population, and generations by default (0: none).
+SELECT_POPULATION = 100
+SELECT_GENERATIONS = 40
 #: The polish on the selection set: compass search from this fraction of each range, down to ``POLISH_MIN``.
 POLISH_STEP = 0.02
 POLISH_MIN = 1e-3
@@ -85,7 +96,9 @@ class LargeSet:
     role : str
         ``"selection"`` or ``"validation"``.
     method : str
-        How its rotations were drawn (``"random"``).
+        How its rotations were drawn: ``"random"``
+        ([`random_rotations`][exoopt.sampling.random_rotations]) or ``"super-fibonacci-rotated"``
+        ([`rotated_super_fibonacci_rotations`][exoopt.sampling.rotated_super_fibonacci_rotations]).
     seed : int
     n_samples : int
         Rotations drawn over the whole space.
@@ -124,8 +137,8 @@ def training_info(problem: ExoProblem) -> dict[str, Any]:
 
 
 def build_large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet | None:
-    """The ``role`` set of ``n_samples`` random rotations for ``problem`` (None when its samples
-    come from a file or ``n_samples`` is 0).
+    """The ``role`` set of ``n_samples`` rotations for ``problem`` (None when its samples come from a
+    file or ``n_samples`` is 0), drawn as `METHODS` says.
 
     Raises
     ------
@@ -133,7 +146,7 @@ def build_large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet 
         ``n_samples`` negative or 1, or no human-feasible sample in the problem's task.
     """
     from exoopt.model_options import ModelOptions
-    from exoopt.sampling.so3 import random_rotations
+    from exoopt.sampling.so3 import random_rotations, rotated_super_fibonacci_rotations
 
     if n_samples < 0 or n_samples == 1:
         raise ValueError(f"{role}_samples {n_samples} must be 0 (off) or at least 2")
@@ -144,11 +157,12 @@ def build_large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet 
     opts = ModelOptions.from_mapping({k: v for k, v in o.items() if k not in ("task_file",)})
     if "task_file" in o:
         opts = dataclasses.replace(opts, task_file=str(problem.spec.resolve(o["task_file"])))
-    samples = opts.sample_set(random_rotations(int(n_samples), seed))
+    draw = rotated_super_fibonacci_rotations if METHODS[role] == "super-fibonacci-rotated" else random_rotations
+    samples = opts.sample_set(draw(int(n_samples), seed))
     if samples.n_human == 0:
         raise ValueError(f"the {role} set of {n_samples} rotations holds no human-feasible sample of the task")
     model = problem.model.replace(samples=samples)
-    return LargeSet(role, "random", seed, int(n_samples), model)
+    return LargeSet(role, METHODS[role], seed, int(n_samples), model)
 
 
 def large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet | None:
@@ -182,7 +196,8 @@ def sample_sets(problem: ExoProblem, settings: Settings | None, x: Array) -> dic
 class SelectStage:
     """The selection stage (``"select"``): the incumbent, every recorded stage's elite and design and
     the file's reference design re-ranked on the selection set (``selection_samples`` rotations),
-    the best ``select_polish`` polished there; the best on the selection set becomes the incumbent
+    a DE of ``select_generations`` generations from them on it, the best ``select_polish``
+    polished there (`select_stage()`); the best on the selection set becomes the incumbent
     whatever its ROM on the training set (its result says ``replaces_incumbent``). The result's
     ``evaluation`` is on the problem's own sample set, like every stage's;
     ``extra["selection_rom_percent"]`` is the chosen design's ROM on the selection set."""
@@ -202,7 +217,14 @@ class SelectStage:
                 problem.reference_x()[None, :],
             ]
         )
-        st = select_stage(problem, candidates, sel, n_polish=int(settings.select_polish))
+        st = select_stage(
+            problem,
+            candidates,
+            sel,
+            n_polish=int(settings.select_polish),
+            generations=int(settings.select_generations),
+            seed=int(settings.seed),
+        )
         ev = problem.evaluate(st.x[None, :])
         extra = {**st.extra, "selection_rom_percent": st.objective, "replaces_incumbent": True}
         return StageResult(st.method, st.x, ev, st.n_evaluations, st.seconds, st.status, st.history, st.elite, extra)
@@ -228,9 +250,22 @@ def select_stage(
     selection: LargeSet,
     *,
     n_polish: int = SELECT_POLISH,
+    generations: int = SELECT_GENERATIONS,
+    seed: int = 0,
     polish: bool = True,
 ) -> StageResult:
-    """Re-rank ``candidates`` on the selection set, polish the best ``n_polish`` there, return the best.
+    """Finish a ROM design on the selection set: re-rank ``candidates``, search from them, polish, return the best.
+
+    1. The distinct candidates are ranked by their ROM on the selection set.
+    2. Differential evolution (`exoopt.optimize.front.de_search`: DE/rand/1/bin, scale factor
+       dithered in [0.5, 1], crossover 0.9, one-to-one survival) runs ``generations``
+       generations of `SELECT_POPULATION` designs on the selection set, its population the
+       best-ranked candidates (the rest Latin-hypercube), random numbers from ``seed``.
+    3. The best ``n_polish`` distinct designs so far (the DE's best first) are polished by a
+       compass search on the selection set's exact count (steps from 2 % of each range down
+       to 0.1 %, at most `POLISH_BUDGET` designs each).
+    4. The design returned is the best on the selection set of every design of 1–3, so it is
+       never below the best candidate there.
 
     Parameters
     ----------
@@ -240,18 +275,24 @@ def select_stage(
         Free variables (surface units), e.g. the global stage's elite and every refined design.
     selection : LargeSet
     n_polish : int
-        Best candidates polished by a compass search on the selection set's exact count
-        (steps from 2 % of each range down to 0.1 %).
+        Designs polished by the compass search (0: none).
+    generations : int
+        Of the DE on the selection set (0: none).
+    seed : int
+        Of the DE's random numbers.
     polish : bool
-        False: re-rank only.
+        False: re-rank only (no DE, no compass search).
 
     Returns
     -------
     StageResult
-        Method ``"select"``; ``x`` the best design on the selection set among the candidates
-        and their polished versions, ``evaluation`` its evaluation *on the selection set*,
-        ``elite`` every design ranked (best first), ``extra["selection_rom"]`` their ROMs.
+        Method ``"select"``; ``x`` the best design on the selection set, ``evaluation`` its
+        evaluation *on the selection set*, ``elite`` every design ranked (best first),
+        ``extra["selection_rom"]`` their ROMs, ``extra["n_candidates"]`` the distinct candidates,
+        ``extra["rerank_best"]`` the best candidate's ROM on the selection set before the search.
     """
+    from exoopt.optimize.front import de_search
+
     t0 = time.perf_counter()
     sel = on_model(problem, selection.model)
     C = distinct(candidates)
@@ -259,13 +300,36 @@ def select_stage(
     n_eval = len(C)
     order = rank_order(ev)
     X = [C[i] for i in order]
-    roms = [float(ev.objective[i]) for i in order]
+    rerank_best = float(ev.objective[order[0]])
     history: list[dict[str, float]] = []
-    if polish:
-        for k, i in enumerate(order[:n_polish]):
+
+    def record(step: int, roms: Array) -> None:
+        history.append(
+            {
+                "generation": step,
+                "n_evaluations": n_eval,
+                "best": float(np.max(roms)),
+                "mean": float(np.mean(roms)),
+                "n_feasible": len(roms),
+                "best_violation": 0.0,
+            }
+        )
+
+    if polish and generations > 0:
+        rng = np.random.default_rng([int(seed), SEED_BASE["selection"]])
+        x, _, n = de_search(
+            sel, C[order[:SELECT_POPULATION]], population=SELECT_POPULATION, generations=generations, rng=rng
+        )
+        n_eval += n
+        X.insert(0, x)
+        record(1, sel.rom(np.array(X)))
+    if polish and n_polish > 0:
+        R0 = np.array(X)
+        starts = distinct(R0[rank_order(sel.evaluate(R0))])[:n_polish]
+        for x0 in starts:
             st = pattern_search(
                 sel,
-                C[i],
+                x0,
                 step_fraction=POLISH_STEP,
                 min_fraction=POLISH_MIN,
                 max_evaluations=POLISH_BUDGET,
@@ -273,31 +337,26 @@ def select_stage(
             )
             n_eval += st.n_evaluations
             X.append(st.x)
-            roms.append(st.objective)
-            history.append(
-                {
-                    "generation": k + 1,
-                    "n_evaluations": n_eval,
-                    "best": max(roms),
-                    "mean": float(np.mean(roms)),
-                    "n_feasible": len(roms),
-                    "best_violation": 0.0,
-                }
-            )
-    R = np.array(X)
+            record(len(history) + 1, sel.rom(np.array(X)))
+    R = distinct(np.array(X))
     final = sel.evaluate(R)
     order2 = rank_order(final)
     best = int(order2[0])
+    searched = f", DE {generations} generations" if polish and generations > 0 else ""
     return StageResult(
         "select",
         R[best],
         take(final, [best]),
         n_eval,
         time.perf_counter() - t0,
-        f"{len(C)} candidates on {selection.n_human} samples, best {n_polish if polish else 0} polished",
+        f"{len(C)} candidates on {selection.n_human} samples{searched}, best {n_polish if polish else 0} polished",
         history,
         R[order2],
-        {"selection_rom": [float(final.objective[i]) for i in order2], "n_candidates": len(C)},
+        {
+            "selection_rom": [float(final.objective[i]) for i in order2],
+            "n_candidates": len(C),
+            "rerank_best": rerank_best,
+        },
     )
 
 

@@ -54,7 +54,9 @@ class Settings(Mapping[str, Any]):
         ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]); 0 turns the selection stage
         or the validation off.
     select_polish : int
-        Best candidates the selection stage polishes on the selection set (0: re-rank only).
+        Best designs the selection stage polishes on the selection set by a compass search (0: none).
+    select_generations : int
+        Generations of the selection stage's differential evolution on the selection set (0: none).
     front_polish : bool
         Whether a ROM-ε front is polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]).
     front_population, front_generations : int
@@ -73,6 +75,7 @@ class Settings(Mapping[str, Any]):
     selection_samples: int = 0
     validation_samples: int = 0
     select_polish: int = 0
+    select_generations: int = 0
     front_polish: bool = False
     front_population: int = 100
     front_generations: int = 300
@@ -114,6 +117,7 @@ _INTS = (
     "selection_samples",
     "validation_samples",
     "select_polish",
+    "select_generations",
     "front_population",
     "front_generations",
 )
@@ -143,7 +147,7 @@ def _typed(key: str, v: Any) -> Any:
 
 
 #: Rotations of the default selection and validation sets.
-LARGE_SAMPLES = 150_000
+LARGE_SAMPLES = 1_000_000
 
 #: The defaults per kind of problem (`settings_kind`).
 DEFAULTS: dict[str, Settings] = {
@@ -159,20 +163,23 @@ DEFAULTS: dict[str, Settings] = {
     "cable-task": Settings("complex", 24, 10, True, 0, 3, 3, 25.0),
     # exoskeleton, minimise an expression: a GA with the requirement as a constraint
     "exo-minimize": Settings("ga", 200, 50, True, 0, 6, 3, 10.0, validation_samples=LARGE_SAMPLES),
-    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs, then its elite of 20
-    # re-ranked on the selection set (the IPOPT surrogate and the compass searches: measured, off)
+    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs on the training set, then
+    # its final population finished on the selection set (re-ranked, DE 100 x 40 from it, the best
+    # two compass-polished); the IPOPT surrogate and the training-set compass search: measured, off
     "exo-maximize": Settings(
         "de",
         100,
         500,
         False,
         0,
-        20,
+        100,
         32,
         10.0,
         polish=False,
         selection_samples=LARGE_SAMPLES,
         validation_samples=LARGE_SAMPLES,
+        select_polish=2,
+        select_generations=40,
     ),
 }
 

@@ -1,4 +1,4 @@
-"""Sets of rotations in SO(3): repulsion, super-Fibonacci and uniform random."""
+"""Sets of rotations in SO(3): repulsion, super-Fibonacci (plain or randomly turned) and uniform random."""
 
 from exoopt.sampling.so3 import (
     RotationSet,
@@ -6,6 +6,7 @@ from exoopt.sampling.so3 import (
     mean_nearest_neighbour_angle,
     random_rotations,
     repulsion_rotations,
+    rotated_super_fibonacci_rotations,
     rotation_set,
     super_fibonacci_rotations,
 )
@@ -16,6 +17,7 @@ __all__ = [
     "mean_nearest_neighbour_angle",
     "random_rotations",
     "repulsion_rotations",
+    "rotated_super_fibonacci_rotations",
     "rotation_set",
     "super_fibonacci_rotations",
 ]

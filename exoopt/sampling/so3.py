@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from exoopt.fileio import atomic_write
-from exoopt.rotations import canonical_quaternions
+from exoopt.rotations import canonical_quaternions, quaternion_product
 
 Array = NDArray[np.float64]
 
@@ -68,6 +68,25 @@ def super_fibonacci_rotations(n: int) -> Array:
     beta = 2.0 * np.pi * s / psi
     q = np.stack([r * np.sin(alpha), r * np.cos(alpha), big_r * np.sin(beta), big_r * np.cos(beta)], 1)
     return canonical_quaternions(q)
+
+
+def rotated_super_fibonacci_rotations(n: int, seed: int = 0) -> Array:
+    """A super-Fibonacci set of ``n`` rotations (`super_fibonacci_rotations`) turned as a whole by
+    one uniformly random rotation drawn with ``seed`` (a randomised quasi-Monte Carlo set).
+
+    Every rotation of the set is uniformly distributed over SO(3) (the Haar measure is invariant
+    under the common turn), so the share of the set inside a region estimates the region's
+    share of SO(3) without bias, while the set keeps the even spread of the super-Fibonacci
+    points: the estimate varies several times less from seed to seed than that of ``n``
+    independent random rotations (`random_rotations`). Different seeds give sets with no
+    rotation in common (with probability one).
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+    """
+    turn = random_rotations(1, seed)[0]
+    return canonical_quaternions(quaternion_product(turn, super_fibonacci_rotations(n)))
 
 
 def repulsion_rotations(

@@ -55,7 +55,13 @@ def test_large_sets_share_no_rotation_with_the_training_set_and_each_other(tmp_p
         assert _min_distance(a, b) > 1e-9
     seed = p.spec.options.get("seed", 0)
     assert sel.seed == SEED_BASE["selection"] + seed and val.seed == SEED_BASE["validation"] + seed
-    assert sel.info() == {"method": "random", "seed": sel.seed, "n_samples": 20_000, "n_human": sel.n_human}
+    assert sel.info() == {
+        "method": "super-fibonacci-rotated",
+        "seed": sel.seed,
+        "n_samples": 20_000,
+        "n_human": sel.n_human,
+    }
+    assert val.info()["method"] == "random"
     # the problem's model otherwise: mode, eps, clearance, collision, constraints
     assert (sel.model.mode, sel.model.eps, sel.model.clearance_deg) == (
         p.model.mode,
@@ -134,6 +140,27 @@ def test_selection_stage_returns_the_best_candidate_on_the_selection_set(tmp_pat
     assert on_model(p, sel.model).model is sel.model and p.model is not sel.model
 
 
+def test_selection_search_is_deterministic_stays_in_bounds_and_never_loses_to_a_candidate(tmp_path):
+    p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
+    sel = build_large_set(p, "selection", 30_000)
+    C = np.random.default_rng(5).uniform(p.lower, p.upper, (30, p.n_free))
+    roms = p.rom(C, sel.model)
+    a = select_stage(p, C, sel, generations=6, n_polish=1, seed=4)
+    b = select_stage(p, C, sel, generations=6, n_polish=1, seed=4)
+    np.testing.assert_array_equal(a.x, b.x)
+    assert a.n_evaluations == b.n_evaluations > 30 + 100 * 7  # the ranking, the DE's 7 populations, the polish
+    assert np.all(a.elite >= p.lower) and np.all(a.elite <= p.upper)
+    # better than the best candidate (random designs leave room), and the best of all it ranked
+    assert a.objective > roms.max()
+    assert a.objective == pytest.approx(float(p.rom(a.elite, sel.model).max()), abs=1e-12)
+    assert a.extra["rerank_best"] == pytest.approx(roms.max(), abs=1e-12)
+    # the DE alone (no polish) and the re-ranking alone: each never below the re-ranking
+    de = select_stage(p, C, sel, generations=6, n_polish=0, seed=4)
+    assert roms.max() <= de.objective <= a.objective + 1e-12
+    other = select_stage(p, C, sel, generations=6, n_polish=0, seed=5)
+    assert not np.array_equal(other.x, de.x)  # the seed drives the search
+
+
 def test_rom_run_returns_the_selection_best_and_records_every_set(tmp_path):
     p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
     kw = {"seed": 2, "population": 20, "generations": 4, "refine": False, "polish": True}
@@ -172,7 +199,11 @@ def test_default_rom_pipeline_is_de_then_selection(tmp_path):
     p = _problem(tmp_path, top='n_samples = 3000\nsampler = "random"\n')
     r = optimize(p, seed=2, population=20, generations=4, selection_samples=20_000)
     assert [s.method for s in r.stages] == ["de", "select"]
-    assert r.settings["refine"] is False and r.settings["polish"] is False and r.settings["elite"] == 20
+    assert r.settings["refine"] is False and r.settings["polish"] is False and r.settings["elite"] == 100
+    assert r.settings["select_generations"] == 40 and r.settings["select_polish"] == 2
+    assert r.settings["selection_samples"] == 20_000 and r.settings["validation_samples"] == 1_000_000
+    # the search on the selection set counts its designs
+    assert r.stages[1].n_evaluations >= 100 * 41
 
 
 def test_selection_off_keeps_the_training_best(tmp_path):

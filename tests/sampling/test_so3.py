@@ -84,3 +84,43 @@ def test_bad_arguments():
         rotation_set("hopf", 10)
     with pytest.raises(ValueError, match="at least 2"):
         rotation_set("random", 1)
+
+
+def test_rotated_super_fibonacci_is_a_turned_super_fibonacci_set():
+    from exoopt.rotations import rotation_angle_between
+    from exoopt.sampling import rotated_super_fibonacci_rotations
+
+    q = rotated_super_fibonacci_rotations(500, 7)
+    assert q.shape == (500, 4)
+    np.testing.assert_allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-12)
+    assert np.all(q[:, 0] >= 0)
+    np.testing.assert_array_equal(q, rotated_super_fibonacci_rotations(500, 7))  # deterministic per seed
+    # a common turn is an isometry: every angle between members is the plain set's
+    sf = super_fibonacci_rotations(500)
+    i, j = np.random.default_rng(0).integers(0, 500, (2, 200))
+    np.testing.assert_allclose(rotation_angle_between(q[i], q[j]), rotation_angle_between(sf[i], sf[j]), atol=1e-6)
+    # another seed shares no rotation with it
+    other = rotated_super_fibonacci_rotations(500, 8)
+    d, _ = _tree(other).query(q)
+    assert d.min() > 1e-6
+
+
+def test_rotated_super_fibonacci_estimates_a_share_without_bias_and_with_less_spread():
+    """Share of rotations by at most 60 degrees: exactly (t - sin t) / pi for t = pi / 3."""
+    from exoopt.rotations import rotation_angle_between
+    from exoopt.sampling import rotated_super_fibonacci_rotations
+
+    t = np.pi / 3
+    exact = (t - np.sin(t)) / np.pi
+    e = np.array([1.0, 0.0, 0.0, 0.0])
+
+    def share(q):
+        return float(np.mean(rotation_angle_between(q, e) <= t))
+
+    qmc = np.array([share(rotated_super_fibonacci_rotations(4000, s)) for s in range(40)])
+    rnd = np.array([share(random_rotations(4000, 100 + s)) for s in range(40)])
+    # unbiased: the mean of 40 turned sets within 4 standard errors of the exact share
+    assert abs(qmc.mean() - exact) < 4 * qmc.std(ddof=1) / np.sqrt(40) + 1e-4
+    # binomial spread of a random set: sqrt(p (1 - p) / n) = 0.0037; the turned sets spread far less
+    assert rnd.std(ddof=1) > 0.5 * np.sqrt(exact * (1 - exact) / 4000)
+    assert qmc.std(ddof=1) < 0.5 * rnd.std(ddof=1)
