@@ -2,8 +2,8 @@
 
 - the GA stage (population 500, 100 generations) on a Table 3 problem (target <= 10 s on 2 cores),
   and the default differential-evolution stage (population 100, 500 generations: the same 50,000 designs);
-- a whole ``optimize`` run of a Table 3 problem: global stage, selection stage on 150,000 rotations,
-  validation on another 150,000 (target <= 30 s; plots are written by the command line, timed
+- a whole ``optimize`` run of a Table 3 problem: global stage, selection stage on 1,000,000 rotations,
+  validation on another 1,000,000 (target <= 30 s; plots are written by the command line, timed
   separately here);
 - a ROM-eps front: NSGA-II, then the eps-constraint polish at eps = 0, 0.05, ..., 0.3 (target <= 90 s);
 - the hard-margin solve (IPOPT exchange method) over the 150 recorded orientations (target <= 5 s);

@@ -15,7 +15,8 @@ Sections of ``docs/optimisation-results.json`` written here (``--rows``, comma-s
   selection set decides (selection and validation ROM of each variant, seconds);
 - ``seeds``: per problem and seed the global stage's best and the returned design on each set,
   against the best design known (long runs: DE 100 x 1500 on the training set, seed 100, then
-  the selection stage; cached too);
+  the selection stage, cached too; and a long selection stage, DE 100 x 150 on the selection
+  set, from every design found);
 - ``fronts``: per mode the polished ROM-eps front against single-objective runs at
   eps = 0, 0.05, ..., 0.3 (the default global stage at each eps, cached);
 - ``timing``: one default run of ``problems/seed000_table3_mode2_eps0.toml`` with its seconds
@@ -47,6 +48,8 @@ from optimisation_tables import PROBLEMS, RESULTS, TABLE3, TASKS, _label  # noqa
 NAMES = [n.removesuffix(".toml") for n in TABLE3 + TASKS]
 SEEDS = (0, 1, 2)
 LONG_SEEDS = (100,)
+#: Generations of the long search on the selection set behind the best design known.
+LONG_SELECT_GENERATIONS = 150
 FRONT_EPS = ("0", "0.05", "0.1", "0.15", "0.2", "0.25", "0.3")
 N_ELITE = 100  # the default [optimizer] elite of a ROM problem
 #: ``--cached-only``: the seeds section uses only the global stages already cached.
@@ -255,7 +258,7 @@ def seeds_section(cache: Path, res: dict[str, Any]) -> list[dict[str, Any]]:
                 continue  # not measured (yet): left out of the table, not computed here
             r = run0 if seed == 0 else stage_run(name, seed, cache, refine=False)
             xs = x if seed == 0 else S.select(_candidates(p, r), seed)[0]
-            known.append(xs)
+            known += [xs, np.asarray(r["x_glob"])]
             per_seed.append({"seed": seed, "global_training": float(r["rom_glob"]), **S.figures(xs)})
         longs = []
         for ls in LONG_SEEDS:
@@ -274,6 +277,9 @@ def seeds_section(cache: Path, res: dict[str, Any]) -> list[dict[str, Any]]:
         for k in ("de", "pymoo_ga", "exoopt_previous"):
             if k in row:
                 known.append(_x(p, row[k]["design"]))
+        # and a long search on the selection set from every design above (DE 100 x 150, 3 polished)
+        xk, tk = S.select(np.array(known), LONG_SEEDS[0], generations=LONG_SELECT_GENERATIONS, n_polish=3)
+        known.append(xk)
         K = np.array(known)
         sel_rom = p.rom(K, S.sel.model)
         tr_rom = p.rom(K)
@@ -286,6 +292,7 @@ def seeds_section(cache: Path, res: dict[str, Any]) -> list[dict[str, Any]]:
                 "long": longs,
                 "best_known": best,
                 "best_known_training": float(tr_rom.max()),
+                "long_select": {**S.figures(xk), "seconds": round(tk, 1)},
             }
         )
     return seeds

@@ -623,12 +623,22 @@ def fidelity_verdict(fid: dict[str, Any]) -> str:
     return out
 
 
+#: The selection stage's parts as the refinement section measures them, each added to the one before.
+REFINEMENT_STEPS = (
+    ("rerank", "candidates re-ranked only"),
+    ("de_only", "+ DE on the selection set"),
+    ("default", "+ compass polish of the best 2 (default)"),
+    ("compass", "+ training-set compass"),
+    ("ipopt", "+ IPOPT surrogate"),
+)
+
+
 def refinement_table(fid: dict[str, Any]) -> str:
     out = [
-        "| problem | default: elite re-ranked (selection / validation) "
-        "| + compass on the selection set (best 3) | + training-set compass | + IPOPT surrogate "
-        "| seconds: IPOPT / training compass / selection polish |",
-        "|---|---:|---:|---:|---:|---:|",
+        "| problem | "
+        + " | ".join(f"{name} (selection / validation)" for _, name in REFINEMENT_STEPS)
+        + " | seconds: IPOPT / training compass / selection stage |",
+        "|---|" + "---:|" * (len(REFINEMENT_STEPS) + 1),
     ]
     for r in fid["refinement"]:
 
@@ -636,8 +646,9 @@ def refinement_table(fid: dict[str, Any]) -> str:
             return f"{r[k]['selection']:.2f} / {r[k]['validation']:.2f}"
 
         out.append(
-            f"| {r['label']} | {sv('default')} | {sv('select_polish')} | {sv('compass')} | {sv('ipopt')} "
-            f"| {r['ipopt_seconds']:.1f} / {r['compass_seconds']:.1f} / {r['select_polish']['select_seconds']:.1f} |"
+            f"| {r['label']} | "
+            + " | ".join(sv(k) for k, _ in REFINEMENT_STEPS)
+            + f" | {r['ipopt_seconds']:.1f} / {r['compass_seconds']:.1f} / {r['default']['select_seconds']:.1f} |"
         )
     return "\n".join(out)
 
@@ -645,27 +656,26 @@ def refinement_table(fid: dict[str, Any]) -> str:
 def refinement_verdict(fid: dict[str, Any]) -> str:
     ref = fid["refinement"]
     parts = []
-    for k, name in (
-        ("select_polish", "the compass search on the selection set"),
-        ("compass", "the training-set compass search"),
-        ("ipopt", "the IPOPT surrogate"),
-    ):
-        d = [r[k]["validation"] - r["default"]["validation"] for r in ref]
-        ds = [r[k]["selection"] - r["default"]["selection"] for r in ref]
-        se = [r["default"]["validation_se"] for r in ref]
-        over = [r["label"] for r, x, e in zip(ref, d, se, strict=True) if x > e]
+    for i, (k, name) in enumerate(REFINEMENT_STEPS[1:], 1):
+        base = "default" if k in ("compass", "ipopt") else REFINEMENT_STEPS[i - 1][0]
+        d = [r[k]["validation"] - r[base]["validation"] for r in ref]
+        ds = [r[k]["selection"] - r[base]["selection"] for r in ref]
+        se = [r[base]["validation_se"] for r in ref]
+        up = [r["label"] for r, x, e in zip(ref, d, se, strict=True) if x > e]
+        down = [r["label"] for r, x, e in zip(ref, d, se, strict=True) if x < -e]
         parts.append(
-            f"{name} changes the selection-set ROM by {min(ds):+.2f} to {max(ds):+.2f} points and the validation ROM "
-            f"by {min(d):+.2f} to {max(d):+.2f} points (more than one validation standard error, "
-            f"{min(se):.2f}–{max(se):.2f} points, on " + (", ".join(over) if over else "no row") + ")"
+            f"{name.removeprefix('+ ')} (against {dict(REFINEMENT_STEPS)[base].removeprefix('+ ')}) changes the "
+            f"selection-set ROM by {min(ds):+.2f} to {max(ds):+.2f} points and the validation ROM by {min(d):+.2f} to "
+            f"{max(d):+.2f} points; by more than one validation standard error ({min(se):.2f}–{max(se):.2f} points) "
+            f"up on {', '.join(up) if up else 'no row'} and down on {', '.join(down) if down else 'no row'}"
         )
     t = [r["ipopt_seconds"] for r in ref]
     return (
-        "Against the default re-ranking: "
-        + "; ".join(parts)
-        + f". The IPOPT surrogate took {min(t):.0f}–{max(t):.0f} s per row. So neither the IPOPT surrogate nor "
-        "a compass search is in the default pipeline (`refine = false`, `polish = false`, `select_polish = 0`); "
-        "each is one key away."
+        "; ".join(parts)[0].upper()
+        + "; ".join(parts)[1:]
+        + f". The IPOPT surrogate took {min(t):.0f}–{max(t):.0f} s per row. The DE and the compass polish on the "
+        "selection set are therefore in the default pipeline, the IPOPT surrogate and the training-set compass search "
+        "are not (`refine = false`, `polish = false`); each is one key away."
     )
 
 

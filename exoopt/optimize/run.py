@@ -5,10 +5,11 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
 - *maximise ROM* (exoskeleton): a global stage (differential evolution by default, population
   100 for 500 generations; Carmichael & Liu's GA, multistart, grid or the complex method on request)
   over the exact counting kernel; on request IPOPT refinement of a smooth surrogate of the count
-  and a compass search on the exact count; then the selection stage: the elite, every refined
-  design and the file's design re-ranked on a large independent sample set, the best returned
-  ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]); the design is then evaluated on a
-  third, independent set (validation).
+  and a compass search on the exact count; then the selection stage, which finishes the design
+  on a large independent sample set: the elite (the DE's final population), every refined
+  design and the file's design re-ranked there, a short differential evolution from them and a
+  compass polish there, the best returned ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]);
+  the design is then evaluated on a third, independent set (validation).
 - *minimise an expression* with ``reached_percent`` (exoskeleton): a GA with the requirement
   as a constraint; with ``reached_percent = 100`` IPOPT solves ``min f s.t. g_ij >= m_i`` for
   every required sample and constraint by an exchange method from the GA's best designs and

@@ -86,6 +86,6 @@ def test_readme_quotes_the_results_file(tables):
     f = tables.rom_facts(res["table3"] + res["tasks"])
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert f"reaches {f['paper_design_table3_mode2_eps0']} % here" in readme
-    assert f"exoopt's best {f['best_table3_mode2_eps0']} %" in readme
     e = next(r["exoopt"] for r in res["fidelity"]["rows"] if r["problem"].endswith("table3_mode2_eps0.toml"))
+    assert f"exoopt's design {e['training']:.2f} %" in readme
     assert f"{e['validation']:.2f} ± {e['validation_se']:.2f} % on the independent validation" in readme
