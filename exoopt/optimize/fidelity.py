@@ -261,7 +261,7 @@ def select_stage(
        dithered in [0.5, 1], crossover 0.9, one-to-one survival) runs ``generations``
        generations of `SELECT_POPULATION` designs on the selection set, its population the
        best-ranked candidates (the rest Latin-hypercube), random numbers from ``seed``.
-    3. The best ``n_polish`` distinct designs so far (the DE's best first) are polished by a
+    3. The best ``n_polish`` distinct designs so far (by ROM on the selection set) are polished by a
        compass search on the selection set's exact count (steps from 2 % of each range down
        to 0.1 %, at most `POLISH_BUDGET` designs each).
     4. The design returned is the best on the selection set of every design of 1–3, so it is
@@ -300,15 +300,18 @@ def select_stage(
     n_eval = len(C)
     order = rank_order(ev)
     X = [C[i] for i in order]
-    rerank_best = float(ev.objective[order[0]])
+    roms = [float(ev.objective[i]) for i in order]  # of X, on the selection set
+    rerank_best = roms[0]
     history: list[dict[str, float]] = []
 
-    def record(step: int, roms: Array) -> None:
+    def add(x: Array, rom: float, first: bool = False) -> None:
+        X.insert(0 if first else len(X), x)
+        roms.insert(0 if first else len(roms), rom)
         history.append(
             {
-                "generation": step,
+                "generation": len(history) + 1,
                 "n_evaluations": n_eval,
-                "best": float(np.max(roms)),
+                "best": max(roms),
                 "mean": float(np.mean(roms)),
                 "n_feasible": len(roms),
                 "best_violation": 0.0,
@@ -317,15 +320,14 @@ def select_stage(
 
     if polish and generations > 0:
         rng = np.random.default_rng([int(seed), SEED_BASE["selection"]])
-        x, _, n = de_search(
+        x, rom, n = de_search(
             sel, C[order[:SELECT_POPULATION]], population=SELECT_POPULATION, generations=generations, rng=rng
         )
         n_eval += n
-        X.insert(0, x)
-        record(1, sel.rom(np.array(X)))
+        add(x, rom, first=True)  # ahead of the candidates it ties with
     if polish and n_polish > 0:
-        R0 = np.array(X)
-        starts = distinct(R0[rank_order(sel.evaluate(R0))])[:n_polish]
+        ranked = np.argsort(-np.array(roms), kind="stable")  # best ROM first
+        starts = distinct(np.array(X)[ranked])[:n_polish]
         for x0 in starts:
             st = pattern_search(
                 sel,
@@ -336,8 +338,7 @@ def select_stage(
                 method="select",
             )
             n_eval += st.n_evaluations
-            X.append(st.x)
-            record(len(history) + 1, sel.rom(np.array(X)))
+            add(st.x, st.objective)
     R = distinct(np.array(X))
     final = sel.evaluate(R)
     order2 = rank_order(final)
