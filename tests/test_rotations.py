@@ -1,4 +1,6 @@
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from exoopt.rotations import (
     canonical_quaternions,
@@ -65,3 +67,25 @@ def test_quaternion_product_composes_rotations() -> None:
     e = np.array([1.0, 0.0, 0.0, 0.0])
     np.testing.assert_allclose(quaternion_product(e, b), b, atol=0)
     np.testing.assert_allclose(quaternion_product(b, e), b, atol=0)
+
+
+_unit4 = st.lists(st.floats(-1.0, 1.0, allow_nan=False), min_size=4, max_size=4).filter(
+    lambda v: np.linalg.norm(v) > 1e-3
+)
+
+
+@given(_unit4, _unit4, _unit4)
+@settings(max_examples=60, deadline=None)
+def test_quaternion_product_is_associative_and_keeps_unit_length(a, b, c):
+    from exoopt.rotations import matrix_from_quaternion, quaternion_product
+
+    a, b, c = (np.asarray(v) / np.linalg.norm(v) for v in (a, b, c))
+    left = quaternion_product(quaternion_product(a, b), c)
+    right = quaternion_product(a, quaternion_product(b, c))
+    np.testing.assert_allclose(left, right, atol=1e-12)
+    assert abs(np.linalg.norm(left) - 1.0) < 1e-12
+    np.testing.assert_allclose(
+        matrix_from_quaternion(left),
+        matrix_from_quaternion(a) @ matrix_from_quaternion(b) @ matrix_from_quaternion(c),
+        atol=1e-12,
+    )
