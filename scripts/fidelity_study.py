@@ -7,7 +7,7 @@ Sections of ``docs/optimisation-results.json`` written here (``--rows``, comma-s
   also the IPOPT surrogate refinement and the training-set compass search; cached per problem
   and seed as ``.npz`` in ``--cache`` (never recomputed); not a section of the JSON itself, the input of the next ones;
 - ``fidelity``: per problem the design of the default pipeline (the selection stage from the
-  DE's elite: re-ranked, DE on the selection set, compass polish), the previous pipeline's
+  DE's elite: re-ranked, then a DE on the selection set), the previous pipeline's
   design, the paper's design and the generic optimisers' designs
   (scipy DE and pymoo GA, from the ``table3``/``tasks`` sections), each on the training,
   the selection and the validation set, with binomial standard errors;
@@ -217,8 +217,8 @@ def fidelity_section(cache: Path, res: dict[str, Any]) -> dict[str, Any]:
         # what each refinement adds once the selection set decides
         variants = {
             "rerank": S.select(_candidates(p, run0), 0, generations=0, n_polish=0),
-            "de_only": S.select(_candidates(p, run0), 0, n_polish=0),
             "default": (x, t_sel),
+            "select_polish": S.select(_candidates(p, run0), 0, n_polish=2),
             "compass": S.select(_candidates(p, run0, "x_pol"), 0),
             "ipopt": S.select(_candidates(p, run0, "x_ref", "x_pol"), 0),
         }

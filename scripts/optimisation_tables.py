@@ -626,8 +626,8 @@ def fidelity_verdict(fid: dict[str, Any]) -> str:
 #: The selection stage's parts as the refinement section measures them, each added to the one before.
 REFINEMENT_STEPS = (
     ("rerank", "candidates re-ranked only"),
-    ("de_only", "+ DE on the selection set"),
-    ("default", "+ compass polish of the best 2 (default)"),
+    ("default", "+ DE on the selection set (default)"),
+    ("select_polish", "+ compass polish of the best 2 there"),
     ("compass", "+ training-set compass"),
     ("ipopt", "+ IPOPT surrogate"),
 )
@@ -656,8 +656,8 @@ def refinement_table(fid: dict[str, Any]) -> str:
 def refinement_verdict(fid: dict[str, Any]) -> str:
     ref = fid["refinement"]
     parts = []
-    for i, (k, name) in enumerate(REFINEMENT_STEPS[1:], 1):
-        base = "default" if k in ("compass", "ipopt") else REFINEMENT_STEPS[i - 1][0]
+    for k, name in REFINEMENT_STEPS[1:]:
+        base = "rerank" if k == "default" else "default"
         d = [r[k]["validation"] - r[base]["validation"] for r in ref]
         ds = [r[k]["selection"] - r[base]["selection"] for r in ref]
         se = [r[base]["validation_se"] for r in ref]
@@ -673,9 +673,10 @@ def refinement_verdict(fid: dict[str, Any]) -> str:
     return (
         "; ".join(parts)[0].upper()
         + "; ".join(parts)[1:]
-        + f". The IPOPT surrogate took {min(t):.0f}–{max(t):.0f} s per row. The DE and the compass polish on the "
-        "selection set are therefore in the default pipeline, the IPOPT surrogate and the training-set compass search "
-        "are not (`refine = false`, `polish = false`); each is one key away."
+        + f". The IPOPT surrogate took {min(t):.0f}–{max(t):.0f} s per row. So the DE on the selection set is in the "
+        "default pipeline (`select_generations = 40`); the compass polish on the selection set, the training-set "
+        "compass search and the IPOPT surrogate are not (`select_polish = 0`, `polish = false`, `refine = false`): "
+        "each is one key away."
     )
 
 

@@ -10,7 +10,7 @@ many times larger and drawn independently of the training set and of each other,
 - the **selection set** (1,000,000 rotations by default, about 174,000 human-feasible over the
   whole space) is where the design is finished (`select_stage()`): the global stage's elite,
   every refined design and the file's design are re-ranked on it, a short differential
-  evolution started from them searches on it, the best few are polished there by a compass
+  evolution started from them searches on it, the best few may be polished there by a compass
   search, and the design returned is the best on it. Its rotations are a super-Fibonacci set
   turned by one random rotation
   ([`rotated_super_fibonacci_rotations`][exoopt.sampling.rotated_super_fibonacci_rotations]):
@@ -57,8 +57,10 @@ DEFAULT_LARGE_SAMPLES = 1_000_000
 METHODS = {"selection": "super-fibonacci-rotated", "validation": "random"}
 #: Seeds of the large sets are these plus the training set's seed.
 SEED_BASE = {"selection": 1_000_003, "validation": 2_000_029}
-#: How many of the best candidates the selection stage polishes by default (0: none).
-SELECT_POLISH = 2
+#: How many of the best designs the selection stage polishes by default (0: none; measured, the
+#: polish after the DE changes the validation ROM by less than its standard error, see
+#: docs/optimisation.md).
+SELECT_POLISH = 0
 #: The selection stage's differential evolution: population, and generations by default (0: none).
 SELECT_POPULATION = 100
 SELECT_GENERATIONS = 40

@@ -23,7 +23,7 @@ from exoopt.optimize.stages import (
     better,
     grid_points,
     pattern_search,
-    run_ga,
+    run_restarts,
     run_sample,
     sobol_points,
 )
@@ -32,7 +32,8 @@ Array = NDArray[np.float64]
 
 
 class EvolutionStage:
-    """Differential evolution (``"de"``) or the real-coded GA (``"ga"``), `run_ga`."""
+    """Differential evolution (``"de"``) or the real-coded GA (``"ga"``), `run_ga`, in
+    ``restarts`` independent runs sharing the budget (`run_restarts`)."""
 
     record = True
 
@@ -40,8 +41,9 @@ class EvolutionStage:
         self.name = algorithm
 
     def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
-        return run_ga(
+        return run_restarts(
             problem,
+            restarts=settings.restarts,
             population=settings.population,
             generations=settings.generations,
             seed=settings.seed,

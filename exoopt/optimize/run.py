@@ -7,8 +7,8 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
   over the exact counting kernel; on request IPOPT refinement of a smooth surrogate of the count
   and a compass search on the exact count; then the selection stage, which finishes the design
   on a large independent sample set: the elite (the DE's final population), every refined
-  design and the file's design re-ranked there, a short differential evolution from them and a
-  compass polish there, the best returned ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]);
+  design and the file's design re-ranked there and a short differential evolution from them
+  there, the best returned ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]);
   the design is then evaluated on a third, independent set (validation).
 - *minimise an expression* with ``reached_percent`` (exoskeleton): a GA with the requirement
   as a constraint; with ``reached_percent = 100`` IPOPT solves ``min f s.t. g_ij >= m_i`` for
@@ -179,6 +179,7 @@ def optimize(
     selection_samples: int | None = None,
     validation_samples: int | None = None,
     polish: bool | None = None,
+    restarts: int | None = None,
     progress: Progress | None = None,
     executor: Executor | None = None,
     checkpoint: Checkpoint | None = None,
@@ -191,7 +192,7 @@ def optimize(
         From [`Problem.from_toml()`][exoopt.optimize.Problem.from_toml].
     seed : int, optional
         Overrides ``[optimizer] seed``; the same problem and seed give the same result.
-    method, population, generations, starts, refine, selection_samples, validation_samples, polish : optional
+    method, population, generations, starts, refine, selection_samples, validation_samples, polish, restarts : optional
         Override the file's ``[optimizer]`` table (``selection_samples = 0`` turns the selection
         stage off, ``validation_samples = 0`` the validation).
     progress : callable, optional
@@ -217,7 +218,12 @@ def optimize(
         after the checkpoint was written.
     """
     overrides = {"seed": seed, "method": method, "population": population, "generations": generations}
-    more = {"selection_samples": selection_samples, "validation_samples": validation_samples, "polish": polish}
+    more = {
+        "selection_samples": selection_samples,
+        "validation_samples": validation_samples,
+        "polish": polish,
+        "restarts": restarts,
+    }
     settings = settings_for(problem, {**overrides, "starts": starts, "refine": refine, **more})
     t0 = time.perf_counter()
     ck = checkpoint

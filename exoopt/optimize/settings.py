@@ -57,6 +57,9 @@ class Settings(Mapping[str, Any]):
         Best designs the selection stage polishes on the selection set by a compass search (0: none).
     select_generations : int
         Generations of the selection stage's differential evolution on the selection set (0: none).
+    restarts : int
+        Independent runs the DE or GA global stage splits its ``generations`` over
+        (``exoopt.optimize.stages.run_restarts``; 1: one run).
     front_polish : bool
         Whether a ROM-ε front is polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]).
     front_population, front_generations : int
@@ -76,6 +79,7 @@ class Settings(Mapping[str, Any]):
     validation_samples: int = 0
     select_polish: int = 0
     select_generations: int = 0
+    restarts: int = 1
     front_polish: bool = False
     front_population: int = 100
     front_generations: int = 300
@@ -118,6 +122,7 @@ _INTS = (
     "validation_samples",
     "select_polish",
     "select_generations",
+    "restarts",
     "front_population",
     "front_generations",
 )
@@ -163,9 +168,10 @@ DEFAULTS: dict[str, Settings] = {
     "cable-task": Settings("complex", 24, 10, True, 0, 3, 3, 25.0),
     # exoskeleton, minimise an expression: a GA with the requirement as a constraint
     "exo-minimize": Settings("ga", 200, 50, True, 0, 6, 3, 10.0, validation_samples=LARGE_SAMPLES),
-    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs on the training set, then
-    # its final population finished on the selection set (re-ranked, DE 100 x 40 from it, the best
-    # two compass-polished); the IPOPT surrogate and the training-set compass search: measured, off
+    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs on the training set in
+    # three independent runs, then their final populations finished on the selection set
+    # (re-ranked, DE 100 x 40 from them); the IPOPT surrogate and the compass searches on the
+    # training and the selection set: measured, off
     "exo-maximize": Settings(
         "de",
         100,
@@ -178,8 +184,9 @@ DEFAULTS: dict[str, Settings] = {
         polish=False,
         selection_samples=LARGE_SAMPLES,
         validation_samples=LARGE_SAMPLES,
-        select_polish=2,
+        select_polish=0,
         select_generations=40,
+        restarts=3,
     ),
 }
 
@@ -212,6 +219,8 @@ def settings_for(problem: Problem, overrides: Mapping[str, Any] | None = None) -
     for k in ("selection_samples", "validation_samples"):
         if s[k] == 1:
             raise ValueError(f"{k} 1 must be 0 (off) or at least 2")
+    if s.method in ("de", "ga") and s.restarts > s.generations:
+        raise ValueError(f"restarts {s.restarts} must be at most the generations ({s.generations})")
     if s.method == "nsga2":
         need, have = nsga2_memory(s.population), physical_memory()
         if have is not None and need > have // 2:

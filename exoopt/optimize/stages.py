@@ -228,7 +228,8 @@ def run_pymoo(
         ``notify(algorithm, generation)`` after every generation, as a pymoo callback.
     state, history : dict, list
         The caller's running state and history rows: saved with every checkpoint and, on
-        resume, updated in place from the saved ones.
+        resume, updated in place from the saved ones (only from a saved state of the same
+        ``state["restart"]``, 0 when absent).
     checkpoint : Checkpoint or None
     stage_index : int
 
@@ -240,6 +241,8 @@ def run_pymoo(
     from exoopt.optimize import pymoo_state
 
     saved = checkpoint.running(stage_index, kind) if checkpoint is not None else None
+    if saved is not None and saved["state"].get("restart", 0) != state.get("restart", 0):
+        saved = None  # another restart of the same stage was running: this one starts afresh
     algo: Any = make()
     algo.setup(pymoo_problem, termination=("n_gen", generations), seed=seed, verbose=False)
     if saved is not None:
@@ -278,6 +281,7 @@ def run_ga(
     checkpoint: Checkpoint | None = None,
     stage_index: int = 0,
     algorithm: str = "ga",
+    restart: int = 0,
 ) -> StageResult:
     """An evolutionary search (pymoo) over the problem's bounds: a real-coded GA or differential evolution.
 
@@ -294,7 +298,8 @@ def run_ga(
     Each generation's population is evaluated in blocks over ``executor``
     (`evaluate_population()`); with a ``checkpoint``, the algorithm object (with its
     random generator), the incumbent and the history are saved after every generation, and a
-    saved state of stage ``stage_index`` is resumed from.
+    saved state of stage ``stage_index`` and the same ``restart`` (the run's number within a
+    restarted global stage, `run_restarts`) is resumed from.
     """
     from pymoo.algorithms.soo.nonconvex.de import DE
     from pymoo.algorithms.soo.nonconvex.ga import GA
@@ -306,7 +311,7 @@ def run_ga(
         raise ValueError(f"algorithm {algorithm!r} is not 'ga' or 'de'")
     name = "ga-pymoo-defaults" if defaults else algorithm
     t0 = time.perf_counter()
-    state: dict[str, Any] = {"n": 0, "best": None, "bestx": None}
+    state: dict[str, Any] = {"n": 0, "best": None, "bestx": None, "restart": int(restart)}
     history: list[dict[str, float]] = []
 
     def consider(X: Array, ev: Evaluation) -> None:
@@ -369,6 +374,101 @@ def run_ga(
         state["n"],
         time.perf_counter() - t0,
         f"{generations} generations",
+        history,
+        elite,
+    )
+
+
+def restart_seed(seed: int, k: int) -> int:
+    """The seed of run ``k`` of a restarted evolutionary stage (run 0 keeps ``seed``)."""
+    return int(seed) if k == 0 else (int(seed) + 104_729 * int(k)) % 2**32
+
+
+def restart_generations(generations: int, restarts: int) -> list[int]:
+    """``generations`` split over ``restarts`` runs as evenly as possible, the first runs one longer."""
+    if not 1 <= restarts <= generations:
+        raise ValueError(f"restarts {restarts} must be between 1 and the generations ({generations})")
+    q, r = divmod(int(generations), int(restarts))
+    return [q + (1 if k < r else 0) for k in range(restarts)]
+
+
+def run_restarts(
+    problem: Problem,
+    *,
+    restarts: int = 1,
+    population: int = 500,
+    generations: int = 100,
+    seed: int = 0,
+    n_elite: int = 10,
+    progress: Progress | None = None,
+    executor: Executor | None = None,
+    checkpoint: Checkpoint | None = None,
+    stage_index: int = 0,
+    algorithm: str = "ga",
+) -> StageResult:
+    """`run_ga` split into ``restarts`` independent runs that share its budget.
+
+    Run ``k`` has its own Latin-hypercube start and seed (`restart_seed`) and
+    `restart_generations` of the ``generations``, so the stage costs ``population *
+    generations`` evaluations whatever ``restarts`` is; independent populations settle in
+    different basins of a multimodal count more often than one population twice as long does.
+    ``restarts=1`` is `run_ga` itself.
+
+    Returns
+    -------
+    StageResult
+        The best design of every run (the first wins ties); ``elite`` the runs' elites
+        together, best first (up to ``restarts * n_elite`` distinct designs); ``history`` the
+        runs' generations one after another, evaluations counted from the stage's start.
+
+    With a ``checkpoint``, the run that was going when the stage stopped is resumed; the runs
+    before it are recomputed without saving (they are deterministic), the runs after it start
+    afresh.
+    """
+    gens = restart_generations(generations, restarts)
+    kw: dict[str, Any] = {
+        "population": population,
+        "n_elite": n_elite,
+        "progress": progress,
+        "executor": executor,
+        "stage_index": stage_index,
+        "algorithm": algorithm,
+    }
+    if restarts == 1:
+        return run_ga(problem, generations=generations, seed=seed, checkpoint=checkpoint, **kw)
+    t0 = time.perf_counter()
+    saved = checkpoint.running(stage_index, "ga") if checkpoint is not None else None
+    tag = saved["state"].get("restart", 0) if saved is not None else 0
+    resume = tag if isinstance(tag, int) and not isinstance(tag, bool) and 0 <= tag < restarts else 0
+    runs = [
+        run_ga(
+            problem,
+            generations=g,
+            seed=restart_seed(seed, k),
+            checkpoint=checkpoint if k >= resume else None,
+            restart=k,
+            **kw,
+        )
+        for k, g in enumerate(gens)
+    ]
+    best = runs[0]
+    for r in runs[1:]:
+        if better(r.evaluation, best.evaluation):
+            best = r
+    X = np.vstack([r.elite for r in runs])
+    elite = _elite(X, evaluate_population(problem, X, executor), restarts * n_elite)
+    history: list[dict[str, float]] = []
+    n = 0
+    for r in runs:
+        history += [{**h, "generation": len(history) + 1, "n_evaluations": n + h["n_evaluations"]} for h in r.history]
+        n += r.n_evaluations
+    return StageResult(
+        best.method,
+        best.x,
+        best.evaluation,
+        n,
+        time.perf_counter() - t0,
+        f"{restarts} runs of {'/'.join(str(g) for g in sorted(set(gens), reverse=True))} generations",
         history,
         elite,
     )

@@ -200,7 +200,7 @@ def test_default_rom_pipeline_is_de_then_selection(tmp_path):
     r = optimize(p, seed=2, population=20, generations=4, selection_samples=20_000)
     assert [s.method for s in r.stages] == ["de", "select"]
     assert r.settings["refine"] is False and r.settings["polish"] is False and r.settings["elite"] == 100
-    assert r.settings["select_generations"] == 40 and r.settings["select_polish"] == 2
+    assert r.settings["select_generations"] == 40 and r.settings["select_polish"] == 0
     assert r.settings["selection_samples"] == 20_000 and r.settings["validation_samples"] == 1_000_000
     # the search on the selection set counts its designs
     assert r.stages[1].n_evaluations >= 100 * 41
