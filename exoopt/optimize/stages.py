@@ -460,7 +460,8 @@ def run_restarts(
     history: list[dict[str, float]] = []
     n = 0
     for r in runs:
-        history += [{**h, "generation": len(history) + 1, "n_evaluations": n + h["n_evaluations"]} for h in r.history]
+        for h in r.history:
+            history.append({**h, "generation": len(history) + 1, "n_evaluations": n + h["n_evaluations"]})
         n += r.n_evaluations
     return StageResult(
         best.method,
