@@ -121,16 +121,25 @@ def write_result_dir(result: Any, folder: str | os.PathLike[str], plots: bool = 
             out / "pareto.png",
             p.pareto_reference_points(),
             title=p.describe(),
-            optima=_optima(result),
+            **_optima(result),
         )
         written.append(out / "pareto.png")
     written.append(p.plot_design(result.x, out / p.design_picture))
     return written
 
 
-def _optima(result: Any) -> list[tuple[float, float]]:
-    """The single-objective optima of a front's ε-constraint polish (``(eps, rom)`` per target)."""
+def _optima(result: Any) -> dict[str, Any]:
+    """The single-objective optima of a front's polish, as [`plot_pareto`][exoopt.plotting.plot_pareto]'s
+    keywords: ``(eps, rom)`` per target ε of a ROM-ε front; ``(gsci, wmi)`` per GSCI target of a
+    cable front, whose WMI end (WMI maximised, GSCI between equals) is also the ``optimum``."""
     for st in result.stages:
         if st.method == "front-polish":
-            return [(float(e), float(r)) for e, r in zip(st.extra["targets"], st.extra["rom"], strict=True)]
-    return []
+            return {"optima": [(float(e), float(r)) for e, r in zip(st.extra["targets"], st.extra["rom"], strict=True)]}
+        if st.method == "cable-front-polish":
+            pts = [(float(g), float(w)) for g, w in zip(st.extra["gsci"], st.extra["wmi"], strict=True)]
+            return {
+                "optima": pts[1:],
+                "optima_label": "polished: WMI maximised at GSCI ≥ g",
+                "optimum": (*pts[0], "WMI maximised (GSCI breaks ties)"),
+            }
+    return {}

@@ -9,6 +9,9 @@ Sections (``--rows``, comma-separated; default all):
 - ``grid``: the exhaustive 10 deg grid (``exoopt grid --step 10 --json``) of mode 1 and mode 2, eps 0;
 - ``pareto``: the ROM-eps fronts (NSGA-II) of mode 1 and mode 2; copies ``pareto.png`` to docs/img/;
 - ``cable``: Mustafa et al.'s 3-3 design optimisation (WMI) and the arm-weight problem (WFI);
+- ``cable-front``: the 3-3 front of WMI against GSCI (NSGA-II, then the polish) for seeds 0 and 1,
+  per GSCI target beside the single-objective run (``seed001_3_3.toml``, the same seed) with
+  ``[require] gsci = g``; copies seed 0's ``pareto.png`` to docs/img/pareto-cable.png;
 - ``hard``: the hard-margin reaching problem (minimise a1 + a2, every sample reached).
 
 Every run is seeded, so the figures are deterministic (the seconds are not). Each invocation
@@ -16,7 +19,7 @@ updates its sections of ``docs/optimisation-results.json`` (others are kept), th
 markdown tables of every section the file holds. ``--print-only`` prints them without running.
 
 docs/optimisation.md does not hold copies of these tables: its markers ``<!-- generated: NAME -->``
-(``rom-tables``, ``rom-verdict``, ``grid-table``, ``pareto-table``, ``cable-table``,
+(``rom-tables``, ``rom-verdict``, ``grid-table``, ``pareto-table``, ``cable-table``, ``cable-front-table``,
 ``hard-tables``, ``seconds``) and the figures its prose quotes, ``{{ opt.NAME }}`` (see
 ``rom_facts``), are filled in from the results file by the site's build (``fill``, called by
 ``scripts/mkdocs_hooks.py``). Updating the JSON updates the page; write new prose figures as
@@ -24,6 +27,7 @@ docs/optimisation.md does not hold copies of these tables: its markers ``<!-- ge
 
     python scripts/optimisation_tables.py --rows table3,tasks
     python scripts/optimisation_tables.py --rows grid,pareto,cable,hard
+    python scripts/optimisation_tables.py --rows cable-front
     python scripts/optimisation_tables.py --print-only
 """
 
@@ -55,8 +59,10 @@ TASKS = ["seed000_task_A.toml", "seed000_task_B.toml"]
 GRIDS = ["seed000_table3_mode1_eps0.toml", "seed000_table3_mode2_eps0.toml"]
 PARETO = {1: "seed000_pareto_mode1.toml", 2: "seed000_pareto_mode2.toml"}
 CABLE = ["seed001_3_3.toml", "seed001_3_3_arm_weight.toml"]
+CABLE_FRONT = "seed001_3_3_pareto.toml"
+CABLE_FRONT_SEEDS = (0, 1)
 HARD = "seed000_hard_margin_reaching.toml"
-SECTIONS = ("table3", "tasks", "grid", "pareto", "cable", "hard")
+SECTIONS = ("table3", "tasks", "grid", "pareto", "cable", "cable-front", "hard")
 EPS_TARGETS = (0.0, 0.1, 0.2, 0.3)
 
 
@@ -260,6 +266,67 @@ def cable_row(name: str) -> dict[str, Any]:
     }
 
 
+def _best_at(rows: list[dict[str, Any]], g: float) -> float | None:
+    """The largest WMI of the front ``rows`` at GSCI >= ``g`` (None when no point reaches ``g``)."""
+    w = [r["wmi"] for r in rows if r["gsci"] >= g]
+    return max(w) if w else None
+
+
+def cable_front_row(seed: int) -> dict[str, Any]:
+    """The cable front of ``seed`` (NSGA-II alone, after the polish, its timing) and, per GSCI
+    target, the single-objective run of the same seed at ``GSCI >= g`` (g = 0: the default run)."""
+    from exoopt.optimize import Problem, optimize
+    from exoopt.optimize.cable_front import gsci_problem
+    from exoopt.results import write_result_dir
+
+    path = PROBLEMS / CABLE_FRONT
+    r = optimize(Problem.from_toml(path), seed=seed)
+    load = os.getloadavg()[0]
+    if seed == 0:
+        with tempfile.TemporaryDirectory() as tmp:
+            write_result_dir(r, tmp, plots=True)
+            IMG.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(Path(tmp) / "pareto.png", IMG / "pareto-cable.png")
+    nsga = [{k: float(v) for k, v in p.items()} for p in r.stages[0].extra["pareto_front"]]
+    front = [{k: float(v) for k, v in p.items()} for p in r.pareto]
+    pol = r.stages[1].extra
+    single = Problem.from_toml(PROBLEMS / "seed001_3_3.toml")
+    rows = []
+    for g, w, gs in zip(pol["targets"], pol["wmi"], pol["gsci"], strict=True):
+        s = optimize(gsci_problem(single, g), seed=seed)
+        rows.append(
+            {
+                "gsci": g,
+                "nsga2": _best_at(nsga, g),
+                "front": _best_at(front, g),
+                "polished": {"wmi": w, "gsci": gs},
+                "single": {
+                    "wmi": float(s.evaluation.metrics["wmi"][0]),
+                    "gsci": float(s.evaluation.metrics["gsci"][0]),
+                    "status": s.status,
+                    "seconds": round(s.seconds, 2),
+                    "design": s.design,
+                },
+            }
+        )
+        print(f"cable front seed {seed}, gsci >= {g:g}: front {rows[-1]['front']:.4f}, single "
+              f"{rows[-1]['single']['wmi']:.4f}", file=sys.stderr)
+    return {
+        "problem": _rel(path),
+        "seed": seed,
+        "n_points": len(front),
+        "n_nsga2_points": len(nsga),
+        "design": r.design,
+        "seconds": round(r.seconds, 2),
+        "load": round(load, 2),
+        "stages": [
+            {"method": st.method, "evaluations": st.n_evaluations, "seconds": round(st.seconds, 2)} for st in r.stages
+        ],
+        "rows": rows,
+        "image": "img/pareto-cable.png",
+    }
+
+
 def hard_row() -> dict[str, Any]:
     from exoopt.optimize import Problem, optimize
 
@@ -300,6 +367,9 @@ def run_section(name: str) -> Any:
         return {str(m): pareto_row(m) for m in PARETO}
     if name == "cable":
         return [cable_row(p) for p in CABLE]
+    if name == "cable-front":
+        runs = [cable_front_row(s) for s in CABLE_FRONT_SEEDS]
+        return {"date": time.strftime("%Y-%m-%d", time.gmtime()), "runs": runs}
     if name == "hard":
         return hard_row()
     raise ValueError(name)
@@ -520,6 +590,36 @@ def cable_table(rows: list[dict[str, Any]]) -> str:
                 f"| {_f(pub.get('gsci'), 3)} | – | | | |"
             )
     return "\n".join(out)
+
+
+def cable_front_table(cf: dict[str, Any]) -> str:
+    out = [
+        "| seed | GSCI ≥ g | NSGA-II alone: best WMI | polished at g: WMI (GSCI) | front: best WMI "
+        "| single-objective run: WMI (GSCI) | front − single run |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for run in cf["runs"]:
+        for r in run["rows"]:
+            p, s = r["polished"], r["single"]
+            out.append(
+                f"| {run['seed']} | {r['gsci']:.3f} | {_f(r['nsga2'], 4)} | {p['wmi']:.4f} ({p['gsci']:.3f}) "
+                f"| {_f(r['front'], 4)} | {s['wmi']:.4f} ({s['gsci']:.3f}) | {r['front'] - s['wmi']:+.4f} |"
+            )
+    foot = "; ".join(
+        f"seed {run['seed']}: {run['n_points']} front points ({run['n_nsga2_points']} from NSGA-II alone), "
+        + ", ".join(f"{s['method']} {s['evaluations']:,} designs {s['seconds']:.0f} s" for s in run["stages"])
+        + f", {run['seconds']:.0f} s in all (load average {run['load']:.1f})"
+        for run in cf["runs"]
+    )
+    end = [(run["rows"][0]["front"] - run["rows"][0]["single"]["wmi"], run["seed"]) for run in cf["runs"]]
+    worst = min((r["front"] - r["single"]["wmi"], run["seed"], r["gsci"]) for run in cf["runs"] for r in run["rows"])
+    return (
+        "\n".join(out)
+        + f"\n\nMeasured {cf['date']}; {foot}. The front's best WMI (any GSCI) against the default "
+        "single-objective run: " + ", ".join(f"{d:+.4f} (seed {s})" for d, s in end)
+        + f"; smallest margin of the front over the single run at any target: {worst[0]:+.4f} (seed {worst[1]}, "
+        f"g = {worst[2]:.3f})."
+    )
 
 
 def hard_table(h: dict[str, Any]) -> str:
@@ -780,6 +880,8 @@ def generated(res: dict[str, Any]) -> tuple[dict[str, str], dict[str, str]]:
         sections["pareto-table"] = pareto_table(res["pareto"], t3)
     if "cable" in res:
         sections["cable-table"] = cable_table(res["cable"])
+    if res.get("cable-front"):
+        sections["cable-front-table"] = cable_front_table(res["cable-front"])
     if "hard" in res:
         sections["hard-tables"] = hard_table(res["hard"])
     fid = res.get("fidelity")

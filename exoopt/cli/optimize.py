@@ -59,6 +59,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         default=None,
         help="IPOPT refinement on or off (default: the file's [optimizer] refine)",
     )
+    p.add_argument(
+        "--front-polish",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="a Pareto front's polish on or off (NSGA-II alone; default: the file's [optimizer] front_polish)",
+    )
     p.add_argument("--no-plots", action="store_true", help="write result.json and history.csv only")
     add_parallel_options(p)
     return p
@@ -95,6 +101,7 @@ def run(a: argparse.Namespace) -> int:
         "starts": count(a.starts, "starts"),
         "method": a.method,
         "refine": a.refine,
+        "front_polish": a.front_polish,
     }
     if a.resume is not None and a.out is not None and os.path.abspath(a.out) != os.path.abspath(a.resume):
         raise InputError(f"--resume {a.resume!r} writes its results there; --out {a.out!r} names another folder")

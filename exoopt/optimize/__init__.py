@@ -16,7 +16,8 @@ This layer sits above both mechanisms' evaluation layers and is imported by none
 - `exoopt.optimize.complex` -- Box's complex method as modified by Deb (1998);
 - `exoopt.optimize.configurations` -- the configuration study's optimisation;
 - `exoopt.optimize.refine` / `exoopt.optimize.exo_refine` -- IPOPT refinement;
-- `exoopt.optimize.pareto` -- NSGA-II fronts;
+- `exoopt.optimize.pareto` -- NSGA-II fronts; `exoopt.optimize.front` and
+  `exoopt.optimize.cable_front` -- their polish (ROM-ε; WMI against GSCI);
 - `exoopt.optimize.finishing` -- the compass-search polish and the validation;
 - `exoopt.optimize.run` -- [`optimize()`][exoopt.optimize.optimize], the front door.
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -15,6 +15,9 @@ from exoopt.optimize.expression import Expression, parse_expression
 from exoopt.optimize.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
 from exoopt.published import seed001_design
+
+if TYPE_CHECKING:
+    from exoopt.optimize.settings import Settings
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
@@ -169,6 +172,11 @@ class CableProblem(Problem):
         # WMI first, GSCI only between equal WMI (Mustafa et al.); wfi or sfi, then WMI, then GSCI
         keys = [-first] + ([-metrics["wmi"]] if t[0] != "wmi" else []) + [-metrics["gsci"]]
         return Evaluation(np.stack(keys, 1), viol, first, metrics)
+
+    def front_stages(self, settings: Settings) -> list[str]:
+        """The polish of a front of WMI against GSCI (``front_polish``,
+        [`exoopt.optimize.cable_front`][exoopt.optimize.cable_front])."""
+        return ["cable-front-polish"] if settings.front_polish else []
 
     def model_dict(self) -> dict[str, Any]:
         return {

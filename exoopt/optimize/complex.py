@@ -158,6 +158,7 @@ def complex_search(
     max_retractions: int = 10,
     batch: int | None = None,
     callback: Callable[[int, Array, Array], bool | None] | None = None,
+    initial: ArrayLike | None = None,
 ) -> ComplexResult:
     """Minimise ``f`` within bounds by the modified complex search (Deb 1998).
 
@@ -192,6 +193,9 @@ def complex_search(
     callback : callable, optional
         ``callback(iteration, points (P, N), keys (P, p))`` after each iteration; a true
         return value stops the search with status ``"callback"``.
+    initial : array_like, shape (k, N), optional
+        Warm starts: the first ``min(k, P)`` points of the initial complex (clipped to the
+        bounds; one that fails the feasibility test is left out), the rest drawn as in step 1.
 
     Returns
     -------
@@ -226,6 +230,13 @@ def complex_search(
     # Step 1: initial complex of feasible points.
     pts = np.empty((P, n_var))
     n_ok = 0
+    if initial is not None:
+        X0 = np.clip(np.asarray(initial, float).reshape(-1, n_var)[:P], lo, hi)
+        if X0.size and not np.all(np.isfinite(X0)):
+            raise ValueError("initial points must be finite")
+        X0 = X0[ev.feasible(X0)] if len(X0) else X0
+        pts[: len(X0)] = X0
+        n_ok = len(X0)
     draws = 0
     while n_ok < P:
         x = lo + rng.random(n_var) * width

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -136,6 +137,27 @@ def _starts(problem: ExoProblem, eps: float, X: Array, done: list[StageResult], 
     return np.array(rows).reshape(-1, len(keep))
 
 
+def run_targets(
+    targets: Array,
+    polish: Callable[[float, list[StageResult]], StageResult],
+    checkpoint: Checkpoint | None = None,
+    stage_index: int = 0,
+) -> list[StageResult]:
+    """``polish(target, done_before)`` for each target in order, checkpointed after every one
+    (``kind`` ``"front-polish"``; the targets a saved state of stage ``stage_index`` holds are
+    not run again); the results in target order. ``done_before``: the results of the targets
+    done so far, in target order (the warm starts of the next)."""
+    saved = checkpoint.running(stage_index, "front-polish") if checkpoint is not None else None
+    done: dict[int, StageResult] = dict(saved["done"]) if saved is not None else {}
+    for k, e in enumerate(targets):
+        if k in done:
+            continue
+        done[k] = polish(float(e), [done[i] for i in sorted(done)])
+        if checkpoint is not None:
+            checkpoint.step({"index": stage_index, "kind": "front-polish", "done": done})
+    return [done[k] for k in range(len(targets))]
+
+
 def polish_front(
     problem: ExoProblem,
     front_X: Array,
@@ -174,17 +196,12 @@ def polish_front(
     t0 = time.perf_counter()
     j_eps = problem.free.index("eps")
     t = eps_targets(float(problem.lower[j_eps]), float(problem.upper[j_eps])) if targets is None else targets
-    saved = checkpoint.running(stage_index, "front-polish") if checkpoint is not None else None
-    done: dict[int, StageResult] = dict(saved["done"]) if saved is not None else {}
     X = np.atleast_2d(np.asarray(front_X, float))
-    for k, e in enumerate(t):
-        if k in done:
-            continue
-        starts = _starts(problem, float(e), X, [done[i] for i in sorted(done)], warm)
-        done[k] = polish_target(problem, float(e), starts, seed, population, generations)
-        if checkpoint is not None:
-            checkpoint.step({"index": stage_index, "kind": "front-polish", "done": done})
-    runs = [done[k] for k in range(len(t))]
+
+    def one(e: float, before: list[StageResult]) -> StageResult:
+        return polish_target(problem, e, _starts(problem, e, X, before, warm), seed, population, generations)
+
+    runs = run_targets(t, one, checkpoint, stage_index)
     P = monotone_sweep(problem, np.array([r.x for r in runs]))
     ev = problem.evaluate(P)
     b = int(rank_order(ev)[0])
@@ -298,4 +315,5 @@ __all__ = [
     "monotone_sweep",
     "polish_front",
     "polish_target",
+    "run_targets",
 ]

@@ -43,6 +43,21 @@ def nondominated(F: Array) -> NDArray[np.int64]:
     return np.array(keep, np.int64)
 
 
+def front_rows(problem: Problem, X: Array, F: Array) -> list[dict[str, float]]:
+    """A front as rows: the two objectives (``rom_percent`` for ``rom``) from ``F`` ``(k, 2)``
+    (the minimised keys, negated back), then every variable of ``X`` ``(k, n_free)`` (surface units)."""
+    names = [t if t != "rom" else "rom_percent" for t in problem.terms]
+    full = problem.full(X)
+    rows = []
+    for r in range(len(X)):
+        row = {names[0]: float(-F[r, 0]), names[1]: float(-F[r, 1])}
+        for n in problem.names:
+            if n not in row:
+                row[n] = float(full[n][r])
+        rows.append(row)
+    return rows
+
+
 def run_nsga2(
     problem: Problem,
     *,
@@ -117,15 +132,7 @@ def run_nsga2(
         feas = V <= V.min()
     Xf, Ff = X[feas], F[feas]
     idx = nondominated(Ff)[::-1]  # by the second objective, smallest first
-    names = [t for t in problem.terms]
-    rows = []
-    full = problem.full(Xf[idx])
-    for r, i in enumerate(idx):
-        row = {names[0] if names[0] != "rom" else "rom_percent": float(-Ff[i, 0]), names[1]: float(-Ff[i, 1])}
-        for n in problem.names:
-            if n not in row:
-                row[n] = float(full[n][r])
-        rows.append(row)
+    rows = front_rows(problem, Xf[idx], Ff[idx])
     # the stage's "best": the front's point with the largest first objective
     j = int(idx[np.argmin(Ff[idx, 0])])
     ev: Evaluation = take(problem.evaluate(Xf[[j]]), [0])

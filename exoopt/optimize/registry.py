@@ -5,6 +5,7 @@ A new stage is one file (its class, see [`exoopt.optimize.pipeline`][exoopt.opti
 
 from __future__ import annotations
 
+from exoopt.optimize.cable_front import CableFrontPolishStage
 from exoopt.optimize.cable_nlp import TaskRefineStage, TaskVerifyStage
 from exoopt.optimize.exo_refine import HardRefineStage, RomRefineStage
 from exoopt.optimize.fidelity import SelectStage
@@ -30,6 +31,7 @@ STAGES: dict[str, Stage] = {
     "refine-cable-task": TaskRefineStage(),
     # fronts
     "front-polish": FrontPolishStage(),
+    "cable-front-polish": CableFrontPolishStage(),
     # finishing
     "polish": PolishStage(),
     "select": SelectStage(),

@@ -16,7 +16,8 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
 - *cable problems*: the modified complex search of Mustafa et al. (default), or a GA, then a
   compass search.
 - *Pareto fronts* (``maximize = ["rom", "eps"]`` or ``["wmi", "gsci"]``): NSGA-II; a ROM-ε front
-  is then polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]).
+  is then polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]), a
+  cable front at its WMI end and at GSCI ≥ g ([`exoopt.optimize.cable_front`][exoopt.optimize.cable_front]).
 
 A design replaces the incumbent only when it ranks ahead of it by the exact evaluation, so
 a failed refinement never makes the answer worse.
@@ -178,6 +179,7 @@ def optimize(
     selection_samples: int | None = None,
     validation_samples: int | None = None,
     polish: bool | None = None,
+    front_polish: bool | None = None,
     progress: Progress | None = None,
     executor: Executor | None = None,
     checkpoint: Checkpoint | None = None,
@@ -193,6 +195,8 @@ def optimize(
     method, population, generations, starts, refine, selection_samples, validation_samples, polish : optional
         Override the file's ``[optimizer]`` table (``selection_samples = 0`` turns the selection
         stage off, ``validation_samples = 0`` the validation).
+    front_polish : bool, optional
+        Overrides ``[optimizer] front_polish`` (False: a Pareto front from NSGA-II alone).
     progress : callable, optional
         ``progress(stage, generation, best, designs_per_second)``.
     executor : Executor, optional
@@ -216,7 +220,12 @@ def optimize(
         after the checkpoint was written.
     """
     overrides = {"seed": seed, "method": method, "population": population, "generations": generations}
-    more = {"selection_samples": selection_samples, "validation_samples": validation_samples, "polish": polish}
+    more = {
+        "selection_samples": selection_samples,
+        "validation_samples": validation_samples,
+        "polish": polish,
+        "front_polish": front_polish,
+    }
     settings = settings_for(problem, {**overrides, "starts": starts, "refine": refine, **more})
     t0 = time.perf_counter()
     ck = checkpoint

@@ -144,7 +144,10 @@ OPTIMIZER_KEYS: dict[str, Any] = {
     "front_population": "int",
     "front_generations": "int",
 }
-REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi", "sfi", "wrench_feasible_percent", "min_stiffness")}
+REQUIRE_KEYS = {
+    "exo": ("reached_percent",),
+    "cable": ("wmi", "gsci", "wfi", "sfi", "wrench_feasible_percent", "min_stiffness"),
+}
 #: Requirements of a cable task of poses (``poses = "file.csv"``) and of the workspace partition.
 TASK_REQUIRE_KEYS = ("wrench_feasible_percent", "min_stiffness")
 #: The objective of a cable task that is not an expression of the design: the largest cable

@@ -56,9 +56,12 @@ class Settings(Mapping[str, Any]):
     select_polish : int
         Best candidates the selection stage polishes on the selection set (0: re-rank only).
     front_polish : bool
-        Whether a ROM-ε front is polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]).
+        Whether a front is polished: a ROM-ε front at ε = 0, 0.05, …
+        ([`exoopt.optimize.front`][exoopt.optimize.front]), a cable front at its WMI end and at
+        GSCI ≥ g ([`exoopt.optimize.cable_front`][exoopt.optimize.cable_front]).
     front_population, front_generations : int
-        The polish's DE per target ε.
+        The polish's DE per target ε (ROM-ε front); for a cable front the complex search runs
+        ``front_population * front_generations // 4`` iterations per target, as the complex stage.
     """
 
     method: str
@@ -147,8 +150,11 @@ LARGE_SAMPLES = 150_000
 
 #: The defaults per kind of problem (`settings_kind`).
 DEFAULTS: dict[str, Settings] = {
-    # Pareto fronts: NSGA-II
-    "pareto": Settings("nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=False),
+    # cable fronts of WMI against GSCI: NSGA-II, then the polish of the WMI end and of WMI at
+    # GSCI >= g (the complex search, 24 * 25 // 4 = 150 iterations per target, and a compass search)
+    "pareto": Settings(
+        "nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=True, front_population=24, front_generations=25
+    ),
     # ROM-eps fronts: NSGA-II, then the eps-constraint polish; the selection set's ROM per point
     "exo-pareto": Settings(
         "nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=True, selection_samples=LARGE_SAMPLES

@@ -81,13 +81,25 @@ _AXIS = {
 }
 
 
-def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None, title: str = "", optima=None) -> None:
+def plot_pareto(
+    rows,
+    x: str,
+    y: str,
+    path: str | os.PathLike[str],
+    points=None,
+    title: str = "",
+    optima=None,
+    optima_label: str | None = None,
+    optimum=None,
+) -> None:
     """A Pareto front: ``y`` against ``x`` from ``rows`` (dicts), with optional reference
-    ``points`` (``[(x, y, label), ...]``, e.g. Carmichael & Liu's Table 3 designs under the same model)
-    and single-objective ``optima`` (``[(x, y), ...]``, e.g. the ROM maximised at fixed ε).
+    ``points`` (``[(x, y, label), ...]``, e.g. Carmichael & Liu's Table 3 designs under the same model),
+    single-objective ``optima`` (``[(x, y), ...]``, e.g. the ROM maximised at fixed ε; legend
+    ``optima_label``) and one single-objective ``optimum`` ``(x, y, label)`` (e.g. WMI maximised).
 
     The front is drawn as circles joined by its staircase, the reference points as squares
-    with boxed labels, the optima as open diamonds (legend entries only for what is drawn)."""
+    with boxed labels, the optima as open diamonds, the optimum as a star (legend entries only
+    for what is drawn)."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=100)
     xs = np.array([r[x] for r in rows], float)
@@ -109,7 +121,11 @@ def plot_pareto(rows, x: str, y: str, path: str | os.PathLike[str], points=None,
             mew=1.2,
             ms=8,
             zorder=3,
-            label=f"single-objective optimum at fixed {x} ({len(opt)})",
+            label=f"{optima_label or f'single-objective optimum at fixed {x}'} ({len(opt)})",
+        )
+    if optimum is not None:
+        ax.plot(
+            [optimum[0]], [optimum[1]], "*", color="#fdae61", mec="black", mew=0.6, ms=13, zorder=4, label=optimum[2]
         )
     pts = list(points or [])
     for i, (px, py, lab) in enumerate(pts):

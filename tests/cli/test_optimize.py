@@ -10,7 +10,7 @@ from tests.cli.helpers import run
 
 PROBLEMS = Path(__file__).parent.parent.parent / "problems"
 SHIPPED = sorted(p for p in PROBLEMS.glob("*.toml") if "[bounds]" in p.read_text())
-SMALL = ["--population", "8", "--generations", "2", "--starts", "1", "--no-refine", "--no-plots"]
+SMALL = ["--population", "8", "--generations", "2", "--starts", "1", "--no-refine", "--no-front-polish", "--no-plots"]
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
@@ -204,3 +204,18 @@ def test_every_file_a_run_writes_is_a_result_file(tmp_path, capsys):
 def test_empty_out_is_refused(tmp_path, capsys):
     rc, _, err = run(["optimize", str(PROBLEMS / "seed000_task_B.toml"), "--out", ""], capsys)
     assert rc == 2 and "--out ''" in err and err.count("\n") == 1
+
+
+def test_a_cable_front_is_polished_unless_told_not_to(tmp_path, capsys):
+    text = (PROBLEMS / "seed001_3_3_pareto.toml").read_text().replace("n = 25", "n = 5")
+    f = tmp_path / "front.toml"
+    f.write_text(text + "front_population = 8\nfront_generations = 4\n")
+    small = ["--population", "8", "--generations", "2"]
+    for flag, stages in (([], ["nsga2", "cable-front-polish"]), (["--no-front-polish"], ["nsga2"])):
+        out = tmp_path / f"r{len(flag)}"
+        rc, text_out, _ = run(["optimize", str(f), "--out", str(out), "--json", *small, *flag], capsys)
+        d = json.loads(text_out)
+        assert rc == 0 and [s["method"] for s in d["stages"]] == stages and d["optimizer"]["front_polish"] == (not flag)
+        rows = list(csv.DictReader((out / "pareto.csv").open()))
+        assert list(rows[0])[:2] == ["wmi", "gsci"] and len(rows) == len(d["pareto"])
+        assert (out / "pareto.png").stat().st_size > 0
