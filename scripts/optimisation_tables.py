@@ -613,12 +613,16 @@ def cable_front_table(cf: dict[str, Any]) -> str:
     )
     end = [(run["rows"][0]["front"] - run["rows"][0]["single"]["wmi"], run["seed"]) for run in cf["runs"]]
     worst = min((r["front"] - r["single"]["wmi"], run["seed"], r["gsci"]) for run in cf["runs"] for r in run["rows"])
+    rows = [(run["seed"], r) for run in cf["runs"] for r in run["rows"] if r["nsga2"] is not None]
+    lift = max((r["front"] - r["nsga2"], seed, r["gsci"]) for seed, r in rows)
     return (
         "\n".join(out)
         + f"\n\nMeasured {cf['date']}; {foot}. The front's best WMI (any GSCI) against the default "
-        "single-objective run: " + ", ".join(f"{d:+.4f} (seed {s})" for d, s in end)
+        "single-objective run: "
+        + ", ".join(f"{d:+.4f} (seed {s})" for d, s in end)
         + f"; smallest margin of the front over the single run at any target: {worst[0]:+.4f} (seed {worst[1]}, "
-        f"g = {worst[2]:.3f})."
+        f"g = {worst[2]:.3f}); largest gain of the polish over NSGA-II alone: {lift[0]:+.4f} (seed {lift[1]}, "
+        f"g = {lift[2]:.3f})."
     )
 
 

@@ -11,7 +11,7 @@ A problem file (TOML) describes one design problem:
 - ``[objective]``: ``maximize = "rom"`` / ``"wmi"`` / ``"wfi"`` / ``"sfi"``, ``maximize = ["rom", "eps"]``
   or ``["wmi", "gsci"]`` (a Pareto front), or ``minimize = "<expression>"``;
 - ``[require]``: hard requirements (``reached_percent`` for the exoskeleton; ``wmi``,
-  ``wfi``, ``sfi`` minima for the cable mechanism);
+  ``gsci``, ``wfi``, ``sfi`` minima for the cable mechanism);
 - ``[optimizer]``: ``method``, ``population``, ``generations``, ``starts``, ``refine``,
   ``seed``, ``elite``, ``step``;
 - ``constraints = ["module:function", ...]``: extra per-sample constraints written in

@@ -89,3 +89,31 @@ def test_readme_quotes_the_results_file(tables):
     assert f"exoopt's best {f['best_table3_mode2_eps0']} %" in readme
     e = next(r["exoopt"] for r in res["fidelity"]["rows"] if r["problem"].endswith("table3_mode2_eps0.toml"))
     assert f"{e['validation']:.2f} ± {e['validation_se']:.2f} % on the independent validation" in readme
+
+
+def test_cable_front_table_by_hand(tables):
+    def row(g, nsga2, front, single):
+        return {
+            "gsci": g,
+            "nsga2": nsga2,
+            "front": front,
+            "polished": {"wmi": front, "gsci": g + 0.01},
+            "single": {"wmi": single, "gsci": g + 0.02},
+        }
+
+    run = {
+        "seed": 0,
+        "n_points": 12,
+        "n_nsga2_points": 10,
+        "seconds": 80.0,
+        "load": 1.5,
+        "stages": [{"method": "nsga2", "evaluations": 2400, "seconds": 30.0}],
+        "rows": [row(0.0, 0.80, 0.83, 0.829), row(0.2, 0.70, 0.75, 0.76), row(0.4, None, 0.5, 0.5)],
+    }
+    text = tables.cable_front_table({"date": "2026-12-15", "runs": [run]})
+    assert "| 0 | 0.200 | 0.7000 | 0.7500 (0.210) | 0.7500 | 0.7600 (0.220) | -0.0100 |" in text
+    assert "| 0 | 0.400 | – |" in text  # no NSGA-II point reaches the target
+    assert "single-objective run: +0.0010 (seed 0)" in text
+    assert "at any target: -0.0100 (seed 0, g = 0.200)" in text
+    assert "over NSGA-II alone: +0.0500 (seed 0, g = 0.200)" in text
+    assert text.count("Measured 2026-12-15") == 1
