@@ -2,8 +2,9 @@
 
 Sections of ``docs/optimisation-results.json`` written here (``--rows``, comma-separated):
 
-- ``stages``: per Table 3 / Table 4 problem and seed (0, 1, 2) the global stage (DE 100 x 500,
-  its best 100 distinct designs kept, as the default pipeline hands them on), and for seed 0
+- ``stages``: per Table 3 / Table 4 problem and seed (0, 1, 2) the global stage (DE 100 x 500
+  in three restarts, the best 100 distinct designs of each kept, as the default pipeline hands
+  them on), and for seed 0
   also the IPOPT surrogate refinement and the training-set compass search; cached per problem
   and seed as ``.npz`` in ``--cache`` (never recomputed); not a section of the JSON itself, the input of the next ones;
 - ``fidelity``: per problem the design of the default pipeline (the selection stage from the
@@ -74,7 +75,7 @@ def stage_run(name: str, seed: int, cache: Path, refine: bool, elite: bool = Tru
     (``elite=False``: a cached run with a smaller elite will do)."""
     from exoopt.optimize import optimize
     from exoopt.optimize.settings import settings_for
-    from exoopt.optimize.stages import run_ga
+    from exoopt.optimize.stages import run_restarts
 
     f = cache / "runs" / f"{name}_s{seed}.npz"
     old: dict[str, Any] = {}
@@ -85,7 +86,15 @@ def stage_run(name: str, seed: int, cache: Path, refine: bool, elite: bool = Tru
     p = _problem(name, cache)
     s = settings_for(p, {"seed": seed, "elite": N_ELITE})
     t = time.perf_counter()
-    glob = run_ga(p, population=s.population, generations=s.generations, seed=seed, n_elite=N_ELITE, algorithm=s.method)
+    glob = run_restarts(
+        p,
+        restarts=s.restarts,
+        population=s.population,
+        generations=s.generations,
+        seed=seed,
+        n_elite=N_ELITE,
+        algorithm=s.method,
+    )
     out: dict[str, Any] = {"elite": glob.elite, "x_glob": glob.x, "rom_glob": glob.objective}
     out["t_glob"] = time.perf_counter() - t
     if "t_ref" in old:  # the refinements of a cache with a smaller elite (the same DE run, deterministic)
@@ -173,8 +182,8 @@ def _x(problem: Any, design: dict[str, float]) -> Any:
 
 
 def _candidates(problem: Any, run: dict[str, Any], *extra: str) -> Any:
-    """The default pipeline's candidates: the DE best and elite (``N_ELITE``), ``extra`` designs, the file's design."""
-    rows = [run["x_glob"][None, :], run["elite"][:N_ELITE], *(run[k][None, :] for k in extra)]
+    """The default pipeline's candidates: the DE best and its whole elite, ``extra`` designs, the file's design."""
+    rows = [run["x_glob"][None, :], run["elite"], *(run[k][None, :] for k in extra)]
     return np.vstack([*rows, problem.reference_x()[None, :]])
 
 

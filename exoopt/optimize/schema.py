@@ -11,7 +11,7 @@ A problem file (TOML) describes one design problem:
 - ``[objective]``: ``maximize = "rom"`` / ``"wmi"`` / ``"wfi"`` / ``"sfi"``, ``maximize = ["rom", "eps"]``
   or ``["wmi", "gsci"]`` (a Pareto front), or ``minimize = "<expression>"``;
 - ``[require]``: hard requirements (``reached_percent`` for the exoskeleton; ``wmi``,
-  ``wfi``, ``sfi`` minima for the cable mechanism);
+  ``gsci``, ``wfi``, ``sfi`` minima for the cable mechanism);
 - ``[optimizer]``: ``method``, ``population``, ``generations``, ``starts``, ``refine``,
   ``seed``, ``elite``, ``step``;
 - ``constraints = ["module:function", ...]``: extra per-sample constraints written in
@@ -148,7 +148,10 @@ OPTIMIZER_KEYS: dict[str, Any] = {
     "front_population": "int",
     "front_generations": "int",
 }
-REQUIRE_KEYS = {"exo": ("reached_percent",), "cable": ("wmi", "wfi", "sfi", "wrench_feasible_percent", "min_stiffness")}
+REQUIRE_KEYS = {
+    "exo": ("reached_percent",),
+    "cable": ("wmi", "gsci", "wfi", "sfi", "wrench_feasible_percent", "min_stiffness"),
+}
 #: Requirements of a cable task of poses (``poses = "file.csv"``) and of the workspace partition.
 TASK_REQUIRE_KEYS = ("wrench_feasible_percent", "min_stiffness")
 #: The objective of a cable task that is not an expression of the design: the largest cable
