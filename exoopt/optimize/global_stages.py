@@ -43,7 +43,7 @@ class EvolutionStage:
     def run(self, problem: Problem, state: State, settings: Settings, context: Context) -> StageResult:
         return run_restarts(
             problem,
-            restarts=settings.restarts,
+            restarts=min(settings.restarts, settings.generations),  # each run at least one generation
             population=settings.population,
             generations=settings.generations,
             seed=settings.seed,

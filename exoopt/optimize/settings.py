@@ -59,7 +59,7 @@ class Settings(Mapping[str, Any]):
         Generations of the selection stage's differential evolution on the selection set (0: none).
     restarts : int
         Independent runs the DE or GA global stage splits its ``generations`` over
-        (``exoopt.optimize.stages.run_restarts``; 1: one run).
+        (``exoopt.optimize.stages.run_restarts``; 1: one run; never more runs than generations).
     front_polish : bool
         Whether a front is polished: a ROM-ε front at ε = 0, 0.05, …
         ([`exoopt.optimize.front`][exoopt.optimize.front]), a cable front at its WMI end and at
@@ -225,8 +225,6 @@ def settings_for(problem: Problem, overrides: Mapping[str, Any] | None = None) -
     for k in ("selection_samples", "validation_samples"):
         if s[k] == 1:
             raise ValueError(f"{k} 1 must be 0 (off) or at least 2")
-    if s.method in ("de", "ga") and s.restarts > s.generations:
-        raise ValueError(f"restarts {s.restarts} must be at most the generations ({s.generations})")
     if s.method == "nsga2":
         need, have = nsga2_memory(s.population), physical_memory()
         if have is not None and need > have // 2:

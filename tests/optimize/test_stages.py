@@ -76,8 +76,9 @@ def test_a_run_stopped_inside_a_later_restart_resumes_to_the_uninterrupted_resul
     np.testing.assert_array_equal(got.stages[0].elite, ref.stages[0].elite)
 
 
-def test_restarts_beyond_the_generations_are_refused(tmp_path):
+def test_never_more_runs_than_generations(tmp_path):
     p = Problem.from_toml(small_problem(tmp_path))
-    with pytest.raises(ValueError, match="restarts 9 must be at most the generations \\(8\\)"):
-        settings_for(p, {"generations": 8, "restarts": 9})
     assert settings_for(p, {})["restarts"] == 3
+    r = optimize(p, seed=1, population=8, generations=2, selection_samples=0, validation_samples=0)
+    assert r.settings["restarts"] == 3 and r.stages[0].status == "2 runs of 1 generations"
+    assert r.n_evaluations == 8 * 2
