@@ -419,7 +419,8 @@ def run_restarts(
     StageResult
         The best design of every run (the first wins ties); ``elite`` the runs' elites
         together, best first (up to ``restarts * n_elite`` distinct designs); ``history`` the
-        runs' generations one after another, evaluations counted from the stage's start.
+        runs' generations one after another, evaluations counted from the stage's start and
+        ``best`` the best of the stage so far (the rest of a row is its run's).
 
     With a ``checkpoint``, the run that was going when the stage stopped is resumed; the runs
     before it are recomputed without saving (they are deterministic), the runs after it start
@@ -459,9 +460,26 @@ def run_restarts(
     elite = _elite(X, evaluate_population(problem, X, executor), restarts * n_elite)
     history: list[dict[str, float]] = []
     n = 0
+    sign = -1.0 if problem.sense == "maximize" else 1.0
+    lead: tuple[float, float] | None = None  # (best, best_violation) of the stage so far
+
+    def rank(b: float, v: float) -> tuple[bool, float, float]:
+        return (v > 0, v, sign * b)
+
     for r in runs:
         for h in r.history:
-            history.append({**h, "generation": len(history) + 1, "n_evaluations": n + h["n_evaluations"]})
+            here = (h["best"], h["best_violation"])
+            if lead is None or rank(*here) < rank(*lead):
+                lead = here
+            history.append(
+                {
+                    **h,
+                    "generation": len(history) + 1,
+                    "n_evaluations": n + h["n_evaluations"],
+                    "best": lead[0],
+                    "best_violation": lead[1],
+                }
+            )
         n += r.n_evaluations
     return StageResult(
         best.method,
