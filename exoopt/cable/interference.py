@@ -116,8 +116,8 @@ def closest_parameters(p0: Any, p1: Any, q0: Any, q1: Any, ops: Ops = NUMPY) -> 
     Returns
     -------
     s, t : array (...) or CasADi scalars
-        A segment of (nearly) zero length gets parameter 0; for parallel segments ``s = 0``
-        unless clamping moves it (a minimiser, not unique).
+        A segment of (nearly) zero length gets parameter 0; for (nearly) parallel segments the
+        closest pair with an end point (a minimiser, not unique when exactly parallel).
     """
     d1 = p1 - p0
     d2 = q1 - q0
@@ -139,11 +139,33 @@ def closest_parameters(p0: Any, p1: Any, q0: Any, q1: Any, ops: Ops = NUMPY) -> 
     def clamp(x: Any) -> Any:
         return ops.minimum(ops.maximum(x, 0.0), 1.0)
 
-    # general case: s from the unconstrained minimiser (0 when parallel), t follows, re-clamp
+    # general case: s from the unconstrained minimiser, t follows, re-clamp
     s_gen = ops.where(par, 0.0, clamp((b * f - c * e) / denom_s))
     t_raw = (b * s_gen + f) / e_s
     s_gen = ops.where(t_raw < 0.0, clamp(-c / a_s), ops.where(t_raw > 1.0, clamp((b - c) / a_s), s_gen))
     t_gen = clamp(t_raw)
+    # (nearly) parallel: a closest pair has an end point of one segment, so the best of the four
+    # end point-to-segment pairs (p0 or p1 against Q, q0 or q1 against P) is exact
+    ends = [
+        (0.0, clamp(f / e_s)),
+        (1.0, clamp((f + b) / e_s)),
+        (clamp(-c / a_s), 0.0),
+        (clamp((b - c) / a_s), 1.0),
+    ]
+
+    def gap2(si: Any, ti: Any) -> Any:
+        g = r + si * d1 - ti * d2
+        return ops.dot(g, g)
+
+    s_par, t_par = ends[0]
+    best = gap2(s_par, t_par)
+    for si, ti in ends[1:]:
+        gi = gap2(si, ti)
+        closer = gi < best
+        s_par, t_par = ops.where(closer, si, s_par), ops.where(closer, ti, t_par)
+        best = ops.where(closer, gi, best)
+    s_gen = ops.where(par, s_par, s_gen)
+    t_gen = ops.where(par, t_par, t_gen)
     # one segment a point
     s = ops.where(pt_a, 0.0, ops.where(pt_e, clamp(-c / a_s), s_gen))
     t = ops.where(pt_a, ops.where(pt_e, 0.0, clamp(f / e_s)), ops.where(pt_e, 0.0, t_gen))

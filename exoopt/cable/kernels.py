@@ -847,9 +847,28 @@ def _segment_distance(p0x, p0y, p0z, p1x, p1y, p1z, q0x, q0y, q0z, q1x, q1y, q1z
     elif pt_e:
         t = 0.0
         s = _clamp01(-c / a)
+    elif a * e - b * b <= 1e-12 * a * e:
+        # (nearly) parallel: the best of the four end point-to-segment pairs, in the same order
+        best = -1.0
+        s = 0.0
+        t = 0.0
+        for k in range(4):
+            if k == 0:
+                si, ti = 0.0, _clamp01(f / e)
+            elif k == 1:
+                si, ti = 1.0, _clamp01((f + b) / e)
+            elif k == 2:
+                si, ti = _clamp01(-c / a), 0.0
+            else:
+                si, ti = _clamp01((b - c) / a), 1.0
+            gx = rx + si * d1x - ti * d2x
+            gy = ry + si * d1y - ti * d2y
+            gz = rz + si * d1z - ti * d2z
+            g = gx * gx + gy * gy + gz * gz
+            if best < 0.0 or g < best:
+                best, s, t = g, si, ti
     else:
-        denom = a * e - b * b
-        s = 0.0 if denom <= 1e-12 * a * e else _clamp01((b * f - c * e) / denom)
+        s = _clamp01((b * f - c * e) / (a * e - b * b))
         t = (b * s + f) / e
         if t < 0.0:
             t = 0.0

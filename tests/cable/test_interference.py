@@ -5,7 +5,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -300,6 +300,8 @@ _coords = arrays(np.float64, (4, 3), elements=st.floats(-500.0, 500.0, allow_nan
 
 @settings(max_examples=150, deadline=None)
 @given(_coords, st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+# nearly parallel segments that touch at an end point (distance 0, not their 1e-7 offset)
+@example(np.array([[1e-7, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0]]), 1.0, 0.0)
 def test_distance_is_a_lower_bound_attained_by_its_closest_points(pts, u, v):
     """No pair of points on the two segments is closer than the distance, and the closest
     parameters attain it; the distance is symmetric."""
