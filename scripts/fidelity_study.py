@@ -114,7 +114,7 @@ def stage_run(name: str, seed: int, cache: Path, refine: bool, elite: bool = Tru
 
 def long_run(name: str, seed: int, cache: Path) -> dict[str, Any]:
     """A long DE (100 x 1500 on the training set) of one problem, cached."""
-    from exoopt.optimize.front import de_search
+    from exoopt.optimize.stages import de_search
 
     f = cache / "long" / f"{name}_r{seed}.npz"
     if f.exists():

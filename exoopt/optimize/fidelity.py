@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.stages import StageResult, pattern_search, rank_order, take
+from exoopt.optimize.stages import StageResult, de_search, pattern_search, rank_order, take
 
 if TYPE_CHECKING:
     from exoopt.evaluate import RomModel
@@ -259,7 +259,7 @@ def select_stage(
     """Finish a ROM design on the selection set: re-rank ``candidates``, search from them, polish, return the best.
 
     1. The distinct candidates are ranked by their ROM on the selection set.
-    2. Differential evolution (`exoopt.optimize.front.de_search`: DE/rand/1/bin, scale factor
+    2. Differential evolution (`exoopt.optimize.stages.de_search`: DE/rand/1/bin, scale factor
        dithered in [0.5, 1], crossover 0.9, one-to-one survival) runs ``generations``
        generations of `SELECT_POPULATION` designs on the selection set, its population the
        best-ranked candidates (the rest Latin-hypercube), random numbers from ``seed``.
@@ -293,8 +293,6 @@ def select_stage(
         ``extra["selection_rom"]`` their ROMs, ``extra["n_candidates"]`` the distinct candidates,
         ``extra["rerank_best"]`` the best candidate's ROM on the selection set before the search.
     """
-    from exoopt.optimize.front import de_search
-
     t0 = time.perf_counter()
     sel = on_model(problem, selection.model)
     C = distinct(candidates)

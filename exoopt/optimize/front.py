@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.stages import StageResult, pattern_search, rank_order, take
+from exoopt.optimize.stages import StageResult, de_search, pattern_search, rank_order, take
 
 if TYPE_CHECKING:
     from exoopt.optimize.checkpoint import Checkpoint
@@ -72,40 +72,6 @@ def fixed_eps_problem(problem: ExoProblem, eps: float) -> ExoProblem:
         model=problem.model.replace(eps=float(eps)),
         _validation=None,
     )
-
-
-def de_search(
-    problem: ExoProblem, X0: Array, *, population: int, generations: int, rng: np.random.Generator
-) -> tuple[Array, float, int]:
-    """Maximise ROM by DE/rand/1/bin from the rows of ``X0`` (at most ``population``; the rest
-    Latin-hypercube); ``(best x, its ROM, evaluations)``."""
-    lo, hi = problem.lower, problem.upper
-    d = len(lo)
-    X0 = np.clip(np.atleast_2d(np.asarray(X0, float)).reshape(-1, d)[:population], lo, hi)
-    k = population - len(X0)
-    if k > 0:
-        u = (rng.permuted(np.tile(np.arange(k), (d, 1)), axis=1).T + rng.random((k, d))) / k
-        X0 = np.vstack([X0, lo + u * (hi - lo)])
-    X = X0
-    f = problem.rom(X)
-    n_eval = len(X)
-    idx = np.arange(population)
-    for _ in range(generations):
-        r = np.array([rng.choice(np.delete(idx, i), 3, replace=False) for i in idx])
-        F = rng.uniform(0.5, 1.0, (population, 1))
-        V = X[r[:, 0]] + F * (X[r[:, 1]] - X[r[:, 2]])
-        V = np.where(V < lo, lo + rng.random(V.shape) * (X - lo), V)
-        V = np.where(V > hi, hi - rng.random(V.shape) * (hi - X), V)
-        cross = rng.random((population, d)) < 0.9
-        cross[idx, rng.integers(0, d, population)] = True
-        U = np.where(cross, V, X)
-        fu = problem.rom(U)
-        n_eval += population
-        ok = fu >= f
-        X = np.where(ok[:, None], U, X)
-        f = np.where(ok, fu, f)
-    b = int(np.argmax(f))
-    return X[b], float(f[b]), n_eval
 
 
 def polish_target(

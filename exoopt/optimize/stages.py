@@ -379,6 +379,47 @@ def run_ga(
     )
 
 
+def de_search(
+    problem: Any, X0: Array, *, population: int, generations: int, rng: np.random.Generator
+) -> tuple[Array, float, int]:
+    """Maximise ROM by DE/rand/1/bin from the rows of ``X0`` (at most ``population``; the rest
+    Latin-hypercube); ``(best x, its ROM, evaluations)``.
+
+    ``problem`` is a ROM problem (an ``ExoProblem``: ``lower``, ``upper`` and ``rom(X)``). Each
+    trial vector is a random member plus a difference of two others scaled by a factor dithered
+    in [0.5, 1] per vector, binomial crossover with probability 0.9 (one coordinate always from
+    the trial), out-of-bounds coordinates moved back between the bound and the parent, and
+    one-to-one survival (ties go to the trial). Random numbers come only from ``rng``.
+    """
+    lo, hi = problem.lower, problem.upper
+    d = len(lo)
+    X0 = np.clip(np.atleast_2d(np.asarray(X0, float)).reshape(-1, d)[:population], lo, hi)
+    k = population - len(X0)
+    if k > 0:
+        u = (rng.permuted(np.tile(np.arange(k), (d, 1)), axis=1).T + rng.random((k, d))) / k
+        X0 = np.vstack([X0, lo + u * (hi - lo)])
+    X = X0
+    f = problem.rom(X)
+    n_eval = len(X)
+    idx = np.arange(population)
+    for _ in range(generations):
+        r = np.array([rng.choice(np.delete(idx, i), 3, replace=False) for i in idx])
+        F = rng.uniform(0.5, 1.0, (population, 1))
+        V = X[r[:, 0]] + F * (X[r[:, 1]] - X[r[:, 2]])
+        V = np.where(V < lo, lo + rng.random(V.shape) * (X - lo), V)
+        V = np.where(V > hi, hi - rng.random(V.shape) * (hi - X), V)
+        cross = rng.random((population, d)) < 0.9
+        cross[idx, rng.integers(0, d, population)] = True
+        U = np.where(cross, V, X)
+        fu = problem.rom(U)
+        n_eval += population
+        ok = fu >= f
+        X = np.where(ok[:, None], U, X)
+        f = np.where(ok, fu, f)
+    b = int(np.argmax(f))
+    return X[b], float(f[b]), n_eval
+
+
 def restart_seed(seed: int, k: int) -> int:
     """The seed of run ``k`` of a restarted evolutionary stage (run 0 keeps ``seed``)."""
     return int(seed) if k == 0 else (int(seed) + 104_729 * int(k)) % 2**32
