@@ -471,28 +471,40 @@ def run_restarts(
     kw: dict[str, Any] = {
         "population": population,
         "n_elite": n_elite,
-        "progress": progress,
         "executor": executor,
         "stage_index": stage_index,
         "algorithm": algorithm,
     }
     if restarts == 1:
-        return run_ga(problem, generations=generations, seed=seed, checkpoint=checkpoint, **kw)
+        return run_ga(problem, generations=generations, seed=seed, checkpoint=checkpoint, progress=progress, **kw)
     t0 = time.perf_counter()
-    saved = checkpoint.running(stage_index, "ga") if checkpoint is not None else None
-    tag = saved["state"].get("restart", 0) if saved is not None else 0
-    resume = tag if isinstance(tag, int) and not isinstance(tag, bool) and 0 <= tag < restarts else 0
-    runs = [
-        run_ga(
+    sign = -1.0 if problem.sense == "maximize" else 1.0
+    shown: dict[str, Any] = {"offset": 0, "best": None}
+
+    def stage_progress(name: str, gen: int, best: float, rate: float) -> None:
+        """A run's progress as the stage's: generations counted on, the best of the stage so far."""
+        if shown["best"] is None or sign * best < sign * shown["best"]:
+            shown["best"] = best
+        assert progress is not None
+        progress(name, shown["offset"] + gen, shown["best"], rate)
+
+    def one(k: int, g: int) -> StageResult:
+        r = run_ga(
             problem,
             generations=g,
             seed=restart_seed(seed, k),
             checkpoint=checkpoint if k >= resume else None,
             restart=k,
+            progress=stage_progress if progress is not None else None,
             **kw,
         )
-        for k, g in enumerate(gens)
-    ]
+        shown["offset"] += g
+        return r
+
+    saved = checkpoint.running(stage_index, "ga") if checkpoint is not None else None
+    tag = saved["state"].get("restart", 0) if saved is not None else 0
+    resume = tag if isinstance(tag, int) and not isinstance(tag, bool) and 0 <= tag < restarts else 0
+    runs = [one(k, g) for k, g in enumerate(gens)]
     best = runs[0]
     for r in runs[1:]:
         if better(r.evaluation, best.evaluation):
@@ -501,7 +513,6 @@ def run_restarts(
     elite = _elite(X, evaluate_population(problem, X, executor), restarts * n_elite)
     history: list[dict[str, float]] = []
     n = 0
-    sign = -1.0 if problem.sense == "maximize" else 1.0
     lead: tuple[float, float] | None = None  # (best, best_violation) of the stage so far
 
     def rank(b: float, v: float) -> tuple[bool, float, float]:
