@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.front import merged_front, run_targets
+from exoopt.optimize.front import merged_front, run_targets, targets_result
 from exoopt.optimize.stages import Progress, StageResult, pattern_search, rank_order, take
 
 if TYPE_CHECKING:
@@ -202,27 +202,15 @@ def polish_cable_front(
     runs = run_targets(t, one, checkpoint, stage_index)
     P = best_at_or_above(problem, t, np.array([r.x for r in runs]))
     ev = problem.evaluate(P)
-    b = int(rank_order(ev)[0])
     wmi, gsci = ev.metrics["wmi"], ev.metrics["gsci"]
-    return StageResult(
+    return targets_result(
         "cable-front-polish",
-        P[b],
-        take(ev, [b]),
-        sum(r.n_evaluations for r in runs),
+        P,
+        ev,
+        wmi,
+        runs,
         time.perf_counter() - t0,
         f"{len(t)} targets, gsci >= {t[0]:g} to {t[-1]:g}",
-        [
-            {
-                "generation": k + 1,
-                "n_evaluations": sum(r.n_evaluations for r in runs[: k + 1]),
-                "best": float(wmi[k]),
-                "mean": float(np.mean(wmi[: k + 1])),
-                "n_feasible": k + 1,
-                "best_violation": 0.0,
-            }
-            for k in range(len(runs))
-        ],
-        P,
         {"targets": [float(g) for g in t], "wmi": [float(v) for v in wmi], "gsci": [float(v) for v in gsci]},
     )
 

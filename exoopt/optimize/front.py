@@ -170,27 +170,52 @@ def polish_front(
     runs = run_targets(t, one, checkpoint, stage_index)
     P = monotone_sweep(problem, np.array([r.x for r in runs]))
     ev = problem.evaluate(P)
+    return targets_result(
+        "front-polish",
+        P,
+        ev,
+        ev.objective,
+        runs,
+        time.perf_counter() - t0,
+        f"{len(t)} targets, eps {t[0]:g} to {t[-1]:g}",
+        {"targets": [float(e) for e in t], "rom": [float(v) for v in ev.objective]},
+    )
+
+
+def targets_result(
+    method: str,
+    P: Array,
+    ev: Any,
+    values: Array,
+    runs: list[StageResult],
+    seconds: float,
+    status: str,
+    extra: dict[str, Any],
+) -> StageResult:
+    """The result of a polish target by target (`run_targets`): the best of the polished designs
+    ``P`` (one row per target, ``ev`` their evaluation), one history row per target with its
+    ``values`` (the ROM, the WMI) as the best and their running mean, ``elite`` all of ``P``."""
     b = int(rank_order(ev)[0])
     return StageResult(
-        "front-polish",
+        method,
         P[b],
         take(ev, [b]),
         sum(r.n_evaluations for r in runs),
-        time.perf_counter() - t0,
-        f"{len(t)} targets, eps {t[0]:g} to {t[-1]:g}",
+        seconds,
+        status,
         [
             {
                 "generation": k + 1,
                 "n_evaluations": sum(r.n_evaluations for r in runs[: k + 1]),
-                "best": float(ev.objective[k]),
-                "mean": float(np.mean(ev.objective[: k + 1])),
+                "best": float(values[k]),
+                "mean": float(np.mean(values[: k + 1])),
                 "n_feasible": k + 1,
                 "best_violation": 0.0,
             }
             for k in range(len(runs))
         ],
         P,
-        {"targets": [float(e) for e in t], "rom": [float(v) for v in ev.objective]},
+        extra,
     )
 
 
@@ -282,4 +307,5 @@ __all__ = [
     "polish_front",
     "polish_target",
     "run_targets",
+    "targets_result",
 ]
