@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from exoopt.cable.design_eval import CableDesignProblem
-from exoopt.optimize.complex import complex_search
+from exoopt.optimize.search.complex import complex_search
 from exoopt.published import seed001_design
 
 PUBLISHED_3_3 = seed001_design("optimised_3_3")

@@ -18,8 +18,9 @@ import time
 from pathlib import Path
 
 from exoopt.optimize import Problem, optimize
-from exoopt.optimize.exo_refine import refine_hard_stage
-from exoopt.optimize.stages import run_ga, sobol_points
+from exoopt.optimize.exo.refine_stages import refine_hard_stage
+from exoopt.optimize.search.evolution import run_ga
+from exoopt.optimize.search.sampling import sobol_points
 from exoopt.results import write_result_dir
 
 PROBLEMS = Path(__file__).resolve().parent.parent / "problems"

@@ -45,7 +45,7 @@ class SchedulerError(RuntimeError):
     """The Dask scheduler cannot be reached or the cluster cannot start (one line)."""
 
 
-#: Package name under which problem files' constraint modules are imported (`exoopt.optimize.problem`).
+#: Package name under which problem files' constraint modules are imported (`exoopt.optimize.core.problem`).
 USER_MODULES = "exoopt_user_constraints."
 
 

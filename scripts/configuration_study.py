@@ -25,7 +25,7 @@ import numba
 from exoopt.cable.configurations import enumerate_configurations, mobility
 from exoopt.cable.design_eval import evaluate_designs
 from exoopt.cable.interference import Interference
-from exoopt.optimize.configurations import ConfigurationOptimum, optimise_configuration
+from exoopt.optimize.cable.configurations import ConfigurationOptimum, optimise_configuration
 from exoopt.published import seed001_design
 
 PUBLISHED_3_3 = seed001_design("optimised_3_3")  # mm; paper: WMI 0.707, GSCI 0.294

@@ -74,8 +74,8 @@ def stage_run(name: str, seed: int, cache: Path, refine: bool, elite: bool = Tru
     """The cached global stage (and for ``refine`` the IPOPT and compass stages) of one problem and seed
     (``elite=False``: a cached run with a smaller elite will do)."""
     from exoopt.optimize import optimize
-    from exoopt.optimize.settings import settings_for
-    from exoopt.optimize.stages import run_restarts
+    from exoopt.optimize.core.settings import settings_for
+    from exoopt.optimize.search.evolution import run_restarts
 
     f = cache / "runs" / f"{name}_s{seed}.npz"
     old: dict[str, Any] = {}
@@ -114,7 +114,7 @@ def stage_run(name: str, seed: int, cache: Path, refine: bool, elite: bool = Tru
 
 def long_run(name: str, seed: int, cache: Path) -> dict[str, Any]:
     """A long DE (100 x 1500 on the training set) of one problem, cached."""
-    from exoopt.optimize.stages import de_search
+    from exoopt.optimize.search.evolution import de_search
 
     f = cache / "long" / f"{name}_r{seed}.npz"
     if f.exists():
@@ -132,14 +132,14 @@ class Sets:
     """The problem with its selection and validation sets (the default sizes), built once."""
 
     def __init__(self, name: str, cache: Path) -> None:
-        from exoopt.optimize.fidelity import DEFAULT_LARGE_SAMPLES, build_large_set
+        from exoopt.optimize.exo.sample_sets import DEFAULT_LARGE_SAMPLES, build_large_set
 
         self.problem = _problem(name, cache)
         self.sel = build_large_set(self.problem, "selection", DEFAULT_LARGE_SAMPLES)
         self.val = build_large_set(self.problem, "validation", DEFAULT_LARGE_SAMPLES)
 
     def figures(self, x: Any) -> dict[str, Any]:
-        from exoopt.optimize.fidelity import binomial_se
+        from exoopt.optimize.exo.sample_sets import binomial_se
 
         p = self.problem
         X = np.asarray(x, float)[None, :]
@@ -156,7 +156,7 @@ class Sets:
 
     def select(self, candidates: Any, seed: int, **kw: Any) -> tuple[Any, float]:
         """The selection stage (`select_stage`, its defaults unless ``kw`` says otherwise) from ``candidates``."""
-        from exoopt.optimize.fidelity import select_stage
+        from exoopt.optimize.exo.sample_sets import select_stage
 
         st = select_stage(self.problem, np.asarray(candidates, float), self.sel, seed=seed, **kw)
         return st.x, st.seconds

@@ -130,7 +130,7 @@ def run_de(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
 
 def run_pymoo_ga(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
     """pymoo's GA with its default operators, population 100, ``budget // 100`` generations."""
-    from exoopt.optimize.stages import run_ga
+    from exoopt.optimize.search.evolution import run_ga
 
     t0 = time.perf_counter()
     st = run_ga(problem, population=100, generations=max(1, budget // 100), seed=seed, defaults=True)
@@ -276,7 +276,7 @@ def cable_front_row(seed: int) -> dict[str, Any]:
     """The cable front of ``seed`` (NSGA-II alone, after the polish, its timing) and, per GSCI
     target, the single-objective run of the same seed at ``GSCI >= g`` (g = 0: the default run)."""
     from exoopt.optimize import Problem, optimize
-    from exoopt.optimize.cable_front import gsci_problem
+    from exoopt.optimize.cable.front import gsci_problem
     from exoopt.results import write_result_dir
 
     path = PROBLEMS / CABLE_FRONT

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from exoopt.optimize import Problem
-from exoopt.optimize.stages import evaluate_population, grid_points, run_sample
+from exoopt.optimize.search.population import evaluate_population
+from exoopt.optimize.search.sampling import grid_points, run_sample
 from exoopt.parallel import DaskExecutor, ProcessExecutor, SerialExecutor, block_slices, make_executor
 from tests.cli.helpers import run
 
@@ -258,7 +259,7 @@ def test_worker_killed_mid_run_loses_and_duplicates_nothing(own_cluster, tmp_pat
 def test_default_backend_splits_at_its_real_threshold(tmp_path):
     """A population of work that runs in one thread (a user constraint) is split over the default
     backend's processes only beyond `MIN_BLOCK` designs (4,096): crossed here at its real value."""
-    from exoopt.optimize.stages import MIN_BLOCK
+    from exoopt.optimize.search.population import MIN_BLOCK
 
     text = (ROOT / "examples" / "custom_constraint.toml").read_text()
     (tmp_path / "my_constraints.py").write_text((ROOT / "examples" / "my_constraints.py").read_text())

@@ -41,7 +41,7 @@ Mobility (`mobility()`): Mustafa et al.'s modified Grübler-Kutzbach criterion, 
 for the "cable equivalent" rigid-link model (m SPS legs and the shoulder's S joint).
 
 The study's optimisation of each configuration is
-`exoopt.optimize.configurations.optimise_configuration()` (the optimisation layer; this
+`exoopt.optimize.cable.configurations.optimise_configuration()` (the optimisation layer; this
 module only describes the layouts).
 """
 

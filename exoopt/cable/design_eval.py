@@ -219,7 +219,7 @@ class CableDesignProblem:
         return DesignScores(full, wmi, gsci, wfi, sfi, share, unres)
 
     def __call__(self, x: ArrayLike) -> Array:
-        """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for `exoopt.optimize.complex.complex_search()`."""
+        """Keys ``(k, 2)`` = ``(-wmi, -gsci)`` for `exoopt.optimize.search.complex.complex_search()`."""
         return self.evaluate(x).keys()
 
 

@@ -96,7 +96,7 @@ def structure_matrix_function(layout: CableLayout | AffineFamily) -> ca.Function
     For an `AffineFamily` the design is an input too:
     ``(design[4], phi, theta, sigma) -> (A, L)`` with ``design = (r1, r2, d1, d2)`` in mm, so
     that the structure matrix can be differentiated with respect to the design (the cable NLP
-    of `exoopt.optimize.cable_nlp`). Angles in rad, ``A`` in m, ``L`` in mm.
+    of `exoopt.optimize.cable.nlp`). Angles in rad, ``A`` in m, ``L`` in mm.
     """
     phi, theta, sigma = ca.SX.sym("phi"), ca.SX.sym("theta"), ca.SX.sym("sigma")
     R = tilt_torsion_sx(phi, theta, sigma)

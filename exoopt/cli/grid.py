@@ -168,7 +168,7 @@ def open_checkpoint(
     ``settings`` (with the problem file's content, if any) identify the run: a checkpoint of
     other settings is refused with one line.
     """
-    from exoopt.optimize.checkpoint import Checkpoint, CheckpointError
+    from exoopt.optimize.core.checkpoint import Checkpoint, CheckpointError
 
     folder = checkpoint_folder(a)
     if folder is None:
@@ -206,8 +206,8 @@ def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
     from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid, design_grid_size
-    from exoopt.optimize.checkpoint import Interrupted, stop_on_signals
-    from exoopt.optimize.resumable import run_resumable
+    from exoopt.optimize.core.checkpoint import Interrupted, stop_on_signals
+    from exoopt.optimize.core.resumable import run_resumable
     from exoopt.parallel import SerialExecutor
     from exoopt.sampling.so3 import rotation_set
 
@@ -323,11 +323,12 @@ def run(a: argparse.Namespace) -> int:
 
 def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
-    from exoopt.exo.design import grid_size
+    from exoopt.grids import grid_size
     from exoopt.optimize import Problem, ProblemError
-    from exoopt.optimize.checkpoint import Interrupted, stop_on_signals
-    from exoopt.optimize.schema import load_problem
-    from exoopt.optimize.stages import grid_points, rank_order, run_sample
+    from exoopt.optimize.core.checkpoint import Interrupted, stop_on_signals
+    from exoopt.optimize.core.schema import load_problem
+    from exoopt.optimize.core.stage_result import rank_order
+    from exoopt.optimize.search.sampling import grid_points, run_sample
 
     typed = [d for d in MODEL_OPTIONS if d in getattr(a, "_cmdline", set())]
     ignored_options(a, typed, "with a problem file (the file's model is searched; edit the file to change it)")

@@ -86,9 +86,9 @@ def _check_out(path: str) -> None:
 def run(a: argparse.Namespace) -> int:
     """Optimise the problem file; returns 0 (requirements met), 1 (none met) or 2 (bad input)."""
     from exoopt.optimize import Problem, ProblemError, optimize
-    from exoopt.optimize.checkpoint import Checkpoint, Interrupted, stop_on_signals
-    from exoopt.optimize.run import settings_for
-    from exoopt.optimize.schema import OPTIMIZER_LIMITS as LIM
+    from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, stop_on_signals
+    from exoopt.optimize.core.schema import OPTIMIZER_LIMITS as LIM
+    from exoopt.optimize.core.settings import settings_for
     from exoopt.results import write_result_dir
 
     def count(text: str | None, key: str) -> int | None:
@@ -111,7 +111,7 @@ def run(a: argparse.Namespace) -> int:
     if a.resume is not None and not os.path.isdir(a.resume):
         raise InputError(f"--resume {a.resume!r} is not a folder")
     _check_out(out)
-    from exoopt.optimize.checkpoint import FILE
+    from exoopt.optimize.core.checkpoint import FILE
     from exoopt.results import RESULT_FILES
 
     for name in (*RESULT_FILES, FILE):

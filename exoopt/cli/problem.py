@@ -39,7 +39,7 @@ def read_problem(path: str) -> dict[str, Any]:
         The file cannot be read, is binary or not UTF-8 (a byte-order mark is accepted), or is
         not valid TOML.
     """
-    from exoopt.optimize.schema import ProblemError, read_toml
+    from exoopt.optimize.core.schema import ProblemError, read_toml
 
     try:
         return read_toml(path)
@@ -143,7 +143,7 @@ def apply_problem(
     if not isinstance(subparser, Parser):
         raise TypeError(f"{subparser.prog}: a command's parser must be made by subparsers.add_parser")
     spec = read_problem(path)
-    from exoopt.optimize.schema import ProblemError, validate
+    from exoopt.optimize.core.schema import ProblemError, validate
 
     try:
         checked = validate(dict(spec), Path(path))

@@ -1,19 +1,19 @@
 """Every stage of the optimiser, by name: the one table [`optimize`][exoopt.optimize.optimize] runs from.
 
-A new stage is one file (its class, see [`exoopt.optimize.pipeline`][exoopt.optimize.pipeline]) and one line here.
+A new stage is one file (its class, see [`exoopt.optimize.core.pipeline`][exoopt.optimize.core.pipeline]) and one line here.
 """
 
 from __future__ import annotations
 
-from exoopt.optimize.cable_front import CableFrontPolishStage
-from exoopt.optimize.cable_nlp import TaskRefineStage, TaskVerifyStage
-from exoopt.optimize.exo_refine import HardRefineStage, RomRefineStage
-from exoopt.optimize.fidelity import SelectStage
-from exoopt.optimize.finishing import PolishStage, ValidationStage
-from exoopt.optimize.front import FrontPolishStage
-from exoopt.optimize.global_stages import ComplexStage, EvolutionStage, GridStage, MultistartStage
-from exoopt.optimize.pareto import Nsga2Stage
-from exoopt.optimize.pipeline import Stage
+from exoopt.optimize.cable.front import CableFrontPolishStage
+from exoopt.optimize.cable.nlp import TaskRefineStage, TaskVerifyStage
+from exoopt.optimize.core.pipeline import Stage
+from exoopt.optimize.exo.front import FrontPolishStage
+from exoopt.optimize.exo.refine_stages import HardRefineStage, RomRefineStage
+from exoopt.optimize.exo.sample_sets import SelectStage
+from exoopt.optimize.search.finishing import PolishStage, ValidationStage
+from exoopt.optimize.search.global_stages import ComplexStage, EvolutionStage, GridStage, MultistartStage
+from exoopt.optimize.search.nsga2 import Nsga2Stage
 
 #: Stage name -> stage. Global searches are chosen by ``[optimizer] method``; the others are
 #: named by the problem's pipeline (`stage_names`).

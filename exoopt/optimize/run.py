@@ -8,7 +8,7 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
   and a compass search on the exact count; then the selection stage, which finishes the design
   on a large independent sample set: the elite (the DE's final population), every refined
   design and the file's design re-ranked there and a short differential evolution from them
-  there, the best returned ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]);
+  there, the best returned ([`exoopt.optimize.exo.sample_sets`][exoopt.optimize.exo.sample_sets]);
   the design is then evaluated on a third, independent set (validation).
 - *minimise an expression* with ``reached_percent`` (exoskeleton): a GA with the requirement
   as a constraint; with ``reached_percent = 100`` IPOPT solves ``min f s.t. g_ij >= m_i`` for
@@ -17,8 +17,8 @@ Stages, per kind of problem (every stage is recorded in ``OptimizeResult.stages`
 - *cable problems*: the modified complex search of Mustafa et al. (default), or a GA, then a
   compass search.
 - *Pareto fronts* (``maximize = ["rom", "eps"]`` or ``["wmi", "gsci"]``): NSGA-II; a ROM-ε front
-  is then polished at ε = 0, 0.05, … ([`exoopt.optimize.front`][exoopt.optimize.front]), a
-  cable front at its WMI end and at GSCI ≥ g ([`exoopt.optimize.cable_front`][exoopt.optimize.cable_front]).
+  is then polished at ε = 0, 0.05, … ([`exoopt.optimize.exo.front`][exoopt.optimize.exo.front]), a
+  cable front at its WMI end and at GSCI ≥ g ([`exoopt.optimize.cable.front`][exoopt.optimize.cable.front]).
 
 A design replaces the incumbent only when it ranks ahead of it by the exact evaluation, so
 a failed refinement never makes the answer worse.
@@ -26,7 +26,7 @@ a failed refinement never makes the answer worse.
 The stages are a pipeline: the problem names them
 ([`stage_names`][exoopt.optimize.Problem.stage_names]), `STAGES`
 holds them, and `optimize` runs each as ``stage.run(problem, state, settings, context)``
-([`exoopt.optimize.pipeline`][exoopt.optimize.pipeline] says how to add one). This module keeps the orchestration and
+([`exoopt.optimize.core.pipeline`][exoopt.optimize.core.pipeline] says how to add one). This module keeps the orchestration and
 the result.
 """
 
@@ -40,14 +40,14 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.pipeline import Context, State
-from exoopt.optimize.problem import Evaluation, Problem, rounded
+from exoopt.optimize.core.pipeline import Context, State
+from exoopt.optimize.core.problem import Evaluation, Problem, rounded
+from exoopt.optimize.core.settings import Settings, default_settings, nsga2_memory, physical_memory, settings_for
+from exoopt.optimize.core.stage_result import Progress, StageResult, take
 from exoopt.optimize.registry import stage
-from exoopt.optimize.settings import Settings, default_settings, nsga2_memory, physical_memory, settings_for
-from exoopt.optimize.stages import Progress, StageResult, take
 
 if TYPE_CHECKING:
-    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.optimize.core.checkpoint import Checkpoint
     from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
@@ -207,7 +207,7 @@ def optimize(
         same result.
     checkpoint : Checkpoint, optional
         Saved after every generation, block and start and after every stage
-        (`exoopt.optimize.checkpoint`); a resumed checkpoint's finished stages are
+        (`exoopt.optimize.core.checkpoint`); a resumed checkpoint's finished stages are
         taken from it and its running stage continues where it stopped, so the result is
         that of an uninterrupted run.
 
@@ -218,7 +218,7 @@ def optimize(
     Raises
     ------
     Interrupted
-        A signal asked to stop (see `exoopt.optimize.checkpoint.stop_on_signals()`),
+        A signal asked to stop (see `exoopt.optimize.core.checkpoint.stop_on_signals()`),
         after the checkpoint was written.
     """
     overrides = {"seed": seed, "method": method, "population": population, "generations": generations}

@@ -3,7 +3,7 @@
 Each batched or blocked path is compared with a one-at-a-time path over sizes that cross its
 block threshold. The thresholds are the named module constants
 (`exoopt.cli.rom.DESIGNS_BLOCK`, `exoopt.cli.grid.GRID_BLOCK`, the ``chunk`` of
-`exoopt.optimize.stages.run_sample`), made small here so that a run of many blocks is cheap;
+`exoopt.optimize.search.evolution.run_sample`), made small here so that a run of many blocks is cheap;
 `tests/cli/test_rom.py` and `tests/cli/test_grid.py` cross the real values once.
 Hypothesis runs derandomised (the same examples every run); the designs, poses and samples
 of an example come from a numpy generator seeded by the example.
@@ -161,7 +161,7 @@ def small_problem(tmp_path_factory):
 @given(chunk=st.integers(1, 200))
 def test_problem_grid_rows_at_every_block_size(small_problem, chunk):
     """run_sample (the problem grid's engine) in blocks of ``chunk``: each design's figures as evaluated alone."""
-    from exoopt.optimize.stages import grid_points, run_sample
+    from exoopt.optimize.search.sampling import grid_points, run_sample
 
     _, problem = small_problem
     G = grid_points(problem, 20.0)  # 4 x 4 x 3 = 48 designs

@@ -72,7 +72,7 @@ def test_builtin_grid_stops_and_resumes_by_block(tmp_path, capsys, monkeypatch):
     import signal
 
     import exoopt.cli.grid as grid
-    from exoopt.optimize.checkpoint import request_stop
+    from exoopt.optimize.core.checkpoint import request_stop
 
     monkeypatch.setattr(grid, "GRID_BLOCK", 50)  # the 256 designs of the 45 deg grid in 6 blocks
     real, calls = grid.grid_block, []
@@ -103,8 +103,9 @@ def test_grid_sizes_counted_without_building(tmp_path):
     from hypothesis import given, settings
     from hypothesis import strategies as st
 
-    from exoopt.exo.design import design_grid, design_grid_size, grid_size
-    from exoopt.optimize.stages import grid_points
+    from exoopt.exo.design import design_grid, design_grid_size
+    from exoopt.grids import grid_size
+    from exoopt.optimize.search.sampling import grid_points
 
     class P:  # a problem's bounds are all grid_points reads
         def __init__(self, lower, upper):
@@ -158,7 +159,7 @@ def test_problem_grid_crosses_its_real_block_size(tmp_path, capsys):
     are those of evaluating every design one block-free call at a time, in the grid's order."""
     from exoopt.cli.grid import GRID_BLOCK
     from exoopt.optimize import Problem
-    from exoopt.optimize.stages import grid_points
+    from exoopt.optimize.search.sampling import grid_points
 
     f = tmp_path / "p.toml"
     f.write_text(

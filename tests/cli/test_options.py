@@ -207,7 +207,7 @@ def test_workers_beyond_the_bound_are_refused_before_any_start(monkeypatch, caps
     """--workers far above the cores is refused at once (it used to hang starting 100,000 processes)."""
     import os
 
-    from exoopt.cli.options import MAX_WORKERS_PER_CORE
+    from exoopt.cli.parser import MAX_WORKERS_PER_CORE
 
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
     bound = 2 * MAX_WORKERS_PER_CORE

@@ -166,7 +166,7 @@ def test_problem_file_with_a_byte_order_mark(tmp_path, capsys):
     assert main(["rom", "--problem", str(bom), "--n-samples", "2000", "--json"]) == 0
     b = json.loads(capsys.readouterr().out)
     assert a["task"] == "A" and a == b
-    from exoopt.optimize.schema import load_problem
+    from exoopt.optimize.core.schema import load_problem
 
     assert load_problem(bom).options == load_problem(plain).options
 
@@ -177,8 +177,8 @@ def test_rom_applies_the_problem_files_user_constraints(capsys):
     from exoopt.constraints.exo import default_constraints
     from exoopt.exo.design import Design
     from exoopt.optimize import Problem
-    from exoopt.optimize.problem import load_user_constraints
-    from exoopt.optimize.schema import load_problem
+    from exoopt.optimize.core.problem import load_user_constraints
+    from exoopt.optimize.core.schema import load_problem
 
     path = Path(__file__).parents[2] / "examples" / "custom_constraint.toml"
     assert main(["rom", "--problem", str(path), "--json"]) == 0

@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from exoopt.cable.layout import build_layout
 from exoopt.cable.workspace import evaluate_workspace
 from exoopt.optimize import Problem, ProblemError, optimize
-from exoopt.optimize.cable_front import best_at_or_above, gsci_problem, gsci_targets, warm_starts
-from exoopt.optimize.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
-from exoopt.optimize.run import settings_for
+from exoopt.optimize.cable.front import best_at_or_above, gsci_problem, gsci_targets, warm_starts
+from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.settings import settings_for
 from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent
@@ -91,7 +91,7 @@ def test_best_at_or_above_takes_a_higher_targets_design_only_where_it_qualifies(
 
 
 def test_complex_search_keeps_its_warm_starts():
-    from exoopt.optimize.complex import complex_search
+    from exoopt.optimize.search.complex import complex_search
 
     def f(X):
         return np.sum((X - 0.3) ** 2, axis=1)

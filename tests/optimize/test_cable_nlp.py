@@ -9,7 +9,7 @@ from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
 from exoopt.cable.tensions import PeakTensionLP
 from exoopt.optimize import Problem
-from exoopt.optimize.cable_nlp import TaskNLP, check_poses, exchange
+from exoopt.optimize.cable.nlp import TaskNLP, check_poses, exchange
 
 PROBLEMS = Path(__file__).parents[2] / "problems"
 
@@ -153,7 +153,7 @@ def test_peak_tension_is_the_largest_of_the_per_pose_min_max_lps(tmp_path):
 
 
 def test_a_failed_solve_never_replaces_a_better_incumbent(tmp_path, monkeypatch):
-    from exoopt.optimize import cable_nlp
+    from exoopt.optimize.cable import nlp as cable_nlp
 
     p = Problem.from_toml(task_file(tmp_path, n=15, tmax=25.0))
     x0 = np.array([400.0, 150.0, 72.0, 189.4])  # holds every pose with 25 N (peak about 22.9 N)

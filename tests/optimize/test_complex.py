@@ -3,7 +3,7 @@ import itertools
 import numpy as np
 import pytest
 
-from exoopt.optimize.complex import complex_search, lex_less, lex_order
+from exoopt.optimize.search.complex import complex_search, lex_less, lex_order
 
 
 def rosenbrock(x: np.ndarray) -> np.ndarray:

@@ -5,7 +5,7 @@ import pytest
 
 from exoopt.cable.configurations import configuration
 from exoopt.cable.workspace import evaluate_workspace
-from exoopt.optimize.configurations import optimise_configuration
+from exoopt.optimize.cable.configurations import optimise_configuration
 
 
 def test_tiny_optimisation_never_worse_than_start():

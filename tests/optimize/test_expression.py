@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from exoopt.optimize.expression import ExpressionError, parse_expression
+from exoopt.optimize.core.expression import ExpressionError, parse_expression
 
 NAMES = ("a0x", "a0y", "a1", "a2", "a3")
 

@@ -10,8 +10,10 @@ import pytest
 from scipy.spatial import cKDTree
 
 from exoopt.optimize import Problem, optimize
-from exoopt.optimize.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
-from exoopt.optimize.fidelity import (
+from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.schema import ProblemError
+from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.exo.sample_sets import (
     SEED_BASE,
     binomial_se,
     build_large_set,
@@ -20,8 +22,6 @@ from exoopt.optimize.fidelity import (
     on_model,
     select_stage,
 )
-from exoopt.optimize.run import settings_for
-from exoopt.optimize.schema import ProblemError
 from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent

@@ -9,11 +9,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exoopt.optimize import Problem, optimize
-from exoopt.optimize.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
-from exoopt.optimize.fidelity import build_large_set
-from exoopt.optimize.front import de_search, eps_targets, fixed_eps_problem, merged_front
-from exoopt.optimize.pareto import nondominated
-from exoopt.optimize.run import settings_for
+from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.exo.front import eps_targets, fixed_eps_problem, merged_front
+from exoopt.optimize.exo.sample_sets import build_large_set
+from exoopt.optimize.search.evolution import de_search
+from exoopt.optimize.search.nsga2 import nondominated
 from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent
@@ -138,7 +139,7 @@ def test_merged_front_sorted_by_eps(tmp_path):
 
 
 def test_monotone_sweep_makes_the_polished_rom_nonincreasing_in_eps(tmp_path):
-    from exoopt.optimize.front import monotone_sweep
+    from exoopt.optimize.exo.front import monotone_sweep
 
     _, p = _front_problem(tmp_path)
     rng = np.random.default_rng(4)

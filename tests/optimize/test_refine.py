@@ -11,7 +11,7 @@ from exoopt.constraints.kernels import REACHED, classify_design, count_designs, 
 from exoopt.evaluate import SampleSet
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
-from exoopt.optimize.refine import SUCCESS_STATUSES, RefineResult, _slack_function, refine_hard, refine_rom
+from exoopt.optimize.exo.refine import SUCCESS_STATUSES, RefineResult, _slack_function, refine_hard, refine_rom
 
 MODE, EPS = 2, 0.0
 CM = CollisionModel()

@@ -5,8 +5,8 @@ import signal
 import numpy as np
 import pytest
 
-from exoopt.optimize.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
-from exoopt.optimize.resumable import run_resumable
+from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.resumable import run_resumable
 from exoopt.parallel import Executor, SerialExecutor
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from exoopt.constraints.exo import default_constraints, exo_geometry
 from exoopt.optimize import Problem, ProblemError, optimize
-from exoopt.optimize.schema import validate
+from exoopt.optimize.core.schema import validate
 from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent
@@ -16,7 +16,7 @@ PROBLEMS = ROOT / "problems"
 
 
 def sel_model(p):
-    from exoopt.optimize.fidelity import DEFAULT_LARGE_SAMPLES, build_large_set
+    from exoopt.optimize.exo.sample_sets import DEFAULT_LARGE_SAMPLES, build_large_set
 
     return build_large_set(p, "selection", DEFAULT_LARGE_SAMPLES).model
 

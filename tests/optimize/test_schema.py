@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from exoopt.optimize.schema import ProblemError, load_problem
+from exoopt.optimize.core.schema import ProblemError, load_problem
 
 PROBLEMS = Path(__file__).parent.parent.parent / "problems"
 

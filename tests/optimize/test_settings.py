@@ -6,9 +6,9 @@ from pathlib import Path
 import pytest
 
 from exoopt.optimize import Problem
+from exoopt.optimize.core.schema import METHODS
+from exoopt.optimize.core.settings import DEFAULTS, Settings, default_settings, settings_for
 from exoopt.optimize.registry import STAGES, stage
-from exoopt.optimize.schema import METHODS
-from exoopt.optimize.settings import DEFAULTS, Settings, default_settings, settings_for
 
 PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
 

@@ -20,7 +20,7 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any, TypeVar
 
 if TYPE_CHECKING:
-    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.optimize.core.checkpoint import Checkpoint
     from exoopt.parallel import Executor
 
 P = TypeVar("P")

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from exoopt.cable.configurations import Configuration, configuration
 from exoopt.cable.design_eval import CableDesignProblem
 from exoopt.cable.workspace import WorkspaceLimits
-from exoopt.optimize.complex import complex_search, lex_less
+from exoopt.optimize.search.complex import complex_search, lex_less
 
 Array = NDArray[np.float64]
 

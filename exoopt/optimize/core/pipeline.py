@@ -13,7 +13,7 @@ Adding a stage
 --------------
 1. Write a class with ``name``, ``record`` and ``run`` (one file, e.g.
    ``exoopt/optimize/my_stage.py``); long work made of independent items goes through
-   [`run_resumable`][exoopt.optimize.resumable.run_resumable] with ``context.checkpoint`` and
+   [`run_resumable`][exoopt.optimize.core.resumable.run_resumable] with ``context.checkpoint`` and
    ``context.index`` so that it resumes; a stage of one piece needs nothing more (it is
    checkpointed when it finishes).
 2. Add one line to `STAGES`: ``"my-stage": MyStage(),``.
@@ -32,12 +32,12 @@ from typing import TYPE_CHECKING, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.problem import Evaluation, Problem
-from exoopt.optimize.stages import Progress, StageResult, better
+from exoopt.optimize.core.problem import Evaluation, Problem
+from exoopt.optimize.core.stage_result import Progress, StageResult, better
 
 if TYPE_CHECKING:
-    from exoopt.optimize.checkpoint import Checkpoint
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.core.checkpoint import Checkpoint
+    from exoopt.optimize.core.settings import Settings
     from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
@@ -54,7 +54,7 @@ class Context:
     executor : Executor or None
         Where its work items run (None: this process).
     checkpoint : Checkpoint or None
-        Saved after each generation, block or start (`exoopt.optimize.checkpoint`).
+        Saved after each generation, block or start (`exoopt.optimize.core.checkpoint`).
     index : int
         The stage's number in the run (its place in the checkpoint).
     """

@@ -29,12 +29,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import Evaluation, Problem, free_bounds
-from exoopt.optimize.schema import CABLE_VARIABLES, METHODS, PEAK_TENSION, ProblemError, ProblemSpec
+from exoopt.optimize.core.expression import Expression, parse_expression
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
+from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, PEAK_TENSION, ProblemError, ProblemSpec
 
 if TYPE_CHECKING:
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)

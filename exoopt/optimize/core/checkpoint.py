@@ -20,8 +20,8 @@ data pymoo keeps: rank, crowding, generation of birth), the random generator's
 bit-generator state and the evaluation count, the incumbent and the history so far; for
 a grid, multistart, complex or refinement stage the results of the blocks or starts that
 finished. Only a fixed set of exoopt's own result types
-(`exoopt.optimize.stages.StageResult`, [`Evaluation`][exoopt.optimize.Evaluation],
-`exoopt.optimize.complex.ComplexResult`, ...) can be rebuilt from it, by their
+(`exoopt.optimize.search.evolution.StageResult`, [`Evaluation`][exoopt.optimize.Evaluation],
+`exoopt.optimize.search.complex.ComplexResult`, ...) can be rebuilt from it, by their
 constructors, after a check of their fields.
 
 `Checkpoint.open()` refuses, with a one-line `CheckpointError`, a checkpoint of
@@ -157,10 +157,10 @@ def stop_on_signals(announce: bool = True) -> Iterator[None]:
 #: exoopt's own types a checkpoint can hold, by name: (module, class). Rebuilt by their
 #: constructors from their fields; nothing else can be named.
 TYPES: dict[str, tuple[str, str]] = {
-    "StageResult": ("exoopt.optimize.stages", "StageResult"),
-    "Evaluation": ("exoopt.optimize.problem", "Evaluation"),
-    "ComplexResult": ("exoopt.optimize.complex", "ComplexResult"),
-    "ComplexIteration": ("exoopt.optimize.complex", "ComplexIteration"),
+    "StageResult": ("exoopt.optimize.search.evolution", "StageResult"),
+    "Evaluation": ("exoopt.optimize.core.problem", "Evaluation"),
+    "ComplexResult": ("exoopt.optimize.search.complex", "ComplexResult"),
+    "ComplexIteration": ("exoopt.optimize.search.complex", "ComplexIteration"),
 }
 _ARRAY_KINDS = "biufcU"
 
@@ -359,9 +359,9 @@ def _is(name: str) -> Callable[[Any], bool]:
 
 
 _SAMPLE_KEYS = ("n", "x", "cand", "top_x", "top_ev", "stats")
-#: Fields of a start's record in the cable NLP stage (`exoopt.optimize.cable_nlp.exchange`).
+#: Fields of a start's record in the cable NLP stage (`exoopt.optimize.cable.nlp.exchange`).
 _NLP_KEYS = ("x", "objective", "feasible", "n_violated", "converged", "solves")
-#: Fields of a pymoo algorithm's saved state (see `exoopt.optimize.pymoo_state`).
+#: Fields of a pymoo algorithm's saved state (see `exoopt.optimize.search.pymoo_state`).
 PYMOO_KEYS = ("n_iter", "perc", "n_eval", "random", "X", "F", "G", "H", "CV", "data", "evaluated")
 
 
@@ -446,7 +446,7 @@ class Checkpoint:
     identity : dict
         ``problem`` (file name), ``problem_sha256``, ``exoopt`` (version), ``settings``.
     stages : list
-        Finished stages (`exoopt.optimize.stages.StageResult`), in order.
+        Finished stages (`exoopt.optimize.search.evolution.StageResult`), in order.
     current : dict or None
         The running stage's state: ``{"index": i, "kind": ..., ...}`` (data only: see
         `encode()`).

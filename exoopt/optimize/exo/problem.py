@@ -14,12 +14,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.exo.design import REFERENCE_DESIGN_DEG
-from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import Evaluation, Problem, build_rom_model, free_bounds
-from exoopt.optimize.schema import EXO_VARIABLES, ProblemError, ProblemSpec
+from exoopt.optimize.core.expression import Expression, parse_expression
+from exoopt.optimize.core.problem import Evaluation, Problem, build_rom_model, free_bounds
+from exoopt.optimize.core.schema import EXO_VARIABLES, ProblemError, ProblemSpec
 
 if TYPE_CHECKING:
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 
@@ -153,12 +153,12 @@ class ExoProblem(Problem):
         return ["select"] if settings.selection_samples > 0 else []
 
     def validation_report(self, x: Array, settings: Settings | None = None) -> dict[str, Any]:
-        """The sets of [`exoopt.optimize.fidelity`][exoopt.optimize.fidelity] and ``x`` on them:
+        """The sets of [`exoopt.optimize.exo.sample_sets`][exoopt.optimize.exo.sample_sets] and ``x`` on them:
         ``sample_sets`` (each set's method, seed, size, human-feasible count and the ROM of ``x``
         with its binomial standard error), ``selection_rom_percent``, ``validation_rom_percent``
         and ``validation_rom_se`` (empty when ``eps`` is searched; no large set when the samples
         come from a file or its size is 0)."""
-        from exoopt.optimize.fidelity import sample_sets
+        from exoopt.optimize.exo.sample_sets import sample_sets
 
         if "eps" in self.free:
             return {}

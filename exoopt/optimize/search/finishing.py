@@ -10,10 +10,11 @@ import time
 
 import numpy as np
 
-from exoopt.optimize.pipeline import Context, State
-from exoopt.optimize.problem import Problem
-from exoopt.optimize.settings import Settings
-from exoopt.optimize.stages import StageResult, pattern_search
+from exoopt.optimize.core.pipeline import Context, State
+from exoopt.optimize.core.problem import Problem
+from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.stage_result import StageResult
+from exoopt.optimize.search.pattern import pattern_search
 
 
 class PolishStage:

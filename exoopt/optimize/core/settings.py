@@ -18,10 +18,10 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING, Any
 
-from exoopt.optimize.schema import OPTIMIZER_LIMITS
+from exoopt.optimize.core.schema import OPTIMIZER_LIMITS
 
 if TYPE_CHECKING:
-    from exoopt.optimize.problem import Problem
+    from exoopt.optimize.core.problem import Problem
 
 #: Smallest and largest value of each count (the problem-file schema checks the same limits).
 MINIMA = {k: lo for k, (lo, _) in OPTIMIZER_LIMITS.items()}
@@ -51,7 +51,7 @@ class Settings(Mapping[str, Any]):
         Whether the compass search on the problem's sample set runs after the refinements.
     selection_samples, validation_samples : int
         Rotations of the selection and the validation set of a ROM problem
-        ([`exoopt.optimize.fidelity`][exoopt.optimize.fidelity]); 0 turns the selection stage
+        ([`exoopt.optimize.exo.sample_sets`][exoopt.optimize.exo.sample_sets]); 0 turns the selection stage
         or the validation off.
     select_polish : int
         Best designs the selection stage polishes on the selection set by a compass search (0: none).
@@ -59,11 +59,11 @@ class Settings(Mapping[str, Any]):
         Generations of the selection stage's differential evolution on the selection set (0: none).
     restarts : int
         Independent runs the DE or GA global stage splits its ``generations`` over
-        (``exoopt.optimize.stages.run_restarts``; 1: one run; never more runs than generations).
+        (``exoopt.optimize.search.evolution.run_restarts``; 1: one run; never more runs than generations).
     front_polish : bool
         Whether a front is polished: a ROM-ε front at ε = 0, 0.05, …
-        ([`exoopt.optimize.front`][exoopt.optimize.front]), a cable front at its WMI end and at
-        GSCI ≥ g ([`exoopt.optimize.cable_front`][exoopt.optimize.cable_front]).
+        ([`exoopt.optimize.exo.front`][exoopt.optimize.exo.front]), a cable front at its WMI end and at
+        GSCI ≥ g ([`exoopt.optimize.cable.front`][exoopt.optimize.cable.front]).
     front_population, front_generations : int
         The polish's DE per target ε (ROM-ε front); for a cable front the complex search runs
         ``front_population * front_generations // 4`` iterations per target, as the complex stage.

@@ -11,13 +11,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.expression import Expression, parse_expression
-from exoopt.optimize.problem import Evaluation, Problem, free_bounds
-from exoopt.optimize.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
+from exoopt.optimize.core.expression import Expression, parse_expression
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
+from exoopt.optimize.core.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
 from exoopt.published import seed001_design
 
 if TYPE_CHECKING:
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
@@ -175,7 +175,7 @@ class CableProblem(Problem):
 
     def front_stages(self, settings: Settings) -> list[str]:
         """The polish of a front of WMI against GSCI (``front_polish``,
-        [`exoopt.optimize.cable_front`][exoopt.optimize.cable_front])."""
+        [`exoopt.optimize.cable.front`][exoopt.optimize.cable.front])."""
         return ["cable-front-polish"] if settings.front_polish else []
 
     def model_dict(self) -> dict[str, Any]:

@@ -1,8 +1,8 @@
 """The global stages: differential evolution and the GA, the grid, Sobol multistart and the complex method.
 
-Each is a [`Stage`][exoopt.optimize.pipeline.Stage] of `STAGES`,
+Each is a [`Stage`][exoopt.optimize.core.pipeline.Stage] of `STAGES`,
 chosen by ``[optimizer] method``; the searches themselves are in
-`exoopt.optimize.stages` and `exoopt.optimize.complex`.
+`exoopt.optimize.search.evolution` and `exoopt.optimize.search.complex`.
 """
 
 from __future__ import annotations
@@ -13,20 +13,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.pipeline import Context, State
-from exoopt.optimize.problem import Evaluation, Problem
-from exoopt.optimize.resumable import run_resumable
-from exoopt.optimize.settings import Settings
-from exoopt.optimize.stages import (
-    Progress,
-    StageResult,
-    better,
-    grid_points,
-    pattern_search,
-    run_restarts,
-    run_sample,
-    sobol_points,
-)
+from exoopt.optimize.core.pipeline import Context, State
+from exoopt.optimize.core.problem import Evaluation, Problem
+from exoopt.optimize.core.resumable import run_resumable
+from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.stage_result import Progress, StageResult, better
+from exoopt.optimize.search.evolution import run_restarts
+from exoopt.optimize.search.pattern import pattern_search
+from exoopt.optimize.search.sampling import grid_points, run_sample, sobol_points
 
 Array = NDArray[np.float64]
 
@@ -138,7 +132,7 @@ def _complex_restart(
     problem: Problem, item: tuple[Array, Array, int, int], progress: Progress | None = None, t0: float = 0.0
 ) -> tuple[Any, int, list[dict[str, float]]]:
     """One work item of the complex stage: one restart; ``(result, evaluations, history rows)``."""
-    from exoopt.optimize.complex import complex_search, lex_order
+    from exoopt.optimize.search.complex import complex_search, lex_order
 
     lo, hi, seed, max_iter = item
     count = {"n": 0}

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from exoopt.optimize.checkpoint import PYMOO_KEYS, CheckpointError
+from exoopt.optimize.core.checkpoint import PYMOO_KEYS, CheckpointError
 
 _VALUES = ("X", "F", "G", "H", "CV")
 

@@ -9,7 +9,7 @@ from the front's designs nearest to ``ε_t`` and from the polished designs of th
 before it (warm starts), the rest of the population Latin-hypercube; its best design is then
 polished by a compass search on the exact count; last, a target's design is replaced by a
 larger target's where that one counts more (`monotone_sweep()`). The front reported is the non-dominated set
-of NSGA-II's designs and the polished ones (`exoopt.optimize.pareto.nondominated()`),
+of NSGA-II's designs and the polished ones (`exoopt.optimize.search.nsga2.nondominated()`),
 so no point is dominated by another and the front's best ROM at ``ε' >= ε_t`` is at least
 the polished ROM at ``ε_t``.
 
@@ -27,13 +27,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.stages import StageResult, de_search, pattern_search, rank_order, take
+from exoopt.optimize.core.stage_result import StageResult, rank_order, take
+from exoopt.optimize.search.evolution import de_search
+from exoopt.optimize.search.pattern import pattern_search
 
 if TYPE_CHECKING:
-    from exoopt.optimize.checkpoint import Checkpoint
-    from exoopt.optimize.exo_problem import ExoProblem
-    from exoopt.optimize.pipeline import Context, State
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.core.checkpoint import Checkpoint
+    from exoopt.optimize.core.pipeline import Context, State
+    from exoopt.optimize.core.settings import Settings
+    from exoopt.optimize.exo.problem import ExoProblem
 
 Array = NDArray[np.float64]
 
@@ -239,7 +241,7 @@ def monotone_sweep(problem: ExoProblem, P: Array) -> Array:
 
 def merged_front(problem: ExoProblem, X: Array) -> tuple[Array, Any]:
     """The non-dominated designs of ``X`` ``(k, n_free)`` and their evaluation, by ε, smallest first."""
-    from exoopt.optimize.pareto import nondominated
+    from exoopt.optimize.search.nsga2 import nondominated
 
     ev = problem.evaluate(X)
     feas = ev.violation <= 0
@@ -253,7 +255,7 @@ def merged_front(problem: ExoProblem, X: Array) -> tuple[Array, Any]:
 
 def front_rows(problem: ExoProblem, X: Array, ev: Any, selection: Any = None) -> list[dict[str, float]]:
     """The rows of ``pareto.csv``: ``rom_percent``, ``eps``, every variable, and with a selection
-    set (`exoopt.optimize.fidelity.LargeSet`) each design's ``selection_rom_percent``."""
+    set (`exoopt.optimize.exo.sample_sets.LargeSet`) each design's ``selection_rom_percent``."""
     full = problem.full(X)
     sel = problem.rom(X, selection.model) if selection is not None and len(X) else None
     rows = []
@@ -278,7 +280,7 @@ class FrontPolishStage:
     record = True
 
     def run(self, problem: Any, state: State, settings: Settings, context: Context) -> StageResult:
-        from exoopt.optimize.fidelity import large_set
+        from exoopt.optimize.exo.sample_sets import large_set
 
         nsga = state.global_stage
         st = polish_front(

@@ -41,13 +41,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.stages import StageResult, de_search, pattern_search, rank_order, take
+from exoopt.optimize.core.stage_result import StageResult, rank_order, take
+from exoopt.optimize.search.evolution import de_search
+from exoopt.optimize.search.pattern import pattern_search
 
 if TYPE_CHECKING:
     from exoopt.evaluate import RomModel
-    from exoopt.optimize.exo_problem import ExoProblem
-    from exoopt.optimize.pipeline import Context, State
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.core.pipeline import Context, State
+    from exoopt.optimize.core.settings import Settings
+    from exoopt.optimize.exo.problem import ExoProblem
 
 Array = NDArray[np.float64]
 
@@ -168,7 +170,7 @@ def build_large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet 
 
 
 def large_set(problem: ExoProblem, role: str, n_samples: int) -> LargeSet | None:
-    """[`build_large_set`][exoopt.optimize.fidelity.build_large_set], built once per problem, role and size."""
+    """[`build_large_set`][exoopt.optimize.exo.sample_sets.build_large_set], built once per problem, role and size."""
     cache: dict[tuple[str, int], LargeSet | None] = problem.__dict__.setdefault("_large_sets", {})
     if (role, n_samples) not in cache:
         cache[(role, n_samples)] = build_large_set(problem, role, n_samples)
@@ -259,7 +261,7 @@ def select_stage(
     """Finish a ROM design on the selection set: re-rank ``candidates``, search from them, polish, return the best.
 
     1. The distinct candidates are ranked by their ROM on the selection set.
-    2. Differential evolution (`exoopt.optimize.stages.de_search`: DE/rand/1/bin, scale factor
+    2. Differential evolution (`exoopt.optimize.search.evolution.de_search`: DE/rand/1/bin, scale factor
        dithered in [0.5, 1], crossover 0.9, one-to-one survival) runs ``generations``
        generations of `SELECT_POPULATION` designs on the selection set, its population the
        best-ranked candidates (the rest Latin-hypercube), random numbers from ``seed``.

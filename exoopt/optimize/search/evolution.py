@@ -8,177 +8,23 @@ per-generation history. Randomness comes only from the ``seed`` argument.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 from pymoo.core.problem import Problem as PymooProblem
 
-from exoopt.optimize.problem import Evaluation, Problem
+from exoopt.optimize.core.problem import Evaluation, Problem
+from exoopt.optimize.core.stage_result import Progress, StageResult, better, rank_order, scalar_fitness, take
+from exoopt.optimize.search.population import concat_evaluations, elite_of, evaluate_population, record_generation
 
 if TYPE_CHECKING:
-    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.optimize.core.checkpoint import Checkpoint
     from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
-#: ``progress(stage, generation, best_objective, designs_per_second)``
-Progress = Callable[[str, int, float, float], None]
-
-
-@dataclass
-class StageResult:
-    """Outcome of one stage.
-
-    Attributes
-    ----------
-    method : str
-    x : ndarray, shape (n_free,)
-        Best design found (free variables, surface units).
-    evaluation : Evaluation
-        Of ``x`` alone (one row).
-    n_evaluations : int
-    seconds : float
-    status : str
-    history : list of dict
-        Per generation: ``generation, n_evaluations, best, mean, n_feasible``.
-    elite : ndarray, shape (k, n_free)
-        The best distinct designs, best first.
-    """
-
-    method: str
-    x: Array
-    evaluation: Evaluation
-    n_evaluations: int
-    seconds: float
-    status: str = "done"
-    history: list[dict[str, float]] = field(default_factory=list)
-    elite: Array = field(default_factory=lambda: np.zeros((0, 0)))
-    extra: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def objective(self) -> float:
-        return float(self.evaluation.objective[0])
-
-    @property
-    def violation(self) -> float:
-        return float(self.evaluation.violation[0])
-
-
-def rank_order(ev: Evaluation) -> NDArray[np.int64]:
-    """Indices from best to worst: feasible first by their keys, then infeasible by violation."""
-    keys = [ev.keys[:, j] for j in reversed(range(ev.keys.shape[1]))]
-    return np.lexsort((*keys, ev.violation)).astype(np.int64)
-
-
-def scalar_fitness(ev: Evaluation) -> Array:
-    """One number to minimise per design: the first key, later keys as tie-breakers."""
-    f = ev.keys[:, 0].astype(float).copy()
-    for j in range(1, ev.keys.shape[1]):
-        f += 1e-7**j * ev.keys[:, j]
-    return f
-
-
-def take(ev: Evaluation, idx: Any) -> Evaluation:
-    """Rows ``idx`` of an evaluation."""
-    return Evaluation(ev.keys[idx], ev.violation[idx], ev.objective[idx], {k: v[idx] for k, v in ev.metrics.items()})
-
-
-def better(a: Evaluation, b: Evaluation) -> bool:
-    """Whether the single design of ``a`` ranks strictly ahead of that of ``b``."""
-    va, vb = float(a.violation[0]), float(b.violation[0])
-    if va != vb and (va > 0 or vb > 0):
-        return va < vb
-    return tuple(a.keys[0]) < tuple(b.keys[0])
-
-
-def _population_stats(ev: Evaluation) -> tuple[float, int]:
-    """Mean objective of the feasible designs (of all when none is), and how many are feasible."""
-    feas = ev.violation <= 0
-    obj = ev.objective[feas] if np.any(feas) else ev.objective
-    return float(np.mean(obj)), int(np.count_nonzero(feas))
-
-
-def _record(
-    history: list[dict[str, float]],
-    gen: int,
-    n_eval: int,
-    ev: Evaluation,
-    best: Evaluation,
-    stats: tuple[float, int] | None = None,
-) -> None:
-    mean, n_feasible = stats if stats is not None else _population_stats(ev)
-    history.append(
-        {
-            "generation": gen,
-            "n_evaluations": n_eval,
-            "best": float(best.objective[0]),
-            "mean": mean,
-            "n_feasible": n_feasible,
-            "best_violation": float(best.violation[0]),
-        }
-    )
-
-
-#: Designs per block below which the default backend keeps a population in this process
-#: (the exoskeleton's counting kernel is threaded already; a cable design costs ~500 times more).
-MIN_BLOCK = {"exo": 4096, "cable": 8}
-
-
-def _evaluate_block(problem: Problem, X: Array) -> Evaluation:
-    """One work item: the evaluation of a block of designs (runs on a worker)."""
-    return problem.evaluate(X)
-
-
-def evaluate_population(problem: Problem, X: Array, executor: Executor | None = None) -> Evaluation:
-    """``problem.evaluate(X)`` split into coarse blocks over ``executor`` (same rows, same order).
-
-    Parameters
-    ----------
-    problem : Problem
-    X : ndarray, shape (k, n_free)
-    executor : Executor, optional
-        None: this process.
-
-    Returns
-    -------
-    Evaluation
-        Of the ``k`` designs, identical to ``problem.evaluate(X)``.
-    """
-    from exoopt.parallel import block_slices
-
-    X = np.atleast_2d(np.asarray(X, float))
-    if executor is None or (not executor.explicit and problem.threaded):
-        return problem.evaluate(X)  # the default backend: the threaded kernel is faster here than processes
-    blocks = block_slices(len(X), executor, MIN_BLOCK.get(problem.mechanism, 1))
-    if len(blocks) == 1:
-        return problem.evaluate(X)
-    return concat_evaluations(executor.map(_evaluate_block, problem, [X[b] for b in blocks]))
-
-
-def concat_evaluations(parts: list[Evaluation]) -> Evaluation:
-    """The rows of several evaluations, in order."""
-    first = parts[0]
-    return Evaluation(
-        np.vstack([p.keys for p in parts]),
-        np.concatenate([p.violation for p in parts]),
-        np.concatenate([p.objective for p in parts]),
-        {k: np.concatenate([p.metrics[k] for p in parts]) for k in first.metrics if all(k in p.metrics for p in parts)},
-    )
-
-
-def _elite(X: Array, ev: Evaluation, k: int) -> Array:
-    order = rank_order(ev)
-    out: list[Array] = []
-    for i in order:
-        if not any(np.allclose(X[i], e, rtol=0, atol=1e-9) for e in out):
-            out.append(X[i])
-        if len(out) >= k:
-            break
-    return np.array(out)
 
 
 class _GAProblem(PymooProblem):
@@ -238,7 +84,7 @@ def run_pymoo(
     pymoo Algorithm
         After its last generation.
     """
-    from exoopt.optimize import pymoo_state
+    from exoopt.optimize.search import pymoo_state
 
     saved = checkpoint.running(stage_index, kind) if checkpoint is not None else None
     if saved is not None and saved["state"].get("restart", 0) != state.get("restart", 0):
@@ -331,7 +177,7 @@ def run_ga(
         pop = algo.pop
         F = pop.get("F")[:, 0]
         ev = Evaluation(F[:, None], np.maximum(pop.get("G")[:, 0], 0.0), _objective_from_fitness(problem, F))
-        _record(history, gen, state["n"], ev, state["best"])
+        record_generation(history, gen, state["n"], ev, state["best"])
         if progress is not None:
             el = time.perf_counter() - t0
             progress(name, gen, float(state["best"].objective[0]), state["n"] / max(el, 1e-9))
@@ -366,7 +212,7 @@ def run_ga(
     pop = res.pop if res.pop is not None else None
     X = pop.get("X") if pop is not None else state["bestx"][None, :]
     ev = evaluate_population(problem, X, executor)
-    elite = _elite(np.vstack([state["bestx"][None, :], X]), _concat(state["best"], ev), n_elite)
+    elite = elite_of(np.vstack([state["bestx"][None, :], X]), concat_evaluations([state["best"], ev]), n_elite)
     return StageResult(
         name,
         state["bestx"],
@@ -510,7 +356,7 @@ def run_restarts(
         if better(r.evaluation, best.evaluation):
             best = r
     X = np.vstack([r.elite for r in runs])
-    elite = _elite(X, evaluate_population(problem, X, executor), restarts * n_elite)
+    elite = elite_of(X, evaluate_population(problem, X, executor), restarts * n_elite)
     history: list[dict[str, float]] = []
     n = 0
     lead: tuple[float, float] | None = None  # (best, best_violation) of the stage so far
@@ -549,173 +395,3 @@ def _objective_from_fitness(problem: Problem, F: Array) -> Array:
     return -F if problem.sense == "maximize" else F
 
 
-def _concat(a: Evaluation, b: Evaluation) -> Evaluation:
-    return Evaluation(
-        np.vstack([a.keys, b.keys]),
-        np.concatenate([a.violation, b.violation]),
-        np.concatenate([a.objective, b.objective]),
-        {k: np.concatenate([a.metrics[k], b.metrics[k]]) for k in a.metrics if k in b.metrics},
-    )
-
-
-def sobol_points(problem: Problem, n: int, seed: int) -> Array:
-    """``n`` scrambled Sobol points in the bounds (scipy.stats.qmc), shape ``(n, n_free)``."""
-    from scipy.stats import qmc
-
-    m = max(1, int(np.ceil(np.log2(max(n, 1)))))
-    pts = qmc.Sobol(d=problem.n_free, scramble=True, seed=seed).random_base2(m)[:n]
-    return qmc.scale(pts, problem.lower, problem.upper) if problem.n_free else pts
-
-
-def _sample_block(problem: Problem, item: tuple[Array, int, bool]) -> dict[str, Any]:
-    """One work item of `run_sample()`: a block's best design, its ``n_top`` best and its statistics."""
-    X, n_top, keep = item
-    ev = problem.evaluate(X)
-    order = rank_order(ev)
-    j = int(order[0])
-    top = order[:n_top]
-    return {
-        "n": len(X),
-        "x": X[j].copy(),
-        "cand": take(ev, [j]),
-        "top_x": X[top],
-        "top_ev": take(ev, top),
-        "stats": _population_stats(ev),
-        "all": ev if keep else None,
-    }
-
-
-def run_sample(
-    problem: Problem,
-    X: Array,
-    method: str,
-    *,
-    n_elite: int = 10,
-    chunk: int = 20_000,
-    progress: Progress | None = None,
-    executor: Executor | None = None,
-    checkpoint: Checkpoint | None = None,
-    stage_index: int = 0,
-    keep: bool = False,
-) -> StageResult:
-    """Evaluate a given set of designs (Sobol starts, a grid) in blocks of ``chunk``; the best and the elite.
-
-    The blocks are the work items of ``executor`` (in any order; they are combined in
-    order, so the result and the history do not depend on the backend). With a
-    ``checkpoint``, every finished block is saved and a resumed run evaluates only the
-    blocks not yet done. ``keep=True`` also returns every design's evaluation, in
-    ``extra["evaluation"]`` (with a checkpoint, each block's is saved beside it).
-    """
-    from exoopt.optimize.resumable import run_resumable
-
-    t0 = time.perf_counter()
-    n_blocks = max(1, math.ceil(len(X) / chunk))
-    best_x: Array | None = None
-    best: Evaluation | None = None
-    elites: list[Array] = []
-    elite_ev: Evaluation | None = None
-    history: list[dict[str, float]] = []
-    parts: list[Evaluation] = []
-    n = 0
-
-    def fold(b: int, r: dict[str, Any]) -> None:
-        nonlocal best, best_x, elite_ev, n
-        n += r["n"]
-        if best is None or better(r["cand"], best):
-            best, best_x = r["cand"], r["x"]
-        elites.append(r["top_x"])
-        elite_ev = r["top_ev"] if elite_ev is None else _concat(elite_ev, r["top_ev"])
-        if keep:
-            parts.append(r["all"])
-        _record(history, b + 1, n, r["cand"], best, stats=r["stats"])
-        if progress is not None:
-            progress(method, b + 1, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
-
-    def restore(b: int, r: dict[str, Any]) -> dict[str, Any]:
-        """A block from the checkpoint, with its evaluation read back from its file when kept."""
-        if keep and checkpoint is not None:
-            return {**r, "all": checkpoint.load_block(b)}
-        return r
-
-    def arrived(b: int, r: dict[str, Any]) -> None:
-        """A kept block's evaluation goes to its own file (the checkpoint holds the rest)."""
-        if checkpoint is not None and keep:
-            checkpoint.save_block(b, r["all"])
-
-    run_resumable(
-        _sample_block,
-        problem,
-        [(X[b * chunk : (b + 1) * chunk], n_elite * 4, keep) for b in range(n_blocks)],
-        kind="sample",
-        index=stage_index,
-        executor=executor,
-        checkpoint=checkpoint,
-        fold=fold,
-        restore=restore,
-        arrived=arrived,
-        saved=lambda done: {i: {**v, "all": None} for i, v in done.items()},
-    )
-    assert best is not None and best_x is not None and elite_ev is not None
-    elite = _elite(np.vstack(elites), elite_ev, n_elite)
-    extra = {"evaluation": concat_evaluations(parts)} if keep else {}
-    return StageResult(method, best_x, best, n, time.perf_counter() - t0, f"{n} designs", history, elite, extra)
-
-
-def grid_points(problem: Problem, step: float) -> Array:
-    """Every free variable from its lower bound in ``step`` increments up to its upper bound.
-
-    Shape ``(grid_size(problem.lower, problem.upper, step), n_free)``, the last variable varying
-    fastest; count it first with `grid_size` (no allocation).
-    """
-    from exoopt.exo.design import grid_axis, product_grid
-
-    axes = [grid_axis(float(lo), float(hi), step) for lo, hi in zip(problem.lower, problem.upper, strict=True)]
-    return product_grid(axes).reshape(-1, problem.n_free)
-
-
-def pattern_search(
-    problem: Problem,
-    x0: Array,
-    *,
-    step_fraction: float = 0.05,
-    min_fraction: float = 1e-3,
-    max_evaluations: int = 4000,
-    method: str = "pattern",
-) -> StageResult:
-    """Compass search on the exact objective from ``x0``: all 2n coordinate moves of the current step
-    evaluated at once, the best strict improvement taken, the step halved when none improves.
-
-    Steps are fractions of each variable's range; exact counts make this a sound polish of
-    a piecewise-constant objective where gradients are zero.
-    """
-    t0 = time.perf_counter()
-    span = problem.upper - problem.lower
-    x = np.clip(np.asarray(x0, float), problem.lower, problem.upper)
-    cur = problem.evaluate(x[None, :])
-    n = 1
-    frac = step_fraction
-    history: list[dict[str, float]] = []
-    free = np.flatnonzero(span > 0)
-    it = 0
-    while frac >= min_fraction and n < max_evaluations and free.size:
-        moves = []
-        for j in free:
-            for s in (-1.0, 1.0):
-                y = x.copy()
-                y[j] = np.clip(y[j] + s * frac * span[j], problem.lower[j], problem.upper[j])
-                if y[j] != x[j]:
-                    moves.append(y)
-        if not moves:
-            break
-        Y = np.array(moves)
-        ev = problem.evaluate(Y)
-        n += len(Y)
-        i = int(rank_order(ev)[0])
-        cand = take(ev, [i])
-        it += 1
-        if better(cand, cur):
-            x, cur = Y[i], cand
-        else:
-            frac *= 0.5
-        _record(history, it, n, ev, cur)
-    return StageResult(method, x, cur, n, time.perf_counter() - t0, f"step {frac:.2g} of range", history, x[None, :])

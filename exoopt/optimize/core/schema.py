@@ -491,7 +491,7 @@ def _objective(where: str, mech: str, raw: Any, spec: ProblemSpec) -> dict[str, 
         text = o["minimize"]
         if not isinstance(text, str):
             raise ProblemError(f"{where}: objective.minimize = {text!r} must be an expression string")
-        from exoopt.optimize.expression import ExpressionError, parse_expression
+        from exoopt.optimize.core.expression import ExpressionError, parse_expression
 
         if mech == "cable" and text.strip() == PEAK_TENSION:
             if "poses" not in spec.options:

@@ -13,13 +13,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.pipeline import Context, State
-from exoopt.optimize.problem import Evaluation, Problem
-from exoopt.optimize.settings import Settings
-from exoopt.optimize.stages import Progress, StageResult, _GAProblem, evaluate_population, run_pymoo, take
+from exoopt.optimize.core.pipeline import Context, State
+from exoopt.optimize.core.problem import Evaluation, Problem
+from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.stage_result import Progress, StageResult, take
+from exoopt.optimize.search.evolution import _GAProblem, run_pymoo
+from exoopt.optimize.search.population import evaluate_population
 
 if TYPE_CHECKING:
-    from exoopt.optimize.checkpoint import Checkpoint
+    from exoopt.optimize.core.checkpoint import Checkpoint
     from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]

@@ -16,10 +16,10 @@ either end. The polish closes the gap with that search's own local method:
 3. each target's design is replaced by the best of the designs polished at or above it that
    meet its requirement (`best_at_or_above`), so the polished WMI cannot rise with ``g``;
 4. the front reported is the non-dominated set of NSGA-II's designs and the polished ones
-   ([`merged_front`][exoopt.optimize.front.merged_front]), so no point is dominated by
+   ([`merged_front`][exoopt.optimize.exo.front.merged_front]), so no point is dominated by
    another and the front's best WMI at GSCI ≥ g is at least the polished WMI at ``g``.
 
-Each target is one item of [`run_targets`][exoopt.optimize.front.run_targets], the loop the
+Each target is one item of [`run_targets`][exoopt.optimize.exo.front.run_targets], the loop the
 ROM-ε front's polish runs too: checkpointed after every target, resumed from the last.
 """
 
@@ -32,14 +32,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.front import merged_front, run_targets, targets_result
-from exoopt.optimize.stages import Progress, StageResult, pattern_search, rank_order, take
+from exoopt.optimize.core.stage_result import Progress, StageResult, rank_order, take
+from exoopt.optimize.exo.front import merged_front, run_targets, targets_result
+from exoopt.optimize.search.pattern import pattern_search
 
 if TYPE_CHECKING:
-    from exoopt.optimize.cable_problem import CableProblem
-    from exoopt.optimize.checkpoint import Checkpoint
-    from exoopt.optimize.pipeline import Context, State
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.cable.problem import CableProblem
+    from exoopt.optimize.core.checkpoint import Checkpoint
+    from exoopt.optimize.core.pipeline import Context, State
+    from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 
@@ -88,7 +89,7 @@ def polish_gsci_target(
     """One target: the complex search at ``GSCI >= g`` from ``starts`` (``(k, n_free)``, the first
     ``min(k, n_free)`` of the initial complex of ``2 n_free`` points), then the compass search
     (``problem.polish_budget`` evaluations); the result's evaluation is the front problem's."""
-    from exoopt.optimize.complex import complex_search
+    from exoopt.optimize.search.complex import complex_search
 
     t0 = time.perf_counter()
     sub = gsci_problem(problem, g)
@@ -225,7 +226,7 @@ class CableFrontPolishStage:
     record = True
 
     def run(self, problem: Any, state: State, settings: Settings, context: Context) -> StageResult:
-        from exoopt.optimize.pareto import front_rows
+        from exoopt.optimize.search.nsga2 import front_rows
 
         nsga = state.global_stage
         st = polish_cable_front(

@@ -35,11 +35,11 @@ import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.cable_task import CableTaskProblem
-from exoopt.optimize.pipeline import Context, State
-from exoopt.optimize.problem import Problem
-from exoopt.optimize.settings import Settings
-from exoopt.optimize.stages import StageResult, better
+from exoopt.optimize.cable.task import CableTaskProblem
+from exoopt.optimize.core.pipeline import Context, State
+from exoopt.optimize.core.problem import Problem
+from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.stage_result import StageResult, better
 
 Array = NDArray[np.float64]
 
@@ -506,12 +506,12 @@ def refine_task_stage(
     """IPOPT with the exchange over poses from each start (free variables, mm; ``(k, n_free)``).
 
     Each start is one work item of
-    [`run_resumable`][exoopt.optimize.resumable.run_resumable], checkpointed as it finishes
-    (kind ``"cable-nlp"``; the records as [`exchange`][exoopt.optimize.cable_nlp.exchange]
+    [`run_resumable`][exoopt.optimize.core.resumable.run_resumable], checkpointed as it finishes
+    (kind ``"cable-nlp"``; the records as [`exchange`][exoopt.optimize.cable.nlp.exchange]
     returns them, plain JSON values). The stage's design is the best verified one over the
     starts, or, when none is feasible, the one that violates the fewest required poses.
     """
-    from exoopt.optimize.resumable import run_resumable
+    from exoopt.optimize.core.resumable import run_resumable
 
     t0 = time.perf_counter()
     X0 = np.atleast_2d(np.asarray(starts, float))
@@ -597,7 +597,7 @@ ELITE_STARTS = 3
 
 def task_starts(problem: CableTaskProblem, glob: StageResult, starts: int, seed: int) -> Array:
     """Starts of the IPOPT stage: the global stage's best designs, then ``starts`` Sobol points."""
-    from exoopt.optimize.stages import sobol_points
+    from exoopt.optimize.search.sampling import sobol_points
 
     elite = np.atleast_2d(glob.elite)[:ELITE_STARTS] if glob.elite.size else glob.x[None, :]
     return np.vstack([elite, sobol_points(problem, int(starts), int(seed) + 7)])
@@ -606,7 +606,7 @@ def task_starts(problem: CableTaskProblem, glob: StageResult, starts: int, seed:
 class TaskRefineStage:
     """The IPOPT stage of a cable task (``refine-cable-task``): the exchange method from the global
     stage's best designs and ``starts`` Sobol points
-    ([`refine_task_stage`][exoopt.optimize.cable_nlp.refine_task_stage])."""
+    ([`refine_task_stage`][exoopt.optimize.cable.nlp.refine_task_stage])."""
 
     name = "refine-cable-task"
     record = True
@@ -621,7 +621,7 @@ class TaskRefineStage:
 
 class TaskVerifyStage:
     """The verification of a cable task's final design pose by pose (``verify-cable-task``;
-    [`verification_stage`][exoopt.optimize.cable_nlp.verification_stage]). Recorded, so that the
+    [`verification_stage`][exoopt.optimize.cable.nlp.verification_stage]). Recorded, so that the
     result lists it and the problem's final check reads it; its design is the incumbent's."""
 
     name = "verify-cable-task"

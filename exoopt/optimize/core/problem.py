@@ -32,10 +32,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.exo.design import REFERENCE_DESIGN_DEG
-from exoopt.optimize.schema import CABLE_VARIABLES, METHODS, ProblemError, ProblemSpec, load_problem
+from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, ProblemError, ProblemSpec, load_problem
 
 if TYPE_CHECKING:
-    from exoopt.optimize.settings import Settings
+    from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 

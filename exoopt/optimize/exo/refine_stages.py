@@ -1,7 +1,7 @@
 """IPOPT refinement stages of exoskeleton problems.
 
 Adapters between an [`ExoProblem`][exoopt.optimize.ExoProblem] (free variables in degrees)
-and `exoopt.optimize.refine` (five design angles in radians, the model's symbolic
+and `exoopt.optimize.exo.refine` (five design angles in radians, the model's symbolic
 margins from [`margins_function`][exoopt.evaluate.RomModel.margins_function]), and the two refinement
 stages of the pipeline: ``refine-rom`` (`RomRefineStage`) and ``refine-hard``
 (`HardRefineStage`).
@@ -16,12 +16,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.exo.design import PARAMETER_NAMES
-from exoopt.optimize.exo_problem import ExoProblem
-from exoopt.optimize.pipeline import Context, State
-from exoopt.optimize.problem import Problem
-from exoopt.optimize.resumable import run_resumable
-from exoopt.optimize.settings import Settings
-from exoopt.optimize.stages import StageResult, better, sobol_points
+from exoopt.optimize.core.pipeline import Context, State
+from exoopt.optimize.core.problem import Problem
+from exoopt.optimize.core.resumable import run_resumable
+from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.stage_result import StageResult, better
+from exoopt.optimize.exo.problem import ExoProblem
+from exoopt.optimize.search.sampling import sobol_points
 
 Array = NDArray[np.float64]
 
@@ -95,7 +96,7 @@ ROM_REFINE_SAMPLES = 1500
 
 def refine_rom_stage(problem: ExoProblem, elite: Array, seed: int = 0) -> StageResult:
     """Surrogate refinement of the ROM count from the first designs of ``elite`` (free variables, deg)."""
-    from exoopt.optimize.refine import refine_rom
+    from exoopt.optimize.exo.refine import refine_rom
 
     t0 = time.perf_counter()
     m = problem.model
@@ -118,7 +119,7 @@ def refine_rom_stage(problem: ExoProblem, elite: Array, seed: int = 0) -> StageR
 
 def refine_hard_stage(problem: ExoProblem, starts: Array) -> StageResult:
     """Exchange-method refinement of ``min f s.t. every margin >= its floor on every required sample``."""
-    from exoopt.optimize.refine import refine_hard
+    from exoopt.optimize.exo.refine import refine_hard
 
     t0 = time.perf_counter()
     m = problem.model
@@ -152,7 +153,7 @@ def _refine_start(problem: ExoProblem, item: tuple[Array, int]) -> StageResult:
 
 def _merge_refine_starts(results: list[StageResult], seconds: float) -> StageResult:
     """The refinement stage from its starts: the first best start's design, every solve's status."""
-    from exoopt.optimize.refine import SUCCESS_STATUSES
+    from exoopt.optimize.exo.refine import SUCCESS_STATUSES
 
     best = results[0]
     for r in results[1:]:

@@ -1,0 +1,87 @@
+"""The result of one optimisation stage and how results rank: `StageResult`, `rank_order`, `better`, `take`."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.optimize.core.problem import Evaluation
+
+if TYPE_CHECKING:
+    pass
+
+Array = NDArray[np.float64]
+
+
+#: ``progress(stage, generation, best_objective, designs_per_second)``
+Progress = Callable[[str, int, float, float], None]
+
+
+@dataclass
+class StageResult:
+    """Outcome of one stage.
+
+    Attributes
+    ----------
+    method : str
+    x : ndarray, shape (n_free,)
+        Best design found (free variables, surface units).
+    evaluation : Evaluation
+        Of ``x`` alone (one row).
+    n_evaluations : int
+    seconds : float
+    status : str
+    history : list of dict
+        Per generation: ``generation, n_evaluations, best, mean, n_feasible``.
+    elite : ndarray, shape (k, n_free)
+        The best distinct designs, best first.
+    """
+
+    method: str
+    x: Array
+    evaluation: Evaluation
+    n_evaluations: int
+    seconds: float
+    status: str = "done"
+    history: list[dict[str, float]] = field(default_factory=list)
+    elite: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def objective(self) -> float:
+        return float(self.evaluation.objective[0])
+
+    @property
+    def violation(self) -> float:
+        return float(self.evaluation.violation[0])
+
+
+def rank_order(ev: Evaluation) -> NDArray[np.int64]:
+    """Indices from best to worst: feasible first by their keys, then infeasible by violation."""
+    keys = [ev.keys[:, j] for j in reversed(range(ev.keys.shape[1]))]
+    return np.lexsort((*keys, ev.violation)).astype(np.int64)
+
+
+def scalar_fitness(ev: Evaluation) -> Array:
+    """One number to minimise per design: the first key, later keys as tie-breakers."""
+    f = ev.keys[:, 0].astype(float).copy()
+    for j in range(1, ev.keys.shape[1]):
+        f += 1e-7**j * ev.keys[:, j]
+    return f
+
+
+def take(ev: Evaluation, idx: Any) -> Evaluation:
+    """Rows ``idx`` of an evaluation."""
+    return Evaluation(ev.keys[idx], ev.violation[idx], ev.objective[idx], {k: v[idx] for k, v in ev.metrics.items()})
+
+
+def better(a: Evaluation, b: Evaluation) -> bool:
+    """Whether the single design of ``a`` ranks strictly ahead of that of ``b``."""
+    va, vb = float(a.violation[0]), float(b.violation[0])
+    if va != vb and (va > 0 or vb > 0):
+        return va < vb
+    return tuple(a.keys[0]) < tuple(b.keys[0])

@@ -1,0 +1,135 @@
+"""Designs evaluated as given: scrambled Sobol points and regular grids over the bounds, in resumable blocks (`run_sample`)."""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.optimize.core.problem import Evaluation, Problem
+from exoopt.optimize.core.stage_result import Progress, StageResult, better, rank_order, take
+from exoopt.optimize.search.population import concat_evaluations, elite_of, population_stats, record_generation
+
+if TYPE_CHECKING:
+    from exoopt.optimize.core.checkpoint import Checkpoint
+    from exoopt.parallel import Executor
+
+Array = NDArray[np.float64]
+
+
+def sobol_points(problem: Problem, n: int, seed: int) -> Array:
+    """``n`` scrambled Sobol points in the bounds (scipy.stats.qmc), shape ``(n, n_free)``."""
+    from scipy.stats import qmc
+
+    m = max(1, int(np.ceil(np.log2(max(n, 1)))))
+    pts = qmc.Sobol(d=problem.n_free, scramble=True, seed=seed).random_base2(m)[:n]
+    return qmc.scale(pts, problem.lower, problem.upper) if problem.n_free else pts
+
+
+def _sample_block(problem: Problem, item: tuple[Array, int, bool]) -> dict[str, Any]:
+    """One work item of `run_sample()`: a block's best design, its ``n_top`` best and its statistics."""
+    X, n_top, keep = item
+    ev = problem.evaluate(X)
+    order = rank_order(ev)
+    j = int(order[0])
+    top = order[:n_top]
+    return {
+        "n": len(X),
+        "x": X[j].copy(),
+        "cand": take(ev, [j]),
+        "top_x": X[top],
+        "top_ev": take(ev, top),
+        "stats": population_stats(ev),
+        "all": ev if keep else None,
+    }
+
+
+def run_sample(
+    problem: Problem,
+    X: Array,
+    method: str,
+    *,
+    n_elite: int = 10,
+    chunk: int = 20_000,
+    progress: Progress | None = None,
+    executor: Executor | None = None,
+    checkpoint: Checkpoint | None = None,
+    stage_index: int = 0,
+    keep: bool = False,
+) -> StageResult:
+    """Evaluate a given set of designs (Sobol starts, a grid) in blocks of ``chunk``; the best and the elite.
+
+    The blocks are the work items of ``executor`` (in any order; they are combined in
+    order, so the result and the history do not depend on the backend). With a
+    ``checkpoint``, every finished block is saved and a resumed run evaluates only the
+    blocks not yet done. ``keep=True`` also returns every design's evaluation, in
+    ``extra["evaluation"]`` (with a checkpoint, each block's is saved beside it).
+    """
+    from exoopt.optimize.core.resumable import run_resumable
+
+    t0 = time.perf_counter()
+    n_blocks = max(1, math.ceil(len(X) / chunk))
+    best_x: Array | None = None
+    best: Evaluation | None = None
+    elites: list[Array] = []
+    elite_ev: Evaluation | None = None
+    history: list[dict[str, float]] = []
+    parts: list[Evaluation] = []
+    n = 0
+
+    def fold(b: int, r: dict[str, Any]) -> None:
+        nonlocal best, best_x, elite_ev, n
+        n += r["n"]
+        if best is None or better(r["cand"], best):
+            best, best_x = r["cand"], r["x"]
+        elites.append(r["top_x"])
+        elite_ev = r["top_ev"] if elite_ev is None else concat_evaluations([elite_ev, r["top_ev"]])
+        if keep:
+            parts.append(r["all"])
+        record_generation(history, b + 1, n, r["cand"], best, stats=r["stats"])
+        if progress is not None:
+            progress(method, b + 1, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
+
+    def restore(b: int, r: dict[str, Any]) -> dict[str, Any]:
+        """A block from the checkpoint, with its evaluation read back from its file when kept."""
+        if keep and checkpoint is not None:
+            return {**r, "all": checkpoint.load_block(b)}
+        return r
+
+    def arrived(b: int, r: dict[str, Any]) -> None:
+        """A kept block's evaluation goes to its own file (the checkpoint holds the rest)."""
+        if checkpoint is not None and keep:
+            checkpoint.save_block(b, r["all"])
+
+    run_resumable(
+        _sample_block,
+        problem,
+        [(X[b * chunk : (b + 1) * chunk], n_elite * 4, keep) for b in range(n_blocks)],
+        kind="sample",
+        index=stage_index,
+        executor=executor,
+        checkpoint=checkpoint,
+        fold=fold,
+        restore=restore,
+        arrived=arrived,
+        saved=lambda done: {i: {**v, "all": None} for i, v in done.items()},
+    )
+    assert best is not None and best_x is not None and elite_ev is not None
+    elite = elite_of(np.vstack(elites), elite_ev, n_elite)
+    extra = {"evaluation": concat_evaluations(parts)} if keep else {}
+    return StageResult(method, best_x, best, n, time.perf_counter() - t0, f"{n} designs", history, elite, extra)
+
+
+def grid_points(problem: Problem, step: float) -> Array:
+    """Every free variable from its lower bound in ``step`` increments up to its upper bound.
+
+    Shape ``(grid_size(problem.lower, problem.upper, step), n_free)``, the last variable varying
+    fastest; count it first with `grid_size` (no allocation).
+    """
+    from exoopt.grids import grid_axis, product_grid
+
+    axes = [grid_axis(float(lo), float(hi), step) for lo, hi in zip(problem.lower, problem.upper, strict=True)]
+    return product_grid(axes).reshape(-1, problem.n_free)
