@@ -1,7 +1,7 @@
 """The exoskeleton evaluation model's options, and the one builder from them to a `RomModel`.
 
 Both the command line (``exoopt rom``, ``exoopt grid``; text parsed in `exoopt.cli.options`)
-and problem files (`exoopt.optimize.core.problem.build_rom_model()`) describe the model by the
+and problem files (`exoopt.optimize.exo.model.build_rom_model()`) describe the model by the
 same options in surface units (degrees); `ModelOptions` holds them and builds the task
 region, the human model, the collision model, the sample set and the `RomModel`, so
 every check and default lives here once. Errors are `ValueError` with one line naming

@@ -132,11 +132,11 @@ class Sets:
     """The problem with its selection and validation sets (the default sizes), built once."""
 
     def __init__(self, name: str, cache: Path) -> None:
-        from exoopt.optimize.exo.sample_sets import DEFAULT_LARGE_SAMPLES, build_large_set
+        from exoopt.optimize.exo.sample_sets import LARGE_SAMPLES, build_large_set
 
         self.problem = _problem(name, cache)
-        self.sel = build_large_set(self.problem, "selection", DEFAULT_LARGE_SAMPLES)
-        self.val = build_large_set(self.problem, "validation", DEFAULT_LARGE_SAMPLES)
+        self.sel = build_large_set(self.problem, "selection", LARGE_SAMPLES)
+        self.val = build_large_set(self.problem, "validation", LARGE_SAMPLES)
 
     def figures(self, x: Any) -> dict[str, Any]:
         from exoopt.optimize.exo.sample_sets import binomial_se
@@ -156,7 +156,7 @@ class Sets:
 
     def select(self, candidates: Any, seed: int, **kw: Any) -> tuple[Any, float]:
         """The selection stage (`select_stage`, its defaults unless ``kw`` says otherwise) from ``candidates``."""
-        from exoopt.optimize.exo.sample_sets import select_stage
+        from exoopt.optimize.exo.select import select_stage
 
         st = select_stage(self.problem, np.asarray(candidates, float), self.sel, seed=seed, **kw)
         return st.x, st.seconds

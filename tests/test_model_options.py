@@ -6,8 +6,8 @@ import pytest
 from exoopt.cli import build_parser
 from exoopt.cli.exo_options import model_options_from_args
 from exoopt.model_options import ModelOptions, flag_name
-from exoopt.optimize.core.problem import build_rom_model
 from exoopt.optimize.core.schema import ProblemError, validate
+from exoopt.optimize.exo.model import build_rom_model
 
 DESIGN_DEG = [90.0, 31.2, 59.6, 63.4, -39.8]
 

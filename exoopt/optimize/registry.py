@@ -10,7 +10,7 @@ from exoopt.optimize.cable.nlp import TaskRefineStage, TaskVerifyStage
 from exoopt.optimize.core.pipeline import Stage
 from exoopt.optimize.exo.front import FrontPolishStage
 from exoopt.optimize.exo.refine_stages import HardRefineStage, RomRefineStage
-from exoopt.optimize.exo.sample_sets import SelectStage
+from exoopt.optimize.exo.select import SelectStage
 from exoopt.optimize.search.finishing import PolishStage, ValidationStage
 from exoopt.optimize.search.global_stages import ComplexStage, EvolutionStage, GridStage, MultistartStage
 from exoopt.optimize.search.nsga2 import Nsga2Stage

@@ -42,7 +42,7 @@ from numpy.typing import NDArray
 
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Evaluation, Problem, rounded
-from exoopt.optimize.core.settings import Settings, default_settings, nsga2_memory, physical_memory, settings_for
+from exoopt.optimize.core.settings import Settings, nsga2_memory, physical_memory, settings_for
 from exoopt.optimize.core.stage_result import Progress, StageResult, take
 from exoopt.optimize.registry import stage
 
@@ -293,7 +293,6 @@ def _status(problem: Problem, x: Array, ev: Evaluation, stages: list[StageResult
 
 __all__ = [
     "OptimizeResult",
-    "default_settings",
     "nsga2_memory",
     "optimize",
     "physical_memory",

@@ -177,8 +177,8 @@ def test_rom_applies_the_problem_files_user_constraints(capsys):
     from exoopt.constraints.exo import default_constraints
     from exoopt.exo.design import Design
     from exoopt.optimize import Problem
-    from exoopt.optimize.core.problem import load_user_constraints
     from exoopt.optimize.core.schema import load_problem
+    from exoopt.optimize.exo.model import load_user_constraints
 
     path = Path(__file__).parents[2] / "examples" / "custom_constraint.toml"
     assert main(["rom", "--problem", str(path), "--json"]) == 0

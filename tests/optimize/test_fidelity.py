@@ -13,15 +13,8 @@ from exoopt.optimize import Problem, optimize
 from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
 from exoopt.optimize.core.schema import ProblemError
 from exoopt.optimize.core.settings import settings_for
-from exoopt.optimize.exo.sample_sets import (
-    SEED_BASE,
-    binomial_se,
-    build_large_set,
-    distinct,
-    large_set_seed,
-    on_model,
-    select_stage,
-)
+from exoopt.optimize.exo.sample_sets import SEED_BASE, binomial_se, build_large_set, large_set_seed
+from exoopt.optimize.exo.select import distinct, select_stage
 from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent
@@ -137,7 +130,7 @@ def test_selection_stage_returns_the_best_candidate_on_the_selection_set(tmp_pat
     ranked = p.rom(st2.elite, sel.model)
     assert st2.objective == pytest.approx(ranked.max(), abs=1e-12)
     assert float(p.rom(st2.x[None, :], sel.model)[0]) == pytest.approx(st2.objective, abs=1e-12)
-    assert on_model(p, sel.model).model is sel.model and p.model is not sel.model
+    assert p.on_model(sel.model).model is sel.model and p.model is not sel.model
 
 
 def test_selection_search_is_deterministic_stays_in_bounds_and_never_loses_to_a_candidate(tmp_path):

@@ -16,9 +16,9 @@ PROBLEMS = ROOT / "problems"
 
 
 def sel_model(p):
-    from exoopt.optimize.exo.sample_sets import DEFAULT_LARGE_SAMPLES, build_large_set
+    from exoopt.optimize.exo.sample_sets import LARGE_SAMPLES, build_large_set
 
-    return build_large_set(p, "selection", DEFAULT_LARGE_SAMPLES).model
+    return build_large_set(p, "selection", LARGE_SAMPLES).model
 
 
 def test_rom_problem_stages_and_reference():

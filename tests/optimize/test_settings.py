@@ -6,8 +6,9 @@ from pathlib import Path
 import pytest
 
 from exoopt.optimize import Problem
+from exoopt.optimize.core import schema
 from exoopt.optimize.core.schema import METHODS
-from exoopt.optimize.core.settings import DEFAULTS, Settings, default_settings, settings_for
+from exoopt.optimize.core.settings import OPTIMIZER_KEYS, OPTIMIZER_LIMITS, Settings, describe, settings_for
 from exoopt.optimize.registry import STAGES, stage
 
 PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
@@ -19,16 +20,35 @@ def problems():
     return {n: Problem.from_toml(PROBLEMS / f"{n}.toml") for n in names}
 
 
-def test_each_kind_takes_its_row_of_the_defaults(problems):
-    kinds = {n: p.settings_kind() for n, p in problems.items()}
-    assert kinds == {
-        "seed000_table3_mode2_eps0": "exo-maximize",
-        "seed000_hard_margin_reaching": "exo-minimize",
-        "seed000_pareto_mode2": "exo-pareto",
-        "seed001_3_3": "cable",
+def test_each_kind_owns_its_defaults(problems):
+    d = {n: p.default_settings() for n, p in problems.items()}
+    rows = {n: (s.method, s.population, s.generations, s.refine, s.restarts) for n, s in d.items()}
+    assert rows == {
+        "seed000_table3_mode2_eps0": ("de", 100, 500, False, 3),
+        "seed000_hard_margin_reaching": ("ga", 200, 50, True, 1),
+        "seed000_pareto_mode2": ("nsga2", 100, 100, False, 1),
+        "seed001_3_3": ("complex", 40, 25, True, 1),
     }
-    assert default_settings(problems["seed001_3_3"]) is DEFAULTS["cable"]
-    assert DEFAULTS["exo-maximize"].population * DEFAULTS["exo-maximize"].generations == 50_000
+    main = d["seed000_table3_mode2_eps0"]
+    assert main.population * main.generations == 50_000
+    assert (main.selection_samples, main.validation_samples, main.select_generations) == (10**6, 10**6, 40)
+    assert d["seed000_pareto_mode2"].front_polish and d["seed000_pareto_mode2"].validation_samples == 0
+
+
+def test_each_setting_is_declared_once_with_type_limits_default_and_help():
+    rows = {r["name"]: r for r in describe()}
+    assert list(rows) == list(Settings())
+    assert OPTIMIZER_KEYS["step"] == "number" and OPTIMIZER_KEYS["refine"] == "bool"
+    assert OPTIMIZER_KEYS["population"] == "int" and OPTIMIZER_KEYS["method"] == "str"
+    assert OPTIMIZER_LIMITS["population"] == (4, 100_000) and OPTIMIZER_LIMITS["seed"] == (0, 2**32 - 1)
+    assert "step" not in OPTIMIZER_LIMITS and "refine" not in OPTIMIZER_LIMITS
+    assert all(r["help"].endswith(".") and len(r["help"]) > 20 for r in rows.values())
+    # the schema and the settings read the same declaration
+    assert schema.OPTIMIZER_KEYS is OPTIMIZER_KEYS and schema.OPTIMIZER_LIMITS is OPTIMIZER_LIMITS
+    with pytest.raises(ValueError, match=r"front_generations 2\.5 is not an integer"):
+        Settings().updated({"front_generations": 2.5})
+    with pytest.raises(ValueError, match="step inf is not a finite number"):
+        Settings().updated({"step": float("inf")})
 
 
 def test_file_then_overrides_then_validation(problems):

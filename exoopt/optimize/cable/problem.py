@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -14,10 +14,8 @@ from numpy.typing import NDArray
 from exoopt.optimize.core.expression import Expression, parse_expression
 from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.core.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
+from exoopt.optimize.core.settings import Settings
 from exoopt.published import seed001_design
-
-if TYPE_CHECKING:
-    from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
@@ -172,6 +170,20 @@ class CableProblem(Problem):
         # WMI first, GSCI only between equal WMI (Mustafa et al.); wfi or sfi, then WMI, then GSCI
         keys = [-first] + ([-metrics["wmi"]] if t[0] != "wmi" else []) + [-metrics["gsci"]]
         return Evaluation(np.stack(keys, 1), viol, first, metrics)
+
+    def default_settings(self) -> Settings:
+        """The defaults of a cable rehabilitator problem.
+
+        - Mustafa et al.'s modified complex search, four restarts, then a compass search;
+        - a front of WMI against GSCI: NSGA-II 100 x 100, then the polish of the WMI end and of
+          WMI at GSCI >= g (the complex search, 24 x 25 / 4 = 150 iterations per target, and a
+          compass search).
+        """
+        if self.is_pareto:
+            return Settings(
+                "nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=True, front_population=24, front_generations=25
+            )
+        return Settings("complex", 40, 25, True, 0, 4, 4, 25.0)
 
     def front_stages(self, settings: Settings) -> list[str]:
         """The polish of a front of WMI against GSCI (``front_polish``,

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,9 +32,7 @@ from numpy.typing import NDArray
 from exoopt.optimize.core.expression import Expression, parse_expression
 from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, PEAK_TENSION, ProblemError, ProblemSpec
-
-if TYPE_CHECKING:
-    from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 DIMENSIONS = tuple(CABLE_VARIABLES)
@@ -419,8 +417,9 @@ class CableTaskProblem(Problem):
         }
 
     # -- the pipeline and the report (what differs from the other kinds) ------------------------
-    def settings_kind(self) -> str:
-        return "cable-task"
+    def default_settings(self) -> Settings:
+        """A short complex search seeds IPOPT, which does the fine work on every pose."""
+        return Settings("complex", 24, 10, True, 0, 3, 3, 25.0)
 
     def allowed_methods(self) -> tuple[str, ...]:
         return tuple(m for m in METHODS["cable"] if m != "nsga2")

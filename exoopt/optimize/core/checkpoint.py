@@ -157,7 +157,7 @@ def stop_on_signals(announce: bool = True) -> Iterator[None]:
 #: exoopt's own types a checkpoint can hold, by name: (module, class). Rebuilt by their
 #: constructors from their fields; nothing else can be named.
 TYPES: dict[str, tuple[str, str]] = {
-    "StageResult": ("exoopt.optimize.search.evolution", "StageResult"),
+    "StageResult": ("exoopt.optimize.core.stage_result", "StageResult"),
     "Evaluation": ("exoopt.optimize.core.problem", "Evaluation"),
     "ComplexResult": ("exoopt.optimize.search.complex", "ComplexResult"),
     "ComplexIteration": ("exoopt.optimize.search.complex", "ComplexIteration"),

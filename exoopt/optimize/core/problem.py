@@ -11,7 +11,7 @@ subject to ``violation <= 0``.
 Each kind of problem is a subclass in its own module
 ([`ExoProblem`][exoopt.optimize.ExoProblem],
 [`CableProblem`][exoopt.optimize.CableProblem]) and carries what differs between the
-mechanisms as methods: its default settings (`Problem.settings_kind`), the stages it
+mechanisms as methods: its default settings (`Problem.default_settings`), the stages it
 allows and runs (`Problem.allowed_methods`, `Problem.stage_names`), its model,
 reference and margin reports, and its finishing pictures. A subclass registers itself by its
 ``mechanism`` when it is defined (`Problem.from_spec` looks it up there), so this module
@@ -20,22 +20,16 @@ imports no kind of problem and no kind imports another.
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import sys
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.exo.design import REFERENCE_DESIGN_DEG
 from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, ProblemError, ProblemSpec, load_problem
-
-if TYPE_CHECKING:
-    from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 
@@ -218,9 +212,9 @@ class Problem:
         return self.spec.description or (str(self.spec.path) if self.spec.path else "problem")
 
     # -- what differs between kinds (the optimiser asks; it never tests the class) ---------------
-    def settings_kind(self) -> str:
-        """The row of `DEFAULTS` that gives this problem's defaults."""
-        return "pareto" if self.is_pareto else self.mechanism
+    def default_settings(self) -> Settings:  # pragma: no cover - every kind has its own
+        """The ``[optimizer]`` defaults of this kind of problem (before the file's table and the overrides)."""
+        raise NotImplementedError
 
     def allowed_methods(self) -> tuple[str, ...]:
         """The global stages this problem takes (``[optimizer] method``)."""
@@ -342,183 +336,9 @@ def rounded(d: dict[str, float]) -> dict[str, float]:
     return {k: round(float(v), 10) for k, v in d.items()}
 
 
-class UserMargin:
-    """A user's margin function, checked on every call: one clear error instead of a wrong count.
-
-    Called as ``margin(geometry, ops)``. On numpy (``ops.name == "numpy"``) the result
-    must be numbers of shape ``()`` or ``(n,)`` for the ``n`` samples of ``geometry``, none
-    of them NaN; an exception (or `SystemExit`) raised by the function, or a result of
-    another type or shape, is a [`ProblemError`][exoopt.optimize.ProblemError] naming the
-    problem file, the constraint entry (module and function), the module's file and what
-    went wrong (for NaN, at how many samples).
-    """
-
-    def __init__(self, fn: Callable[..., Any], where: str, ref: str, file: str) -> None:
-        self.fn = fn
-        self.where = where
-        self.ref = ref
-        self.file = file
-        self.__doc__ = fn.__doc__
-
-    def _error(self, what: str) -> ProblemError:
-        return ProblemError(f"{self.where}: constraint {self.ref!r} ({self.file}) {what}")
-
-    def __call__(self, geometry: Any, ops: Any) -> Any:
-        try:
-            out = self.fn(geometry, ops)
-        except (Exception, SystemExit) as exc:  # a user's function: report it, do not trace back
-            msg = str(exc).splitlines()[0] if str(exc) else ""
-            raise self._error(f"raised {type(exc).__name__}" + (f": {msg}" if msg else "")) from None
-        if getattr(ops, "name", "") != "numpy":
-            return out
-        if not isinstance(out, int | float | np.ndarray | np.number | list | tuple) or isinstance(out, bool):
-            raise self._error(f"returned a {type(out).__name__}, not numbers")
-        try:
-            arr = np.asarray(out, dtype=float)
-        except (TypeError, ValueError):
-            raise self._error(f"returned a {type(out).__name__} that is not numbers") from None
-        ref_shape = np.shape(getattr(geometry, "elbow", np.zeros((3, 1))))
-        n = int(ref_shape[-1]) if len(ref_shape) >= 2 else 1
-        if arr.shape not in ((), (1,), (n,)):
-            raise self._error(f"returned an array of shape {arr.shape}; a margin is one number per sample ({n},)")
-        bad = int(np.count_nonzero(np.isnan(arr)))
-        if bad:
-            total = n if arr.ndim else 1
-            raise self._error(f"returned NaN at {bad if arr.ndim else total} of {n} samples")
-        return out
-
-
-def _takes_geometry_and_ops(fn: Any) -> bool:
-    import inspect
-
-    try:
-        inspect.signature(fn).bind(None, None)
-    except TypeError:
-        return False
-    except ValueError:  # no signature (a builtin): let the call tell
-        return True
-    return True
-
-
-def load_user_constraints(spec: ProblemSpec) -> list[Any]:
-    """The ``constraints = ["module:function"]`` of a problem, resolved from the file's folder.
-
-    The module is a plain dotted name (``my_constraints``, ``pkg.mod``) of a ``.py`` file
-    below the problem file's folder (``pkg/mod.py``), and only there: a file that resolves
-    (through a link) outside that folder is refused. Importing it runs its code, as running
-    a script would. A referenced object that is a
-    [`Constraint`][exoopt.constraints.Constraint] is used as it is; a function
-    ``margin(geometry, ops)`` becomes a constraint of group ``"user"`` named after the
-    function. Either way its margin is checked on every numeric call (`UserMargin`).
-
-    Raises
-    ------
-    ProblemError
-        One line naming the problem file and the entry: no such module, one outside the
-        folder, an import that fails or exits, no such function, wrong arguments.
-    """
-    import dataclasses
-
-    from exoopt.constraints.core import Constraint
-
-    out = []
-    where = f"problem file {str(spec.path)!r}"
-    for ref in spec.constraints:
-        mod_name, attr = (s.strip() for s in ref.split(":"))
-        if not all(part.isidentifier() for part in mod_name.split(".")) or not attr.isidentifier():
-            raise ProblemError(
-                f"{where}: constraints entry {ref!r}: the module must be a plain dotted name below the folder"
-            )
-        folder = spec.folder.resolve()
-        file = spec.folder / (mod_name.replace(".", "/") + ".py")
-        if not file.is_file():
-            raise ProblemError(f"{where}: constraints entry {ref!r}: no module {str(file)!r}")
-        real = file.resolve()
-        if not real.is_relative_to(folder):
-            raise ProblemError(
-                f"{where}: constraints entry {ref!r}: {str(file)!r} leads to {str(real)!r}, "
-                "outside the problem file's folder"
-            )
-        key = f"exoopt_user_constraints.{mod_name}"
-        module = sys.modules.get(key)
-        if module is None or getattr(module, "__file__", None) != str(file):
-            s = importlib.util.spec_from_file_location(key, file)
-            assert s is not None and s.loader is not None
-            module = importlib.util.module_from_spec(s)
-            try:
-                s.loader.exec_module(module)
-            except SystemExit as exc:
-                raise ProblemError(
-                    f"{where}: constraints entry {ref!r}: module {str(file)!r} exits when imported "
-                    f"(SystemExit({exc.code!r})); a constraint module must only define functions"
-                ) from None
-            except Exception as exc:  # a user's module: report, do not trace back
-                raise ProblemError(
-                    f"{where}: constraints entry {ref!r}: importing {str(file)!r} failed: "
-                    f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
-                ) from None
-            sys.modules[key] = module
-        obj = getattr(module, attr, None)
-        if obj is None:
-            raise ProblemError(f"{where}: constraints entry {ref!r}: no {attr!r} in {file.name}")
-        if isinstance(obj, Constraint):
-            fn = obj.margin
-        elif callable(obj):
-            fn = obj
-        else:
-            raise ProblemError(f"{where}: constraints entry {ref!r} is not a constraint")
-        if not _takes_geometry_and_ops(fn):
-            raise ProblemError(
-                f"{where}: constraint {ref!r} ({file}) must take two arguments (geometry, ops), "
-                f"like examples/my_constraints.py"
-            )
-        margin = UserMargin(fn, where, ref, str(file))
-        if isinstance(obj, Constraint):
-            out.append(dataclasses.replace(obj, margin=margin))
-        else:
-            out.append(Constraint(attr, "user", margin, "rad", description=(obj.__doc__ or "").strip()))
-    return out
-
-
-def build_rom_model(spec: ProblemSpec, validation: bool = False) -> Any:
-    """The [`RomModel`][exoopt.evaluate.RomModel] a problem file describes.
-
-    Built by `exoopt.model_options.ModelOptions`, the builder the command line uses
-    too. With ``validation`` the sample set is an independent one of the same size and method
-    (the next seed), for the optimiser's optimism; ``None`` when the samples come from a file.
-    """
-    from exoopt.constraints.exo import default_constraints
-    from exoopt.model_options import ModelOptions
-
-    o = dict(spec.options)
-    for key in ("task_file", "samples"):
-        if key in o:
-            o[key] = str(spec.resolve(o[key]))
-    where = f"problem file {str(spec.path)!r}" if spec.path else "problem"
-    try:
-        opts = ModelOptions.from_mapping(o)
-        cs = default_constraints(not opts.no_collision)
-        user = load_user_constraints(spec)
-        for c in user:
-            cs = cs.with_constraint(c)
-        model = opts.build(cs, validation)
-        if user and model is not None and not validation:
-            # a user constraint that raises, returns NaN or the wrong shape is refused when the
-            # file is read: evaluated once, at the file's design, before any work
-            model.margins(np.radians(np.asarray(spec.options.get("design", REFERENCE_DESIGN_DEG), float)))
-        return model
-    except ProblemError:
-        raise
-    except ValueError as exc:
-        raise ProblemError(f"{where}: {str(exc).splitlines()[0]}") from None
-
-
 __all__ = [
     "CABLE_VARIABLES",
     "Evaluation",
     "Problem",
-    "UserMargin",
-    "build_rom_model",
-    "load_user_constraints",
     "rounded",
 ]

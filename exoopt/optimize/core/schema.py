@@ -33,6 +33,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from exoopt.optimize.core.settings import OPTIMIZER_KEYS, OPTIMIZER_LIMITS
+
 #: Exoskeleton design variables and their valid ranges (degrees) — what the model can mean.
 EXO_VARIABLES: dict[str, tuple[float, float]] = {
     "a0x": (-180.0, 180.0),
@@ -52,24 +54,6 @@ CABLE_VARIABLES: dict[str, tuple[float, float]] = {
 EPS_RANGE = (0.0, 1.0)
 
 _NUM = (int, float)
-#: Valid ranges ``(lowest, highest)`` of the optimiser's counts, in a file's ``[optimizer]`` and on the
-#: command line alike: a population beyond 100,000 or a billion generations is a typo, and would
-#: only end, hours later, in a memory error.
-OPTIMIZER_LIMITS: dict[str, tuple[int, int]] = {
-    "population": (4, 100_000),
-    "generations": (1, 100_000),
-    "starts": (1, 10_000),
-    "seed": (0, 2**32 - 1),
-    "elite": (1, 100_000),
-    "select_polish": (0, 1000),
-    "select_generations": (0, 100_000),
-    "restarts": (1, 1000),
-    "front_population": (4, 100_000),
-    "front_generations": (0, 100_000),
-    "selection_samples": (0, 20_000_000),
-    "validation_samples": (0, 20_000_000),
-}
-
 #: Model options: key -> expected type ("number", "int", "str", "bool", ("list", k)).
 EXO_OPTIONS: dict[str, Any] = {
     "design": ("list", 5),
@@ -128,25 +112,6 @@ PARETO = {"exo": (("rom", "eps"),), "cable": (("wmi", "gsci"),)}
 METHODS = {
     "exo": ("de", "ga", "multistart", "grid", "complex", "nsga2"),
     "cable": ("complex", "de", "ga", "multistart", "grid", "nsga2"),
-}
-OPTIMIZER_KEYS: dict[str, Any] = {
-    "method": "str",
-    "population": "int",
-    "generations": "int",
-    "starts": "int",
-    "refine": "bool",
-    "seed": "int",
-    "elite": "int",
-    "step": "number",
-    "polish": "bool",
-    "selection_samples": "int",
-    "validation_samples": "int",
-    "select_polish": "int",
-    "select_generations": "int",
-    "restarts": "int",
-    "front_polish": "bool",
-    "front_population": "int",
-    "front_generations": "int",
 }
 REQUIRE_KEYS = {
     "exo": ("reached_percent",),

@@ -1,10 +1,15 @@
-"""The optimiser's settings: one typed, validated record, with defaults per kind of problem as one table.
+"""The optimiser's settings: one typed, validated record, each setting declared once.
 
-`settings_for` layers, in order: the defaults of the problem's kind (`DEFAULTS`,
-chosen by [`settings_kind`][exoopt.optimize.Problem.settings_kind]), the problem file's
-``[optimizer]`` table, and the overrides (the command line, [`optimize`][exoopt.optimize.optimize]'s
-keywords); then it checks the method against the problem's allowed stages and every count
-against its minimum.
+Every setting is one field of `Settings`, declared with `setting()`: its name, type (the
+field's annotation), default, valid range and help text. The problem-file schema's
+``[optimizer]`` keys and limits (`OPTIMIZER_KEYS`, `OPTIMIZER_LIMITS`), the type checks of
+`Settings.updated` and the table of settings in the documentation all come from these
+declarations.
+
+`settings_for` layers, in order: the defaults of the problem's kind (the kind's
+``default_settings()``), the problem file's ``[optimizer]`` table, and the overrides (the
+command line, [`optimize`][exoopt.optimize.optimize]'s keywords); then it checks the method
+against the problem's allowed stages and every count against its limits.
 
 A `Settings` reads like the mapping ``result.json`` reports as ``optimizer``
 (``settings["population"]``, ``dict(settings)``), so that the checkpoint's identity and the
@@ -15,77 +20,74 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, fields, replace
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Protocol
 
-from exoopt.optimize.core.schema import OPTIMIZER_LIMITS
 
-if TYPE_CHECKING:
-    from exoopt.optimize.core.problem import Problem
+def setting(default: Any, help: str, limits: tuple[int, int] | None = None) -> Any:
+    """Declare one setting: a `Settings` field with its default, help text and valid range.
 
-#: Smallest and largest value of each count (the problem-file schema checks the same limits).
-MINIMA = {k: lo for k, (lo, _) in OPTIMIZER_LIMITS.items()}
+    Parameters
+    ----------
+    default
+        The value when neither the kind, the file nor the caller sets it.
+    help : str
+        One sentence for the documentation's table.
+    limits : (int, int), optional
+        The lowest and highest valid value of a count (files and the command line alike).
+    """
+    return field(default=default, metadata={"help": help, "limits": limits})
 
 
 @dataclass(frozen=True, eq=False)
 class Settings(Mapping[str, Any]):
-    """The ``[optimizer]`` settings of one run.
+    """The ``[optimizer]`` settings of one run (each field's help: `describe()`)."""
 
-    Attributes
-    ----------
-    method : str
-        The global stage (a key of `STAGES`).
-    population, generations : int
-        Of DE, GA and NSGA-II; the complex search runs ``population * generations // 4``
-        iterations per restart.
-    refine : bool
-        Whether the refinement stages of the problem run.
-    seed : int
-    elite : int
-        Distinct best designs a global stage hands on.
-    starts : int
-        Multistart starts, complex restarts, Sobol starts of the hard-margin refinement.
-    step : float
-        Grid step (surface units: degrees, mm).
-    polish : bool
-        Whether the compass search on the problem's sample set runs after the refinements.
-    selection_samples, validation_samples : int
-        Rotations of the selection and the validation set of a ROM problem
-        ([`exoopt.optimize.exo.sample_sets`][exoopt.optimize.exo.sample_sets]); 0 turns the selection stage
-        or the validation off.
-    select_polish : int
-        Best designs the selection stage polishes on the selection set by a compass search (0: none).
-    select_generations : int
-        Generations of the selection stage's differential evolution on the selection set (0: none).
-    restarts : int
-        Independent runs the DE or GA global stage splits its ``generations`` over
-        (``exoopt.optimize.search.evolution.run_restarts``; 1: one run; never more runs than generations).
-    front_polish : bool
-        Whether a front is polished: a ROM-ε front at ε = 0, 0.05, …
-        ([`exoopt.optimize.exo.front`][exoopt.optimize.exo.front]), a cable front at its WMI end and at
-        GSCI ≥ g ([`exoopt.optimize.cable.front`][exoopt.optimize.cable.front]).
-    front_population, front_generations : int
-        The polish's DE per target ε (ROM-ε front); for a cable front the complex search runs
-        ``front_population * front_generations // 4`` iterations per target, as the complex stage.
-    """
-
-    method: str
-    population: int
-    generations: int
-    refine: bool
-    seed: int
-    elite: int
-    starts: int
-    step: float
-    polish: bool = True
-    selection_samples: int = 0
-    validation_samples: int = 0
-    select_polish: int = 0
-    select_generations: int = 0
-    restarts: int = 1
-    front_polish: bool = False
-    front_population: int = 100
-    front_generations: int = 300
+    method: str = setting("de", "The global stage: de, ga, multistart, grid, complex or nsga2.")
+    population: int = setting(100, "Designs per generation of DE, GA and NSGA-II.", (4, 100_000))
+    generations: int = setting(
+        100,
+        "Generations of DE, GA and NSGA-II; the complex search runs population x generations / 4 "
+        "iterations per restart.",
+        (1, 100_000),
+    )
+    refine: bool = setting(False, "Whether the kind's refinement stages (IPOPT) run.")
+    seed: int = setting(
+        0, "Seed of every random choice; the same problem and seed give the same result.", (0, 2**32 - 1)
+    )
+    elite: int = setting(10, "Distinct best designs a global stage hands on.", (1, 100_000))
+    starts: int = setting(
+        1, "Multistart starts, complex restarts, Sobol starts of the hard-margin refinement.", (1, 10_000)
+    )
+    step: float = setting(10.0, "Grid step (degrees or mm).")
+    polish: bool = setting(True, "Whether the compass search on the problem's samples runs after the refinements.")
+    selection_samples: int = setting(
+        0, "Rotations of the selection set of a ROM problem (0: no selection stage).", (0, 20_000_000)
+    )
+    validation_samples: int = setting(
+        0, "Rotations of the independent validation set of a ROM problem (0: no validation).", (0, 20_000_000)
+    )
+    select_polish: int = setting(
+        0, "Best designs the selection stage polishes on the selection set by a compass search.", (0, 1000)
+    )
+    select_generations: int = setting(
+        0, "Generations of the selection stage's differential evolution on the selection set.", (0, 100_000)
+    )
+    restarts: int = setting(
+        1,
+        "Independent runs the DE or GA global stage splits its generations over (never more than generations).",
+        (1, 1000),
+    )
+    front_polish: bool = setting(
+        False, "Whether a Pareto front is polished (ROM-eps: at eps = 0, 0.05, ...; cable: WMI end and GSCI >= g)."
+    )
+    front_population: int = setting(100, "Population of the front polish's search per target.", (4, 100_000))
+    front_generations: int = setting(
+        300,
+        "Generations of the front polish's search per target (a cable front: front_population x "
+        "front_generations / 4 complex iterations).",
+        (0, 100_000),
+    )
 
     # -- the mapping view (the order of the fields, as result.json lists them) --------------------
     def __getitem__(self, key: str) -> Any:
@@ -115,33 +117,46 @@ class Settings(Mapping[str, Any]):
 
 
 _NAMES = tuple(f.name for f in fields(Settings))
-_INTS = (
-    "population",
-    "generations",
-    "seed",
-    "elite",
-    "starts",
-    "selection_samples",
-    "validation_samples",
-    "select_polish",
-    "select_generations",
-    "restarts",
-    "front_population",
-    "front_generations",
-)
+#: Setting -> its type as the problem-file schema names it (``"str"``, ``"int"``, ``"bool"``, ``"number"``).
+OPTIMIZER_KEYS: dict[str, str] = {
+    f.name: {"str": "str", "int": "int", "bool": "bool", "float": "number"}[str(f.type)] for f in fields(Settings)
+}
+#: Valid ranges ``(lowest, highest)`` of the counts, in a file's ``[optimizer]`` and on the command
+#: line alike: a population beyond 100,000 or a billion generations is a typo, and would only
+#: end, hours later, in a memory error.
+OPTIMIZER_LIMITS: dict[str, tuple[int, int]] = {
+    f.name: f.metadata["limits"] for f in fields(Settings) if f.metadata["limits"] is not None
+}
+#: Smallest value of each count.
+MINIMA = {k: lo for k, (lo, _) in OPTIMIZER_LIMITS.items()}
+
+
+def describe() -> list[dict[str, Any]]:
+    """One row per setting: ``name``, ``type``, ``default``, ``limits`` (or None) and ``help``."""
+    return [
+        {
+            "name": f.name,
+            "type": OPTIMIZER_KEYS[f.name],
+            "default": f.default,
+            "limits": f.metadata["limits"],
+            "help": f.metadata["help"],
+        }
+        for f in fields(Settings)
+    ]
 
 
 def _typed(key: str, v: Any) -> Any:
     """A setting's value in its type (integers stay integers, a step stays as given), or ValueError."""
-    if key == "method":
+    kind = OPTIMIZER_KEYS[key]
+    if kind == "str":
         if not isinstance(v, str):
-            raise ValueError(f"method {v!r} is not a name")
+            raise ValueError(f"{key} {v!r} is not a name")
         return v
-    if key in ("refine", "polish", "front_polish"):
+    if kind == "bool":
         return bool(v)
-    if key == "step":
+    if kind == "number":
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise ValueError(f"step {v!r} is not a finite number")
+            raise ValueError(f"{key} {v!r} is not a finite number")
         return v
     if isinstance(v, bool):
         raise ValueError(f"{key} {v!r} is not an integer")
@@ -154,55 +169,21 @@ def _typed(key: str, v: Any) -> Any:
     return int(v)
 
 
-#: Rotations of the default selection and validation sets.
-LARGE_SAMPLES = 1_000_000
+class SettingsOwner(Protocol):
+    """What `settings_for` asks of a problem (every [`Problem`][exoopt.optimize.Problem] has it)."""
 
-#: The defaults per kind of problem (`settings_kind`).
-DEFAULTS: dict[str, Settings] = {
-    # cable fronts of WMI against GSCI: NSGA-II, then the polish of the WMI end and of WMI at
-    # GSCI >= g (the complex search, 24 * 25 // 4 = 150 iterations per target, and a compass search)
-    "pareto": Settings(
-        "nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=True, front_population=24, front_generations=25
-    ),
-    # ROM-eps fronts: NSGA-II, then the eps-constraint polish; the selection set's ROM per point
-    "exo-pareto": Settings(
-        "nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=True, selection_samples=LARGE_SAMPLES
-    ),
-    # cable rehabilitators: Mustafa et al.'s modified complex search, four restarts
-    "cable": Settings("complex", 40, 25, True, 0, 4, 4, 25.0),
-    # cable tasks of poses: a short complex search seeds IPOPT, which does the fine work on every pose
-    "cable-task": Settings("complex", 24, 10, True, 0, 3, 3, 25.0),
-    # exoskeleton, minimise an expression: a GA with the requirement as a constraint
-    "exo-minimize": Settings("ga", 200, 50, True, 0, 6, 3, 10.0, validation_samples=LARGE_SAMPLES),
-    # exoskeleton, maximise ROM: differential evolution, 100 x 500 designs on the training set in
-    # three independent runs, then their final populations finished on the selection set
-    # (re-ranked, DE 100 x 40 from them); the IPOPT surrogate and the compass searches on the
-    # training and the selection set: measured, off
-    "exo-maximize": Settings(
-        "de",
-        100,
-        500,
-        False,
-        0,
-        100,
-        32,
-        10.0,
-        polish=False,
-        selection_samples=LARGE_SAMPLES,
-        validation_samples=LARGE_SAMPLES,
-        select_polish=0,
-        select_generations=40,
-        restarts=3,
-    ),
-}
+    @property
+    def is_pareto(self) -> bool: ...
+
+    @property
+    def spec(self) -> Any: ...
+
+    def default_settings(self) -> Settings: ...
+
+    def allowed_methods(self) -> tuple[str, ...]: ...
 
 
-def default_settings(problem: Problem) -> Settings:
-    """The ``[optimizer]`` defaults for a problem's kind (a row of `DEFAULTS`)."""
-    return DEFAULTS[problem.settings_kind()]
-
-
-def settings_for(problem: Problem, overrides: Mapping[str, Any] | None = None) -> Settings:
+def settings_for(problem: SettingsOwner, overrides: Mapping[str, Any] | None = None) -> Settings:
     """Defaults, then the file's ``[optimizer]``, then ``overrides`` (``None`` values ignored), validated.
 
     Raises
@@ -211,7 +192,7 @@ def settings_for(problem: Problem, overrides: Mapping[str, Any] | None = None) -
         A method the problem does not take, a Pareto objective without NSGA-II (or NSGA-II
         without one), a count below its minimum (one line).
     """
-    s = default_settings(problem).updated(problem.spec.optimizer).updated(overrides or {})
+    s = problem.default_settings().updated(problem.spec.optimizer).updated(overrides or {})
     allowed = problem.allowed_methods()
     if s.method not in allowed:
         raise ValueError(f"method {s.method!r} is not one of {', '.join(allowed)}")
@@ -252,4 +233,14 @@ def physical_memory() -> int | None:
         return None
 
 
-__all__ = ["DEFAULTS", "MINIMA", "Settings", "default_settings", "nsga2_memory", "physical_memory", "settings_for"]
+__all__ = [
+    "MINIMA",
+    "OPTIMIZER_KEYS",
+    "OPTIMIZER_LIMITS",
+    "Settings",
+    "describe",
+    "nsga2_memory",
+    "physical_memory",
+    "setting",
+    "settings_for",
+]

@@ -73,6 +73,7 @@ def fixed_eps_problem(problem: ExoProblem, eps: float) -> ExoProblem:
         reference={**problem.reference, "eps": float(eps)},
         model=problem.model.replace(eps=float(eps)),
         _validation=None,
+        large_sets={},
     )
 
 
@@ -280,7 +281,6 @@ class FrontPolishStage:
     record = True
 
     def run(self, problem: Any, state: State, settings: Settings, context: Context) -> StageResult:
-        from exoopt.optimize.exo.sample_sets import large_set
 
         nsga = state.global_stage
         st = polish_front(
@@ -294,7 +294,7 @@ class FrontPolishStage:
         )
         Xf, evf = merged_front(problem, np.vstack([nsga.elite, st.elite]))
         n = int(settings.selection_samples)
-        sel = large_set(problem, "selection", n) if n else None
+        sel = problem.large_set("selection", n) if n else None
         st.extra["pareto_front"] = front_rows(problem, Xf, evf, sel)
         return st
 

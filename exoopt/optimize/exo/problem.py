@@ -4,22 +4,23 @@ a ROM requirement)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.exo.design import REFERENCE_DESIGN_DEG
 from exoopt.optimize.core.expression import Expression, parse_expression
-from exoopt.optimize.core.problem import Evaluation, Problem, build_rom_model, free_bounds
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.core.schema import EXO_VARIABLES, ProblemError, ProblemSpec
-
-if TYPE_CHECKING:
-    from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.core.settings import Settings
+from exoopt.optimize.exo.model import build_rom_model
+from exoopt.optimize.exo.sample_sets import LARGE_SAMPLES, LargeSet, build_large_set
 
 Array = NDArray[np.float64]
 
@@ -31,6 +32,8 @@ class ExoProblem(Problem):
     model: Any = None
     expression: Expression | None = None
     _validation: Any = None
+    #: The large sample sets built for this problem, by ``(role, n_samples)`` (`large_set`).
+    large_sets: dict[tuple[str, int], LargeSet | None] = field(default_factory=dict, repr=False, compare=False)
 
     mechanism = "exo"
     polish_budget = 4000
@@ -80,6 +83,18 @@ class ExoProblem(Problem):
             self._validation = build_rom_model(self.spec, validation=True) or False
         return self._validation or None
 
+    def on_model(self, model: Any) -> ExoProblem:
+        """The same problem counted on another model's samples (for searches on a large set)."""
+        return dataclasses.replace(self, model=model, _validation=None, large_sets={})
+
+    def large_set(self, role: str, n_samples: int) -> LargeSet | None:
+        """The ``role`` set of ``n_samples`` rotations
+        ([`build_large_set`][exoopt.optimize.exo.sample_sets.build_large_set]), built once per role and size."""
+        key = (role, int(n_samples))
+        if key not in self.large_sets:
+            self.large_sets[key] = build_large_set(self, role, int(n_samples))
+        return self.large_sets[key]
+
     def designs_rad(self, X: Array) -> tuple[Array, Array]:
         """``(designs (k, 5) rad, eps (k,))`` of a population of free variables."""
         v = self.full(X)
@@ -122,10 +137,40 @@ class ExoProblem(Problem):
         return f
 
     # -- what differs from a cable problem -----------------------------------------------------------
-    def settings_kind(self) -> str:
+    def default_settings(self) -> Settings:
+        """The defaults of an exoskeleton problem, by its objective.
+
+        - a ROM-eps front: NSGA-II 100 x 100, then the eps-constraint polish; the selection set's
+          ROM per point;
+        - minimise an expression: a GA 200 x 50 with the requirement as a constraint, IPOPT
+          refinement, the validation set;
+        - maximise ROM: differential evolution, 100 x 500 designs on the training set in three
+          independent runs, then their final populations finished on the selection set
+          (re-ranked, DE 100 x 40 from them) and the validation set; the IPOPT surrogate and the
+          compass searches on the training and the selection set: measured, off.
+        """
         if self.is_pareto:
-            return "exo-pareto"
-        return "exo-minimize" if self.sense == "minimize" else "exo-maximize"
+            return Settings(
+                "nsga2", 100, 100, False, 0, 10, 1, 10.0, front_polish=True, selection_samples=LARGE_SAMPLES
+            )
+        if self.sense == "minimize":
+            return Settings("ga", 200, 50, True, 0, 6, 3, 10.0, validation_samples=LARGE_SAMPLES)
+        return Settings(
+            "de",
+            100,
+            500,
+            False,
+            0,
+            100,
+            32,
+            10.0,
+            polish=False,
+            selection_samples=LARGE_SAMPLES,
+            validation_samples=LARGE_SAMPLES,
+            select_polish=0,
+            select_generations=40,
+            restarts=3,
+        )
 
     def refinement_stages(self) -> list[str]:
         """IPOPT on the ROM surrogate (maximise ROM), or the exchange method on every margin of
