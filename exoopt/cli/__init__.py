@@ -166,7 +166,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"exoopt: stopped at once by {signal.Signals(signum).name}", file=sys.stderr)
         return 128 + signum
     except ValueError as exc:  # a damaged checkpoint or a bad user constraint found while working: one line
-        from exoopt.optimize.core.checkpoint import CheckpointError
+        from exoopt.optimize.core.codec import CheckpointError
         from exoopt.optimize.core.schema import ProblemError
 
         if not isinstance(exc, CheckpointError | ProblemError):

@@ -39,6 +39,7 @@ from exoopt.cli.parser import (
 from exoopt.cli.report import IterationBar, note, print_result, progress_bar
 from exoopt.csvfiles import InputError, write_csv
 from exoopt.exo.design import PARAMETER_NAMES
+from exoopt.optimize.core.checkpoint import done_of, state_check
 
 NAME = "grid"
 #: ``--problem`` runs the whole problem (its model, objective, requirements and user constraints).
@@ -168,7 +169,8 @@ def open_checkpoint(
     ``settings`` (with the problem file's content, if any) identify the run: a checkpoint of
     other settings is refused with one line.
     """
-    from exoopt.optimize.core.checkpoint import Checkpoint, CheckpointError
+    from exoopt.optimize.core.checkpoint import Checkpoint
+    from exoopt.optimize.core.codec import CheckpointError
 
     folder = checkpoint_folder(a)
     if folder is None:
@@ -206,8 +208,8 @@ def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
     from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid, design_grid_size
-    from exoopt.optimize.core.checkpoint import Interrupted, stop_on_signals
     from exoopt.optimize.core.resumable import run_resumable
+    from exoopt.optimize.core.signals import Interrupted, stop_on_signals
     from exoopt.parallel import SerialExecutor
     from exoopt.sampling.so3 import rotation_set
 
@@ -325,8 +327,8 @@ def run_problem(a: argparse.Namespace) -> int:
     """``exoopt grid PROBLEM.toml``: every design of the problem's bounds on a grid, ranked."""
     from exoopt.grids import grid_size
     from exoopt.optimize import Problem, ProblemError
-    from exoopt.optimize.core.checkpoint import Interrupted, stop_on_signals
     from exoopt.optimize.core.schema import load_problem
+    from exoopt.optimize.core.signals import Interrupted, stop_on_signals
     from exoopt.optimize.core.stage_result import rank_order
     from exoopt.optimize.search.sampling import grid_points, run_sample
 
@@ -430,3 +432,8 @@ def run_problem(a: argparse.Namespace) -> int:
     computed = {k: v for k, v in first.items() if isinstance(v, float)}
     print_result(a, out, lines, computed, (a.out,), "the grid's best design")
     return 0
+
+
+state_check(
+    "grid", ("done",), done_of("a block of figures", lambda v: isinstance(v, np.ndarray) and v.ndim == 1)
+)

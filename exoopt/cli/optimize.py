@@ -86,9 +86,10 @@ def _check_out(path: str) -> None:
 def run(a: argparse.Namespace) -> int:
     """Optimise the problem file; returns 0 (requirements met), 1 (none met) or 2 (bad input)."""
     from exoopt.optimize import Problem, ProblemError, optimize
-    from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, stop_on_signals
-    from exoopt.optimize.core.schema import OPTIMIZER_LIMITS as LIM
+    from exoopt.optimize.core.checkpoint import Checkpoint
+    from exoopt.optimize.core.settings import OPTIMIZER_LIMITS as LIM
     from exoopt.optimize.core.settings import settings_for
+    from exoopt.optimize.core.signals import Interrupted, stop_on_signals
     from exoopt.results import write_result_dir
 
     def count(text: str | None, key: str) -> int | None:

@@ -72,7 +72,7 @@ def test_builtin_grid_stops_and_resumes_by_block(tmp_path, capsys, monkeypatch):
     import signal
 
     import exoopt.cli.grid as grid
-    from exoopt.optimize.core.checkpoint import request_stop
+    from exoopt.optimize.core.signals import request_stop
 
     monkeypatch.setattr(grid, "GRID_BLOCK", 50)  # the 256 designs of the 45 deg grid in 6 blocks
     real, calls = grid.grid_block, []

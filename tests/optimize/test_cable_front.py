@@ -13,8 +13,9 @@ from exoopt.cable.layout import build_layout
 from exoopt.cable.workspace import evaluate_workspace
 from exoopt.optimize import Problem, ProblemError, optimize
 from exoopt.optimize.cable.front import best_at_or_above, gsci_problem, gsci_targets, warm_starts
-from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent

@@ -11,8 +11,9 @@ import pytest
 
 from exoopt.optimize import Problem, ProblemError, optimize
 from exoopt.optimize.cable.task import CableTaskProblem
-from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.results import write_result_dir
 from tests.cli.helpers import run
 from tests.optimize.test_cable_nlp import task_file

@@ -13,8 +13,10 @@ import pytest
 
 import exoopt
 from exoopt.optimize import Problem, optimize
-from exoopt.optimize.core.checkpoint import Checkpoint, CheckpointError, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.checkpoint import Checkpoint
+from exoopt.optimize.core.codec import CheckpointError
 from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.optimize.search.sampling import grid_points, run_sample
 from exoopt.parallel import SerialExecutor
 from tests.cli.helpers import run
@@ -227,7 +229,7 @@ def test_cable_complex_restarts_resume_and_run_in_processes(tmp_path):
 
 # --- a checkpoint is data: the codec, damaged folders and crafted ones ------------------------
 def test_the_codec_round_trips_every_kind_of_value_it_holds():
-    from exoopt.optimize.core.checkpoint import decode, encode
+    from exoopt.optimize.core.codec import decode, encode
     from exoopt.optimize.core.problem import Evaluation
     from exoopt.optimize.core.stage_result import StageResult
     from exoopt.optimize.search.complex import ComplexIteration, ComplexResult
@@ -276,7 +278,7 @@ def test_the_codec_round_trips_every_kind_of_value_it_holds():
 
 
 def test_the_codec_refuses_objects():
-    from exoopt.optimize.core.checkpoint import encode
+    from exoopt.optimize.core.codec import encode
 
     for bad in (object(), {1, 2}, np.array([object()]), lambda: 0, Path(".")):
         with pytest.raises(TypeError, match="a checkpoint cannot hold"):

@@ -10,9 +10,10 @@ import pytest
 from scipy.spatial import cKDTree
 
 from exoopt.optimize import Problem, optimize
-from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.schema import ProblemError
 from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.optimize.exo.sample_sets import SEED_BASE, binomial_se, build_large_set, large_set_seed
 from exoopt.optimize.exo.select import distinct, select_stage
 from exoopt.results import write_result_dir

@@ -9,8 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from exoopt.optimize import Problem, optimize
-from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.optimize.exo.front import eps_targets, fixed_eps_problem, merged_front
 from exoopt.optimize.exo.sample_sets import build_large_set
 from exoopt.optimize.search.evolution import de_search

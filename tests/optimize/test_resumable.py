@@ -5,8 +5,9 @@ import signal
 import numpy as np
 import pytest
 
-from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.resumable import run_resumable
+from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.parallel import Executor, SerialExecutor
 
 

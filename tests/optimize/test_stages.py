@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from exoopt.optimize import Problem, optimize
-from exoopt.optimize.core.checkpoint import Checkpoint, Interrupted, request_stop, stop_on_signals
+from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.settings import settings_for
+from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.optimize.core.stage_result import better
 from exoopt.optimize.search.evolution import restart_generations, restart_seed, run_ga, run_restarts
 from tests.test_parallel import small_problem

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.cable.task import CableTaskProblem
+from exoopt.optimize.core.checkpoint import done_of, state_check
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Problem
 from exoopt.optimize.core.settings import Settings
@@ -636,3 +637,20 @@ def _task(problem: Problem) -> CableTaskProblem:
     if not isinstance(problem, CableTaskProblem):
         raise TypeError(f"the cable-task stages take a cable task of poses, not a {type(problem).__name__}")
     return problem
+
+
+#: Fields of a start's record (`exchange`).
+_NLP_KEYS = ("x", "objective", "feasible", "n_violated", "converged", "solves")
+state_check(
+    "cable-nlp",
+    ("done",),
+    done_of(
+        "a start's exchange record",
+        lambda v: (
+            isinstance(v, dict)
+            and all(k in v for k in _NLP_KEYS)
+            and isinstance(v["x"], list)
+            and all(isinstance(z, float) for z in v["x"])
+        ),
+    ),
+)

@@ -28,12 +28,14 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.core.codec import checkpoint_type
 from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, ProblemError, ProblemSpec, load_problem
 from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
 
 
+@checkpoint_type
 @dataclass
 class Evaluation:
     """Objective and requirement figures of a population.

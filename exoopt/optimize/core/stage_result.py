@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.core.codec import checkpoint_type
 from exoopt.optimize.core.problem import Evaluation
 
 if TYPE_CHECKING:
@@ -21,6 +22,7 @@ Array = NDArray[np.float64]
 Progress = Callable[[str, int, float, float], None]
 
 
+@checkpoint_type
 @dataclass
 class StageResult:
     """Outcome of one stage.

@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.core.checkpoint import done_of, state_check
+from exoopt.optimize.core.codec import is_type
 from exoopt.optimize.core.stage_result import StageResult, rank_order, take
 from exoopt.optimize.search.evolution import de_search
 from exoopt.optimize.search.pattern import pattern_search
@@ -297,6 +299,9 @@ class FrontPolishStage:
         sel = problem.large_set("selection", n) if n else None
         st.extra["pareto_front"] = front_rows(problem, Xf, evf, sel)
         return st
+
+
+state_check("front-polish", ("done",), done_of("a stage result", is_type("StageResult")))
 
 
 __all__ = [

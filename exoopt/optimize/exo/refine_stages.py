@@ -16,6 +16,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.exo.design import PARAMETER_NAMES
+from exoopt.optimize.core.checkpoint import done_of, state_check
+from exoopt.optimize.core.codec import is_type
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Problem
 from exoopt.optimize.core.resumable import run_resumable
@@ -218,3 +220,6 @@ class HardRefineStage:
             [state.global_stage.elite[:HARD_ELITE], sobol_points(exo, settings.starts, settings.seed + 7)]
         )
         return refine_hard_stage(exo, starts)
+
+
+state_check("refine", ("done",), done_of("a stage result", is_type("StageResult")))

@@ -39,6 +39,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from exoopt.optimize.core.codec import checkpoint_type
+
 Array = NDArray[np.float64]
 Objective = Callable[[Array], ArrayLike]
 Feasibility = Callable[[Array], ArrayLike]
@@ -46,6 +48,7 @@ Feasibility = Callable[[Array], ArrayLike]
 STATUSES = ("converged-x", "converged-f", "max-iter", "callback")
 
 
+@checkpoint_type
 @dataclass(frozen=True)
 class ComplexIteration:
     """One iteration's record: first objective key of the best point and mean over the complex."""
@@ -56,6 +59,7 @@ class ComplexIteration:
     n_evaluations: int
 
 
+@checkpoint_type
 @dataclass
 class ComplexResult:
     """Outcome of `complex_search()`.

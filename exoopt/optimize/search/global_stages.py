@@ -13,6 +13,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.core.checkpoint import done_of, state_check
+from exoopt.optimize.core.codec import is_type
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Evaluation, Problem
 from exoopt.optimize.core.resumable import run_resumable
@@ -230,6 +232,17 @@ class ComplexStage:
         return StageResult(
             "complex", best_x, best_ev, n_eval, time.perf_counter() - t0, ",".join(statuses), history, np.array(ends)
         )
+
+
+state_check("multistart", ("done",), done_of("a stage result", is_type("StageResult")))
+state_check(
+    "complex",
+    ("done",),
+    done_of(
+        "a restart's result",
+        lambda v: isinstance(v, tuple) and len(v) == 3 and is_type("ComplexResult")(v[0]) and isinstance(v[1], int),
+    ),
+)
 
 
 __all__ = ["ComplexStage", "EvolutionStage", "GridStage", "MultistartStage"]

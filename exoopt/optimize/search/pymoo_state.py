@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from exoopt.optimize.core.checkpoint import PYMOO_KEYS, CheckpointError
+from exoopt.optimize.core.checkpoint import need, state_check
+from exoopt.optimize.core.codec import CheckpointError
 
 _VALUES = ("X", "F", "G", "H", "CV")
 
@@ -99,6 +100,23 @@ def restore(algo: Any, state: dict[str, Any]) -> None:
     except (TypeError, ValueError, KeyError) as exc:
         raise CheckpointError(f"the saved random state cannot be used ({type(exc).__name__})") from None
     algo._set_optimum()
+
+
+#: Fields of a pymoo algorithm's saved state.
+PYMOO_KEYS = ("n_iter", "perc", "n_eval", "random", "X", "F", "G", "H", "CV", "data", "evaluated")
+
+
+def _check_pymoo_state(kind: str, current: dict[str, Any]) -> None:
+    algo = current["algorithm"]
+    need(isinstance(algo, dict), f"the {kind} stage's algorithm state is not a mapping")
+    for key in PYMOO_KEYS:
+        need(key in algo, f"the {kind} stage's algorithm state has no {key!r}")
+    need(isinstance(current["state"], dict), f"the {kind} stage's 'state' is not a mapping")
+    need(isinstance(current["history"], list), f"the {kind} stage's 'history' is not a list")
+
+
+for _kind in ("ga", "nsga2"):
+    state_check(_kind, ("algorithm", "state", "history"), _check_pymoo_state)
 
 
 __all__ = ["capture", "restore"]

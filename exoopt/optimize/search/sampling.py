@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.core.checkpoint import done_of, state_check
+from exoopt.optimize.core.codec import is_type
 from exoopt.optimize.core.problem import Evaluation, Problem
 from exoopt.optimize.core.stage_result import Progress, StageResult, better, rank_order, take
 from exoopt.optimize.search.population import concat_evaluations, elite_of, population_stats, record_generation
@@ -133,3 +135,15 @@ def grid_points(problem: Problem, step: float) -> Array:
 
     axes = [grid_axis(float(lo), float(hi), step) for lo, hi in zip(problem.lower, problem.upper, strict=True)]
     return product_grid(axes).reshape(-1, problem.n_free)
+
+
+#: Fields of a finished block's summary (`run_sample`'s work item).
+_SAMPLE_KEYS = ("n", "x", "cand", "top_x", "top_ev", "stats")
+state_check(
+    "sample",
+    ("done",),
+    done_of(
+        "a block's summary",
+        lambda v: isinstance(v, dict) and all(k in v for k in _SAMPLE_KEYS) and is_type("Evaluation")(v["cand"]),
+    ),
+)
