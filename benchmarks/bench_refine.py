@@ -22,7 +22,8 @@ from exoopt.constraints.kernels import REACHED, classify_design, count_designs, 
 from exoopt.evaluate import SampleSet
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
-from exoopt.optimize.exo.refine import refine_hard, refine_rom
+from exoopt.optimize.exo.refine import refine_rom
+from exoopt.optimize.exo.refine_hard import refine_hard
 
 MODE, EPS = 2, 0.0
 START = np.radians([32.6, 26.9, 45.8, 39.8, 0.0])

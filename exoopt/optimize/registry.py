@@ -6,7 +6,7 @@ A new stage is one file (its class, see [`exoopt.optimize.core.pipeline`][exoopt
 from __future__ import annotations
 
 from exoopt.optimize.cable.front import CableFrontPolishStage
-from exoopt.optimize.cable.nlp import TaskRefineStage, TaskVerifyStage
+from exoopt.optimize.cable.task_stages import TaskRefineStage, TaskVerifyStage
 from exoopt.optimize.core.pipeline import Stage
 from exoopt.optimize.exo.front import FrontPolishStage
 from exoopt.optimize.exo.refine_stages import HardRefineStage, RomRefineStage

@@ -9,7 +9,8 @@ from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
 from exoopt.cable.tensions import PeakTensionLP
 from exoopt.optimize import Problem
-from exoopt.optimize.cable.nlp import TaskNLP, check_poses, exchange
+from exoopt.optimize.cable.nlp import TaskNLP
+from exoopt.optimize.cable.task_stages import check_poses, exchange
 
 PROBLEMS = Path(__file__).parents[2] / "problems"
 

@@ -11,7 +11,10 @@ from exoopt.constraints.kernels import REACHED, classify_design, count_designs, 
 from exoopt.evaluate import SampleSet
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
-from exoopt.optimize.exo.refine import SUCCESS_STATUSES, RefineResult, _slack_function, refine_hard, refine_rom
+from exoopt.optimize.exo.ipopt import RefineResult, slack_function
+from exoopt.optimize.exo.refine import refine_rom
+from exoopt.optimize.exo.refine_hard import refine_hard
+from exoopt.optimize.search.ipopt import SUCCESS_STATUSES
 
 MODE, EPS = 2, 0.0
 CM = CollisionModel()
@@ -73,7 +76,7 @@ def test_slacks_are_the_margins_and_have_finite_gradients(samples, model):
     margins, scales = model
     n = samples.cols.shape[1]
     floors = np.full(scales.size, 1e-6)
-    fmap = _slack_function(margins, scales, floors, 0).map(n)
+    fmap = slack_function(margins, scales, floors, 0).map(n)
     x = ca.MX.sym("x", 5)
     U = fmap(x, samples.cols[:3], samples.cols[3:])
     F = ca.Function("F", [x], [U, ca.jacobian(ca.vec(U), x), ca.gradient(ca.sum2(ca.sum1(U)), x)])

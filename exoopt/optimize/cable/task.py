@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.cable.poses import TaskScores, read_poses, tension_rows
 from exoopt.optimize.core.expression import Expression, parse_expression
 from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, PEAK_TENSION, ProblemError, ProblemSpec
@@ -40,48 +41,10 @@ DIMENSIONS = tuple(CABLE_VARIABLES)
 TOL = 1e-9
 #: Peak tension reported for a design that holds no pose at all (N).
 NO_POSE = 1e12
-G = 9.81
 #: The reference design of a problem file that gives none (mm).
 DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
 #: Stage names of a task's pipeline (keys of `STAGES`).
 REFINE_STAGE, VERIFY_STAGE = "refine-cable-task", "verify-cable-task"
-
-
-def read_poses(path: str, where: str) -> Array:
-    """Poses ``(n, 3)`` in radians from a CSV ``phi,theta,sigma`` in degrees.
-
-    Raises
-    ------
-    ProblemError
-        Unreadable file, missing column, a non-finite cell, a tilt outside [0, 180] or a
-        torsion outside [-180, 180] degrees; the message names the problem file, the key and the row.
-    """
-    from exoopt.csvfiles import InputError, read_table
-
-    try:
-        deg = read_table(path, ("phi", "theta", "sigma"), "poses")
-    except InputError as exc:
-        raise ProblemError(f"{where}: poses: {exc}") from None
-    for col, name, lo, hi in ((0, "phi", -360.0, 360.0), (1, "theta", 0.0, 180.0), (2, "sigma", -180.0, 180.0)):
-        bad = np.flatnonzero((deg[:, col] < lo) | (deg[:, col] > hi))
-        if bad.size:
-            i = int(bad[0])
-            raise ProblemError(
-                f"{where}: poses file {path!r} line {i + 2}: {name} {deg[i, col]:g} deg is outside [{lo:g}, {hi:g}]"
-            )
-    return np.radians(deg)
-
-
-@dataclass
-class TaskScores:
-    """Exact per-pose figures of ``k`` designs at ``n`` poses.
-
-    ``peak`` ``(k, n)`` N (+inf where no tensions ``>= t_min`` hold the pose); ``held``
-    ``(k, n)`` bool (peak within ``t_max`` and, where asked, the stiffness floor reached).
-    """
-
-    peak: Array
-    held: NDArray[np.bool_]
 
 
 @dataclass
@@ -184,7 +147,7 @@ class CableTaskProblem(Problem):
             load: dict[str, Any] = {"moment_nm": list(o["moment"])}
         else:
             mass, com = float(o["arm_mass"]), float(o.get("arm_com", 150.0))
-            w = np.asarray(arm_moment(R, mass, com, G), float)
+            w = np.asarray(arm_moment(R, mass, com), float)
             load = {"arm_mass_kg": mass, "arm_com_mm": com}
         t_min, t_max = float(o.get("tmin", 0.0)), float(o.get("tmax", 1000.0))
         if t_min > t_max:
@@ -517,26 +480,7 @@ class CableTaskProblem(Problem):
         from exoopt.csvfiles import write_csv
 
         v = self.verify(np.asarray(result.x, float))
-
-        def fmt(z: float) -> str:
-            return f"{z:.10g}"
-
-        deg = np.degrees(self.poses)
-        rows = []
-        for j in range(self.n_poses):
-            t = np.asarray(v["T"][j], float)
-            ok = bool(np.all(np.isfinite(t)))
-            row = [str(j + 1), *(fmt(float(a)) for a in deg[j]), str(int(v["held"][j]))]
-            row.append(fmt(float(v["peak"][j])) if np.isfinite(v["peak"][j]) else "")
-            row += [fmt(float(z)) for z in t] if ok else [""] * len(t)
-            row += [fmt(float(t.min() - self.t_min)), fmt(float(self.t_max - t.max()))] if ok else ["", ""]
-            if v["lambda_min"] is not None:
-                lam = v["lambda_min"][j]
-                row.append(fmt(float(lam)) if np.isfinite(lam) else "")
-            if v["clearance"] is not None:
-                c = v["clearance"][j]
-                row.append(fmt(float(c)) if np.isfinite(c) else "")
-            rows.append(row)
+        rows = tension_rows(v, np.degrees(self.poses), self.t_min, self.t_max)
         path = Path(folder) / "tensions.csv"
         write_csv(path, self.tension_columns(), rows)
         return [path]

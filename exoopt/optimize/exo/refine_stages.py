@@ -121,7 +121,7 @@ def refine_rom_stage(problem: ExoProblem, elite: Array, seed: int = 0) -> StageR
 
 def refine_hard_stage(problem: ExoProblem, starts: Array) -> StageResult:
     """Exchange-method refinement of ``min f s.t. every margin >= its floor on every required sample``."""
-    from exoopt.optimize.exo.refine import refine_hard
+    from exoopt.optimize.exo.refine_hard import refine_hard
 
     t0 = time.perf_counter()
     m = problem.model
@@ -155,7 +155,7 @@ def _refine_start(problem: ExoProblem, item: tuple[Array, int]) -> StageResult:
 
 def _merge_refine_starts(results: list[StageResult], seconds: float) -> StageResult:
     """The refinement stage from its starts: the first best start's design, every solve's status."""
-    from exoopt.optimize.exo.refine import SUCCESS_STATUSES
+    from exoopt.optimize.search.ipopt import SUCCESS_STATUSES
 
     best = results[0]
     for r in results[1:]:

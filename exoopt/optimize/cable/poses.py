@@ -1,0 +1,80 @@
+"""The task of a cable problem: its poses read from a CSV (degrees in the file, radians inside) and the exact per-pose figures of a population (`TaskScores`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from exoopt.optimize.core.schema import ProblemError
+
+Array = NDArray[np.float64]
+
+
+def read_poses(path: str, where: str) -> Array:
+    """Poses ``(n, 3)`` in radians from a CSV ``phi,theta,sigma`` in degrees.
+
+    Raises
+    ------
+    ProblemError
+        Unreadable file, missing column, a non-finite cell, a tilt outside [0, 180] or a
+        torsion outside [-180, 180] degrees; the message names the problem file, the key and the row.
+    """
+    from exoopt.csvfiles import InputError, read_table
+
+    try:
+        deg = read_table(path, ("phi", "theta", "sigma"), "poses")
+    except InputError as exc:
+        raise ProblemError(f"{where}: poses: {exc}") from None
+    for col, name, lo, hi in ((0, "phi", -360.0, 360.0), (1, "theta", 0.0, 180.0), (2, "sigma", -180.0, 180.0)):
+        bad = np.flatnonzero((deg[:, col] < lo) | (deg[:, col] > hi))
+        if bad.size:
+            i = int(bad[0])
+            raise ProblemError(
+                f"{where}: poses file {path!r} line {i + 2}: {name} {deg[i, col]:g} deg is outside [{lo:g}, {hi:g}]"
+            )
+    return np.radians(deg)
+
+
+@dataclass
+class TaskScores:
+    """Exact per-pose figures of ``k`` designs at ``n`` poses.
+
+    ``peak`` ``(k, n)`` N (+inf where no tensions ``>= t_min`` hold the pose); ``held``
+    ``(k, n)`` bool (peak within ``t_max`` and, where asked, the stiffness floor reached).
+    """
+
+    peak: Array
+    held: NDArray[np.bool_]
+
+
+def tension_rows(v: dict[str, Any], poses_deg: Array, t_min: float, t_max: float) -> list[list[str]]:
+    """The rows of ``tensions.csv`` of a verified design (`CableTaskProblem.verify`'s summary ``v``).
+
+    Per pose: its number, ``phi, theta, sigma`` (degrees, ``poses_deg`` ``(n, 3)``), held (0/1),
+    the peak tension, the tensions (N), the slacks to ``t_min`` and ``t_max`` (N) and, where
+    the summary has them, ``lambda_min`` (N m/rad) and the clearance (mm); empty cells where a
+    pose cannot be held.
+    """
+
+    def fmt(z: float) -> str:
+        return f"{z:.10g}"
+
+    rows = []
+    for j in range(len(poses_deg)):
+        t = np.asarray(v["T"][j], float)
+        ok = bool(np.all(np.isfinite(t)))
+        row = [str(j + 1), *(fmt(float(a)) for a in poses_deg[j]), str(int(v["held"][j]))]
+        row.append(fmt(float(v["peak"][j])) if np.isfinite(v["peak"][j]) else "")
+        row += [fmt(float(z)) for z in t] if ok else [""] * len(t)
+        row += [fmt(float(t.min() - t_min)), fmt(float(t_max - t.max()))] if ok else ["", ""]
+        if v["lambda_min"] is not None:
+            lam = v["lambda_min"][j]
+            row.append(fmt(float(lam)) if np.isfinite(lam) else "")
+        if v["clearance"] is not None:
+            c = v["clearance"][j]
+            row.append(fmt(float(c)) if np.isfinite(c) else "")
+        rows.append(row)
+    return rows
