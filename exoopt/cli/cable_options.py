@@ -100,7 +100,7 @@ def check_ring_dimensions(dims: dict[str, float]) -> None:
         A value outside the valid range, naming the option.
     """
     from exoopt.cable.layout import DESIGN_BOUNDS_MM
-    from exoopt.optimize.core.schema import CABLE_VARIABLES
+    from exoopt.optimize.cable.schema import CABLE_VARIABLES
 
     for k in RING_OPTIONS:
         v = dims[k]

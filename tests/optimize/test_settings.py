@@ -7,7 +7,7 @@ import pytest
 
 from exoopt.optimize import Problem
 from exoopt.optimize.core import schema
-from exoopt.optimize.core.schema import METHODS
+from exoopt.optimize.core.schema import MECHANISMS
 from exoopt.optimize.core.settings import OPTIMIZER_KEYS, OPTIMIZER_LIMITS, Settings, describe, settings_for
 from exoopt.optimize.registry import STAGES, stage
 
@@ -82,8 +82,9 @@ def test_settings_read_as_the_mapping_result_json_reports():
 
 
 def test_every_stage_a_problem_can_name_is_registered(problems):
-    for mech, methods in METHODS.items():
-        assert set(methods) <= set(STAGES), mech
+    assert set(MECHANISMS) == {"exo", "cable"}
+    for mech, m in MECHANISMS.items():
+        assert set(m.methods) <= set(STAGES), mech
     for p in problems.values():
         for refine in (True, False):
             names = p.stage_names(settings_for(p, {"refine": refine}))

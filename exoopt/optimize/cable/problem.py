@@ -11,9 +11,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.cable.schema import CABLE_VARIABLES
 from exoopt.optimize.core.expression import Expression, parse_expression
 from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
-from exoopt.optimize.core.schema import CABLE_VARIABLES, ProblemError, ProblemSpec
+from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 from exoopt.published import seed001_design
 

@@ -30,9 +30,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.cable.poses import TaskScores, read_poses, tension_rows
+from exoopt.optimize.cable.schema import CABLE_VARIABLES, PEAK_TENSION, SCHEMA
 from exoopt.optimize.core.expression import Expression, parse_expression
 from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
-from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, PEAK_TENSION, ProblemError, ProblemSpec
+from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
@@ -385,7 +386,7 @@ class CableTaskProblem(Problem):
         return Settings("complex", 24, 10, True, 0, 3, 3, 25.0)
 
     def allowed_methods(self) -> tuple[str, ...]:
-        return tuple(m for m in METHODS["cable"] if m != "nsga2")
+        return tuple(m for m in SCHEMA.methods if m != "nsga2")
 
     def stage_names(self, settings: Settings) -> list[str]:
         """The global stage, IPOPT with the exchange over poses (``refine`` on), the verification."""

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.core.codec import checkpoint_type
-from exoopt.optimize.core.schema import CABLE_VARIABLES, METHODS, ProblemError, ProblemSpec, load_problem
+from exoopt.optimize.core.schema import MECHANISMS, ProblemError, ProblemSpec, load_problem
 from exoopt.optimize.core.settings import Settings
 
 Array = NDArray[np.float64]
@@ -220,7 +220,7 @@ class Problem:
 
     def allowed_methods(self) -> tuple[str, ...]:
         """The global stages this problem takes (``[optimizer] method``)."""
-        return tuple(METHODS[self.mechanism])
+        return tuple(MECHANISMS[self.mechanism].methods)
 
     def refinement_stages(self) -> list[str]:
         """Names of the refinement stages run after the global stage when ``refine`` is on."""
@@ -339,7 +339,6 @@ def rounded(d: dict[str, float]) -> dict[str, float]:
 
 
 __all__ = [
-    "CABLE_VARIABLES",
     "Evaluation",
     "Problem",
     "rounded",

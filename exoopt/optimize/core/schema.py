@@ -11,11 +11,18 @@ A problem file (TOML) describes one design problem:
 - ``[objective]``: ``maximize = "rom"`` / ``"wmi"`` / ``"wfi"`` / ``"sfi"``, ``maximize = ["rom", "eps"]``
   or ``["wmi", "gsci"]`` (a Pareto front), or ``minimize = "<expression>"``;
 - ``[require]``: hard requirements (``reached_percent`` for the exoskeleton; ``wmi``,
-  ``gsci``, ``wfi``, ``sfi`` minima for the cable mechanism);
-- ``[optimizer]``: ``method``, ``population``, ``generations``, ``starts``, ``refine``,
-  ``seed``, ``elite``, ``step``;
+  ``gsci``, ``wfi``, ``sfi`` minima, ``wrench_feasible_percent`` and ``min_stiffness`` for
+  the cable mechanism);
+- ``[optimizer]``: any setting of [`Settings`][exoopt.optimize.core.settings.Settings]
+  (``method``, ``population``, ``generations``, ``restarts``, ``selection_samples``, …; the
+  keys, types and limits are read from its declarations, `OPTIMIZER_KEYS`);
 - ``constraints = ["module:function", ...]``: extra per-sample constraints written in
   Python beside the problem file (exoskeleton).
+
+This module is the generic part; each mechanism declares its variables, model options,
+objectives, requirements, global methods and value checks in its wing
+(``exoopt.optimize.exo.schema``, ``exoopt.optimize.cable.schema``) as a `MechanismSchema`
+registered here (`MECHANISMS`).
 
 Every violation (an unknown table or key, a wrong type, a lower bound above the upper, a
 bound outside the mechanism's valid range, an unknown variable, objective or constraint
@@ -29,99 +36,18 @@ import codecs
 import math
 import os
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from exoopt.optimize.core.settings import OPTIMIZER_KEYS, OPTIMIZER_LIMITS
 
-#: Exoskeleton design variables and their valid ranges (degrees) — what the model can mean.
-EXO_VARIABLES: dict[str, tuple[float, float]] = {
-    "a0x": (-180.0, 180.0),
-    "a0y": (-90.0, 90.0),
-    "a1": (0.0, 180.0),
-    "a2": (0.0, 180.0),
-    "a3": (-90.0, 90.0),
-}
-#: Cable design variables and their valid ranges (mm).
-CABLE_VARIABLES: dict[str, tuple[float, float]] = {
-    "r1": (1.0, 2000.0),
-    "r2": (1.0, 2000.0),
-    "d1": (-2000.0, 2000.0),
-    "d2": (-2000.0, 2000.0),
-}
-#: The singularity threshold as a variable (Pareto fronts of ROM against eps).
-EPS_RANGE = (0.0, 1.0)
-
 _NUM = (int, float)
-#: Model options: key -> expected type ("number", "int", "str", "bool", ("list", k)).
-EXO_OPTIONS: dict[str, Any] = {
-    "design": ("list", 5),
-    "mode": "int",
-    "eps": "number",
-    "clearance": "number",
-    "task": "str",
-    "azimuth": ("list", 2),
-    "elevation": ("list", 2),
-    "task_file": "str",
-    "task_radius": "number",
-    "samples": "str",
-    "sampler": "str",
-    "n_samples": "int",
-    "seed": "int",
-    "no_collision": "bool",
-    "no_human_torso": "bool",
-    "arm_radius": "number",
-    "torso_a": ("list", 3),
-    "torso_b": ("list", 3),
-    "torso_radius": "number",
-    "limits": ("list", 6),
-}
-CABLE_OPTIONS: dict[str, Any] = {
-    "layout": "str",
-    "r1": "number",
-    "r2": "number",
-    "d1": "number",
-    "d2": "number",
-    "twist": "number",
-    "n": "int",
-    "theta_max": "number",
-    "profile": "str",
-    "arm_mass": "number",
-    "arm_com": "number",
-    "tmin": "number",
-    "tmax": "number",
-    "tension_stiffness": "bool",
-    "k_prime": "number",
-    "min_stiffness": "number",
-    "interference": "bool",
-    "humerus_length": "number",
-    "humerus_radius": "number",
-    "cable_clearance": "number",
-    "poses": "str",
-    "moment": ("list", 3),
-}
 COMMON_OPTIONS: dict[str, Any] = {"description": "str", "mechanism": "str", "published": "table"}
 TABLES = ("bounds", "objective", "require", "optimizer")
 #: Keys of the optimisation tables (not model options).
 OPTIMISATION_KEYS = (*TABLES, "constraints")
-
-EXO_OBJECTIVES = ("rom",)
-CABLE_OBJECTIVES = ("wmi", "wfi", "sfi")
-PARETO = {"exo": (("rom", "eps"),), "cable": (("wmi", "gsci"),)}
-METHODS = {
-    "exo": ("de", "ga", "multistart", "grid", "complex", "nsga2"),
-    "cable": ("complex", "de", "ga", "multistart", "grid", "nsga2"),
-}
-REQUIRE_KEYS = {
-    "exo": ("reached_percent",),
-    "cable": ("wmi", "gsci", "wfi", "sfi", "wrench_feasible_percent", "min_stiffness"),
-}
-#: Requirements of a cable task of poses (``poses = "file.csv"``) and of the workspace partition.
-TASK_REQUIRE_KEYS = ("wrench_feasible_percent", "min_stiffness")
-#: The objective of a cable task that is not an expression of the design: the largest cable
-#: tension needed at any pose of the task (N).
-PEAK_TENSION = "peak_tension"
 
 
 class ProblemError(ValueError):
@@ -172,14 +98,87 @@ class ProblemSpec:
 
     @property
     def kind(self) -> str:
-        """The kind of problem (``Problem.kinds``): ``"cable-task"`` for a cable problem over a task of
-        poses (``poses = "file.csv"``), else the mechanism."""
-        return "cable-task" if self.mechanism == "cable" and "poses" in self.options else self.mechanism
+        """The kind of problem (``Problem.kinds``): the mechanism's, e.g. ``"cable-task"`` for a cable
+        problem over a task of poses (``poses = "file.csv"``); else the mechanism."""
+        kind_of = MECHANISMS[self.mechanism].kind_of
+        return kind_of(self.options) if kind_of is not None else self.mechanism
 
     @property
     def variables(self) -> dict[str, tuple[float, float]]:
         """Valid range of every design variable of the mechanism."""
-        return dict(EXO_VARIABLES) if self.mechanism == "exo" else dict(CABLE_VARIABLES)
+        return dict(MECHANISMS[self.mechanism].variables)
+
+
+@dataclass(frozen=True)
+class MechanismSchema:
+    """What one mechanism's problem files may hold, declared by its wing of the optimiser
+    (``exoopt.optimize.exo.schema``, ``exoopt.optimize.cable.schema``) and registered with
+    `register_mechanism`.
+
+    Attributes
+    ----------
+    name : str
+        ``mechanism = NAME`` in a file.
+    label : str
+        How messages name it ("an exoskeleton option").
+    variables : dict of str to (float, float)
+        Design variables and their valid ranges (surface units).
+    options : dict of str to type
+        Model options: key -> expected type (``"number"``, ``"int"``, ``"str"``, ``"bool"``, ``("list", k)``).
+    objectives : tuple of str
+        What ``maximize = NAME`` may name.
+    pareto : tuple of (str, str)
+        The fronts ``maximize = [a, b]`` may name.
+    methods : tuple of str
+        The global stages ``[optimizer] method`` may name.
+    require_keys : tuple of str
+        The ``[require]`` keys.
+    extra_variables : dict of str to (float, float)
+        Variables beside the design that ``[bounds]`` may list (the exoskeleton's ``eps``).
+    constraints : bool
+        Whether ``constraints = ["module:function"]`` applies.
+    default : bool
+        The mechanism of a file that names none and holds no option of another.
+    check_options, check_objective, check_spec : callable or None
+        Checks of the option values, of the objective and of the whole spec (one-line `ProblemError`).
+    minimize_term : callable or None
+        ``(where, text, spec) -> name or None``: a ``minimize`` objective that is a name of the
+        mechanism's, not an expression.
+    kind_of : callable or None
+        ``options -> kind`` (`ProblemSpec.kind`; the mechanism's name when None).
+    """
+
+    name: str
+    label: str
+    variables: dict[str, tuple[float, float]]
+    options: dict[str, Any]
+    objectives: tuple[str, ...]
+    pareto: tuple[tuple[str, str], ...]
+    methods: tuple[str, ...]
+    require_keys: tuple[str, ...]
+    extra_variables: dict[str, tuple[float, float]] = field(default_factory=dict)
+    constraints: bool = False
+    default: bool = False
+    check_options: Callable[[str, dict[str, Any]], None] | None = None
+    check_objective: Callable[[str, dict[str, Any], ProblemSpec], None] | None = None
+    check_spec: Callable[[str, ProblemSpec], None] | None = None
+    minimize_term: Callable[[str, str, ProblemSpec], str | None] | None = None
+    kind_of: Callable[[dict[str, Any]], str] | None = None
+
+
+#: The mechanisms' schemas, by name (`register_mechanism` adds one).
+MECHANISMS: dict[str, MechanismSchema] = {}
+
+
+def register_mechanism(schema: MechanismSchema) -> MechanismSchema:
+    """Add a mechanism's schema (its wing does, when imported); returns it."""
+    MECHANISMS[schema.name] = schema
+    return schema
+
+
+def mechanism_schema(name: str) -> MechanismSchema:
+    """The registered schema of mechanism ``name``."""
+    return MECHANISMS[name]
 
 
 def _where(path: Path | None) -> str:
@@ -231,15 +230,20 @@ def _norm_keys(where: str, table: dict[str, Any], prefix: str = "") -> dict[str,
 
 
 def mechanism_of(raw: dict[str, Any], where: str = "problem") -> str:
-    """``"exo"`` or ``"cable"``: from ``mechanism`` if given, else from the model keys present."""
+    """The file's mechanism: ``mechanism`` if given, else the one whose own model keys are present
+    (keys no other mechanism has), else the default one."""
     keys = {k.replace("-", "_") for k in raw}
+    names = sorted(MECHANISMS, key=lambda n: not MECHANISMS[n].default)  # the default one first
     if "mechanism" in keys:
-        m = raw.get("mechanism", raw.get("mechanism"))
-        if m not in ("exo", "cable"):
-            raise ProblemError(f'{where}: mechanism = {m!r} must be "exo" or "cable"')
+        m = raw.get("mechanism")
+        if m not in MECHANISMS:
+            raise ProblemError(f"{where}: mechanism = {m!r} must be " + " or ".join(f'"{n}"' for n in names))
         return str(m)
-    cable = keys & (set(CABLE_OPTIONS) - set(EXO_OPTIONS))
-    return "cable" if cable else "exo"
+    for name, schema in MECHANISMS.items():
+        others = set().union(*(set(o.options) for n, o in MECHANISMS.items() if n != name))
+        if keys & (set(schema.options) - others) and not schema.default:
+            return name
+    return next(n for n, m in MECHANISMS.items() if m.default)
 
 
 def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -283,7 +287,8 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
     where = _where(path)
     raw = _norm_keys(where, raw)
     mech = mechanism_of(raw, where)
-    model_keys = EXO_OPTIONS if mech == "exo" else CABLE_OPTIONS
+    schema = MECHANISMS[mech]
+    model_keys = schema.options
     options: dict[str, Any] = {}
     spec = ProblemSpec(path, mech, options)
     for key, value in raw.items():
@@ -292,8 +297,9 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
                 raise ProblemError(f"{where}: [{key}] must be a table")
             continue
         if key == "constraints":
-            if mech != "exo":
-                raise ProblemError(f"{where}: constraints = ... applies to the exoskeleton only")
+            if not schema.constraints:
+                only = " or ".join(m.label for m in MECHANISMS.values() if m.constraints)
+                raise ProblemError(f"{where}: constraints = ... applies to the {only} only")
             if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
                 raise ProblemError(f'{where}: constraints = {value!r} must be a list of "module:function" strings')
             for v in value:
@@ -315,119 +321,23 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
                 spec.published = {k: _check_type(where, f"published.{k}", x, "number") for k, x in v.items()}
             continue
         if key not in model_keys:
-            other = CABLE_OPTIONS if mech == "exo" else EXO_OPTIONS
-            hint = f" (a {'cable' if mech == 'exo' else 'exoskeleton'} option)" if key in other else ""
+            other = next((m for m in MECHANISMS.values() if m.name != mech and key in m.options), None)
+            hint = f" (a {other.label} option)" if other is not None else ""
             raise ProblemError(f"{where}: unknown key {key!r}{hint}")
         options[key] = _check_type(where, key, value, model_keys[key])
-    _check_options(where, mech, options)
+    if schema.check_options is not None:
+        schema.check_options(where, options)
     spec.bounds = _bounds(where, mech, _norm_keys(where, raw.get("bounds", {}), "bounds."), options)
     spec.objective = _objective(where, mech, raw.get("objective"), spec)
     spec.require = _require(where, mech, _norm_keys(where, raw.get("require", {})))
-    if mech == "cable":
-        _check_task(where, spec)
+    if schema.check_spec is not None:
+        schema.check_spec(where, spec)
     spec.optimizer = _optimizer(where, mech, _norm_keys(where, raw.get("optimizer", {})), spec)
     return spec
 
 
-def _check_options(where: str, mech: str, o: dict[str, Any]) -> None:
-    if mech == "exo":
-        if "mode" in o and o["mode"] not in (1, 2):
-            raise ProblemError(f"{where}: mode = {o['mode']} must be 1 or 2")
-        if "eps" in o and not 0.0 <= o["eps"] <= 1.0:
-            raise ProblemError(
-                f"{where}: eps = {o['eps']:g} must be in [0, 1] (sigma_min of unit columns is at most 1)"
-            )
-        if "clearance" in o and not 0.0 <= o["clearance"] < 90.0:
-            raise ProblemError(f"{where}: clearance = {o['clearance']:g} must be in [0, 90) degrees")
-        if "design" in o:
-            for name, v in zip(EXO_VARIABLES, o["design"], strict=True):
-                lo, hi = EXO_VARIABLES[name]
-                if not lo <= v <= hi:
-                    raise ProblemError(f"{where}: design {name} = {v:g} deg is outside [{lo:g}, {hi:g}]")
-        if "task" in o and o["task"] not in ("full", "A", "B"):
-            raise ProblemError(f"{where}: task = {o['task']!r} must be full, A or B (or give azimuth/elevation)")
-        for k in ("n_samples",):
-            if k in o and o[k] < 2:
-                raise ProblemError(f"{where}: {k} = {o[k]} must be at least 2")
-    else:
-        for k in ("r1", "r2"):
-            if k in o and not o[k] > 0:
-                raise ProblemError(f"{where}: {k} = {o[k]:g} mm must be positive")
-        if "n" in o and not 1 <= o["n"] <= 80:
-            raise ProblemError(f"{where}: n = {o['n']} must be between 1 and 80")
-        if "tmin" in o and "tmax" in o and o["tmin"] > o["tmax"]:
-            raise ProblemError(f"{where}: tmin = {o['tmin']:g} N exceeds tmax = {o['tmax']:g} N")
-        if "k_prime" in o and not o["k_prime"] > 0:
-            raise ProblemError(f"{where}: k_prime = {o['k_prime']:g} N must be positive")
-        geo = {k: o[k] for k in ("humerus_length", "humerus_radius", "cable_clearance") if k in o}
-        if geo and not o.get("interference", False):
-            raise ProblemError(
-                f"{where}: {', '.join(geo)} apply only with interference = true (add it, or remove them)"
-            )
-        try:
-            from exoopt.cable.interference import Interference
-
-            Interference(**geo)
-        except ValueError as exc:
-            raise ProblemError(f"{where}: {exc}") from None
-
-
-def _check_task(where: str, spec: ProblemSpec) -> None:
-    """A cable problem is either over the workspace partition or over a task of poses."""
-    o = spec.options
-    task = "poses" in o
-    if task:
-        for k in ("n", "theta_max", "profile"):
-            if k in o:
-                raise ProblemError(f"{where}: {k} describes the workspace partition, not a task of poses (remove it)")
-        if "min_stiffness" in o:
-            raise ProblemError(f"{where}: min_stiffness of a task of poses goes in [require] (min_stiffness = K)")
-        if "arm_mass" in o and "moment" in o:
-            raise ProblemError(f"{where}: give the load as arm_mass (with arm_com) or as moment, not both")
-        if "arm_mass" not in o and "moment" not in o:
-            raise ProblemError(f"{where}: poses = {o['poses']!r} needs a load: arm_mass (with arm_com) or moment")
-        if "moment" in o and "arm_com" in o:
-            raise ProblemError(f"{where}: arm_com belongs to arm_mass, not to moment (remove it)")
-        if "tension_stiffness" in o:
-            raise ProblemError(f"{where}: tension_stiffness is an evaluation option of exoopt cable (remove it)")
-        terms = spec.objective.get("terms")
-        if spec.objective and spec.objective["sense"] != "minimize":
-            raise ProblemError(
-                f"{where}: objective.maximize = {terms!r}: a task of poses minimises an expression of the design "
-                'or "peak_tension"'
-            )
-        if terms == PEAK_TENSION and "min_stiffness" in spec.require:
-            raise ProblemError(
-                f'{where}: objective.minimize = "peak_tension" with require.min_stiffness is not supported '
-                "(the stiffest tensions are not the min-max ones); minimise an expression of the design"
-            )
-        for k in spec.require:
-            if k not in TASK_REQUIRE_KEYS:
-                raise ProblemError(
-                    f"{where}: require.{k} scores the workspace partition; a task of poses requires "
-                    f"{' or '.join(TASK_REQUIRE_KEYS)}"
-                )
-        if "tmin" in o and o["tmin"] < 0:
-            raise ProblemError(f"{where}: tmin = {o['tmin']:g} N must not be negative: a cable can only pull")
-        if "tmax" in o and not o["tmax"] > 0:
-            raise ProblemError(f"{where}: tmax = {o['tmax']:g} N must be positive")
-        if "arm_mass" in o and o["arm_mass"] < 0:
-            raise ProblemError(f"{where}: arm_mass = {o['arm_mass']:g} kg must not be negative")
-        if "arm_com" in o and o["arm_com"] < 0:
-            raise ProblemError(f"{where}: arm_com = {o['arm_com']:g} mm must not be negative")
-    else:
-        for k in ("moment",):
-            if k in o:
-                raise ProblemError(f'{where}: {k} is the load of a task of poses (give poses = "file.csv")')
-        for k in spec.require:
-            if k in TASK_REQUIRE_KEYS:
-                raise ProblemError(f'{where}: require.{k} needs a task of poses (poses = "file.csv")')
-
-
 def _bounds(where: str, mech: str, b: dict[str, Any], options: dict[str, Any]) -> dict[str, tuple[float, float]]:
-    valid = dict(EXO_VARIABLES) if mech == "exo" else dict(CABLE_VARIABLES)
-    if mech == "exo":
-        valid["eps"] = EPS_RANGE
+    valid = {**MECHANISMS[mech].variables, **MECHANISMS[mech].extra_variables}
     out: dict[str, tuple[float, float]] = {}
     for name, v in b.items():
         key = f"bounds.{name}"
@@ -446,6 +356,7 @@ def _bounds(where: str, mech: str, b: dict[str, Any], options: dict[str, Any]) -
 def _objective(where: str, mech: str, raw: Any, spec: ProblemSpec) -> dict[str, Any]:
     if raw is None:
         return {}
+    schema = MECHANISMS[mech]
     o = _norm_keys(where, raw)
     for k in o:
         if k not in ("maximize", "minimize"):
@@ -458,37 +369,38 @@ def _objective(where: str, mech: str, raw: Any, spec: ProblemSpec) -> dict[str, 
             raise ProblemError(f"{where}: objective.minimize = {text!r} must be an expression string")
         from exoopt.optimize.core.expression import ExpressionError, parse_expression
 
-        if mech == "cable" and text.strip() == PEAK_TENSION:
-            if "poses" not in spec.options:
-                raise ProblemError(f'{where}: objective.minimize = "peak_tension" needs a task: poses = "file.csv"')
-            return {"sense": "minimize", "terms": PEAK_TENSION}
-        names = list(EXO_VARIABLES if mech == "exo" else CABLE_VARIABLES)
+        named = schema.minimize_term(where, text, spec) if schema.minimize_term is not None else None
+        if named is not None:
+            return {"sense": "minimize", "terms": named}
+        names = list(schema.variables)
         try:
             parse_expression(text, names)
         except ExpressionError as exc:
             raise ProblemError(f"{where}: objective.minimize: {exc}") from None
         return {"sense": "minimize", "terms": text}
     m = o["maximize"]
-    known = EXO_OBJECTIVES if mech == "exo" else CABLE_OBJECTIVES
+    known = schema.objectives
     if isinstance(m, str):
         if m not in known:
             raise ProblemError(f"{where}: objective.maximize = {m!r} is not one of {', '.join(known)}")
         return {"sense": "maximize", "terms": [m]}
     if isinstance(m, list) and all(isinstance(x, str) for x in m):
-        if tuple(m) not in PARETO[mech]:
-            allowed = " or ".join(str(list(p)) for p in PARETO[mech])
+        if tuple(m) not in schema.pareto:
+            allowed = " or ".join(str(list(p)) for p in schema.pareto)
             raise ProblemError(f"{where}: objective.maximize = {m!r}: a Pareto front is {allowed}")
-        if mech == "exo" and "eps" not in spec.bounds:
-            raise ProblemError(f"{where}: objective.maximize = {m!r} needs eps in [bounds]")
-        return {"sense": "maximize", "terms": list(m)}
+        out = {"sense": "maximize", "terms": list(m)}
+        if schema.check_objective is not None:
+            schema.check_objective(where, out, spec)
+        return out
     raise ProblemError(f"{where}: objective.maximize = {m!r} must be a name or a list of two names")
 
 
 def _require(where: str, mech: str, r: dict[str, Any]) -> dict[str, float]:
     out: dict[str, float] = {}
     for k, v in r.items():
-        if k not in REQUIRE_KEYS[mech]:
-            raise ProblemError(f"{where}: require.{k}: unknown requirement (known: {', '.join(REQUIRE_KEYS[mech])})")
+        known = MECHANISMS[mech].require_keys
+        if k not in known:
+            raise ProblemError(f"{where}: require.{k}: unknown requirement (known: {', '.join(known)})")
         x = _check_type(where, f"require.{k}", v, "number")
         if k == "min_stiffness":
             if not x > 0.0:
@@ -508,8 +420,9 @@ def _optimizer(where: str, mech: str, o: dict[str, Any], spec: ProblemSpec) -> d
         if k not in OPTIMIZER_KEYS:
             raise ProblemError(f"{where}: optimizer.{k}: unknown key (known: {', '.join(OPTIMIZER_KEYS)})")
         out[k] = _check_type(where, f"optimizer.{k}", v, OPTIMIZER_KEYS[k])
-    if "method" in out and out["method"] not in METHODS[mech]:
-        raise ProblemError(f"{where}: optimizer.method = {out['method']!r} is not one of {', '.join(METHODS[mech])}")
+    methods = MECHANISMS[mech].methods
+    if "method" in out and out["method"] not in methods:
+        raise ProblemError(f"{where}: optimizer.method = {out['method']!r} is not one of {', '.join(methods)}")
     pareto = len(spec.objective.get("terms", [])) == 2 and spec.objective.get("sense") == "maximize"
     if "method" in out and pareto != (out["method"] == "nsga2"):
         raise ProblemError(

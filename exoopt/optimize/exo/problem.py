@@ -17,10 +17,11 @@ from numpy.typing import NDArray
 from exoopt.exo.design import REFERENCE_DESIGN_DEG
 from exoopt.optimize.core.expression import Expression, parse_expression
 from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
-from exoopt.optimize.core.schema import EXO_VARIABLES, ProblemError, ProblemSpec
+from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 from exoopt.optimize.exo.model import build_rom_model
 from exoopt.optimize.exo.sample_sets import LARGE_SAMPLES, LargeSet, build_large_set
+from exoopt.optimize.exo.schema import EXO_VARIABLES
 
 Array = NDArray[np.float64]
 
