@@ -65,15 +65,23 @@ class OptimizeResult:
     stages: list[StageResult]
     settings: Settings
     seconds: float
-    validation_rom_percent: float | None = None
-    validation_rom_se: float | None = None
-    selection_rom_percent: float | None = None
-    sample_sets: dict[str, dict[str, Any]] = field(default_factory=dict)
-    min_margins: dict[str, float] = field(default_factory=dict)
-    margin_units: dict[str, str] = field(default_factory=dict)
+    report: dict[str, Any] = field(default_factory=dict)
     violations: dict[str, Any] = field(default_factory=dict)
     pareto: list[dict[str, float]] = field(default_factory=list)
     history: list[dict[str, Any]] = field(default_factory=list)
+
+    def __getattr__(self, name: str) -> Any:
+        """The kind's report entries and the design's metrics as attributes
+        (``result.validation_rom_percent``, ``result.rom_percent``, ``result.wmi``)."""
+        if name.startswith("_"):
+            raise AttributeError(name)
+        report = self.__dict__.get("report", {})
+        if name in report:
+            return report[name]
+        ev = self.__dict__.get("evaluation")
+        if ev is not None and name in ev.metrics:
+            return float(ev.metrics[name][0])
+        raise AttributeError(f"{type(self).__name__!r} has no attribute {name!r} (its report holds {', '.join(report)})")
 
     @property
     def design(self) -> dict[str, float]:
@@ -109,7 +117,7 @@ class OptimizeResult:
             **self.metrics(),
             "reference": self.reference,
         }
-        d.update(p.result_fields(self))
+        d.update(self.report)
         if p.spec.require:
             d["require"] = dict(p.spec.require)
         if self.violations:
@@ -258,36 +266,25 @@ def _finish(problem: Problem, state: State, settings: Settings, t0: float, repor
     status = _status(problem, x, ev, state.stages)
     fronts = [st.extra["pareto_front"] for st in state.stages if "pareto_front" in st.extra]
     pareto: list[dict[str, float]] = fronts[-1] if fronts else []  # the last stage's front (after a polish)
-    res = OptimizeResult(problem, status, x, ev, ref, state.stages, settings, 0.0, pareto=pareto)
     margins = problem.margins_report(x, ev, status != "infeasible")
-    res.min_margins = margins.get("min_margins", {})
-    res.margin_units = margins.get("margin_units", {})
+    report = problem.result_section(reports, margins, state.stages)
+    res = OptimizeResult(problem, status, x, ev, ref, state.stages, settings, 0.0, report, pareto=pareto)
     res.violations = margins.get("violations", {})
-    res.validation_rom_percent = reports.get("validation_rom_percent")
-    res.validation_rom_se = reports.get("validation_rom_se")
-    res.selection_rom_percent = reports.get("selection_rom_percent")
-    res.sample_sets = reports.get("sample_sets", {})
     res.history = [{"stage": st.method, **h} for st in state.stages for h in st.history]
     res.seconds = time.perf_counter() - t0
     return res
 
 
 def _status(problem: Problem, x: Array, ev: Evaluation, stages: list[StageResult]) -> str:
-    """``infeasible`` (a requirement missed), ``optimal`` (a certificate: every sample reached, or
-    the design is IPOPT's converged, verified solution of the hard-margin NLP), else ``feasible``."""
+    """``infeasible`` (a requirement missed, or the kind's final check fails), ``optimal`` (the
+    objective is at its best possible value, e.g. every sample reached, or a stage certified the
+    design: `StageResult.certified`), else ``feasible``."""
     if float(ev.violation[0]) > 0 or not problem.final_check(x, stages):
         return "infeasible"
-    if problem.sense == "maximize" and "rom_percent" in ev.metrics and float(ev.metrics["rom_percent"][0]) >= 100.0:
+    if problem.at_best_possible(ev):
         return "optimal"
-    for st in stages:
-        solver = st.extra.get("solver", {})
-        if (
-            st.method == "ipopt-exchange"
-            and solver.get("feasible")
-            and "Solve_Succeeded" in solver.get("statuses", [])
-            and np.allclose(st.x, x, rtol=0, atol=1e-9)
-        ):
-            return "optimal"
+    if any(st.certified and np.allclose(st.x, x, rtol=0, atol=1e-9) for st in stages):
+        return "optimal"
     return "feasible"
 
 

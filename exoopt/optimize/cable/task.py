@@ -436,8 +436,11 @@ class CableTaskProblem(Problem):
             out["failing_poses"] = [pose(j) for j in v["failing"]]
         return out
 
-    def result_fields(self, result: Any) -> dict[str, Any]:
-        return self.report(result.stages)
+    def result_section(
+        self, finals: dict[str, Any], margins: dict[str, Any], stages: list[Any]
+    ) -> dict[str, Any]:
+        """The verification's summary (`report`)."""
+        return self.report(stages)
 
     def margins_report(self, x: Array, ev: Evaluation, feasible: bool) -> dict[str, Any]:
         """For a design that misses the requirement: the share of poses held and every failing pose."""

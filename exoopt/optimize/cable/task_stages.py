@@ -16,7 +16,7 @@ from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Problem
 from exoopt.optimize.core.settings import Settings
 from exoopt.optimize.core.stage_result import StageResult, better
-from exoopt.optimize.search.ipopt import SUCCESS_STATUSES
+from exoopt.optimize.search.ipopt import SUCCESS_STATUSES, certifies
 
 Array = NDArray[np.float64]
 
@@ -259,6 +259,7 @@ def refine_task_stage(
         [],
         best_x[None, :],
         {"solver": solver},
+        certified=certifies(statuses, bool(best_rec["feasible"])),
     )
 
 

@@ -291,9 +291,26 @@ class Problem:
             }
         }
 
-    def result_fields(self, result: Any) -> dict[str, Any]:
-        """Entries of ``result.json`` only this kind reports (after ``reference``)."""
+    def result_section(
+        self, finals: dict[str, Any], margins: dict[str, Any], stages: list[Any]
+    ) -> dict[str, Any]:
+        """Entries of ``result.json`` only this kind reports (after ``reference``), in order.
+
+        Parameters
+        ----------
+        finals : dict
+            What the final stages (``record = False``, e.g. the validation) reported.
+        margins : dict
+            `margins_report` of the final design.
+        stages : list of StageResult
+            The recorded stages.
+        """
         return {}
+
+    def at_best_possible(self, ev: Evaluation) -> bool:
+        """Whether the single design of ``ev`` reaches the best objective this kind can have
+        (then the run's status is ``optimal``); never here."""
+        return False
 
     def final_check(self, x: Array, stages: list[Any]) -> bool:
         """Whether the run's own final check of design ``x`` (e.g. a verification stage in

@@ -41,6 +41,13 @@ class StageResult:
         Per generation: ``generation, n_evaluations, best, mean, n_feasible``.
     elite : ndarray, shape (k, n_free)
         The best distinct designs, best first.
+    extra : dict
+        What the stage reports beside its design (a solver's statuses, a front, the figures
+        of a final stage).
+    certified : bool
+        Whether ``x`` is a certified optimum: the converged, verified solution of the
+        problem's NLP (the exchange method's IPOPT solve succeeded and the design meets every
+        requirement); the run's status is ``optimal`` when its design is such a stage's.
     """
 
     method: str
@@ -52,6 +59,7 @@ class StageResult:
     history: list[dict[str, float]] = field(default_factory=list)
     elite: Array = field(default_factory=lambda: np.zeros((0, 0)))
     extra: dict[str, Any] = field(default_factory=dict)
+    certified: bool = False
 
     @property
     def objective(self) -> float:

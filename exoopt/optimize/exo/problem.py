@@ -239,15 +239,22 @@ class ExoProblem(Problem):
             out["violations"] = self.violation_report(x)
         return out
 
-    def result_fields(self, result: Any) -> dict[str, Any]:
+    def result_section(
+        self, finals: dict[str, Any], margins: dict[str, Any], stages: list[Any]
+    ) -> dict[str, Any]:
+        """The ROM on the validation and selection sets, the sample sets, the smallest margins."""
         return {
-            "validation_rom_percent": result.validation_rom_percent,
-            "validation_rom_se": result.validation_rom_se,
-            "selection_rom_percent": result.selection_rom_percent,
-            **({"sample_sets": result.sample_sets} if result.sample_sets else {}),
-            "min_margins": result.min_margins,
-            "margin_units": result.margin_units,
+            "validation_rom_percent": finals.get("validation_rom_percent"),
+            "validation_rom_se": finals.get("validation_rom_se"),
+            "selection_rom_percent": finals.get("selection_rom_percent"),
+            **({"sample_sets": finals["sample_sets"]} if finals.get("sample_sets") else {}),
+            "min_margins": margins.get("min_margins", {}),
+            "margin_units": margins.get("margin_units", {}),
         }
+
+    def at_best_possible(self, ev: Evaluation) -> bool:
+        """Every human-feasible sample of the task reached (a ROM of 100 %) when maximising."""
+        return self.sense == "maximize" and float(ev.metrics["rom_percent"][0]) >= 100.0
 
     def min_margins(self, x: Array) -> tuple[dict[str, float], dict[str, str]]:
         """Smallest margin per constraint over the samples the design reaches, or, when every

@@ -24,6 +24,7 @@ from exoopt.optimize.core.resumable import run_resumable
 from exoopt.optimize.core.settings import Settings
 from exoopt.optimize.core.stage_result import StageResult, better
 from exoopt.optimize.exo.problem import ExoProblem
+from exoopt.optimize.search.ipopt import certifies
 from exoopt.optimize.search.sampling import sobol_points
 
 Array = NDArray[np.float64]
@@ -88,6 +89,7 @@ def _stage(problem: ExoProblem, method: str, res: Any, t0: float) -> StageResult
         [],
         x[None, :],
         {"solver": {"statuses": statuses, "feasible": bool(res.feasible)}},
+        certified=method == "ipopt-exchange" and certifies(statuses, bool(res.feasible)),
     )
 
 
