@@ -269,7 +269,7 @@ class CableScene:
     platform : ndarray, shape (m, 3)
         Platform attachment point of each cable at the pose, ``R P``.
     force_closed : bool
-        The cables force-close the pose (`exoopt.cable.kernels.fc_sci_batch()`).
+        The cables force-close the pose (`exoopt.cable.kernels.closure.fc_sci_batch()`).
     sci : float
         Its stiffness conditioning index, eq. (3) (0 when not force-closed).
     arm_margin : ndarray, shape (m,)
@@ -305,7 +305,7 @@ def cable_scene(
     """The cable ``layout`` at the pose ``(phi, theta, sigma)`` (rad); interference is checked
     against ``interference`` (default geometry when None)."""
     from exoopt.cable.interference import disjoint_pairs, pose_margins
-    from exoopt.cable.kernels import fc_sci_batch
+    from exoopt.cable.kernels.closure import fc_sci_batch
 
     geo = Interference() if interference is None else interference
     R = np.asarray(tilt_torsion_matrix(phi, theta, sigma), float)

@@ -10,7 +10,8 @@ Its modules:
 - `exoopt.cable.pose` -- tilt-and-torsion orientations ``R = Rz(phi) Ry(theta) Rz(-phi) Rz(sigma)``;
 - `exoopt.cable.statics` -- structure matrix, stiffness and arm moment (eqs. (2)-(4));
 - `exoopt.cable.tensions` -- force closure and minimal tensions as convex programs (cvxpy, clarabel);
-- `exoopt.cable.kernels` -- the fast exact batch methods (numba) the workspace uses;
+- `exoopt.cable.kernels` -- the fast exact batch methods (numba) the workspace and the optimisers use:
+  force closure and SCI, minimal, stiffness-optimal and peak tensions, interference margins;
 - `exoopt.cable.workspace` -- the shoulder workspace partition, WMI, GSCI and WFI;
 - `exoopt.cable.design_eval` -- batch evaluation of ``(r1, r2, d1, d2)`` designs for optimisers;
 - `exoopt.cable.configurations` -- Mustafa et al.'s study of symmetric layouts with 4 to 6 cables.

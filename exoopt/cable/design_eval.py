@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from exoopt.cable.configurations import Configuration, configuration
 from exoopt.cable.interference import Interference, margins_batch
-from exoopt.cable.kernels import fc_sci_batch
+from exoopt.cable.kernels.closure import fc_sci_batch
 from exoopt.cable.layout import DESIGN_BOUNDS_MM, RING_DIMENSIONS, CableLayout, build_layout, layout_n_n, n_n_count
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix

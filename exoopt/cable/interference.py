@@ -20,7 +20,7 @@ Forms
   degenerate segments included), on ``NUMPY`` or ``CASADI``;
 - [`pose_margins`][exoopt.cable.interference.pose_margins]: every margin at many poses
   (numpy), the reference of the fast batch kernel
-  `interference_batch` (numba, per-pose minima);
+  `exoopt.cable.kernels.interference.interference_batch` (numba, per-pose minima);
 - [`separation_constraints`][exoopt.cable.interference.separation_constraints] and
   [`interference_constraints`][exoopt.cable.interference.interference_constraints]: the
   smooth form for IPOPT. The closest-point parameters ``s, t`` of the exact distance are
@@ -279,7 +279,7 @@ def margins_batch(
     (radians, each ``(n,)``), by the fast kernel
     `interference_batch`; the cable-cable
     margin is ``+inf`` for a layout where every two cables share a point."""
-    from exoopt.cable.kernels import interference_batch
+    from exoopt.cable.kernels.interference import interference_batch
 
     pairs = np.array(disjoint_pairs(layout.cables), np.int64).reshape(-1, 2)
     return interference_batch(  # type: ignore[no-any-return]

@@ -2,8 +2,8 @@
 
 `cable_column()` is the single definition of a cable's moment arm and length; the
 numerical batch form ([`structure_matrix()`][exoopt.cable.statics.structure_matrix]), the symbolic CasADi form
-(`structure_matrix_function()`) are evaluations of it, and the numba kernel in
-`exoopt.cable.kernels` is tested against it.
+(`structure_matrix_function()`) are evaluations of it, and the numba kernels in
+`exoopt.cable.kernels` are tested against it.
 
 Cable i runs from platform point ``p_i = R P_i`` to base point ``B_i``; its unit
 vector is ``l_i = (B_i - p_i) / L_i`` and its column of the structure matrix is

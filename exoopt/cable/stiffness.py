@@ -12,7 +12,7 @@ the mechanism stiffest in its weakest direction solve the SDP
 
 `MaxStiffnessSDP` poses it once in cvxpy with Parameters (DPP, so re-solves skip the
 canonicalisation) and solves it per pose with clarabel; `max_stiffness_tensions()` runs
-the fast exact batch method `exoopt.cable.kernels.max_stiffness_batch()` (the
+the fast exact batch method `exoopt.cable.kernels.stiffness.max_stiffness_batch()` (the
 ``m - 3``-dimensional null space of ``A`` parametrises the tensions, leaving a tiny SDP over
 a polytope, solved by a barrier method with a certified duality gap), handing the rare poses
 it cannot treat (a flat tension polytope, a rank-deficient ``A``) to clarabel.
@@ -227,7 +227,7 @@ def max_stiffness_tensions(
     t_min, t_max : float
         Tension bounds (N); ``t_max`` must be finite.
     method : str
-        ``"fast"`` (`exoopt.cable.kernels.max_stiffness_batch()`, clarabel for the
+        ``"fast"`` (`exoopt.cable.kernels.stiffness.max_stiffness_batch()`, clarabel for the
         poses it hands back), ``"clarabel"`` (`MaxStiffnessSDP` per pose) or
         ``"auto"`` (fast up to `MAX_FAST_CABLES` cables).
     threshold : float, optional
@@ -241,7 +241,8 @@ def max_stiffness_tensions(
     -------
     StiffnessBatch
     """
-    from exoopt.cable.kernels import SDP_FALLBACK, max_stiffness_batch, tension_faces
+    from exoopt.cable.kernels.min_tensions import tension_faces
+    from exoopt.cable.kernels.stiffness import SDP_FALLBACK, max_stiffness_batch
 
     if t_min > t_max:
         raise ValueError(f"t_min={t_min:g} N exceeds t_max={t_max:g} N")

@@ -104,7 +104,7 @@ class MinimalTensions:
 
         A status other than optimal or infeasible (``user_limit``, ``infeasible_inaccurate``,
         a solver error) is retried with the settings of `RETRIES`, then by the exact
-        enumeration (`exoopt.cable.kernels.min_tensions_batch()`, up to
+        enumeration (`exoopt.cable.kernels.min_tensions.min_tensions_batch()`, up to
         `MAX_RETRY_ENUMERATED` cables); if none settles it, the result is unresolved
         (``resolved`` False, ``status`` ``"unresolved: <first status>"``), never infeasible.
         """
@@ -129,7 +129,7 @@ MAX_RETRY_ENUMERATED = 14
 
 def _exact_one(A: Array, w: Array, t_min: float, t_max: float, norm: int) -> TensionResult | None:
     """The exact method's answer for one pose (None beyond `MAX_RETRY_ENUMERATED` cables)."""
-    from exoopt.cable.kernels import min_tensions_batch, tension_faces
+    from exoopt.cable.kernels.min_tensions import min_tensions_batch, tension_faces
 
     m = np.shape(A)[-1]
     if m > MAX_RETRY_ENUMERATED:
@@ -154,7 +154,7 @@ def minimal_tensions(
 ) -> Any:
     """Minimal tensions for many poses: ``A`` ``(n, 3, m)``, ``w`` ``(n, 3)``.
 
-    ``method``: ``"fast"`` (exact enumeration, `exoopt.cable.kernels.min_tensions_batch()`),
+    ``method``: ``"fast"`` (exact enumeration, `exoopt.cable.kernels.min_tensions.min_tensions_batch()`),
     ``"clarabel"`` (one cvxpy solve per pose, retried when it settles nothing: see
     `MinimalTensions`) or ``"auto"`` (fast up to `MAX_ENUMERATED_CABLES` cables, whose
     enumeration grows as ``C(m,3) 2^(m-3)``).
@@ -164,7 +164,7 @@ def minimal_tensions(
     ``"unresolved: <solver status>"`` for a pose no solve settled (``feasible`` False there,
     but not known to be infeasible).
     """
-    from exoopt.cable.kernels import min_tensions_batch, tension_faces
+    from exoopt.cable.kernels.min_tensions import min_tensions_batch, tension_faces
 
     if t_min > t_max:
         raise ValueError(f"t_min={t_min:g} N exceeds t_max={t_max:g} N")
@@ -205,7 +205,7 @@ def peak_tensions(A: Array, w: Array, t_min: float) -> tuple[Array, Array]:
     """The smallest largest tension that holds each pose's moment with every tension ``>= t_min``.
 
     ``min tau  s.t.  A T + w = 0,  t_min <= T <= tau`` per pose, exactly, by the vertex
-    enumeration of `exoopt.cable.kernels.peak_tension_batch()`. A pose is wrench-feasible
+    enumeration of `exoopt.cable.kernels.peak.peak_tension_batch()`. A pose is wrench-feasible
     under ``t_min <= T <= t_max`` exactly when its peak is at most ``t_max``.
 
     Parameters
@@ -224,7 +224,7 @@ def peak_tensions(A: Array, w: Array, t_min: float) -> tuple[Array, Array]:
     T : ndarray, shape (n, m)
         The min-max tensions (N; NaN where infeasible).
     """
-    from exoopt.cable.kernels import peak_faces, peak_tension_batch
+    from exoopt.cable.kernels.peak import peak_faces, peak_tension_batch
 
     A = np.ascontiguousarray(np.asarray(A, float))
     w = np.ascontiguousarray(np.asarray(w, float))

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.cable.interference import Interference, margins_batch
-from exoopt.cable.kernels import fc_sci_batch
+from exoopt.cable.kernels.closure import fc_sci_batch
 from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, geometric_stiffness, stiffness_matrix, structure_matrix

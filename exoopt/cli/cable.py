@@ -85,7 +85,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(a: argparse.Namespace) -> int:
     """Evaluate the layout over the shoulder workspace and print its indices; returns the exit status."""
-    from exoopt.cable.kernels import fc_sci_batch
+    from exoopt.cable.kernels.closure import fc_sci_batch
     from exoopt.cable.workspace import WorkspaceLimits, evaluate_workspace
 
     if a.arm_mass is None:

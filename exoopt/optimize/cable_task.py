@@ -249,7 +249,7 @@ class CableTaskProblem(Problem):
 
     def peaks(self, X: Array, poses: NDArray[np.int64] | None = None) -> Array:
         """Exact peak tensions ``(k, n)`` N of designs ``X`` at every pose (or the ``poses`` given)."""
-        from exoopt.cable.kernels import peak_faces, peak_tension_designs
+        from exoopt.cable.kernels.peak import peak_faces, peak_tension_designs
 
         D = self.designs_mm(X)
         idx = np.arange(self.n_poses) if poses is None else np.asarray(poses, np.int64)

@@ -6,7 +6,7 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from exoopt.cable.kernels import _tilt_torsion_matrix
+from exoopt.cable.kernels.common import _tilt_torsion_matrix
 from exoopt.cable.pose import tilt_torsion_matrix
 
 
@@ -27,7 +27,7 @@ _seg = arrays(np.float64, (4, 3), elements=st.floats(-500.0, 500.0, allow_nan=Fa
 def test_kernel_segment_distance_is_the_numpy_definition(pts):
     """Scalar numba distance = `segment_distance` (general, nearly parallel and point-like segments)."""
     from exoopt.cable.interference import segment_distance
-    from exoopt.cable.kernels import _segment_distance
+    from exoopt.cable.kernels.interference import _segment_distance
 
     fast = _segment_distance(*pts.ravel())
     assert fast == pytest.approx(float(segment_distance(*pts)), abs=1e-9, rel=1e-12)

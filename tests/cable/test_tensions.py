@@ -127,8 +127,8 @@ def test_peak_tensions_equal_the_min_max_lp(m):
 
 
 def test_peak_kernel_over_designs_equals_one_design_at_a_time_across_its_thread_threshold():
-    from exoopt.cable import kernels
     from exoopt.cable.kernels import PEAK_CHUNK, PEAK_PARALLEL_PAIRS, peak_faces, peak_tension_designs
+    from exoopt.cable.kernels.peak import _peak_designs_serial
     from exoopt.cable.tensions import peak_tensions
 
     rng = np.random.default_rng(5)
@@ -143,7 +143,7 @@ def test_peak_kernel_over_designs_equals_one_design_at_a_time_across_its_thread_
         B = np.array([lay.cable_base_points() for lay in lays])
         got = peak_tension_designs(phi, theta, sigma, P, B, w, 5.0, peak_faces(6))
         assert (k * n >= PEAK_PARALLEL_PAIRS) == (k >= 8) and n > 2 * PEAK_CHUNK
-        serial = kernels._peak_designs_serial(phi, theta, sigma, P, B, w, 5.0, peak_faces(6))
+        serial = _peak_designs_serial(phi, theta, sigma, P, B, w, 5.0, peak_faces(6))
         assert np.array_equal(got, serial)
         for i, lay in enumerate(lays):
             A, _ = structure_matrix(R, lay)
@@ -196,8 +196,8 @@ def test_a_pose_no_retry_resolves_is_unresolved_with_its_status(monkeypatch):
 def test_auto_method_on_both_sides_of_its_cable_switch(m, monkeypatch):
     """`MAX_ENUMERATED_CABLES` (10) at its real value: 10 cables go to the exact enumeration, 11 to
     clarabel, and on both sides the two methods give the same feasibility and optimal sums."""
-    from exoopt.cable import kernels
     from exoopt.cable import tensions as mod
+    from exoopt.cable.kernels import min_tensions as family
 
     assert mod.MAX_ENUMERATED_CABLES == 10
     rng = np.random.default_rng(m)
@@ -206,8 +206,8 @@ def test_auto_method_on_both_sides_of_its_cable_switch(m, monkeypatch):
     A, _ = structure_matrix(R, lay)
     w = arm_moment(R, 2.0, 150.0)
     used = []
-    batch = kernels.min_tensions_batch
-    monkeypatch.setattr(kernels, "min_tensions_batch", lambda *a: used.append("fast") or batch(*a))
+    batch = family.min_tensions_batch
+    monkeypatch.setattr(family, "min_tensions_batch", lambda *a: used.append("fast") or batch(*a))
     feas, T = minimal_tensions(A, w, 5.0, 300.0, 1)  # auto
     assert used == (["fast"] if m == 10 else [])  # clarabel beyond 10 cables (no retry needed here)
     fast_f, fast_T = batch(A, w, 5.0, 300.0, tension_faces(m, 1), 1)
