@@ -24,7 +24,8 @@ theta = np.radians(np.arange(0.0, 121.0, 10.0))
 R = tilt_torsion_matrix(np.zeros_like(theta), theta, np.zeros_like(theta))
 A, _ = structure_matrix(R, layout)
 w = arm_moment(R, mass_kg=2.0, com_mm=150.0)  # N m
-feasible, T = minimal_tensions(A, w, t_min=5.0, t_max=300.0, norm=1)
+res = minimal_tensions(A, w, t_min=5.0, t_max=300.0, norm=1)
+feasible, T = res.feasible, res.tensions  # (n,) bool; (n, m) N, NaN where infeasible
 print(" theta  " + "  ".join(f"   t{k + 1}" for k in range(layout.m)) + "   total (N)")
 for th, ok, t in zip(np.degrees(theta), feasible, T, strict=True):
     row = "  ".join(f"{v:5.1f}" for v in t) + f"   {t.sum():6.1f}" if ok else "no tensions within 5-300 N"

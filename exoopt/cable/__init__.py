@@ -36,6 +36,7 @@ _EXPORTS = {
     "structure_matrix": "statics",
     "arm_moment": "statics",
     "minimal_tensions": "tensions",
+    "MinimalTensionsResult": "tensions",
     "WorkspaceLimits": "workspace",
     "WorkspaceResult": "workspace",
     "evaluate_workspace": "workspace",

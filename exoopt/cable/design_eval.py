@@ -207,10 +207,10 @@ class CableDesignProblem:
             if wfi is not None and self.load is not None:
                 R, w = self.R[sel], self.w[sel]
                 A, _ = structure_matrix(R, lay)
-                feas, _, st = minimal_tensions(A, w, float(self.load.t_min), float(self.load.t_max), 1, status=True)
+                mt = minimal_tensions(A, w, float(self.load.t_min), float(self.load.t_max), 1)
                 if unres is not None:
-                    unres[i] = count_unresolved(st)
-                wfi[i] = float(np.sum(wt[feas])) / den
+                    unres[i] = count_unresolved(mt.status)
+                wfi[i] = float(np.sum(wt[mt.feasible])) / den
                 if sfi is not None and self.load.min_stiffness is not None:
                     lo, hi = float(self.load.t_min), float(self.load.t_max)
                     stiff, _ = stiffness_feasible(R, lay, w, lo, hi, self.load.k_prime, self.load.min_stiffness)

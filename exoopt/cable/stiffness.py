@@ -334,7 +334,8 @@ def pose_tensions(
         res = max_stiffness_tensions(A, w, K0, G, t_min, t_max, method)
         feas, T, st = res.feasible, res.T, res.status
     else:
-        feas, T, st = minimal_tensions(A, w, t_min, t_max, 1 if objective == "min-sum" else 2, method, status=True)
+        mt = minimal_tensions(A, w, t_min, t_max, 1 if objective == "min-sum" else 2, method)
+        feas, T, st = mt.feasible, mt.tensions, mt.status
     lam, sci = np.full(len(R), np.nan), np.full(len(R), np.nan)
     if np.any(feas):
         lam[feas], sci[feas] = lambda_min_sci(full_stiffness(K0[feas], G[feas], T[feas]))

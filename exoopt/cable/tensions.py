@@ -149,20 +149,54 @@ def _exact_one(A: Array, w: Array, t_min: float, t_max: float, norm: int) -> Ten
 MAX_ENUMERATED_CABLES = 10
 
 
+@dataclass(frozen=True)
+class MinimalTensionsResult:
+    """Minimal tensions of ``n`` poses, as [`minimal_tensions()`][exoopt.cable.tensions.minimal_tensions] returns them.
+
+    Attributes
+    ----------
+    feasible : ndarray of bool, shape (n,)
+        Tensions within the bounds hold the pose's moment (False for an unresolved pose).
+    tensions : ndarray of float, shape (n, m)
+        The minimal tensions (N); NaN where not feasible.
+    status : ndarray of str, shape (n,)
+        Each pose's status (Python strings, object dtype): ``"optimal"``, ``"infeasible"``, or
+        ``"unresolved: <solver status>"`` for a pose no solve settled (``feasible`` False
+        there, but not known to be infeasible; see `count_unresolved()`).
+    """
+
+    feasible: NDArray[np.bool_]
+    tensions: Array
+    status: NDArray[np.object_]
+
+
 def minimal_tensions(
-    A: Array, w: Array, t_min: float, t_max: float, norm: int = 1, method: str = "auto", status: bool = False
-) -> Any:
-    """Minimal tensions for many poses: ``A`` ``(n, 3, m)``, ``w`` ``(n, 3)``.
+    A: Array, w: Array, t_min: float, t_max: float, norm: int = 1, method: str = "auto"
+) -> MinimalTensionsResult:
+    """Minimal tensions for many poses: ``min sum T`` (norm 1) or ``min |T|_2`` (norm 2) subject
+    to ``A T + w = 0`` and ``t_min <= T <= t_max``.
 
-    ``method``: ``"fast"`` (exact enumeration, `exoopt.cable.kernels.min_tensions.min_tensions_batch()`),
-    ``"clarabel"`` (one cvxpy solve per pose, retried when it settles nothing: see
-    `MinimalTensions`) or ``"auto"`` (fast up to `MAX_ENUMERATED_CABLES` cables, whose
-    enumeration grows as ``C(m,3) 2^(m-3)``).
+    Parameters
+    ----------
+    A : ndarray, shape (n, 3, m)
+        Structure matrices (m).
+    w : ndarray, shape (n, 3)
+        External moments (N m).
+    t_min, t_max : float
+        Tension bounds (N).
+    norm : {1, 2}
+        Minimise the sum (1, LP) or the Euclidean norm (2, QP) of the tensions.
+    method : {"auto", "fast", "clarabel"}
+        ``"fast"`` (exact enumeration, `exoopt.cable.kernels.min_tensions.min_tensions_batch()`),
+        ``"clarabel"`` (one cvxpy solve per pose, retried when it settles nothing: see
+        `MinimalTensions`) or ``"auto"`` (fast up to `MAX_ENUMERATED_CABLES` cables, whose
+        enumeration grows as ``C(m,3) 2^(m-3)``).
 
-    Returns ``feasible`` ``(n,)`` and ``T`` ``(n, m)`` in N (NaN where infeasible); with
-    ``status``, also each pose's status ``(n,)`` (str): ``"optimal"``, ``"infeasible"``, or
-    ``"unresolved: <solver status>"`` for a pose no solve settled (``feasible`` False there,
-    but not known to be infeasible).
+    Returns
+    -------
+    MinimalTensionsResult
+        ``feasible`` ``(n,)``, ``tensions`` ``(n, m)`` in N (NaN where not feasible) and
+        ``status`` ``(n,)``: ``"optimal"``, ``"infeasible"`` or ``"unresolved: <solver status>"``.
     """
     from exoopt.cable.kernels.min_tensions import min_tensions_batch, tension_faces
 
@@ -177,27 +211,23 @@ def minimal_tensions(
         method = "fast" if m <= MAX_ENUMERATED_CABLES else "clarabel"
     if method == "fast":
         feas, T = min_tensions_batch(A, w, float(t_min), float(t_max), tension_faces(m, norm), norm)
-        if not status:
-            return feas, T
-        return feas, T, np.where(feas, "optimal", "infeasible").astype(object)
+        return MinimalTensionsResult(feas, T, np.where(feas, "optimal", "infeasible").astype(object))
     if method != "clarabel":
         raise ValueError(f"method {method!r} must be auto, fast or clarabel")
     prob = MinimalTensions(m, norm)
     sols = [prob(A[i], w[i], t_min, t_max) for i in range(A.shape[0])]
     feas = np.array([s.feasible for s in sols], bool)
     T = np.array([s.T for s in sols]).reshape(A.shape[0], m)
-    if not status:
-        return feas, T
     st = np.array(
         [("optimal" if s.feasible else "infeasible") if s.resolved else s.status for s in sols],
         dtype=object,
     )
-    return feas, T, st
+    return MinimalTensionsResult(feas, T, st)
 
 
 def count_unresolved(status: Any) -> int:
-    """How many of the statuses ``(n,)`` of [`minimal_tensions()`][exoopt.cable.tensions.minimal_tensions]
-    are unresolved (no solve settled the pose: not feasible, but not known to be infeasible)."""
+    """How many of the statuses ``(n,)`` (the ``status`` of a `MinimalTensionsResult`) are
+    unresolved (no solve settled the pose: not feasible, but not known to be infeasible)."""
     return sum(1 for s in np.asarray(status, dtype=object).ravel() if str(s).startswith("unresolved"))
 
 

@@ -194,10 +194,10 @@ def evaluate_workspace(
         R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
         A, _ = structure_matrix(R, layout)
         wl = np.asarray(load(R), float)
-        feas, _, st = minimal_tensions(A, wl, float(t_min), float(t_max), 1, status=True)
-        res.n_unresolved += count_unresolved(st)
+        mt = minimal_tensions(A, wl, float(t_min), float(t_max), 1)
+        res.n_unresolved += count_unresolved(mt.status)
         wf = np.zeros(part.phi.size, bool)
-        wf[idx] = feas
+        wf[idx] = mt.feasible
         wf &= free
         res.wrench_feasible = wf
         res.wfi = workspace_matching_index(wf, ws, w)
@@ -243,12 +243,13 @@ def tension_sci(
         raise ValueError(f"tension stiffness needs k_prime > 0 (got {k_prime}) and t_max > 0 (got {t_max})")
     A, L = structure_matrix(R, layout)
     wl = np.asarray(load(R), float) if load is not None else np.zeros((len(R), 3))
-    ok, T, st = minimal_tensions(A, wl, float(t_min), float(min(t_max, 1e12)), 1, status=True)
+    mt = minimal_tensions(A, wl, float(t_min), float(min(t_max, 1e12)), 1)
+    ok, T = mt.feasible, mt.tensions
     K = stiffness_matrix(A, L, k_prime)
     K[ok] += geometric_stiffness(R[ok], layout, T[ok])
     _, sci = lambda_min_sci(K)
     if with_unresolved:
-        return np.where(ok, sci, np.nan), ok, count_unresolved(st)
+        return np.where(ok, sci, np.nan), ok, count_unresolved(mt.status)
     return np.where(ok, sci, np.nan), ok
 
 

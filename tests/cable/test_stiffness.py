@@ -101,7 +101,8 @@ def test_statics_bounds_and_stiffer_than_other_tensions(seed):
         np.testing.assert_allclose(res.lambda_min[ok], lam, rtol=1e-10)
         scale = np.abs(lam).max()
         for norm in (1, 2):
-            f, T = minimal_tensions(A, w, T_MIN, T_MAX, norm)
+            mt = minimal_tensions(A, w, T_MIN, T_MAX, norm)
+            f, T = mt.feasible, mt.tensions
             np.testing.assert_array_equal(f, ok)
             lam_other, _ = lambda_min_sci(full_stiffness(K0[ok], G[ok], T[ok]))
             assert np.all(res.lambda_min[ok] >= lam_other - 1e-9 * scale)

@@ -73,12 +73,58 @@ def test_minimal_tensions_methods_agree():
     R = tilt_torsion_matrix(rng.uniform(-np.pi, np.pi, 30), rng.uniform(0, 2.2, 30), rng.uniform(-1.5, 1.5, 30))
     A, _ = structure_matrix(R, lay)
     w = arm_moment(R, 1.5, 150.0)
-    f1, T1 = minimal_tensions(A, w, 2.0, 400.0, 2, "fast")
-    f2, T2 = minimal_tensions(A, w, 2.0, 400.0, 2, "clarabel")
+    fast = minimal_tensions(A, w, 2.0, 400.0, 2, "fast")
+    slow = minimal_tensions(A, w, 2.0, 400.0, 2, "clarabel")
+    f1, T1, f2, T2 = fast.feasible, fast.tensions, slow.feasible, slow.tensions
     np.testing.assert_array_equal(f1, f2)
     np.testing.assert_allclose(T1[f1], T2[f2], rtol=1e-6, atol=1e-4)
     with pytest.raises(ValueError, match="method 'simplex'"):
         minimal_tensions(A, w, 2.0, 400.0, 1, "simplex")
+
+
+# four cables with moment columns +x, +y, +z and -(x+y+z): A T = -w leaves the line
+# T_i = T_4 - w_i (i = 1, 2, 3) of solutions, and both the sum and the norm of T grow with T_4
+# beyond T_4 = mean(w_1, w_2, w_3, 0), so the minimum is the smallest T_4 with every tension
+# >= t_min: T_4 = t_min + max(0, w_1, w_2, w_3).
+HAND_A = np.array([[1.0, 0.0, 0.0, -1.0], [0.0, 1.0, 0.0, -1.0], [0.0, 0.0, 1.0, -1.0]])
+HAND_W = np.array(
+    [
+        [2.0, -3.0, 0.0],  # t_min = 1 N: T_4 = 3 N, T = (1, 6, 3, 3) N
+        [6.0, -6.0, 0.0],  # needs a spread of 12 N > t_max - t_min = 9 N: infeasible
+        [0.0, 0.0, 0.0],  # T = (1, 1, 1, 1) N
+    ]
+)
+
+
+@pytest.mark.parametrize("method", ["fast", "clarabel"])
+@pytest.mark.parametrize("norm", [1, 2])
+def test_minimal_tensions_result_on_poses_solved_by_hand(norm, method):
+    from dataclasses import FrozenInstanceError
+
+    from exoopt.cable import MinimalTensionsResult
+
+    A = np.repeat(HAND_A[None], len(HAND_W), 0)
+    res = minimal_tensions(A, HAND_W, 1.0, 10.0, norm, method)
+    assert isinstance(res, MinimalTensionsResult)
+    assert res.feasible.dtype == np.bool_ and res.feasible.tolist() == [True, False, True]
+    assert res.tensions.dtype == np.float64 and res.tensions.shape == (3, 4)
+    np.testing.assert_allclose(res.tensions[0], [1.0, 6.0, 3.0, 3.0], atol=1e-5)
+    np.testing.assert_allclose(res.tensions[2], [1.0, 1.0, 1.0, 1.0], atol=1e-5)
+    assert np.isnan(res.tensions[1]).all()
+    assert res.status.shape == (3,) and res.status.tolist() == ["optimal", "infeasible", "optimal"]
+    with pytest.raises(FrozenInstanceError):
+        res.feasible = np.ones(3, bool)  # type: ignore[misc]
+
+
+def test_minimal_tensions_result_of_a_pose_no_solve_settles(monkeypatch):
+    from exoopt.cable import tensions as mod
+
+    stuck = mod.TensionResult(False, np.full(4, np.nan), "user_limit", resolved=False)
+    monkeypatch.setattr(mod.MinimalTensions, "solve_once", lambda self, *a, **k: stuck)
+    monkeypatch.setattr(mod, "_exact_one", lambda *a, **k: None)
+    res = minimal_tensions(HAND_A[None], HAND_W[:1], 1.0, 10.0, 1, "clarabel")
+    assert res.feasible.tolist() == [False] and np.isnan(res.tensions).all() and res.tensions.shape == (1, 4)
+    assert res.status.tolist() == ["unresolved: user_limit"] and mod.count_unresolved(res.status) == 1
 
 
 # ------------------------------------------------------------------ peak (min-max) tensions
@@ -117,8 +163,8 @@ def test_peak_tensions_equal_the_min_max_lp(m):
                 assert T[i].min() >= t_min - 1e-12 and T[i].max() == pytest.approx(peak[i], rel=1e-12)
                 # the pose holds under [t_min, t_max] exactly when the peak is at most t_max
                 above, below = (
-                    minimal_tensions(A[i : i + 1], w[i : i + 1], t_min, peak[i] * (1 + 1e-6), 1)[0][0],
-                    (minimal_tensions(A[i : i + 1], w[i : i + 1], t_min, peak[i] * (1 - 1e-4), 1)[0][0]),
+                    minimal_tensions(A[i : i + 1], w[i : i + 1], t_min, peak[i] * (1 + 1e-6), 1).feasible[0],
+                    minimal_tensions(A[i : i + 1], w[i : i + 1], t_min, peak[i] * (1 - 1e-4), 1).feasible[0],
                 )
                 assert above and not below
             else:
@@ -188,8 +234,8 @@ def test_a_pose_no_retry_resolves_is_unresolved_with_its_status(monkeypatch):
     monkeypatch.setattr(mod, "_exact_one", lambda *a, **k: None)  # and no exact method to fall back on
     r = prob(A[0], w[0], 0.0, 1000.0)
     assert not r.feasible and not r.resolved and r.status == "unresolved: user_limit"
-    feas, _, status = minimal_tensions(np.repeat(A, 2, 0), np.repeat(w, 2, 0), 0.0, 1000.0, 2, "clarabel", status=True)
-    assert status.tolist() == ["optimal", "optimal"] and feas.all()  # the real solver resolves it
+    res = minimal_tensions(np.repeat(A, 2, 0), np.repeat(w, 2, 0), 0.0, 1000.0, 2, "clarabel")
+    assert res.status.tolist() == ["optimal", "optimal"] and res.feasible.all()  # the real solver resolves it
 
 
 @pytest.mark.parametrize("m", [10, 11])
@@ -208,10 +254,12 @@ def test_auto_method_on_both_sides_of_its_cable_switch(m, monkeypatch):
     used = []
     batch = family.min_tensions_batch
     monkeypatch.setattr(family, "min_tensions_batch", lambda *a: used.append("fast") or batch(*a))
-    feas, T = minimal_tensions(A, w, 5.0, 300.0, 1)  # auto
+    auto = minimal_tensions(A, w, 5.0, 300.0, 1)  # method "auto"
+    feas, T = auto.feasible, auto.tensions
     assert used == (["fast"] if m == 10 else [])  # clarabel beyond 10 cables (no retry needed here)
     fast_f, fast_T = batch(A, w, 5.0, 300.0, tension_faces(m, 1), 1)
-    slow_f, slow_T = minimal_tensions(A, w, 5.0, 300.0, 1, "clarabel")
+    slow = minimal_tensions(A, w, 5.0, 300.0, 1, "clarabel")
+    slow_f, slow_T = slow.feasible, slow.tensions
     assert feas.tolist() == fast_f.tolist() == slow_f.tolist() and feas.sum() >= 2
     np.testing.assert_allclose(T[feas].sum(1), fast_T[feas].sum(1), rtol=1e-6)
     np.testing.assert_allclose(slow_T[feas].sum(1), fast_T[feas].sum(1), rtol=1e-6)
