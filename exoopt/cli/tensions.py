@@ -43,7 +43,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     add_layout_options(p)
     add_poses_options(p)
-    add_interference_options(p, "report each pose's cable-arm and cable-cable margins and whether it is free")
+    add_interference_options(
+        p, "report each pose's cable-arm and cable-cable margins; a pose that interferes is infeasible"
+    )
     add_json_option(p)
     add_problem_option(p)
     p.add_argument(
@@ -133,33 +135,44 @@ def run(a: argparse.Namespace) -> int:
         note(
             f"warning: {int(unresolved.sum())} of {len(R)} poses unresolved: clarabel stopped without an answer "
             f"after its retries ({', '.join(kinds)}); they are not counted as infeasible"
+            + (" unless they interfere" if interference is not None else "")
         )
     deg = np.degrees(poses)
     arm_m = cab_m = free = None
+    # feas: tensions exist within the bounds; ok: the pose is feasible (with --interference also
+    # interference-free); unknown: feasibility unknown (tensions unresolved at a free pose)
+    ok, unknown = feas, unresolved
     if interference is not None:
         from exoopt.cable.interference import margins_batch
 
         arm_m, cab_m = margins_batch(poses[:, 0], poses[:, 1], poses[:, 2], layout, interference)
         free = (arm_m >= 0.0) & (cab_m >= 0.0)
+        ok, unknown = feas & free, unresolved & free
+    #: why a pose is infeasible: "tensions", "interference", "tensions+interference", "" (feasible or unknown)
+    reasons = [
+        "+".join(r for r, bad in (("tensions", not (f or u)), ("interference", fr is False)) if bad)
+        for f, u, fr in zip(feas, unresolved, [None] * len(R) if free is None else free.tolist(), strict=True)
+    ]
     if a.per_pose is not None:
         header = ["phi", "theta", "sigma", "feasible", "total", "lambda_min", "sci"]
         header += [f"t{i + 1}" for i in range(layout.m)] + ["status"]
         rows = []
-        for p, f, t, lm, c, st, u in zip(deg, feas, T, lam, sci, status, unresolved, strict=True):
+        for p, f, u, t, lm, c, st, tf in zip(deg, ok, unknown, T, lam, sci, status, feas, strict=True):
             head = [f"{v:.10g}" for v in p] + ["" if u else int(f)]
-            if f:
+            if tf:  # the tensions, also at a pose that interferes
                 rows.append([*head, f"{np.sum(t):.10g}", f"{lm:.10g}", f"{c:.10g}", *(f"{v:.10g}" for v in t), str(st)])
             else:
                 rows.append([*head, "", "", "", *([""] * layout.m), str(st)])
         if free is not None and arm_m is not None and cab_m is not None:
-            header += ["interference_free", "arm_margin", "cable_margin"]
-            for cells, fr, am, cm in zip(rows, free, arm_m, cab_m, strict=True):
+            header += ["interference_free", "arm_margin", "cable_margin", "tension_feasible", "reason"]
+            for cells, fr, am, cm, tf, u, why in zip(rows, free, arm_m, cab_m, feas, unresolved, reasons, strict=True):
                 cells += [int(fr), f"{am:.10g}", f"{cm:.10g}" if np.isfinite(cm) else ""]
+                cells += ["" if u else int(tf), why]
         write_csv(a.per_pose, header, rows)
-    lam_f = lam[feas]
+    lam_f = lam[ok]
     out: dict[str, Any] = {
         "n_poses": len(R),
-        "n_feasible": int(np.count_nonzero(feas)),
+        "n_feasible": int(np.count_nonzero(ok)),
         "n_unresolved": int(np.count_nonzero(unresolved)),
         "objective": objective,
         "norm": {"min-sum": 1, "min-norm": 2}.get(objective),
@@ -173,7 +186,9 @@ def run(a: argparse.Namespace) -> int:
     }
     if free is not None and interference is not None:
         out["n_interference_free"] = int(np.count_nonzero(free))
-        out["n_feasible_interference_free"] = int(np.count_nonzero(feas & free))
+        out["n_feasible_interference_free"] = int(np.count_nonzero(ok))
+        out["n_tension_feasible"] = int(np.count_nonzero(feas))
+        out["n_tension_feasible_interfering"] = int(np.count_nonzero(feas & ~free))
         out["interference"] = interference.to_json()
     if a.per_pose is not None:
         out["per_pose_file"] = a.per_pose
@@ -185,32 +200,40 @@ def run(a: argparse.Namespace) -> int:
                 "sigma": float(p[2]),
                 "feasible": None if u else bool(f),
                 "status": str(st),
-                "total": float(np.sum(t)) if f else None,
-                "lambda_min": float(lm) if f else None,
-                "sci": float(c) if f else None,
-                "tensions": [float(v) for v in t] if f else None,
+                "total": float(np.sum(t)) if tf else None,
+                "lambda_min": float(lm) if tf else None,
+                "sci": float(c) if tf else None,
+                "tensions": [float(v) for v in t] if tf else None,
             }
-            for p, f, t, lm, c, st, u in zip(deg, feas, T, lam, sci, status, unresolved, strict=True)
+            for p, f, u, t, lm, c, st, tf in zip(deg, ok, unknown, T, lam, sci, status, feas, strict=True)
         ]
         if free is not None and arm_m is not None and cab_m is not None:
-            for row, fr, am, cm in zip(out["poses"], free, arm_m, cab_m, strict=True):
+            for row, fr, am, cm, tf, u, why in zip(
+                out["poses"], free, arm_m, cab_m, feas, unresolved, reasons, strict=True
+            ):
                 row.update(
                     interference_free=bool(fr),
                     arm_margin=float(am),
                     cable_margin=float(cm) if np.isfinite(cm) else None,
+                    tension_feasible=None if u else bool(tf),
+                    reason=why or None,
                 )
-    tot = np.sum(T[feas], axis=1)
+    tot = np.sum(T[ok], axis=1)
     extra = ""
     if tot.size:
         extra = (
             f"; total tension {tot.min():.1f}-{tot.max():.1f} N; lambda_min smallest "
             f"{lam_f.min():.4g}, median {np.median(lam_f):.4g} N m/rad"
+            + (" (feasible poses)" if free is not None else "")
         )
-    line = f"{objective} tensions exist at {out['n_feasible']} of {out['n_poses']} poses{extra}"
+    n_tens = int(np.count_nonzero(feas))
+    line = f"{objective} tensions exist at {n_tens} of {out['n_poses']} poses"
     if free is not None:
         line += (
-            f"; interference-free at {out['n_interference_free']} poses "
-            f"({out['n_feasible_interference_free']} of them with tensions)"
+            f"; interference-free at {out['n_interference_free']}; feasible (tensions and no interference) "
+            f"at {out['n_feasible']} of {out['n_poses']} poses ({out['n_tension_feasible_interfering']} with "
+            "tensions interfere)"
         )
+    line += extra
     print_result(a, out, [line], {}, (a.per_pose,))
     return 0

@@ -170,10 +170,81 @@ def test_tensions_report_interference_margins(tmp_path, capsys):
     per = tmp_path / "pp.csv"
     rc, _, _ = run([*base, "--per-pose", str(per)], capsys)
     rows = list(csv.DictReader(per.open()))
-    assert list(rows[0])[-3:] == ["interference_free", "arm_margin", "cable_margin"]
+    assert list(rows[0])[-5:] == ["interference_free", "arm_margin", "cable_margin", "tension_feasible", "reason"]
     np.testing.assert_allclose([float(r["arm_margin"]) for r in rows], arm.min(1), atol=1e-6)
     rc, out, _ = run([*base[:-1], "--json"], capsys)
     assert "n_interference_free" not in json.loads(out) and "arm_margin" not in json.loads(out)["poses"][0]
+
+
+def _tensions_json(args, capsys):
+    rc, out, err = run([*args, "--json"], capsys)
+    assert rc == 0, err
+    return json.loads(out)
+
+
+def test_an_interfering_pose_is_infeasible(tmp_path, capsys):
+    # margins from the numpy reference pose_margins (the command uses the numba kernel); tensions
+    # of 10-30 N: at some poses none exist, interference-free or not
+    from exoopt.cable.configurations import configuration
+    from exoopt.cable.interference import pose_margins
+    from exoopt.cable.pose import tilt_torsion_matrix
+
+    poses = tmp_path / "p.csv"
+    rng = np.random.default_rng(4)
+    deg = np.stack([rng.uniform(-180, 180, 40), rng.uniform(0, 140, 40), rng.uniform(-90, 90, 40)], 1)
+    poses.write_text("phi,theta,sigma\n" + "".join(f"{a:.6f},{b:.6f},{c:.6f}\n" for a, b, c in deg))
+    ring = ["--layout", "3-2", "--r1", "400", "--r2", "100", "--d1", "0.3", "--d2", "93.3"]
+    base = ["tensions", *ring, "--poses", str(poses), "--arm-mass", "2", "--tmin", "10", "--tmax", "30"]
+    arm, cab = pose_margins(
+        tilt_torsion_matrix(*np.radians(np.loadtxt(poses, delimiter=",", skiprows=1)).T),
+        configuration("3-2").build(400, 100, 0.3, 93.3),
+    )
+    free = (arm.min(1) >= 0) & (cab.min(1) >= 0)
+    plain = _tensions_json(base, capsys)
+    tens = np.array([p["feasible"] for p in plain["poses"]])
+    # every kind of pose is there: held and free, held but interfering, not held (free or not)
+    assert all(np.any(tens == t & (free == f)) for t in (True, False) for f in (True, False))
+    assert plain["n_feasible"] == tens.sum() and "reason" not in plain["poses"][0]
+    d = _tensions_json([*base, "--interference"], capsys)
+    got = np.array([p["feasible"] for p in d["poses"]])
+    np.testing.assert_array_equal(got, tens & free)
+    assert [p["tension_feasible"] for p in d["poses"]] == tens.tolist()
+    assert [p["reason"] for p in d["poses"]] == [
+        {(True, True): None, (True, False): "interference", (False, True): "tensions"}.get(
+            (t, f), "tensions+interference"
+        )
+        for t, f in zip(tens, free, strict=True)
+    ]
+    assert d["n_feasible"] == d["n_feasible_interference_free"] == (tens & free).sum()
+    assert d["n_tension_feasible"] == tens.sum() and d["n_tension_feasible_interfering"] == (tens & ~free).sum()
+    for p, q in zip(d["poses"], plain["poses"], strict=True):  # the tensions stay, also where a cable interferes
+        assert p["total"] == q["total"] and p["tensions"] == q["tensions"]
+    lam = [p["lambda_min"] for p in d["poses"] if p["feasible"]]
+    assert d["lambda_min_smallest"] == min(lam)
+    per = tmp_path / "pp.csv"
+    rc, out, _ = run([*base, "--interference", "--per-pose", str(per)], capsys)
+    rows = list(csv.DictReader(per.open()))
+    assert rc == 0 and [r["feasible"] for r in rows] == [str(int(v)) for v in tens & free]
+    assert [r["tension_feasible"] for r in rows] == [str(int(v)) for v in tens]
+    assert [r["reason"] for r in rows] == [p["reason"] or "" for p in d["poses"]]
+    assert f"feasible (tensions and no interference) at {(tens & free).sum()} of 40 poses" in out
+    assert f"{(tens & ~free).sum()} with tensions interfere" in out
+
+
+def test_a_humerus_wider_than_the_platform_ring_interferes_everywhere(poses_csv, capsys):
+    # every platform point is r2 = 103 mm from the humerus axis (the ring z' = 96 mm lies within
+    # the 300 mm humerus), so every cable comes within 103 mm of the axis: a 110 mm humerus
+    # radius leaves every cable-arm margin at most -7 mm, at every pose
+    base = [*ARGS, "--poses", poses_csv, *LOAD]
+    plain = _tensions_json(base, capsys)
+    assert 0 < plain["n_feasible"] < 30
+    d = _tensions_json([*base, "--interference", "--humerus-radius", "110"], capsys)
+    assert d["n_feasible"] == 0 and d["n_interference_free"] == 0 and d["n_tension_feasible"] == plain["n_feasible"]
+    for p, q in zip(d["poses"], plain["poses"], strict=True):
+        assert p["arm_margin"] <= 103 - 110 + 1e-9 and p["feasible"] is False
+        assert p["tension_feasible"] == q["feasible"] and p["total"] == q["total"]
+        assert p["reason"] == ("interference" if q["feasible"] else "tensions+interference")
+    assert d["lambda_min_smallest"] is None
 
 
 def test_clarabel_stopping_early_is_not_an_infeasible_pose(tmp_path, capsys, monkeypatch):
@@ -201,3 +272,9 @@ def test_clarabel_stopping_early_is_not_an_infeasible_pose(tmp_path, capsys, mon
     rc, _, _ = run([*base[:-1], "--solver", "clarabel", "--per-pose", str(per)], capsys)
     row = next(csv.DictReader(per.open()))
     assert row["feasible"] == "" and row["status"] == "unresolved: user_limit"
+    # a pose whose tensions are unresolved but where a cable crosses the arm is infeasible all the same
+    # (a 200 mm humerus radius: wider than the platform ring, as above)
+    rc, out, err = run([*base, "--solver", "clarabel", "--interference", "--humerus-radius", "200"], capsys)
+    p = json.loads(out)["poses"][0]
+    assert p["feasible"] is False and p["tension_feasible"] is None and p["reason"] == "interference"
+    assert "not counted as infeasible unless they interfere" in err
