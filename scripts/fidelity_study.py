@@ -24,7 +24,7 @@ Sections of ``docs/optimisation-results.json`` written here (``--rows``, comma-s
   per stage and the load average.
 
     python scripts/fidelity_study.py --cache .exoopt-study --rows fidelity,refinement,seeds,fronts,timing
-    python scripts/optimisation_tables.py --print-only      # then regenerates docs/optimisation.md
+    python scripts/optimisation_tables.py      # prints the tables; the site's build fills docs/optimisation.md
 """
 
 from __future__ import annotations
@@ -44,7 +44,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from optimisation_tables import PROBLEMS, RESULTS, TABLE3, TASKS, _label  # noqa: E402
+import optimisation_store as store  # noqa: E402
+from optimisation_store import PROBLEMS, RESULTS, TABLE3, TASKS, _label  # noqa: E402
 
 NAMES = [n.removesuffix(".toml") for n in TABLE3 + TASKS]
 SEEDS = (0, 1, 2)
@@ -394,7 +395,7 @@ def main(argv: list[str] | None = None) -> int:
     global CACHED_ONLY
     CACHED_ONLY = a.cached_only
     cache = Path(a.cache)
-    res = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    res = store.read(RESULTS)
     for sec in a.rows.split(","):
         t = time.perf_counter()
         if sec == "fidelity":
@@ -408,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             ap.error(f"unknown section {sec!r}")
         res.setdefault("seconds", {})[sec] = round(time.perf_counter() - t, 1)
-        RESULTS.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
+        store.write(RESULTS, res)
     return 0
 
 

@@ -115,7 +115,7 @@ def on_files(files: Any, config: Any) -> Any:
 
 
 def optimisation_tables() -> Any:
-    """``scripts/optimisation_tables.py``, which measures the figures and writes their tables."""
+    """``scripts/optimisation_tables.py``, which renders the tables and figures from the results file."""
     import importlib.util
 
     path = Path(__file__).with_name("optimisation_tables.py")

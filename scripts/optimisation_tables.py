@@ -1,397 +1,44 @@
-"""Measure the tables of docs/optimisation.md: ``exoopt optimize`` against the papers and generic optimisers.
+"""Render the tables and figures of docs/optimisation.md from the results store (nothing is run).
 
-Sections (``--rows``, comma-separated; default all):
+Reads ``docs/optimisation-results.json`` (``scripts/optimisation_store.py``; measured by
+``scripts/optimisation_measure.py`` and ``scripts/fidelity_study.py``) and prints the markdown
+of every section it holds, each titled by its marker name:
 
-- ``table3``: the eight Table 3 problems of Carmichael & Liu; ``tasks``: its tasks A and B (Table 4).
-  Each is run by :func:`exoopt.optimize.optimize` with the file's settings and ``seed=0``,
-  then by scipy's differential evolution and by pymoo's GA with its default operators on the
-  same model with the same number of design evaluations;
-- ``grid``: the exhaustive 10 deg grid (``exoopt grid --step 10 --json``) of mode 1 and mode 2, eps 0;
-- ``pareto``: the ROM-eps fronts (NSGA-II) of mode 1 and mode 2; copies ``pareto.png`` to docs/img/;
-- ``cable``: Mustafa et al.'s 3-3 design optimisation (WMI) and the arm-weight problem (WFI);
-- ``cable-front``: the 3-3 front of WMI against GSCI (NSGA-II, then the polish) for seeds 0 and 1,
-  per GSCI target beside the single-objective run (``seed001_3_3.toml``, the same seed) with
-  ``[require] gsci = g``; copies seed 0's ``pareto.png`` to docs/img/pareto-cable.png;
-- ``hard``: the hard-margin reaching problem (minimise a1 + a2, every sample reached).
-
-Every run is seeded, so the figures are deterministic (the seconds are not). Each invocation
-updates its sections of ``docs/optimisation-results.json`` (others are kept), then prints the
-markdown tables of every section the file holds. ``--print-only`` prints them without running.
+    python scripts/optimisation_tables.py [--results FILE]
 
 docs/optimisation.md does not hold copies of these tables: its markers ``<!-- generated: NAME -->``
 (``rom-tables``, ``rom-verdict``, ``grid-table``, ``pareto-table``, ``cable-table``, ``cable-front-table``,
-``hard-tables``, ``seconds``) and the figures its prose quotes, ``{{ opt.NAME }}`` (see
-``rom_facts``), are filled in from the results file by the site's build (``fill``, called by
-``scripts/mkdocs_hooks.py``). Updating the JSON updates the page; write new prose figures as
-``{{ opt.NAME }}``, adding the figure to ``rom_facts`` if it is not there yet.
-
-    python scripts/optimisation_tables.py --rows table3,tasks
-    python scripts/optimisation_tables.py --rows grid,pareto,cable,hard
-    python scripts/optimisation_tables.py --rows cable-front
-    python scripts/optimisation_tables.py --print-only
+``hard-tables``, ``seconds``, and those of ``scripts/fidelity_tables.py``) and the figures its prose
+quotes, ``{{ opt.NAME }}`` (see ``rom_facts``), are filled in from the results file by the site's
+build (``fill``, called by ``scripts/mkdocs_hooks.py``). Updating the JSON updates the page; write
+new prose figures as ``{{ opt.NAME }}``, adding the figure to ``rom_facts`` if it is not there yet.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import platform
 import re
-import shutil
-import subprocess
 import sys
-import tempfile
-import time
 from collections import Counter
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+if str(Path(__file__).resolve().parent) not in sys.path:  # the store module beside this script
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-ROOT = Path(__file__).resolve().parent.parent
-PROBLEMS = ROOT / "problems"
-RESULTS = ROOT / "docs" / "optimisation-results.json"
-IMG = ROOT / "docs" / "img"
-
-TABLE3 = [f"seed000_table3_mode{m}_eps{e}.toml" for m in (1, 2) for e in ("0", "0.1", "0.2", "0.3")]
-TASKS = ["seed000_task_A.toml", "seed000_task_B.toml"]
-GRIDS = ["seed000_table3_mode1_eps0.toml", "seed000_table3_mode2_eps0.toml"]
-PARETO = {1: "seed000_pareto_mode1.toml", 2: "seed000_pareto_mode2.toml"}
-CABLE = ["seed001_3_3.toml", "seed001_3_3_arm_weight.toml"]
-CABLE_FRONT = "seed001_3_3_pareto.toml"
-CABLE_FRONT_SEEDS = (0, 1)
-HARD = "seed000_hard_margin_reaching.toml"
-SECTIONS = ("table3", "tasks", "grid", "pareto", "cable", "cable-front", "hard")
-EPS_TARGETS = (0.0, 0.1, 0.2, 0.3)
-
-
-def _rel(p: Path) -> str:
-    return str(p.relative_to(ROOT))
-
-
-def _machine() -> dict[str, Any]:
-    import pymoo
-    import scipy
-
-    from exoopt import __version__
-
-    return {
-        "cpus": os.cpu_count(),
-        "processor": platform.processor() or platform.machine(),
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "pymoo": pymoo.__version__,
-        "exoopt": __version__,
-    }
-
-
-# --------------------------------------------------------------------------------------------- runs
-def run_de(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
-    """scipy's differential evolution on ``-ROM``, one batch call per generation, about ``budget`` designs."""
-    from scipy.optimize import differential_evolution
-
-    n = problem.n_free
-    popsize = 20  # 20 * n designs per generation
-    maxiter = max(1, round(budget / (popsize * n)) - 1)
-    count = {"n": 0}
-
-    def f(X: np.ndarray) -> np.ndarray:  # vectorized: X is (n_var, S), one column per design
-        X = np.asarray(X, float)
-        X = X.T if X.ndim == 2 else X[None, :]
-        count["n"] += len(X)
-        return -problem.evaluate(X).objective
-
-    t0 = time.perf_counter()
-    res = differential_evolution(
-        f,
-        list(zip(problem.lower, problem.upper, strict=True)),
-        popsize=popsize,
-        maxiter=maxiter,
-        tol=0.0,
-        polish=False,
-        seed=seed,
-        vectorized=True,
-        updating="deferred",
-    )
-    x = np.asarray(res.x, float)
-    return {
-        "best": float(problem.evaluate(x[None, :]).objective[0]),
-        "validation": float(problem.rom(x[None, :], problem.validation_model())[0]),
-        "design": problem.design_dict(x),
-        "n_evaluations": int(count["n"]),
-        "popsize": popsize,
-        "maxiter": maxiter,
-        "nit": int(res.nit),
-        "seconds": round(time.perf_counter() - t0, 2),
-    }
-
-
-def run_pymoo_ga(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
-    """pymoo's GA with its default operators, population 100, ``budget // 100`` generations."""
-    from exoopt.optimize.stages import run_ga
-
-    t0 = time.perf_counter()
-    st = run_ga(problem, population=100, generations=max(1, budget // 100), seed=seed, defaults=True)
-    x = np.asarray(st.x, float)
-    return {
-        "best": float(st.objective),
-        "validation": float(problem.rom(x[None, :], problem.validation_model())[0]),
-        "design": problem.design_dict(x),
-        "n_evaluations": int(st.n_evaluations),
-        "seconds": round(time.perf_counter() - t0, 2),
-    }
-
-
-def _stages(r: Any) -> list[dict[str, Any]]:
-    return r.to_dict()["stages"]
-
-
-def rom_row(name: str) -> dict[str, Any]:
-    """exoopt, the paper's design, DE and pymoo's GA on one maximise-ROM problem."""
-    from exoopt.optimize import Problem, optimize
-
-    path = PROBLEMS / name
-    problem = Problem.from_toml(path)
-    r = optimize(problem, seed=0)
-    budget = r.n_evaluations
-    row = {
-        "problem": _rel(path),
-        "description": problem.spec.description,
-        "published_rom": problem.spec.published.get("rom_percent"),
-        "reference_rom": r.reference["rom_percent"],
-        "reference_validation": r.reference.get("validation_rom_percent"),
-        "exoopt": {
-            "best": r.objective,
-            "validation": r.validation_rom_percent,
-            "design": r.design,
-            "status": r.status,
-            "n_evaluations": budget,
-            "seconds": round(r.seconds, 2),
-            "stages": _stages(r),
-        },
-    }
-    print(f"{name}: exoopt {r.objective:.2f} ({budget} evaluations, {r.seconds:.1f} s)", file=sys.stderr)
-    g = optimize(problem, seed=0, method="ga", population=500, generations=100)
-    row["exoopt_ga"] = {
-        "best": g.objective,
-        "validation": g.validation_rom_percent,
-        "design": g.design,
-        "n_evaluations": g.n_evaluations,
-        "seconds": round(g.seconds, 2),
-    }
-    print(f"  exoopt with Carmichael & Liu's GA {g.objective:.2f}", file=sys.stderr)
-    row["de"] = run_de(problem, budget)
-    print(f"  DE {row['de']['best']:.2f} ({row['de']['seconds']} s)", file=sys.stderr)
-    row["pymoo_ga"] = run_pymoo_ga(problem, budget)
-    print(f"  pymoo GA {row['pymoo_ga']['best']:.2f} ({row['pymoo_ga']['seconds']} s)", file=sys.stderr)
-    return row
-
-
-def grid_row(name: str) -> dict[str, Any]:
-    """``exoopt grid PROBLEM --step 10 --json`` and the Table 3 exoopt best of the same problem."""
-    t0 = time.perf_counter()
-    out = subprocess.run(
-        [sys.executable, "-m", "exoopt", "grid", f"problems/{name}", "--step", "10", "--json"],
-        cwd=ROOT,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
-    d = json.loads(out.stdout)
-    best = d["best"][0]
-    return {
-        "problem": f"problems/{name}",
-        "n_evaluated": d["n_evaluated"],
-        "best_rom": best["rom_percent"],
-        "best_design": best["design"],
-        "seconds": round(time.perf_counter() - t0, 2),
-    }
-
-
-def pareto_row(mode: int) -> dict[str, Any]:
-    from exoopt.optimize import Problem, optimize
-    from exoopt.results import write_result_dir
-
-    path = PROBLEMS / PARETO[mode]
-    problem = Problem.from_toml(path)
-    r = optimize(problem, seed=0)
-    with tempfile.TemporaryDirectory() as tmp:
-        write_result_dir(r, tmp, plots=True)
-        IMG.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(Path(tmp) / "pareto.png", IMG / f"pareto-mode{mode}.png")
-    front = sorted(({k: float(v) for k, v in p.items()} for p in r.pareto), key=lambda p: p["eps"])
-    at: dict[str, Any] = {}
-    for t in EPS_TARGETS:
-        below = [p for p in front if p["eps"] <= t + 1e-12]
-        above = [p for p in front if p["eps"] >= t - 1e-12]
-        at[f"{t:g}"] = {
-            "below": max(below, key=lambda p: p["eps"]) if below else None,  # largest eps <= t
-            "above": min(above, key=lambda p: p["eps"]) if above else None,  # smallest eps >= t
-        }
-    print(f"pareto mode {mode}: {len(front)} points, {r.seconds:.1f} s", file=sys.stderr)
-    return {
-        "problem": _rel(path),
-        "n_points": len(front),
-        "n_evaluations": r.n_evaluations,
-        "seconds": round(r.seconds, 2),
-        "front": front,
-        "at": at,
-        "image": f"img/pareto-mode{mode}.png",
-    }
-
-
-def cable_row(name: str) -> dict[str, Any]:
-    from exoopt.optimize import Problem, optimize
-
-    path = PROBLEMS / name
-    problem = Problem.from_toml(path)
-    r = optimize(problem, seed=0)
-    d = r.to_dict()
-    keys = [k for k in ("wmi", "gsci", "wfi") if k in d]
-    print(f"{name}: {r.objective:.4f} ({r.seconds:.1f} s)", file=sys.stderr)
-    return {
-        "problem": _rel(path),
-        "objective": d["objective_name"],
-        "status": r.status,
-        "design": r.design,
-        "metrics": {k: d[k] for k in keys},
-        "reference_design": {k: d["reference"]["design"][k] for k in r.design},
-        "reference_metrics": {k: d["reference"][k] for k in keys if k in d["reference"]},
-        "published": d.get("published", {}),
-        "n_evaluations": r.n_evaluations,
-        "seconds": round(r.seconds, 2),
-        "stages": d["stages"],
-    }
-
-
-def _best_at(rows: list[dict[str, Any]], g: float) -> float | None:
-    """The largest WMI of the front ``rows`` at GSCI >= ``g`` (None when no point reaches ``g``)."""
-    w = [r["wmi"] for r in rows if r["gsci"] >= g]
-    return max(w) if w else None
-
-
-def cable_front_row(seed: int) -> dict[str, Any]:
-    """The cable front of ``seed`` (NSGA-II alone, after the polish, its timing) and, per GSCI
-    target, the single-objective run of the same seed at ``GSCI >= g`` (g = 0: the default run)."""
-    from exoopt.optimize import Problem, optimize
-    from exoopt.optimize.cable_front import gsci_problem
-    from exoopt.results import write_result_dir
-
-    path = PROBLEMS / CABLE_FRONT
-    r = optimize(Problem.from_toml(path), seed=seed)
-    load = os.getloadavg()[0]
-    if seed == 0:
-        with tempfile.TemporaryDirectory() as tmp:
-            write_result_dir(r, tmp, plots=True)
-            IMG.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(Path(tmp) / "pareto.png", IMG / "pareto-cable.png")
-    nsga = [{k: float(v) for k, v in p.items()} for p in r.stages[0].extra["pareto_front"]]
-    front = [{k: float(v) for k, v in p.items()} for p in r.pareto]
-    pol = r.stages[1].extra
-    single = Problem.from_toml(PROBLEMS / "seed001_3_3.toml")
-    rows = []
-    for g, w, gs in zip(pol["targets"], pol["wmi"], pol["gsci"], strict=True):
-        s = optimize(gsci_problem(single, g), seed=seed)
-        rows.append(
-            {
-                "gsci": g,
-                "nsga2": _best_at(nsga, g),
-                "front": _best_at(front, g),
-                "polished": {"wmi": w, "gsci": gs},
-                "single": {
-                    "wmi": float(s.evaluation.metrics["wmi"][0]),
-                    "gsci": float(s.evaluation.metrics["gsci"][0]),
-                    "status": s.status,
-                    "seconds": round(s.seconds, 2),
-                    "design": s.design,
-                },
-            }
-        )
-        print(f"cable front seed {seed}, gsci >= {g:g}: front {rows[-1]['front']:.4f}, single "
-              f"{rows[-1]['single']['wmi']:.4f}", file=sys.stderr)
-    return {
-        "problem": _rel(path),
-        "seed": seed,
-        "n_points": len(front),
-        "n_nsga2_points": len(nsga),
-        "design": r.design,
-        "seconds": round(r.seconds, 2),
-        "load": round(load, 2),
-        "stages": [
-            {"method": st.method, "evaluations": st.n_evaluations, "seconds": round(st.seconds, 2)} for st in r.stages
-        ],
-        "rows": rows,
-        "image": "img/pareto-cable.png",
-    }
-
-
-def hard_row() -> dict[str, Any]:
-    from exoopt.optimize import Problem, optimize
-
-    path = PROBLEMS / HARD
-    problem = Problem.from_toml(path)
-    r = optimize(problem, seed=0)
-    statuses = [s.extra.get("solver", {}).get("statuses") for s in r.stages]
-    stages = _stages(r)
-    for s, st in zip(stages, statuses, strict=True):
-        if st is not None:
-            s["ipopt_statuses"] = st
-    print(f"hard margin: {r.status} {r.objective:.3f} ({r.seconds:.1f} s)", file=sys.stderr)
-    return {
-        "problem": _rel(path),
-        "status": r.status,
-        "design": r.design,
-        "objective": r.objective,
-        "rom_percent": float(r.evaluation.metrics["rom_percent"][0]),
-        "reference_objective": r.reference["objective"],
-        "reference_rom_percent": r.reference["rom_percent"],
-        "reference_meets_requirements": r.reference["meets_requirements"],
-        "min_margins": r.min_margins,
-        "margin_units": r.margin_units,
-        "n_evaluations": r.n_evaluations,
-        "seconds": round(r.seconds, 2),
-        "stages": stages,
-    }
-
-
-def run_section(name: str) -> Any:
-    if name == "table3":
-        return [rom_row(p) for p in TABLE3]
-    if name == "tasks":
-        return [rom_row(p) for p in TASKS]
-    if name == "grid":
-        return [grid_row(p) for p in GRIDS]
-    if name == "pareto":
-        return {str(m): pareto_row(m) for m in PARETO}
-    if name == "cable":
-        return [cable_row(p) for p in CABLE]
-    if name == "cable-front":
-        runs = [cable_front_row(s) for s in CABLE_FRONT_SEEDS]
-        return {"date": time.strftime("%Y-%m-%d", time.gmtime()), "runs": runs}
-    if name == "hard":
-        return hard_row()
-    raise ValueError(name)
-
-
-# ------------------------------------------------------------------------------------------ tables
-def _f(v: Any, nd: int = 2) -> str:
-    return "–" if v is None else f"{v:.{nd}f}"
-
-
-def _label(problem: str) -> str:
-    stem = Path(problem).stem.replace("seed000_", "").replace("seed001_", "")
-    if stem.startswith("table3_"):
-        m, e = stem.split("_")[1:]
-        return f"Table 3, mode {m[-1]}, eps {e[3:]}"
-    if stem.startswith("task_"):
-        return f"Table 4, task {stem[-1]}"
-    if stem == "3_3":
-        return "3-3, WMI"
-    if stem == "3_3_arm_weight":
-        return "3-3 under a 2 kg arm, WFI"
-    return stem
+import optimisation_store as store
+from fidelity_tables import (
+    _f,
+    fidelity_table,
+    fidelity_verdict,
+    fronts_table,
+    refinement_table,
+    refinement_verdict,
+    seeds_table,
+    seeds_verdict,
+    timing_table,
+)
+from optimisation_store import EPS_TARGETS, RESULTS, _label
 
 
 def rom_table(rows: list[dict[str, Any]]) -> str:
@@ -616,8 +263,7 @@ def cable_front_table(cf: dict[str, Any]) -> str:
     rows = [(run["seed"], r) for run in cf["runs"] for r in run["rows"] if r["nsga2"] is not None]
     lift = max((r["front"] - r["nsga2"], seed, r["gsci"]) for seed, r in rows)
     return (
-        "\n".join(out)
-        + f"\n\nMeasured {cf['date']}; {foot}. The front's best WMI (any GSCI) against the default "
+        "\n".join(out) + f"\n\nMeasured {cf['date']}; {foot}. The front's best WMI (any GSCI) against the default "
         "single-objective run: "
         + ", ".join(f"{d:+.4f} (seed {s})" for d, s in end)
         + f"; smallest margin of the front over the single run at any target: {worst[0]:+.4f} (seed {worst[1]}, "
@@ -661,207 +307,6 @@ def hard_table(h: dict[str, Any]) -> str:
         unit = h["margin_units"].get(k, "")
         lines.append(f"| {k} | {v:.4g}{' °' if unit == 'deg' else ' (σ_min − ε, unitless)'} |")
     return "\n".join(lines)
-
-
-# ------------------------------------------------------------------ the selection stage, seeds, fronts
-def _pm(d: dict[str, Any], role: str) -> str:
-    return f"{d[role]:.2f} ± {d[role + '_se']:.2f}"
-
-
-def fidelity_table(fid: dict[str, Any]) -> str:
-    out = [
-        "| problem | human-feasible samples: training / selection / validation "
-        "| exoopt: training | selection | validation "
-        "| scipy DE: training / selection / validation | pymoo GA: training / selection / validation "
-        "| previous exoopt (validation) | paper's design (validation) |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for r in fid["rows"]:
-        s = r["sets"]
-        e = r["exoopt"]
-
-        def three(k: str, r: dict[str, Any] = r) -> str:
-            d = r.get(k)
-            return "–" if d is None else f"{d['training']:.2f} / {d['selection']:.2f} / {d['validation']:.2f}"
-
-        prev = r.get("exoopt_previous")
-        out.append(
-            f"| {r['label']} | {s['training']['n_human']:,} / {s['selection']['n_human']:,} / "
-            f"{s['validation']['n_human']:,} | {_pm(e, 'training')} | {_pm(e, 'selection')} | {_pm(e, 'validation')} "
-            f"| {three('de')} | {three('pymoo_ga')} | {_f(prev['validation'] if prev else None)} "
-            f"| {_f(r['paper']['validation'])} |"
-        )
-    return "\n".join(out)
-
-
-def fidelity_verdict(fid: dict[str, Any]) -> str:
-    rows = fid["rows"]
-    lost, gaps = [], []
-    for r in rows:
-        e = r["exoopt"]
-        for k, name in (("de", "scipy DE"), ("pymoo_ga", "pymoo GA")):
-            if k in r and r[k]["validation"] > e["validation"] + 1e-9:
-                pr = r.get("paired", {}).get(k)
-                se = f" ± {pr['se']:.2f} paired standard error" if pr else ""
-                lost.append(f"{r['label']} ({name} {r[k]['validation'] - e['validation']:+.2f}{se})")
-        se = (e["selection_se"] ** 2 + e["validation_se"] ** 2) ** 0.5
-        gaps.append((abs(e["selection"] - e["validation"]) / se, r["label"], e["selection"] - e["validation"]))
-    worst = max(gaps)
-    n_out = sum(g[0] > 2 for g in gaps)
-    out = (
-        f"On the validation set exoopt's design is at least as high as both generic optimisers' "
-        f"on all {len(rows)} rows."
-        if not lost
-        else f"On the validation set exoopt's design is below a generic optimiser's on {len(lost)} of "
-        f"{len(rows)} rows: " + "; ".join(lost) + " (the paired standard error counts the samples on which the "
-        "two designs differ)."
-    )
-    drop = [r["exoopt"]["training"] - r["exoopt"]["validation"] for r in rows]
-    out += (
-        f" Training minus validation ROM of the returned design: {min(drop):+.2f} to {max(drop):+.2f} points "
-        f"(the optimism of the training set); between the selection and the validation set the difference is "
-        f"within two standard errors (of the difference of two independent counts) on {len(rows) - n_out} of "
-        f"{len(rows)} rows "
-        f"(largest: {worst[1]}, {worst[2]:+.2f} points, {worst[0]:.1f} standard errors)."
-    )
-    return out
-
-
-#: The selection stage's parts as the refinement section measures them, each added to the one before.
-REFINEMENT_STEPS = (
-    ("rerank", "candidates re-ranked only"),
-    ("default", "+ DE on the selection set (default)"),
-    ("select_polish", "+ compass polish of the best 2 there"),
-    ("compass", "+ training-set compass"),
-    ("ipopt", "+ IPOPT surrogate"),
-)
-
-
-def refinement_table(fid: dict[str, Any]) -> str:
-    out = [
-        "| problem | "
-        + " | ".join(f"{name} (selection / validation)" for _, name in REFINEMENT_STEPS)
-        + " | seconds: IPOPT / training compass / selection stage |",
-        "|---|" + "---:|" * (len(REFINEMENT_STEPS) + 1),
-    ]
-    for r in fid["refinement"]:
-
-        def sv(k: str, r: dict[str, Any] = r) -> str:
-            return f"{r[k]['selection']:.2f} / {r[k]['validation']:.2f}"
-
-        out.append(
-            f"| {r['label']} | "
-            + " | ".join(sv(k) for k, _ in REFINEMENT_STEPS)
-            + f" | {r['ipopt_seconds']:.1f} / {r['compass_seconds']:.1f} / {r['default']['select_seconds']:.1f} |"
-        )
-    return "\n".join(out)
-
-
-def refinement_verdict(fid: dict[str, Any]) -> str:
-    ref = fid["refinement"]
-    parts = []
-    for k, name in REFINEMENT_STEPS[1:]:
-        base = "rerank" if k == "default" else "default"
-        d = [r[k]["validation"] - r[base]["validation"] for r in ref]
-        ds = [r[k]["selection"] - r[base]["selection"] for r in ref]
-        se = [r[base]["validation_se"] for r in ref]
-        up = [r["label"] for r, x, e in zip(ref, d, se, strict=True) if x > e]
-        down = [r["label"] for r, x, e in zip(ref, d, se, strict=True) if x < -e]
-        parts.append(
-            f"{name.removeprefix('+ ')} (against {dict(REFINEMENT_STEPS)[base].removeprefix('+ ')}) changes the "
-            f"selection-set ROM by {min(ds):+.2f} to {max(ds):+.2f} points and the validation ROM by {min(d):+.2f} to "
-            f"{max(d):+.2f} points; by more than one validation standard error ({min(se):.2f}–{max(se):.2f} points) "
-            f"up on {', '.join(up) if up else 'no row'} and down on {', '.join(down) if down else 'no row'}"
-        )
-    t = [r["ipopt_seconds"] for r in ref]
-    return (
-        "; ".join(parts)[0].upper()
-        + "; ".join(parts)[1:]
-        + f". The IPOPT surrogate took {min(t):.0f}–{max(t):.0f} s per row. So the DE on the selection set is in the "
-        "default pipeline (`select_generations = 40`); the compass polish on the selection set, the training-set "
-        "compass search and the IPOPT surrogate are not (`select_polish = 0`, `polish = false`, `refine = false`): "
-        "each is one key away."
-    )
-
-
-def seeds_table(fid: dict[str, Any]) -> str:
-    out = [
-        "| problem | best design known: selection (training) | selection ROM of the returned design, per seed "
-        "| largest shortfall (points) | global stage's training best, per seed | long run's training best |",
-        "|---|---:|---:|---:|---:|---:|",
-    ]
-    for r in fid["seeds"]:
-        b = r["best_known"]
-        sel = [s["selection"] for s in r["seeds"]]
-        gl = [s["global_training"] for s in r["seeds"]]
-        seeds = " / ".join(str(s["seed"]) for s in r["seeds"])
-        lg = max(x["long_training"] for x in r["long"])
-        out.append(
-            f"| {r['label']} | {b['selection']:.2f} ({r['best_known_training']:.2f}) "
-            f"| {' / '.join(f'{x:.2f}' for x in sel)} (seeds {seeds}) | {b['selection'] - min(sel):.2f} "
-            f"| {' / '.join(f'{x:.2f}' for x in gl)} | {lg:.2f} |"
-        )
-    return "\n".join(out)
-
-
-def seeds_verdict(fid: dict[str, Any]) -> str:
-    rows = fid["seeds"]
-    short = [(r["best_known"]["selection"] - min(s["selection"] for s in r["seeds"]), r["label"]) for r in rows]
-    over = [f"{lab} ({v:.2f})" for v, lab in short if v > 0.05 + 1e-9]
-    gshort = [(r["best_known_training"] - min(s["global_training"] for s in r["seeds"]), r["label"]) for r in rows]
-    gover = [f"{lab} ({v:.2f})" for v, lab in gshort if v > 0.05 + 1e-9]
-    return (
-        "On the selection set the returned design of every seed is within 0.05 points of the best design known on "
-        + (
-            f"all {len(rows)} rows."
-            if not over
-            else f"{len(rows) - len(over)} of {len(rows)} rows; further on " + "; ".join(over) + "."
-        )
-        + " On the training set the global stage's best of every seed is within 0.05 points of the best known on "
-        + (
-            f"all {len(rows)} rows."
-            if not gover
-            else f"{len(rows) - len(gover)} of {len(rows)} rows; further on " + "; ".join(gover) + "."
-        )
-    )
-
-
-def fronts_table(fr: dict[str, Any]) -> str:
-    out = [
-        "| mode | ε | NSGA-II alone: best ROM at ε' ≥ ε | polished front: best ROM at ε' ≥ ε "
-        "| single-objective run at ε | front − single run |",
-        "|---|---:|---:|---:|---:|---:|",
-    ]
-    for mode, f in sorted(fr.items()):
-        for r in f["rows"]:
-            out.append(
-                f"| {mode} | {r['eps']:g} | {_f(r['nsga2'])} | {_f(r['front'])} | {r['single']:.2f} "
-                f"| {r['front'] - r['single']:+.2f} |"
-            )
-    foot = "; ".join(
-        f"mode {m}: {f['n_points']} front points, "
-        + ", ".join(f"{s['method']} {s['evaluations']:,} designs {s['seconds']:.0f} s" for s in f["stages"])
-        + f", {f['seconds']:.0f} s in all (load average {f['load']:.1f})"
-        for m, f in sorted(fr.items())
-    )
-    worst = min((r["front"] - r["single"], m, r["eps"]) for m, f in fr.items() for r in f["rows"])
-    return (
-        "\n".join(out)
-        + f"\n\n{foot}. Smallest margin of the front over the single run: {worst[0]:+.2f} points (mode {worst[1]}, "
-        f"ε = {worst[2]:g})."
-    )
-
-
-def timing_table(t: dict[str, Any]) -> str:
-    out = ["| stage | designs evaluated | seconds |", "|---|---:|---:|"]
-    for s in t["stages"]:
-        out.append(f"| {s['method']} | {s['evaluations']:,} | {s['seconds']:.1f} |")
-    out.append(f"| **whole run** (with building the sets and the report) | | **{t['seconds']:.1f}** |")
-    return "\n".join(out) + (
-        f"\n\n`{t['problem']}`, seed 0: ROM {t['rom_percent']:.2f} % (validation {t['validation_rom_percent']:.2f} %); "
-        f"load average {t['load_1min']:.1f} (1 minute) and {t['load_5min']:.1f} (5 minutes) at the end of the run "
-        "on the 2-core machine."
-    )
 
 
 def _ga_sentence(rows: list[dict[str, Any]]) -> str:
@@ -948,31 +393,14 @@ def markdown(res: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rows", default=",".join(SECTIONS), help=f"sections to run: {', '.join(SECTIONS)}")
-    ap.add_argument("--print-only", action="store_true", help="print the tables of the results file only")
-    ap.add_argument("--results", default=str(RESULTS), help="the JSON file to update")
+    ap.add_argument("--results", default=str(RESULTS), help="the results store to read")
+    ap.add_argument("--print-only", action="store_true", help="accepted and ignored: this script only prints")
     a = ap.parse_args(argv)
-    path = Path(a.results)
-    res: dict[str, Any] = json.loads(path.read_text()) if path.exists() else {}
-    if not a.print_only:
-        want = [s.strip() for s in a.rows.split(",") if s.strip()]
-        bad = [s for s in want if s not in SECTIONS]
-        if bad:
-            ap.error(f"unknown section(s) {', '.join(bad)}")
-        for s in want:
-            t0 = time.perf_counter()
-            res[s] = run_section(s)
-            res.setdefault("seconds", {})[s] = round(time.perf_counter() - t0, 1)
-            res["machine"] = _machine()
-            # re-read so that concurrent invocations on other sections are kept
-            cur = json.loads(path.read_text()) if path.exists() else {}
-            cur.update({s: res[s], "machine": res["machine"]})
-            cur.setdefault("seconds", {})[s] = res["seconds"][s]
-            res = cur
-            path.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
-    print(markdown(res))
-    print("(docs/optimisation.md takes these tables from the results file when the site is built: "
-          "nothing to paste)", file=sys.stderr)
+    print(markdown(store.read(Path(a.results))))
+    print(
+        "(docs/optimisation.md takes these tables from the results file when the site is built: nothing to paste)",
+        file=sys.stderr,
+    )
     return 0
 
 

@@ -117,3 +117,25 @@ def test_cable_front_table_by_hand(tables):
     assert "at any target: -0.0100 (seed 0, g = 0.200)" in text
     assert "over NSGA-II alone: +0.0500 (seed 0, g = 0.200)" in text
     assert text.count("Measured 2026-12-15") == 1
+
+
+def test_measuring_updates_its_sections_and_prints_the_rendered_tables(tables, tmp_path, monkeypatch, capsys):
+    """``optimisation_measure.py`` writes the store that ``optimisation_tables.py`` renders (no experiment run)."""
+    spec = importlib.util.spec_from_file_location("optimisation_measure", ROOT / "scripts" / "optimisation_measure.py")
+    assert spec is not None and spec.loader is not None
+    measure = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(measure)
+    res = json.loads((ROOT / "docs" / "optimisation-results.json").read_text(encoding="utf-8"))
+    path = tmp_path / "results.json"
+    path.write_text(json.dumps({k: v for k, v in res.items() if k != "grid"}), encoding="utf-8")
+    grid = [{**res["grid"][0], "n_evaluated": 7}]
+    monkeypatch.setattr(measure, "run_section", lambda name: grid)
+    monkeypatch.setattr(measure, "_machine", lambda: {"exoopt": "test"})
+    assert measure.main(["--rows", "grid", "--results", str(path)]) == 0
+    out = capsys.readouterr().out
+    stored = json.loads(path.read_text(encoding="utf-8"))
+    assert stored["grid"] == grid and stored["machine"] == {"exoopt": "test"} and "grid" in stored["seconds"]
+    assert stored["table3"] == res["table3"] and stored["fidelity"] == res["fidelity"]  # the other sections kept
+    assert out == tables.markdown(stored) + "\n" and "| 7 |" in tables.markdown(stored)
+    with pytest.raises(SystemExit):
+        measure.main(["--rows", "no-such-section", "--results", str(path)])
