@@ -1,6 +1,7 @@
 """Every stage of the optimiser, by name: the one table [`optimize`][exoopt.optimize.optimize] runs from.
 
-A new stage is one file (its class, see [`exoopt.optimize.core.pipeline`][exoopt.optimize.core.pipeline]) and one line here.
+A new stage is one file (its class, see
+[`exoopt.optimize.core.pipeline`][exoopt.optimize.core.pipeline]) and one line here.
 """
 
 from __future__ import annotations

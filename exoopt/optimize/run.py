@@ -26,8 +26,8 @@ a failed refinement never makes the answer worse.
 The stages are a pipeline: the problem names them
 ([`stage_names`][exoopt.optimize.Problem.stage_names]), `STAGES`
 holds them, and `optimize` runs each as ``stage.run(problem, state, settings, context)``
-([`exoopt.optimize.core.pipeline`][exoopt.optimize.core.pipeline] says how to add one). This module keeps the orchestration and
-the result.
+([`exoopt.optimize.core.pipeline`][exoopt.optimize.core.pipeline] says how to add one). This module
+keeps the orchestration and the result.
 """
 
 from __future__ import annotations
@@ -81,7 +81,8 @@ class OptimizeResult:
         ev = self.__dict__.get("evaluation")
         if ev is not None and name in ev.metrics:
             return float(ev.metrics[name][0])
-        raise AttributeError(f"{type(self).__name__!r} has no attribute {name!r} (its report holds {', '.join(report)})")
+        held = ", ".join([*report, *(ev.metrics if ev is not None else {})])
+        raise AttributeError(f"{type(self).__name__!r} has no attribute {name!r} (it reports {held})")
 
     @property
     def design(self) -> dict[str, float]:

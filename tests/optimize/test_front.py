@@ -12,10 +12,11 @@ from exoopt.optimize import Problem, optimize
 from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.settings import settings_for
 from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
-from exoopt.optimize.exo.front import eps_targets, fixed_eps_problem, merged_front
+from exoopt.optimize.exo.front import eps_targets, fixed_eps_problem
 from exoopt.optimize.exo.sample_sets import build_large_set
 from exoopt.optimize.search.evolution import de_search
 from exoopt.optimize.search.nsga2 import nondominated
+from exoopt.optimize.search.targets import merged_front
 from exoopt.results import write_result_dir
 
 ROOT = Path(__file__).parent.parent.parent

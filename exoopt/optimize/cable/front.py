@@ -16,10 +16,10 @@ either end. The polish closes the gap with that search's own local method:
 3. each target's design is replaced by the best of the designs polished at or above it that
    meet its requirement (`best_at_or_above`), so the polished WMI cannot rise with ``g``;
 4. the front reported is the non-dominated set of NSGA-II's designs and the polished ones
-   ([`merged_front`][exoopt.optimize.exo.front.merged_front]), so no point is dominated by
+   ([`merged_front`][exoopt.optimize.search.targets.merged_front]), so no point is dominated by
    another and the front's best WMI at GSCI ≥ g is at least the polished WMI at ``g``.
 
-Each target is one item of [`run_targets`][exoopt.optimize.exo.front.run_targets], the loop the
+Each target is one item of [`run_targets`][exoopt.optimize.search.targets.run_targets], the loop the
 ROM-ε front's polish runs too: checkpointed after every target, resumed from the last.
 """
 
@@ -33,8 +33,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.core.stage_result import Progress, StageResult, rank_order, take
-from exoopt.optimize.exo.front import merged_front, run_targets, targets_result
 from exoopt.optimize.search.pattern import pattern_search
+from exoopt.optimize.search.targets import merged_front, run_targets, targets_result
 
 if TYPE_CHECKING:
     from exoopt.optimize.cable.problem import CableProblem

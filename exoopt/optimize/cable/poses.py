@@ -1,4 +1,8 @@
-"""The task of a cable problem: its poses read from a CSV (degrees in the file, radians inside) and the exact per-pose figures of a population (`TaskScores`)."""
+"""The task of a cable problem.
+
+Its poses read from a CSV (degrees in the file, radians inside) and the exact per-pose figures
+of a population (`TaskScores`).
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,9 @@
-"""The stages of a cable task: IPOPT on the design and every active pose's tensions with an exchange over the poses (`refine-cable-task`), and the verification of the final design pose by pose by the exact LP (`verify-cable-task`)."""
+"""The stages of a cable task.
+
+IPOPT on the design and every active pose's tensions with an exchange over the poses
+(`refine-cable-task`), and the verification of the final design pose by pose by the exact LP
+(`verify-cable-task`).
+"""
 
 from __future__ import annotations
 

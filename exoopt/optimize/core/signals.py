@@ -1,4 +1,8 @@
-"""A clean stop on SIGINT/SIGTERM: `stop_on_signals()` turns the first signal into a request to stop at the next checkpoint (`Interrupted`), a second into `StopNow`."""
+"""A clean stop on SIGINT/SIGTERM.
+
+`stop_on_signals()` turns the first signal into a request to stop at the next checkpoint
+(`Interrupted`), a second into `StopNow`.
+"""
 
 from __future__ import annotations
 

@@ -21,17 +21,15 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.core.checkpoint import done_of, state_check
-from exoopt.optimize.core.codec import is_type
-from exoopt.optimize.core.stage_result import StageResult, rank_order, take
+from exoopt.optimize.core.stage_result import StageResult
 from exoopt.optimize.search.evolution import de_search
 from exoopt.optimize.search.pattern import pattern_search
+from exoopt.optimize.search.targets import merged_front, run_targets, targets_result
 
 if TYPE_CHECKING:
     from exoopt.optimize.core.checkpoint import Checkpoint
@@ -108,27 +106,6 @@ def _starts(problem: ExoProblem, eps: float, X: Array, done: list[StageResult], 
     return np.array(rows).reshape(-1, len(keep))
 
 
-def run_targets(
-    targets: Array,
-    polish: Callable[[float, list[StageResult]], StageResult],
-    checkpoint: Checkpoint | None = None,
-    stage_index: int = 0,
-) -> list[StageResult]:
-    """``polish(target, done_before)`` for each target in order, checkpointed after every one
-    (``kind`` ``"front-polish"``; the targets a saved state of stage ``stage_index`` holds are
-    not run again); the results in target order. ``done_before``: the results of the targets
-    done so far, in target order (the warm starts of the next)."""
-    saved = checkpoint.running(stage_index, "front-polish") if checkpoint is not None else None
-    done: dict[int, StageResult] = dict(saved["done"]) if saved is not None else {}
-    for k, e in enumerate(targets):
-        if k in done:
-            continue
-        done[k] = polish(float(e), [done[i] for i in sorted(done)])
-        if checkpoint is not None:
-            checkpoint.step({"index": stage_index, "kind": "front-polish", "done": done})
-    return [done[k] for k in range(len(targets))]
-
-
 def polish_front(
     problem: ExoProblem,
     front_X: Array,
@@ -187,43 +164,6 @@ def polish_front(
     )
 
 
-def targets_result(
-    method: str,
-    P: Array,
-    ev: Any,
-    values: Array,
-    runs: list[StageResult],
-    seconds: float,
-    status: str,
-    extra: dict[str, Any],
-) -> StageResult:
-    """The result of a polish target by target (`run_targets`): the best of the polished designs
-    ``P`` (one row per target, ``ev`` their evaluation), one history row per target with its
-    ``values`` (the ROM, the WMI) as the best and their running mean, ``elite`` all of ``P``."""
-    b = int(rank_order(ev)[0])
-    return StageResult(
-        method,
-        P[b],
-        take(ev, [b]),
-        sum(r.n_evaluations for r in runs),
-        seconds,
-        status,
-        [
-            {
-                "generation": k + 1,
-                "n_evaluations": sum(r.n_evaluations for r in runs[: k + 1]),
-                "best": float(values[k]),
-                "mean": float(np.mean(values[: k + 1])),
-                "n_feasible": k + 1,
-                "best_violation": 0.0,
-            }
-            for k in range(len(runs))
-        ],
-        P,
-        extra,
-    )
-
-
 def monotone_sweep(problem: ExoProblem, P: Array) -> Array:
     """Each target's design replaced by a larger target's when that one counts more at this target's ε.
 
@@ -242,21 +182,7 @@ def monotone_sweep(problem: ExoProblem, P: Array) -> Array:
     return P
 
 
-def merged_front(problem: ExoProblem, X: Array) -> tuple[Array, Any]:
-    """The non-dominated designs of ``X`` ``(k, n_free)`` and their evaluation, by ε, smallest first."""
-    from exoopt.optimize.search.nsga2 import nondominated
-
-    ev = problem.evaluate(X)
-    feas = ev.violation <= 0
-    if not np.any(feas):
-        feas = ev.violation <= ev.violation.min()
-    Xf = X[feas]
-    evf = take(ev, np.flatnonzero(feas))
-    idx = nondominated(evf.keys[:, :2])[::-1]
-    return Xf[idx], take(evf, idx)
-
-
-def front_rows(problem: ExoProblem, X: Array, ev: Any, selection: Any = None) -> list[dict[str, float]]:
+def rom_eps_front_rows(problem: ExoProblem, X: Array, ev: Any, selection: Any = None) -> list[dict[str, float]]:
     """The rows of ``pareto.csv``: ``rom_percent``, ``eps``, every variable, and with a selection
     set (`exoopt.optimize.exo.sample_sets.LargeSet`) each design's ``selection_rom_percent``."""
     full = problem.full(X)
@@ -297,22 +223,18 @@ class FrontPolishStage:
         Xf, evf = merged_front(problem, np.vstack([nsga.elite, st.elite]))
         n = int(settings.selection_samples)
         sel = problem.large_set("selection", n) if n else None
-        st.extra["pareto_front"] = front_rows(problem, Xf, evf, sel)
+        st.extra["pareto_front"] = rom_eps_front_rows(problem, Xf, evf, sel)
         return st
 
 
-state_check("front-polish", ("done",), done_of("a stage result", is_type("StageResult")))
 
 
 __all__ = [
     "FrontPolishStage",
     "eps_targets",
     "fixed_eps_problem",
-    "front_rows",
-    "merged_front",
     "monotone_sweep",
     "polish_front",
     "polish_target",
-    "run_targets",
-    "targets_result",
+    "rom_eps_front_rows",
 ]

@@ -1,4 +1,9 @@
-"""IPOPT plumbing of the exoskeleton's refinements (`exoopt.optimize.exo.refine`, `exoopt.optimize.exo.refine_hard`): the records of solves and starts, the solver options, the checks of the inputs and the normalised slack functions over the per-sample margins."""
+"""IPOPT plumbing of the exoskeleton's refinements.
+
+Used by `exoopt.optimize.exo.refine` and `exoopt.optimize.exo.refine_hard`. The records of
+solves and starts, the solver options, the checks of the inputs and the normalised slack
+functions over the per-sample margins.
+"""
 
 from __future__ import annotations
 

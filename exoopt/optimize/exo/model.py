@@ -1,4 +1,9 @@
-"""The exoskeleton problem's model: the [`RomModel`][exoopt.evaluate.RomModel] a problem describes, with the user's constraints (`"module:function"` entries, or `Constraint` objects built in code), each checked on every call."""
+"""The exoskeleton problem's model.
+
+The [`RomModel`][exoopt.evaluate.RomModel] a problem describes, with the user's constraints
+(`"module:function"` entries, or `Constraint` objects built in code), each checked on every
+call.
+"""
 
 from __future__ import annotations
 

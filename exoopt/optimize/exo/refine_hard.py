@@ -1,4 +1,9 @@
-"""The hard-margin refinement: minimise an objective subject to every margin of every required sample, by an exchange (active-set) method over the samples (see `exoopt.optimize.exo.refine` for the margins and the NLP's conventions)."""
+"""The hard-margin refinement.
+
+Minimise an objective subject to every margin of every required sample, by an exchange
+(active-set) method over the samples (see `exoopt.optimize.exo.refine` for the margins and the
+NLP's conventions).
+"""
 
 from __future__ import annotations
 

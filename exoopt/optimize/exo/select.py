@@ -1,4 +1,8 @@
-"""The selection stage: the candidates of a ROM problem re-ranked on the large selection set, a short differential evolution from them there, and the best on that set returned."""
+"""The selection stage.
+
+The candidates of a ROM problem re-ranked on the large selection set, a short differential
+evolution from them there, and the best on that set returned.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,8 @@
-"""Population evaluation: a whole population of designs evaluated at once, in coarse blocks over an executor, and the per-generation history record."""
+"""Population evaluation.
+
+A whole population of designs evaluated at once, in coarse blocks over an executor, and the
+per-generation history record.
+"""
 
 from __future__ import annotations
 

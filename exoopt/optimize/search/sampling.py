@@ -1,4 +1,7 @@
-"""Designs evaluated as given: scrambled Sobol points and regular grids over the bounds, in resumable blocks (`run_sample`)."""
+"""Designs evaluated as given.
+
+Scrambled Sobol points and regular grids over the bounds, in resumable blocks (`run_sample`).
+"""
 
 from __future__ import annotations
 
