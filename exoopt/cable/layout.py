@@ -27,6 +27,14 @@ LAYOUTS = ("3-3", "4-4", "5-5", "6-6")
 
 #: The four ring dimensions of a parametric layout, in this order everywhere (mm).
 RING_DIMENSIONS = ("r1", "r2", "d1", "d2")
+#: Valid range of each ring dimension (mm): what the model can mean (radii positive, every
+#: dimension within 2 m), for problem files and the command line alike.
+VALID_RANGES_MM: dict[str, tuple[float, float]] = {
+    "r1": (1.0, 2000.0),
+    "r2": (1.0, 2000.0),
+    "d1": (-2000.0, 2000.0),
+    "d2": (-2000.0, 2000.0),
+}
 
 
 @dataclass(frozen=True)

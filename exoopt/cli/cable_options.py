@@ -89,7 +89,7 @@ def check_ring_dimensions(dims: dict[str, float]) -> None:
     """Refuse ring dimensions outside what a problem file accepts, warn about likely metres.
 
     ``r1, r2`` must lie in [1, 2000] mm and ``d1, d2`` in [-2000, 2000] mm (the valid ranges
-    of problem files, `CABLE_VARIABLES`). A value of
+    of problem files, `exoopt.cable.layout.VALID_RANGES_MM`). A value of
     magnitude below 1 mm that lies outside the design bounds the optimiser uses
     (`exoopt.cable.layout.DESIGN_BOUNDS_MM`) is named in a warning as likely metres;
     one inside them (``d1 = 0.3``) is taken silently.
@@ -99,12 +99,11 @@ def check_ring_dimensions(dims: dict[str, float]) -> None:
     InputError
         A value outside the valid range, naming the option.
     """
-    from exoopt.cable.layout import DESIGN_BOUNDS_MM
-    from exoopt.optimize.cable.schema import CABLE_VARIABLES
+    from exoopt.cable.layout import DESIGN_BOUNDS_MM, VALID_RANGES_MM
 
     for k in RING_OPTIONS:
         v = dims[k]
-        lo, hi = CABLE_VARIABLES[k]
+        lo, hi = VALID_RANGES_MM[k]
         if not lo <= v <= hi:
             what = "radius " if k in ("r1", "r2") else ""
             hint = f": it looks like metres; give millimetres ({v * 1000:g})" if 0 < v < 1 else ""

@@ -85,7 +85,7 @@ def problem_constraints(a: argparse.Namespace, no_collision: bool) -> Any:
         return None
     from exoopt.constraints.exo import default_constraints
     from exoopt.optimize.core.schema import ProblemError, load_problem
-    from exoopt.optimize.exo.model import load_user_constraints
+    from exoopt.optimize import load_user_constraints
 
     try:
         user = load_user_constraints(load_problem(a.problem))

@@ -32,6 +32,7 @@ from exoopt.optimize.cable.problem import CableProblem
 from exoopt.optimize.cable.task import CableTaskProblem
 from exoopt.optimize.core.problem import Evaluation, Problem
 from exoopt.optimize.core.schema import ProblemError, ProblemSpec, load_problem
+from exoopt.optimize.exo.model import load_user_constraints
 from exoopt.optimize.exo.problem import ExoProblem
 from exoopt.optimize.run import OptimizeResult, optimize
 
@@ -45,5 +46,6 @@ __all__ = [
     "ProblemError",
     "ProblemSpec",
     "load_problem",
+    "load_user_constraints",
     "optimize",
 ]

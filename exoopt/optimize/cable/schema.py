@@ -10,15 +10,11 @@ from __future__ import annotations
 
 from typing import Any
 
+from exoopt.cable.layout import VALID_RANGES_MM
 from exoopt.optimize.core.schema import MechanismSchema, ProblemError, ProblemSpec, register_mechanism
 
-#: Cable design variables and their valid ranges (mm).
-CABLE_VARIABLES: dict[str, tuple[float, float]] = {
-    "r1": (1.0, 2000.0),
-    "r2": (1.0, 2000.0),
-    "d1": (-2000.0, 2000.0),
-    "d2": (-2000.0, 2000.0),
-}
+#: Cable design variables and their valid ranges (mm): the ring dimensions' valid ranges.
+CABLE_VARIABLES = VALID_RANGES_MM
 #: Model options: key -> expected type ("number", "int", "str", "bool", ("list", k)).
 CABLE_OPTIONS: dict[str, Any] = {
     "layout": "str",
