@@ -84,8 +84,8 @@ def problem_constraints(a: argparse.Namespace, no_collision: bool) -> Any:
     if not getattr(a, "problem", None):
         return None
     from exoopt.constraints.exo import default_constraints
-    from exoopt.optimize.core.schema import ProblemError, load_problem
     from exoopt.optimize import load_user_constraints
+    from exoopt.optimize.core.schema import ProblemError, load_problem
 
     try:
         user = load_user_constraints(load_problem(a.problem))
