@@ -102,7 +102,7 @@ nav:
   - Examples: examples.md
   - Reproduction of the papers: reproduction.md
   - API reference:
-      - exoopt.evaluate: api/evaluate.md
+      - exoopt.exo.evaluate: api/evaluate.md
       - exoopt.exo: api/exo.md
       - exoopt.human: api/human.md
       - exoopt.cable: api/cable.md

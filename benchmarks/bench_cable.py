@@ -14,7 +14,8 @@ import numba
 import numpy as np
 from timing import best
 
-from exoopt.cable.kernels import fc_sci_batch, min_tensions_batch, tension_faces
+from exoopt.cable.kernels.closure import fc_sci_batch
+from exoopt.cable.kernels.min_tensions import min_tensions_batch, tension_faces
 from exoopt.cable.layout import layout_3_3
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix

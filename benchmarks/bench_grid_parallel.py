@@ -20,12 +20,12 @@ import time
 import numpy as np
 
 from exoopt.cli.grid import GRID_BLOCK, GridModel, grid_block
-from exoopt.evaluate import SampleSet
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import design_grid
+from exoopt.exo.samples import SampleSet
+from exoopt.exo.tasks import TASKS
 from exoopt.parallel import ProcessExecutor
 from exoopt.sampling.so3 import rotation_set
-from exoopt.tasks import TASKS
 
 
 def grid_rom(ex: ProcessExecutor, model: GridModel, G: np.ndarray, label: str = "") -> tuple[np.ndarray, float]:

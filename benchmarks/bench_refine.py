@@ -17,11 +17,11 @@ import time
 import numba
 import numpy as np
 
-from exoopt.constraints import default_constraints, margins_function
-from exoopt.constraints.kernels import REACHED, classify_design, count_designs, design_vector, design_vectors
-from exoopt.evaluate import SampleSet
 from exoopt.exo.collision import CollisionModel
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
+from exoopt.exo.kernels import REACHED, classify_design, count_designs, design_vector, design_vectors
+from exoopt.exo.margins import default_constraints, margins_function
+from exoopt.exo.samples import SampleSet
 from exoopt.optimize.exo.refine import refine_rom
 from exoopt.optimize.exo.refine_hard import refine_hard
 

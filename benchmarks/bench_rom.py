@@ -14,11 +14,12 @@ import time
 import numba
 import numpy as np
 
-from exoopt.constraints.exo import default_constraints, exo_geometry
-from exoopt.constraints.kernels import count_design, count_designs, design_vector
-from exoopt.evaluate import SampleSet, evaluate
 from exoopt.exo import CollisionModel, Design, inverse_kinematics, jacobian
+from exoopt.exo.evaluate import RomModel
+from exoopt.exo.kernels import count_design, count_designs, design_vector
 from exoopt.exo.kinematics import joint_axes
+from exoopt.exo.margins import default_constraints, exo_geometry
+from exoopt.exo.samples import SampleSet
 from exoopt.spherical import arc_distance
 
 
@@ -62,8 +63,11 @@ def main() -> None:
     count_designs(V[:2], samples.cols)
     t_batch = best_of(lambda: count_designs(V, samples.cols), 5, 2) / len(V)
     t_vector = best_of(lambda: design_vector(d.as_array(), 2, 0.0, cm), 5, 200)
-    evaluate(d, samples, 2, 0.0, cm)
-    t_evaluate = best_of(lambda: evaluate(d, samples, 2, 0.0, cm), 5, 200)
+    def evaluate_once() -> object:  # a model built and one design evaluated, as a caller does
+        return RomModel(samples, mode=2, eps=0.0, collision=cm).evaluate(d, per_constraint=False)
+
+    evaluate_once()
+    t_evaluate = best_of(evaluate_once, 5, 200)
     cs = default_constraints()
     Rh = samples.R[samples.active]
     t_margins = best_of(lambda: cs.margins(exo_geometry(d.as_array(), Rh[:, :, 0].T, Rh[:, :, 2].T, 2, 0.0, cm)), 3, 5)

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from exoopt.cable.kernels import min_tensions_batch, tension_faces
+from exoopt.cable.kernels.min_tensions import min_tensions_batch, tension_faces
 from exoopt.cable.layout import layout_3_3
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix

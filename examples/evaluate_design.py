@@ -8,10 +8,11 @@ another design for ε = 0.3). Writes ``rom-map.png``.
 
 from _common import OUT
 
-from exoopt.evaluate import RomModel, SampleSet
 from exoopt.exo import Design
+from exoopt.exo.evaluate import RomModel
+from exoopt.exo.samples import SampleSet
+from exoopt.exo.tasks import TASK_A, TASK_B
 from exoopt.plotting import plot_rom_map
-from exoopt.tasks import TASK_A, TASK_B
 
 design = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])  # a0x, a0y, a1, a2, a3 (deg)
 samples = SampleSet.default()  # 30,000 evenly spread rotations, human feasibility applied

@@ -15,8 +15,8 @@ Packages
 - [`exoopt.optimize`][exoopt.optimize] -- problem files, optimisers and refinement;
 - `exoopt.cli` -- the ``exoopt`` command line.
 
-Modules: [`exoopt.evaluate`][exoopt.evaluate] (ROM of designs, [`evaluate()`][exoopt.evaluate.evaluate]),
-`exoopt.tasks`, `exoopt.frames`, `exoopt.rotations`, `exoopt.spherical`,
+Modules: [`exoopt.exo.evaluate`][exoopt.exo.evaluate] (ROM of designs, [`evaluate()`][exoopt.exo.evaluate.evaluate]),
+`exoopt.exo.tasks`, `exoopt.frames`, `exoopt.rotations`, `exoopt.spherical`,
 `exoopt.plotting`, `exoopt.results`, `exoopt.fileio`, `exoopt.csvfiles`.
 """
 

@@ -25,8 +25,9 @@ from exoopt.human.rom import HumerusTorsoModel, ShoulderLimits
 
 if TYPE_CHECKING:
     from exoopt.constraints.core import ConstraintSet
-    from exoopt.evaluate import RomModel, SampleSet
-    from exoopt.tasks import Region
+    from exoopt.exo.evaluate import RomModel
+    from exoopt.exo.samples import SampleSet
+    from exoopt.exo.tasks import Region
 
 Array = NDArray[np.float64]
 
@@ -112,7 +113,7 @@ class ModelOptions:
     def task_region(self) -> Region:
         """The task: the ``task_file`` region, the custom ``azimuth/elevation`` box or the named ``task``."""
         from exoopt.csvfiles import read_quaternions
-        from exoopt.tasks import TASKS, DirectionRegion, RecordedRegion
+        from exoopt.exo.tasks import TASKS, DirectionRegion, RecordedRegion
 
         if self.task_file is not None:
             r = float(self.task_radius)
@@ -192,14 +193,14 @@ class ModelOptions:
         return rotation_set(method, n, seed, progress=progress, tick=tick).quaternions
 
     def sample_set(self, q: Array) -> SampleSet:
-        """The [`SampleSet`][exoopt.evaluate.SampleSet] of rotations ``q`` under this task and human model."""
-        from exoopt.evaluate import SampleSet
+        """The [`SampleSet`][exoopt.exo.evaluate.SampleSet] of rotations ``q`` under this task and human model."""
+        from exoopt.exo.samples import SampleSet
 
         return SampleSet.from_quaternions(q, self.task_region(), self.shoulder_limits(), self.torso_model())
 
     def rom_model(self, samples: SampleSet, constraints: ConstraintSet | None = None) -> RomModel:
-        """The [`RomModel`][exoopt.evaluate.RomModel] over ``samples`` (default constraint set when None)."""
-        from exoopt.evaluate import RomModel
+        """The [`RomModel`][exoopt.exo.evaluate.RomModel] over ``samples`` (default constraint set when None)."""
+        from exoopt.exo.evaluate import RomModel
 
         return RomModel(
             samples,

@@ -31,10 +31,10 @@ from numpy.typing import ArrayLike, NDArray
 from exoopt.cable.interference import Interference
 from exoopt.cable.layout import CableLayout
 from exoopt.cable.pose import tilt_torsion_matrix
-from exoopt.constraints.exo import sigma_min_from_gram
 from exoopt.exo.collision import direction_from_angles
 from exoopt.exo.design import Design
 from exoopt.exo.kinematics import inverse_kinematics, joint_axes
+from exoopt.exo.margins import sigma_min_from_gram
 from exoopt.human.rom import human_feasibility, humerus_angles, humerus_matrix
 
 __all__ = [

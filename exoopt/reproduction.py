@@ -12,11 +12,12 @@ from functools import cache
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.evaluate import SampleSet, rom_of_designs
 from exoopt.exo.collision import CollisionModel, direction_from_angles
 from exoopt.exo.design import design_grid as grid_designs
+from exoopt.exo.evaluate import RomModel
+from exoopt.exo.samples import SampleSet
+from exoopt.exo.tasks import TASKS
 from exoopt.published import published, seed000_cases
-from exoopt.tasks import TASKS
 
 Array = NDArray[np.float64]
 
@@ -32,7 +33,8 @@ def case_roms(collision: CollisionModel) -> Array:
     out = []
     for c in seed000_cases():
         d = np.radians(np.asarray(c["design"], float))
-        out.append(rom_of_designs(d, task_samples(c["task"]), c["mode"], c["eps"], collision)[0])
+        model = RomModel(task_samples(c["task"]), c["mode"], c["eps"], collision=collision)
+        out.append(model.rom_of_designs(d)[0])
     return np.array(out)
 
 
@@ -41,7 +43,7 @@ def grid_best(
 ) -> tuple[float, Array]:
     """Best ROM (percent) over the exhaustive grid and its design (degrees)."""
     G = grid_designs(step_deg)
-    r = rom_of_designs(np.radians(G), task_samples("full"), mode, eps, collision)
+    r = RomModel(task_samples("full"), mode, eps, collision=collision).rom_of_designs(np.radians(G))
     i = int(np.argmax(r))
     return float(r[i]), G[i]
 

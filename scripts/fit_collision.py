@@ -25,9 +25,9 @@ import time
 import numpy as np
 from scipy.optimize import differential_evolution
 
-from exoopt.evaluate import rom_of_designs
 from exoopt.exo.collision import CollisionModel, direction_from_angles
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
+from exoopt.exo.evaluate import RomModel
 from exoopt.published import seed000_cases
 from exoopt.reproduction import case_roms, grid_designs, model_from_vector, published_grid_best, task_samples
 
@@ -52,7 +52,7 @@ def rival_sets(seed: int = 0, n_random: int = 20_000) -> tuple[dict[tuple[int, f
     for c in seed000_cases():
         if c["task"] != "full":
             continue
-        ub = rom_of_designs(pool, full, c["mode"], c["eps"], loose)
+        ub = RomModel(full, mode=c["mode"], collision=loose).rom_of_designs(pool, c["eps"])
         rivals[(c["mode"], c["eps"])] = pool[ub > c["rom"] + SLACK]
         if c["mode"] == 2 and c["eps"] == 0.0:
             grid_rivals = grid[ub[: len(grid)] > published_grid_best() - 3.0]
@@ -65,11 +65,15 @@ def evaluate_fit(p: np.ndarray, rivals, grid_rivals) -> dict[str, object]:
     m = model_from_vector(p)
     res = case_roms(m) - np.array([c["rom"] for c in seed000_cases()])
     full = task_samples("full")
-    gbest = float(np.max(rom_of_designs(grid_rivals, full, 2, 0.0, m))) if len(grid_rivals) else float("nan")
+    gbest = (
+        float(np.max(RomModel(full, mode=2, collision=m).rom_of_designs(grid_rivals, 0.0)))
+        if len(grid_rivals)
+        else float("nan")
+    )
     excess = {}
     for (mode, eps), R in rivals.items():
         pub = next(c["rom"] for c in seed000_cases() if c["task"] == "full" and c["mode"] == mode and c["eps"] == eps)
-        best = float(np.max(rom_of_designs(R, full, mode, eps, m))) if len(R) else -np.inf
+        best = float(np.max(RomModel(full, mode=mode, collision=m).rom_of_designs(R, eps))) if len(R) else -np.inf
         excess[f"mode {mode} eps {eps}"] = best - pub
     return {"residuals": res, "grid_best": gbest, "rival_excess": excess}
 
@@ -89,7 +93,7 @@ def _top(R: np.ndarray, m: CollisionModel, mode: int, eps: float, k: int) -> np.
     """The ``k`` rivals with the highest ROM under model ``m``."""
     if len(R) <= k:
         return R
-    r = rom_of_designs(R, task_samples("full"), mode, eps, m)
+    r = RomModel(task_samples("full"), mode=mode, collision=m).rom_of_designs(R, eps)
     return R[np.argsort(-r)[:k]]
 
 

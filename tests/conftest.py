@@ -1,6 +1,6 @@
 import pytest
 
-from exoopt.evaluate import SampleSet
+from exoopt.exo.samples import SampleSet
 
 
 @pytest.fixture(scope="session")

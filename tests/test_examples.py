@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pytest
 
+from exoopt.exo.evaluate import RomModel
+
 EXAMPLES_DIR = Path(__file__).parent.parent / "examples"
 EXAMPLES = sorted(p for p in EXAMPLES_DIR.glob("*.py") if not p.name.startswith("_"))
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -49,11 +51,16 @@ def test_example_runs(path, capsys, tmp_path, monkeypatch):
     assert out.strip()
     values = {}
     if path.name == "evaluate_design.py":
-        from exoopt.evaluate import Design, SampleSet, evaluate
+        from exoopt.exo.design import Design
+        from exoopt.exo.samples import SampleSet
 
         best = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])  # Carmichael & Liu's Table 3 design
-        values["rom_eps0"] = evaluate(best, SampleSet.default(), 2, 0.0).rom_percent
-        values["rom_eps03"] = evaluate(best, SampleSet.default(), 2, 0.3).rom_percent
+        values["rom_eps0"] = (
+            RomModel(SampleSet.default(), mode=2, eps=0.0).evaluate(best, per_constraint=False).rom_percent
+        )
+        values["rom_eps03"] = (
+            RomModel(SampleSet.default(), mode=2, eps=0.3).evaluate(best, per_constraint=False).rom_percent
+        )
         # within the 1.5 points docs/reproduction.md explains of the published 86.42 %
         assert abs(values["rom_eps0"] - 86.42) < 1.5
     for text in PRINTS.get(path.name, []):

@@ -9,8 +9,10 @@ import matplotlib.pyplot as plt
 
 from exoopt.cable.layout import layout_3_3
 from exoopt.cable.workspace import WorkspaceLimits, evaluate_workspace
-from exoopt.evaluate import RomModel, SampleSet
 from exoopt.exo import Design
+from exoopt.exo.evaluate import RomModel
+from exoopt.exo.samples import SampleSet
+from exoopt.exo.tasks import TASK_A
 from exoopt.human.rom import ShoulderLimits
 from exoopt.plotting import (
     OUTCOMES,
@@ -23,7 +25,6 @@ from exoopt.plotting import (
     rom_map_figure,
 )
 from exoopt.sampling import rotation_set
-from exoopt.tasks import TASK_A
 
 PNG = b"\x89PNG\r\n\x1a\n"
 PAPER = [71.5, 32.3, 63.8, 71.1, -25.7]

@@ -16,11 +16,12 @@
 import numpy as np
 
 from exoopt.csvfiles import read_quaternions
-from exoopt.evaluate import RomModel, SampleSet
+from exoopt.exo.evaluate import RomModel
+from exoopt.exo.samples import SampleSet
 from exoopt.exo import Design
 from exoopt.human import ShoulderLimits
 from exoopt.plotting import plot_rom_map, plot_rom_maps
-from exoopt.tasks import RecordedRegion
+from exoopt.exo.tasks import RecordedRegion
 
 # %% [markdown]
 # ## 1. The patient's range of motion

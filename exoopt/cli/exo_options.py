@@ -21,8 +21,8 @@ from exoopt.human.rom import ShoulderLimits
 from exoopt.model_options import table1_limits
 
 if TYPE_CHECKING:
+    from exoopt.exo.tasks import Region
     from exoopt.model_options import ModelOptions
-    from exoopt.tasks import Region
 from exoopt.cli.parser import given, ignored_options, option_flag, parse_floats, parse_int
 from exoopt.cli.report import IterationBar, note, warn
 

@@ -156,9 +156,11 @@ class GridModel:
 
 def grid_block(m: GridModel, G: np.ndarray) -> np.ndarray:
     """One work item: the ROM (percent) of a block of designs ``G`` ``(k, 5)`` in degrees."""
-    from exoopt.evaluate import rom_of_designs
 
-    return np.asarray(rom_of_designs(np.radians(G), m.samples, m.mode, m.eps, m.collision, clearance_deg=m.clearance))
+    from exoopt.exo.evaluate import RomModel
+
+    model = RomModel(m.samples, m.mode, m.eps, m.clearance, m.collision)  # the built-in constraints
+    return np.asarray(model.rom_of_designs(np.radians(G)))
 
 
 def open_checkpoint(
@@ -206,8 +208,8 @@ def checkpoint_folder(a: argparse.Namespace) -> str | None:
 
 def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
-    from exoopt.evaluate import SampleSet
     from exoopt.exo.design import design_grid, design_grid_size
+    from exoopt.exo.samples import SampleSet
     from exoopt.optimize.core.resumable import run_resumable
     from exoopt.optimize.core.signals import Interrupted, stop_on_signals
     from exoopt.parallel import SerialExecutor

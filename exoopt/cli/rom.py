@@ -83,7 +83,7 @@ def problem_constraints(a: argparse.Namespace, no_collision: bool) -> Any:
     default set with the user's added, as the optimiser counts them), or None without any."""
     if not getattr(a, "problem", None):
         return None
-    from exoopt.constraints.exo import default_constraints
+    from exoopt.exo.margins import default_constraints
     from exoopt.optimize import load_user_constraints
     from exoopt.optimize.core.schema import ProblemError, load_problem
 
@@ -123,7 +123,7 @@ def designs_block(model: Any, designs: list[Design]) -> list[Any]:
 
 def run(a: argparse.Namespace) -> int:
     """Evaluate the design(s) and print the ROM; returns the exit status."""
-    from exoopt.evaluate import SampleSet
+    from exoopt.exo.samples import SampleSet
 
     opts = model_options_from_args(a)  # mode, eps, clearance and every model number, parsed once
     mode, eps = opts.mode, opts.eps

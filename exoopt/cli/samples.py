@@ -29,7 +29,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(a: argparse.Namespace) -> int:
     """Build the set, optionally write it, and print its quality; returns the exit status."""
-    from exoopt.evaluate import SampleSet
+    from exoopt.exo.samples import SampleSet
     from exoopt.sampling.so3 import METHODS, RotationSet, rotation_set
 
     if a.method not in METHODS:

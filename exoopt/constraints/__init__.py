@@ -1,22 +1,11 @@
-"""Per-sample constraints as named margins ``g(design, sample) >= 0`` (docs/constraints.md)."""
+"""Per-sample constraints as named margins ``g(design, sample) >= 0`` (docs/constraints.md).
+
+The generic part: a [`Constraint`][exoopt.constraints.Constraint] (name, group, margin
+function, unit, scale) and a [`ConstraintSet`][exoopt.constraints.ConstraintSet]. The
+exoskeleton's constraints (reach, collision, singularity) are defined in
+[`exoopt.exo.margins`][exoopt.exo.margins].
+"""
 
 from exoopt.constraints.core import Constraint, ConstraintSet
-from exoopt.constraints.exo import (
-    CHECK_POINTS,
-    ExoGeometry,
-    default_constraints,
-    exo_geometry,
-    margins_function,
-    sigma_min_from_gram,
-)
 
-__all__ = [
-    "CHECK_POINTS",
-    "Constraint",
-    "ConstraintSet",
-    "ExoGeometry",
-    "default_constraints",
-    "exo_geometry",
-    "margins_function",
-    "sigma_min_from_gram",
-]
+__all__ = ["Constraint", "ConstraintSet"]

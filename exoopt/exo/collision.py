@@ -84,7 +84,7 @@ class CollisionModel:
     def check_clearance(self, clearance_deg: float) -> None:
         """Raise ValueError unless ``clearance_deg`` is finite, >= 0 and keeps both regions below 90 deg.
 
-        The kernel's cosine tests of the enlarged regions (`exoopt.constraints.kernels`)
+        The kernel's cosine tests of the enlarged regions (`exoopt.exo.kernels`)
         hold only for radii below a right angle.
         """
         if not (math.isfinite(clearance_deg) and clearance_deg >= 0.0):
@@ -98,8 +98,8 @@ class CollisionModel:
         """Upper-arm and torso radii (rad) enlarged by ``clearance`` (rad).
 
         The one place a clearance enters: the collision margins
-        (`exoopt.constraints.exo`) subtract these angles and the counting kernel
-        (`exoopt.constraints.kernels`) compares with their cosines and sines.
+        (`exoopt.exo.margins`) subtract these angles and the counting kernel
+        (`exoopt.exo.kernels`) compares with their cosines and sines.
         """
         return self.arm_radius + clearance, self.torso_radius + clearance
 

@@ -84,7 +84,7 @@ def inverse_kinematics(design: Design, R_H: ArrayLike, mode: int) -> tuple[Array
     reachable : ndarray of bool, shape (...)
         Eq. (5): ``|a1 - a2| < acos(z0 . z2) < min(a1 + a2, 2 pi - a1 - a2)`` (the
         second upper bound matters only when ``a1 + a2 > pi``; see
-        `exoopt.constraints.exo.reach_margin()`).
+        `exoopt.exo.margins.reach_margin()`).
     """
     if mode not in (1, 2):
         raise ValueError(f"mode {mode} must be 1 or 2")

@@ -30,12 +30,12 @@ def rom_map_figure(samples: Any, ps: Any, result: Any) -> Any:
 
     Parameters
     ----------
-    samples : exoopt.evaluate.SampleSet
+    samples : exoopt.exo.evaluate.SampleSet
         The samples evaluated; those human-feasible and inside the task are drawn.
-    ps : exoopt.evaluate.PerSample
+    ps : exoopt.exo.evaluate.PerSample
         Their outcomes (``ps.code``: 0 reached, 1 unreachable, 2 colliding, 3 singular,
         4 another constraint).
-    result : exoopt.evaluate.RomResult
+    result : exoopt.exo.evaluate.RomResult
         The design's result (title: ROM, design, mode, ε, task).
 
     Returns

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from exoopt.cable.kernels import fc_sci_batch
+from exoopt.cable.kernels.closure import fc_sci_batch
 from exoopt.cable.layout import CableLayout, layout_3_3, layout_n_n
 from exoopt.cable.pose import tilt_torsion_angles, tilt_torsion_matrix
 from exoopt.cable.statics import (

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from exoopt.cable.kernels import face_table, min_tensions_batch, tension_faces
+from exoopt.cable.kernels.min_tensions import face_table, min_tensions_batch, tension_faces
 from exoopt.cable.layout import layout_3_3, layout_n_n
 from exoopt.cable.pose import tilt_torsion_matrix
 from exoopt.cable.statics import arm_moment, structure_matrix
@@ -101,7 +101,7 @@ HAND_W = np.array(
 def test_minimal_tensions_result_on_poses_solved_by_hand(norm, method):
     from dataclasses import FrozenInstanceError
 
-    from exoopt.cable import MinimalTensionsResult
+    from exoopt.cable.tensions import MinimalTensionsResult
 
     A = np.repeat(HAND_A[None], len(HAND_W), 0)
     res = minimal_tensions(A, HAND_W, 1.0, 10.0, norm, method)
@@ -131,7 +131,7 @@ def test_minimal_tensions_result_of_a_pose_no_solve_settles(monkeypatch):
 
 
 def test_peak_faces_count():
-    from exoopt.cable.kernels import peak_faces
+    from exoopt.cable.kernels.peak import peak_faces
 
     assert len(peak_faces(6)) == 15 * (2**4 - 1)  # two free tensions, the others at t_min or the peak
     assert len(peak_faces(4)) == 6 * 3
@@ -173,8 +173,13 @@ def test_peak_tensions_equal_the_min_max_lp(m):
 
 
 def test_peak_kernel_over_designs_equals_one_design_at_a_time_across_its_thread_threshold():
-    from exoopt.cable.kernels import PEAK_CHUNK, PEAK_PARALLEL_PAIRS, peak_faces, peak_tension_designs
-    from exoopt.cable.kernels.peak import _peak_designs_serial
+    from exoopt.cable.kernels.peak import (
+        PEAK_CHUNK,
+        PEAK_PARALLEL_PAIRS,
+        _peak_designs_serial,
+        peak_faces,
+        peak_tension_designs,
+    )
     from exoopt.cable.tensions import peak_tensions
 
     rng = np.random.default_rng(5)

@@ -20,6 +20,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from exoopt.exo.evaluate import RomModel
 from tests.cli.helpers import run, write
 
 LO = np.array([-45.0, 0.0, 20.0, 20.0, -60.0])
@@ -65,14 +66,15 @@ def test_evaluate_many_equals_one_at_a_time(model, n, seed):
 @PROPERTY
 @given(n=st.integers(1, 60), seed=st.integers(0, 2**16), per_design_eps=st.booleans())
 def test_rom_of_designs_equals_one_at_a_time(model, n, seed, per_design_eps):
-    from exoopt.evaluate import rom_of_designs
 
     rng = np.random.default_rng(seed)
     D = np.radians(rng.uniform(LO, HI, (n, 5)))
     eps = rng.uniform(0, 0.3, n) if per_design_eps else 0.1
-    batch = rom_of_designs(D, model.samples, 2, eps, model.collision)
+    batch = RomModel(model.samples, mode=2, collision=model.collision).rom_of_designs(D, eps)
     one = [
-        rom_of_designs(D[i : i + 1], model.samples, 2, eps[i] if per_design_eps else eps, model.collision)[0]
+        RomModel(model.samples, mode=2, collision=model.collision).rom_of_designs(
+            D[i : i + 1], eps[i] if per_design_eps else eps
+        )[0]
         for i in range(n)
     ]
     assert batch.tolist() == one
@@ -121,12 +123,12 @@ def test_rom_designs_every_row_in_order_on_worker_backends(tmp_path, capsys, mon
 @pytest.fixture(scope="module")
 def builtin_grid_reference():
     """The 45-degree built-in grid (256 designs) and its ROM, evaluated in one call."""
-    from exoopt.evaluate import SampleSet, rom_of_designs
     from exoopt.exo.design import design_grid
+    from exoopt.exo.samples import SampleSet
 
     samples = SampleSet.default()
     G = design_grid(45.0)
-    return G, rom_of_designs(np.radians(G), samples, 2, 0.0)
+    return G, RomModel(samples, mode=2).rom_of_designs(np.radians(G), 0.0)
 
 
 @settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -233,7 +235,7 @@ def test_tensions_per_pose_rows_follow_the_poses_file(tmp_path, capsys):
 @PROPERTY
 @given(n=st.integers(1, 40), seed=st.integers(0, 2**16))
 def test_cable_per_pose_batch_equals_one_pose_at_a_time(n, seed):
-    from exoopt.cable.kernels import fc_sci_batch
+    from exoopt.cable.kernels.closure import fc_sci_batch
     from exoopt.cable.layout import build_layout
 
     lay = build_layout("3-3", 398.0, 103.0, 148.0, 96.0)

@@ -174,8 +174,8 @@ def test_problem_file_with_a_byte_order_mark(tmp_path, capsys):
 def test_rom_applies_the_problem_files_user_constraints(capsys):
     """rom --problem with constraints = [...] counts them: the same ROM as the problem's own model,
     and the same counts as a RomModel given the constraint by hand."""
-    from exoopt.constraints.exo import default_constraints
     from exoopt.exo.design import Design
+    from exoopt.exo.margins import default_constraints
     from exoopt.optimize import Problem
     from exoopt.optimize.core.schema import load_problem
     from exoopt.optimize.exo.model import load_user_constraints

@@ -33,25 +33,25 @@ def test_no_docstring_needs_rewriting(crossrefs, capsys):
 
 
 def test_roles_become_links_to_shown_objects_and_code_otherwise(crossrefs, shown):
-    import exoopt.evaluate as ev
+    import exoopt.exo.evaluate as ev
 
     text = (
         ":class:`RomModel`, :func:`~exoopt.exo.design.Design.from_degrees`, "
-        ":mod:`~exoopt.constraints.kernels`, :class:`ValueError`, :meth:`evaluate`"
+        ":mod:`~exoopt.exo.kernels`, :class:`ValueError`, :meth:`evaluate`"
     )
     out = crossrefs.rewrite(text, ev, "RomModel", shown)
     assert out == (
-        "[`RomModel`][exoopt.evaluate.RomModel], [`from_degrees()`][exoopt.exo.Design.from_degrees], "
-        "`exoopt.constraints.kernels`, `ValueError`, [`evaluate()`][exoopt.evaluate.RomModel.evaluate]"
+        "[`RomModel`][exoopt.exo.evaluate.RomModel], [`from_degrees()`][exoopt.exo.Design.from_degrees], "
+        "`exoopt.exo.kernels`, `ValueError`, [`evaluate()`][exoopt.exo.evaluate.RomModel.evaluate]"
     )
     assert crossrefs.rewrite(out, ev, "RomModel", shown) == out  # idempotent
 
 
 def test_stale_links_are_repointed_or_become_code(crossrefs, shown):
-    import exoopt.evaluate as ev
+    import exoopt.exo.evaluate as ev
 
     out = crossrefs.rewrite(
-        "[`Design`][exoopt.exo.design.Design] [`x`][exoopt.constraints.kernels.count_design]", ev, None, shown
+        "[`Design`][exoopt.exo.design.Design] [`x`][exoopt.exo.kernels.count_design]", ev, None, shown
     )
     assert out == "[`Design`][exoopt.exo.Design] `x`"
 
@@ -66,7 +66,7 @@ def test_doctests_outside_examples_are_fenced(crossrefs):
 
 
 def test_long_lines_are_broken_outside_links(crossrefs):
-    link = "[`RomModel.failures_by_constraint()`][exoopt.evaluate.RomModel.failures_by_constraint]."
+    link = "[`RomModel.failures_by_constraint()`][exoopt.exo.evaluate.RomModel.failures_by_constraint]."
     line = "    see " + "word " * 20 + link
     out = crossrefs.wrap_long('"""Summary.\n\n' + line, "    ", width=120)
     assert all(len(x) <= 120 for x in out.split("\n"))
@@ -77,8 +77,8 @@ def test_long_lines_are_broken_outside_links(crossrefs):
 
 #: The modules the API reference documents (docs/api/*.md).
 API_MODULES = (
-    "exoopt.evaluate",
-    "exoopt.tasks",
+    "exoopt.exo.evaluate",
+    "exoopt.exo.tasks",
     "exoopt.exo",
     "exoopt.human",
     "exoopt.cable",

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from exoopt.constraints.exo import default_constraints, exo_geometry
+from exoopt.exo.margins import default_constraints, exo_geometry
 from exoopt.optimize import Problem, ProblemError, optimize
 from exoopt.optimize.core.schema import validate
 from exoopt.results import write_result_dir

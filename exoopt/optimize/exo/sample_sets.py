@@ -40,7 +40,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
     from exoopt.optimize.core.schema import ProblemSpec
     from exoopt.optimize.core.settings import Settings
 

@@ -6,7 +6,7 @@ import pytest
 
 from exoopt.optimize.core.schema import ProblemError, load_problem
 
-PROBLEMS = Path(__file__).parent.parent.parent / "problems"
+PROBLEMS = Path(__file__).parents[3] / "problems"
 
 GOOD = """
 design = [71.5, 32.3, 63.8, 71.1, -25.7]

@@ -12,7 +12,7 @@ from exoopt.optimize import Problem
 from exoopt.optimize.cable.nlp import TaskNLP
 from exoopt.optimize.cable.task_stages import check_poses, exchange
 
-PROBLEMS = Path(__file__).parents[2] / "problems"
+PROBLEMS = Path(__file__).parents[3] / "problems"
 
 
 def task_file(tmp_path, *, objective='"r1 + r2"', tmax=25.0, n=None, extra="", require="", seed=0):

@@ -3,11 +3,12 @@
 import numpy as np
 import pytest
 
-from exoopt.constraints import Constraint, default_constraints, exo_geometry, margins_function, sigma_min_from_gram
-from exoopt.constraints.kernels import classify_design, count_design, design_vector
+from exoopt.constraints import Constraint
 from exoopt.exo import CollisionModel, Design, inverse_kinematics, jacobian
 from exoopt.exo.design import BOUNDS_DEG, PARAMETER_NAMES
+from exoopt.exo.kernels import classify_design, count_design, design_vector
 from exoopt.exo.kinematics import joint_axes
+from exoopt.exo.margins import default_constraints, exo_geometry, margins_function, sigma_min_from_gram
 from exoopt.rotations import matrix_from_quaternion
 from exoopt.sampling import random_rotations
 
@@ -172,7 +173,8 @@ def test_symbolic_gradients_match_finite_differences():
 
 
 def test_clearance_zero_changes_nothing_and_more_never_reaches_more():
-    from exoopt.evaluate import RomModel, SampleSet
+    from exoopt.exo.evaluate import RomModel
+    from exoopt.exo.samples import SampleSet
 
     rng = np.random.default_rng(70)
     samples = SampleSet.from_quaternions(random_rotations(6000, seed=71))

@@ -18,7 +18,7 @@ from exoopt.optimize.exo.sample_sets import SEED_BASE, binomial_se, build_large_
 from exoopt.optimize.exo.select import distinct, select_stage
 from exoopt.results import write_result_dir
 
-ROOT = Path(__file__).parent.parent.parent
+ROOT = Path(__file__).parents[3]
 PROBLEMS = ROOT / "problems"
 
 

@@ -1,19 +1,20 @@
 import numpy as np
 import pytest
 
-from exoopt.evaluate import SampleSet, evaluate, evaluate_many, failures_by_constraint, per_sample, rom_of_designs
 from exoopt.exo import CollisionModel, Design
+from exoopt.exo.evaluate import RomModel
+from exoopt.exo.samples import SampleSet
+from exoopt.exo.tasks import TASK_A, TASK_B, DirectionRegion, RecordedRegion
 from exoopt.sampling import random_rotations
-from exoopt.tasks import TASK_A, TASK_B, DirectionRegion, RecordedRegion
 
 BEST = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])
 
 
 def test_counts_are_exclusive_and_match_per_sample(default_samples):
     for mode, eps in ((1, 0.0), (2, 0.2)):
-        r = evaluate(BEST, default_samples, mode, eps)
+        r = RomModel(default_samples, mode=mode, eps=eps).evaluate(BEST, per_constraint=False)
         assert r.n_reached + r.n_unreachable + r.n_collision + r.n_singular == r.n_human == default_samples.n_human
-        ps = per_sample(BEST, default_samples, mode, eps)
+        ps = RomModel(default_samples, mode=mode, eps=eps).per_sample(BEST)
         codes = np.bincount(ps.code[ps.code >= 0], minlength=4)
         assert codes.tolist() == [r.n_reached, r.n_unreachable, r.n_collision, r.n_singular]
         assert ps.reached.sum() == r.n_reached
@@ -25,10 +26,10 @@ def test_batch_equals_single(default_samples):
     lo = np.array([-45, 0, 20, 20, -60])
     hi = np.array([90, 45, 160, 160, 0])
     designs = [Design.from_degrees(lo + (hi - lo) * rng.random(5)) for _ in range(12)]
-    many = evaluate_many(designs, default_samples, 2, 0.1)
+    many = RomModel(default_samples, mode=2, eps=0.1).evaluate_many(designs)
     for d, r in zip(designs, many, strict=True):
-        assert r.to_dict() == evaluate(d, default_samples, 2, 0.1).to_dict()
-    fast = rom_of_designs(np.stack([d.as_array() for d in designs]), default_samples, 2, 0.1)
+        assert r.to_dict() == RomModel(default_samples, mode=2, eps=0.1).evaluate(d, per_constraint=False).to_dict()
+    fast = RomModel(default_samples, mode=2).rom_of_designs(np.stack([d.as_array() for d in designs]), 0.1)
     np.testing.assert_allclose(fast, [r.rom_percent for r in many])
 
 
@@ -40,22 +41,28 @@ def test_modes_differ_only_through_collisions_at_eps_zero(default_samples):
             [rng.uniform(-45, 90), rng.uniform(0, 45), rng.uniform(20, 160), rng.uniform(20, 160), rng.uniform(-60, 0)]
         )
         assert (
-            evaluate(d, default_samples, 1, 0.0, off).n_reached == evaluate(d, default_samples, 2, 0.0, off).n_reached
+            RomModel(default_samples, mode=1, eps=0.0, collision=off).evaluate(d, per_constraint=False).n_reached
+            == RomModel(default_samples, mode=2, eps=0.0, collision=off).evaluate(d, per_constraint=False).n_reached
         )
 
 
 def test_singularity_monotone_in_eps(default_samples):
-    roms = [evaluate(BEST, default_samples, 2, e).rom_percent for e in (0.0, 0.1, 0.2, 0.3, 0.6)]
+    roms = [
+        RomModel(default_samples, mode=2, eps=e).evaluate(BEST, per_constraint=False).rom_percent
+        for e in (0.0, 0.1, 0.2, 0.3, 0.6)
+    ]
     assert roms == sorted(roms, reverse=True)
-    assert evaluate(BEST, default_samples, 2, 1.0).n_reached == 0  # sigma_min of unit columns is <= 1
+    assert (
+        RomModel(default_samples, mode=2, eps=1.0).evaluate(BEST, per_constraint=False).n_reached == 0
+    )  # sigma_min of unit columns is <= 1
 
 
 def test_failures_by_constraint_bound_exclusive_counts(default_samples):
-    r = evaluate(BEST, default_samples, 2, 0.0, per_constraint=True)
+    r = RomModel(default_samples, mode=2, eps=0.0).evaluate(BEST, per_constraint=True)
     f = r.failures_by_constraint
     assert f["reach"] == r.n_unreachable
     assert max(v for k, v in f.items() if "clearance" in k) <= r.n_collision + r.n_unreachable
-    assert f == failures_by_constraint(BEST, default_samples, 2, 0.0)
+    assert f == RomModel(default_samples, mode=2, eps=0.0).failures_by_constraint(BEST)
 
 
 def test_task_subsets(default_samples):
@@ -92,9 +99,9 @@ def test_non_unit_quaternions_are_normalised_and_counted():
 
 def test_bad_mode_and_eps(default_samples):
     with pytest.raises(ValueError, match="mode 3"):
-        evaluate(BEST, default_samples, 3, 0.0)
+        RomModel(default_samples, mode=3, eps=0.0).evaluate(BEST, per_constraint=False)
     with pytest.raises(ValueError, match=r"eps -0\.1"):
-        evaluate(BEST, default_samples, 2, -0.1)
+        RomModel(default_samples, mode=2, eps=-0.1).evaluate(BEST, per_constraint=False)
 
 
 def _naive_reached(design, samples, mode, eps, cm):
@@ -123,16 +130,15 @@ def test_kernel_counts_equal_a_naive_evaluation(default_samples):
         )
         mode = int(rng.integers(1, 3))
         eps = float(rng.choice([0.0, 0.1, 0.3]))
-        r = evaluate(d, default_samples, mode, eps)
+        r = RomModel(default_samples, mode=mode, eps=eps).evaluate(d, per_constraint=False)
         assert abs(r.n_reached - _naive_reached(d, default_samples, mode, eps, CollisionModel())) <= 1
 
 
 def test_kernel_codes_equal_definition_codes_per_sample(default_samples):
-    from exoopt.evaluate import classify
 
     for mode, eps in ((1, 0.1), (2, 0.3)):
-        kernel = classify(BEST, default_samples, mode, eps)
-        ps = per_sample(BEST, default_samples, mode, eps)
+        kernel = RomModel(default_samples, mode=mode, eps=eps).classify(BEST)
+        ps = RomModel(default_samples, mode=mode, eps=eps).per_sample(BEST)
         np.testing.assert_array_equal(kernel, ps.code[default_samples.active])
 
 
@@ -144,7 +150,8 @@ def _z1_below_cap(g, ops):
 
 
 def _user_set():
-    from exoopt.constraints import Constraint, default_constraints
+    from exoopt.constraints import Constraint
+    from exoopt.exo.margins import default_constraints
 
     return default_constraints().with_constraint(Constraint("z1_below_cap", "user", _z1_below_cap))
 
@@ -160,7 +167,7 @@ def _codes(ps):
 
 
 def test_custom_constraint_counted_alike_by_every_path(default_samples):
-    from exoopt.evaluate import RomModel, classify
+    from exoopt.exo.evaluate import RomModel
 
     cs = _user_set()
     model = RomModel(default_samples, constraints=cs)
@@ -185,18 +192,23 @@ def test_custom_constraint_counted_alike_by_every_path(default_samples):
     assert _codes(model.per_sample(BEST)).tolist() == expected
     assert np.bincount(model.classify(BEST), minlength=5).tolist() == expected
     # the module-level functions take the same set
-    assert evaluate(BEST, default_samples, constraints=cs).n_reached == 2710
-    assert evaluate_many([BEST], default_samples, constraints=cs)[0].n_other == 1728
-    assert rom_of_designs(BEST.as_array()[None], default_samples, 2, 0.0, constraints=cs)[0] == r.rom_percent
-    assert _codes(per_sample(BEST, default_samples, constraints=cs)).tolist() == expected
-    assert np.bincount(classify(BEST, default_samples, 2, 0.0, constraints=cs), minlength=5).tolist() == expected
+    assert RomModel(default_samples, constraints=cs).evaluate(BEST, per_constraint=False).n_reached == 2710
+    assert RomModel(default_samples, constraints=cs).evaluate_many([BEST])[0].n_other == 1728
+    assert (
+        RomModel(default_samples, mode=2, constraints=cs).rom_of_designs(BEST.as_array()[None], 0.0)[0] == r.rom_percent
+    )
+    assert _codes(RomModel(default_samples, constraints=cs).per_sample(BEST)).tolist() == expected
+    assert (
+        np.bincount(RomModel(default_samples, mode=2, eps=0.0, constraints=cs).classify(BEST), minlength=5).tolist()
+        == expected
+    )
     # without the user constraint the samples it removed are reached
     assert RomModel(default_samples).counts(BEST.as_array())[0, 0] == 2710 + 1728
 
 
 def test_custom_sets_kernel_and_definitions_agree(default_samples):
-    from exoopt.constraints import default_constraints
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
+    from exoopt.exo.margins import default_constraints
 
     rng = np.random.default_rng(11)
     full = default_constraints()
@@ -222,8 +234,8 @@ def ConstraintSetOf(items):
 
 
 def test_set_without_collision_equals_collision_disabled(default_samples):
-    from exoopt.constraints import default_constraints
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
+    from exoopt.exo.margins import default_constraints
 
     rng = np.random.default_rng(12)
     D = np.stack([d.as_array() for d in _random_designs(rng, 20)])
@@ -237,7 +249,7 @@ def test_set_without_collision_equals_collision_disabled(default_samples):
 
 
 def test_per_design_eps(default_samples):
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
 
     rng = np.random.default_rng(13)
     D = np.stack([d.as_array() for d in _random_designs(rng, 8)])
@@ -248,7 +260,7 @@ def test_per_design_eps(default_samples):
         np.testing.assert_array_equal(model.counts(D, eps), each)
         np.testing.assert_allclose(model.rom_of_designs(D, eps), 100 * each[:, 0] / model.n_human)
     np.testing.assert_allclose(
-        rom_of_designs(D, default_samples, 2, eps), RomModel(default_samples).rom_of_designs(D, eps)
+        RomModel(default_samples, mode=2).rom_of_designs(D, eps), RomModel(default_samples).rom_of_designs(D, eps)
     )
     with pytest.raises(ValueError, match="shape"):
         RomModel(default_samples).counts(D, eps[:3])
@@ -257,7 +269,7 @@ def test_per_design_eps(default_samples):
 
 
 def test_rom_model_validation(default_samples):
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
 
     for kwargs, needle in (
         ({"mode": 0}, "mode 0"),
@@ -277,24 +289,24 @@ def test_rom_model_validation(default_samples):
 
 
 def test_empty_sample_set_raises_everywhere():
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
 
     s = SampleSet.from_quaternions(np.array([[0.0, 1.0, 0.0, 0.0]]))  # elbow up and back: not feasible
     assert s.n_human == 0
     with pytest.raises(ValueError, match="no human-feasible samples in task full"):
         RomModel(s)
     for call in (
-        lambda: evaluate(BEST, s),
-        lambda: evaluate_many([BEST], s),
-        lambda: rom_of_designs(BEST.as_array()[None], s, 2, 0.0),
-        lambda: per_sample(BEST, s),
+        lambda: RomModel(s).evaluate(BEST, per_constraint=False),
+        lambda: RomModel(s).evaluate_many([BEST]),
+        lambda: RomModel(s, mode=2).rom_of_designs(BEST.as_array()[None], 0.0),
+        lambda: RomModel(s).per_sample(BEST),
     ):
         with pytest.raises(ValueError, match="no human-feasible samples"):
             call()
 
 
 def test_failures_by_constraint_only_past_reach(default_samples):
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
 
     rng = np.random.default_rng(14)
     off = CollisionModel(enabled=False)
@@ -304,12 +316,12 @@ def test_failures_by_constraint_only_past_reach(default_samples):
         f = r.failures_by_constraint
         assert f["reach"] == r.n_unreachable
         assert f["singularity"] == r.n_singular  # no collision group: singular = past reach and singular
-    r = evaluate(BEST, default_samples, 2, 0.0, per_constraint=True)
+    r = RomModel(default_samples, mode=2, eps=0.0).evaluate(BEST, per_constraint=True)
     assert r.failures_by_constraint["singularity"] == r.n_singular == 0
 
 
 def test_margins_and_margins_function(default_samples):
-    from exoopt.evaluate import RomModel
+    from exoopt.exo.evaluate import RomModel
 
     rng = np.random.default_rng(15)
     model = RomModel(default_samples, mode=1, eps=0.15, clearance_deg=5.0, constraints=_user_set())
@@ -332,34 +344,37 @@ def test_margins_and_margins_function(default_samples):
 
 
 def test_unreachable_samples_have_zero_sigma_min(default_samples):
-    ps = per_sample(BEST, default_samples, 2, 0.0)
+    ps = RomModel(default_samples, mode=2, eps=0.0).per_sample(BEST)
     assert np.all(ps.sigma_min[ps.code == 1] == 0.0)
 
 
 def test_evaluate_refuses_what_it_cannot_mean(default_samples):
-    from exoopt.evaluate import RomModel, classify
+    from exoopt.exo.evaluate import RomModel
 
     best = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])
     with pytest.raises(TypeError, match=r"is a list, not a Design: build one with Design.from_degrees"):
-        evaluate([71.5, 32.3, 63.8, 71.1, -25.7], default_samples)
+        RomModel(default_samples).evaluate([71.5, 32.3, 63.8, 71.1, -25.7], per_constraint=False)
     with pytest.raises(TypeError, match="is a ndarray, not a Design"):
-        per_sample(np.radians([71.5, 32.3, 63.8, 71.1, -25.7]), default_samples)
+        RomModel(default_samples).per_sample(np.radians([71.5, 32.3, 63.8, 71.1, -25.7]))
     with pytest.raises(TypeError, match="sequence of 2 designs: use evaluate_many"):
-        evaluate([best, best], default_samples)
+        RomModel(default_samples).evaluate([best, best], per_constraint=False)
     with pytest.raises(TypeError, match="must be a Design, got str"):
-        classify("71.5,32.3,63.8,71.1,-25.7", default_samples, 2, 0.0)
+        RomModel(default_samples, mode=2, eps=0.0).classify("71.5,32.3,63.8,71.1,-25.7")
     model = RomModel(default_samples)
     with pytest.raises(TypeError, match="evaluate_many takes a sequence of designs"):
         model.evaluate_many(best)
     with pytest.raises(TypeError, match=r"designs\[1\]"):
         model.evaluate_many([best, (1, 2, 3, 4, 5)])
-    assert evaluate_many((best,), default_samples)[0].n_reached == evaluate(best, default_samples).n_reached
+    assert (
+        RomModel(default_samples).evaluate_many((best,))[0].n_reached
+        == RomModel(default_samples).evaluate(best, per_constraint=False).n_reached
+    )
     with pytest.raises(TypeError, match="not a Design"):  # the design is checked before the samples
-        evaluate([71.5, 32.3, 63.8, 71.1, -25.7], None)  # type: ignore[arg-type]
+        RomModel(None).evaluate([71.5, 32.3, 63.8, 71.1, -25.7], per_constraint=False)  # type: ignore[arg-type]
 
 
 def test_sigma_min_is_zero_for_unreachable_samples(default_samples):
-    ps = per_sample(Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7]), default_samples)
+    ps = RomModel(default_samples).per_sample(Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7]))
     unreachable = ~ps.reachable
     assert unreachable.any() and np.all(ps.sigma_min[unreachable] == 0.0)
     assert np.all(ps.sigma_min[ps.reachable & ps.human_feasible] > 0.0)

@@ -57,7 +57,7 @@ def test_resume_reaches_the_uninterrupted_result(method, tmp_path):
 
 
 def test_nsga2_resumes_by_generation(tmp_path):
-    text = (Path(__file__).parents[2] / "problems" / "seed000_pareto_mode2.toml").read_text()
+    text = (Path(__file__).parents[3] / "problems" / "seed000_pareto_mode2.toml").read_text()
     f = tmp_path / "front.toml"
     f.write_text('n_samples = 1500\nsampler = "random"\n' + text)  # top-level keys come before the tables
     p = Problem.from_toml(f)
@@ -216,7 +216,7 @@ def test_real_signals_then_resume(tmp_path):
 def test_cable_complex_restarts_resume_and_run_in_processes(tmp_path):
     from exoopt.parallel import ProcessExecutor
 
-    f = Path(__file__).parent.parent.parent / "problems" / "seed001_3_3.toml"
+    f = Path(__file__).parents[3] / "problems" / "seed001_3_3.toml"
     p = Problem.from_toml(f)
     kw = {"seed": 1, "population": 8, "generations": 4, "starts": 2, "refine": False}
     ref = optimize(p, **kw)

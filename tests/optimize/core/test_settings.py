@@ -11,7 +11,7 @@ from exoopt.optimize.core.schema import MECHANISMS
 from exoopt.optimize.core.settings import OPTIMIZER_KEYS, OPTIMIZER_LIMITS, Settings, describe, settings_for
 from exoopt.optimize.registry import STAGES, stage
 
-PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
+PROBLEMS = Path(__file__).resolve().parents[3] / "problems"
 
 
 @pytest.fixture(scope="module")

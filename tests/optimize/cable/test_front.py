@@ -18,7 +18,7 @@ from exoopt.optimize.core.settings import settings_for
 from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.results import write_result_dir
 
-ROOT = Path(__file__).parent.parent.parent
+ROOT = Path(__file__).parents[3]
 KW = {"seed": 2, "population": 8, "generations": 3}
 SMALL = "front_population = 8\nfront_generations = 4\n"  # 8 iterations of the complex search per target
 

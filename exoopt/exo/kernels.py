@@ -1,8 +1,8 @@
 """Fast counting kernel for Carmichael & Liu's built-in checks (numba).
 
-This is a second form of the definitions in `exoopt.constraints.exo`, not a
+This is a second form of the definitions in `exoopt.exo.margins`, not a
 second definition: each test below is the sign of the corresponding symbolic
-margin rewritten without inverse trigonometry, and ``tests/constraints`` checks
+margin rewritten without inverse trigonometry, and ``tests/exo/test_margins.py`` checks
 that both forms classify random samples and designs identically.
 
 - reach, ``|a1-a2| < acos c < min(a1+a2, 2 pi-a1-a2)``  <=>  ``cos(a1+a2) < c < cos|a1-a2|``;
@@ -15,7 +15,7 @@ that both forms classify random samples and designs identically.
   definite, by Sylvester's criterion on its leading minors.
 
 Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular (4, failing only
-a user group, is given by [`exoopt.evaluate`][exoopt.evaluate]). A check can be switched off per
+a user group, is given by [`exoopt.exo.evaluate`][exoopt.exo.evaluate]). A check can be switched off per
 call: collision by ``CollisionModel.enabled``, reach by bounds of -inf/+inf,
 singularity by a huge diagonal (see `design_vectors()`).
 """
@@ -56,7 +56,7 @@ N_PARAMS = 34
 
 REACHED, UNREACHABLE, COLLIDING, SINGULAR = 0, 1, 2, 3
 #: Code of a sample that passes the kernel's groups but fails another (user) group;
-#: given by `exoopt.evaluate`, never by the kernel.
+#: given by `exoopt.exo.evaluate`, never by the kernel.
 OTHER = 4
 #: Value of ``S_DIAG`` that makes every sample nonsingular (the singularity check off):
 #: ``det = d^3 + ...`` stays finite and positive.

@@ -19,7 +19,7 @@ from exoopt.optimize.search.nsga2 import nondominated
 from exoopt.optimize.search.targets import merged_front
 from exoopt.results import write_result_dir
 
-ROOT = Path(__file__).parent.parent.parent
+ROOT = Path(__file__).parents[3]
 KW = {"seed": 3, "population": 12, "generations": 3}
 SMALL = {"front_population": 8, "front_generations": 3}
 

@@ -18,7 +18,7 @@ from exoopt.results import write_result_dir
 from tests.cli.helpers import run
 from tests.optimize.test_cable_nlp import task_file
 
-PROBLEMS = Path(__file__).parents[2] / "problems"
+PROBLEMS = Path(__file__).parents[3] / "problems"
 #: A reduced budget (CI): a short complex search, then IPOPT from its best designs and one Sobol start.
 SMALL = {"population": 8, "generations": 3, "starts": 1}
 

@@ -9,7 +9,7 @@ from exoopt.cable.layout import build_layout
 from exoopt.cable.workspace import arm_load, evaluate_workspace
 from exoopt.optimize import Problem, ProblemError
 
-PROBLEMS = Path(__file__).parent.parent.parent / "problems"
+PROBLEMS = Path(__file__).parents[3] / "problems"
 
 
 def test_sfi_problem_scores_the_stiffness_feasible_share(tmp_path):

@@ -1,6 +1,6 @@
 """Exoskeleton range of motion (Carmichael & Liu eqs. (9)-(11)) for one design or many.
 
-[`RomModel`][exoopt.evaluate.RomModel] holds everything an evaluation depends on (samples, IK mode,
+[`RomModel`][exoopt.exo.evaluate.RomModel] holds everything an evaluation depends on (samples, IK mode,
 ``eps``, clearance, collision model, constraint set), validated once. Counts are
 exclusive, in this order, among the human-feasible samples of the task:
 unreachable (reach group fails, eq. 5), then colliding (collision group, eq. 6),
@@ -8,10 +8,10 @@ then singular (singularity group, eq. 8), then other (a user group fails).
 ``ROM = 100 % * n_reached / n_human`` (eq. 10).
 
 Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular, 4 other
-(fails only user-group constraints); [`per_sample()`][exoopt.evaluate.per_sample] gives -1 to samples
+(fails only user-group constraints); [`per_sample()`][exoopt.exo.evaluate.per_sample] gives -1 to samples
 that are not human-feasible or lie outside the task.
 
-The counting kernel (`exoopt.constraints.kernels`) evaluates the built-in
+The counting kernel (`exoopt.exo.kernels`) evaluates the built-in
 groups a set holds in full; every other constraint is evaluated by its numpy
 definition, per design and vectorised over samples, and combined with the
 kernel's codes, so every path counts the same constraint set the same way.
@@ -22,7 +22,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
@@ -30,14 +30,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exoopt.constraints.core import Constraint, ConstraintSet
-from exoopt.constraints.exo import (
-    KERNEL_GROUPS,
-    default_constraints,
-    exo_geometry,
-    sigma_min_from_gram,
-)
-from exoopt.constraints.exo import margins_function as _margins_function
-from exoopt.constraints.kernels import (
+from exoopt.exo.collision import CollisionModel
+from exoopt.exo.design import Design
+from exoopt.exo.kernels import (
     COLLIDING,
     OTHER,
     REACHED,
@@ -48,13 +43,16 @@ from exoopt.constraints.kernels import (
     count_designs,
     design_vectors,
 )
-from exoopt.exo.collision import CollisionModel
-from exoopt.exo.design import Design
-from exoopt.human.rom import HumanFeasibility, HumerusTorsoModel, ShoulderLimits, human_feasibility
+from exoopt.exo.margins import (
+    KERNEL_GROUPS,
+    default_constraints,
+    exo_geometry,
+    sigma_min_from_gram,
+)
+from exoopt.exo.margins import margins_function as _margins_function
+from exoopt.exo.rom_result import PerSample, RomResult
+from exoopt.exo.samples import SampleSet
 from exoopt.ops import NUMPY
-from exoopt.rotations import matrix_from_quaternion, normalize_quaternions
-from exoopt.sampling.so3 import rotation_set
-from exoopt.tasks import FULL, Region
 
 __all__ = [
     "PerSample",
@@ -62,138 +60,9 @@ __all__ = [
     "RomResult",
     "SampleSet",
     "as_design",
-    "classify",
-    "evaluate",
-    "evaluate_many",
-    "failures_by_constraint",
-    "per_sample",
-    "rom_of_designs",
 ]
 
 Array = NDArray[np.float64]
-
-
-@dataclass
-class SampleSet:
-    """Humerus orientations with their human feasibility and task membership.
-
-    Attributes
-    ----------
-    quaternions : ndarray, shape (n, 4)
-        Unit quaternions of ``R_H`` (torso frame), input order.
-    R : ndarray, shape (n, 3, 3)
-    human : HumanFeasibility
-    in_task : ndarray of bool, shape (n,)
-    n_normalised : int
-        Input quaternions that were not unit length and were normalised.
-    """
-
-    quaternions: Array
-    R: Array
-    human: HumanFeasibility
-    in_task: NDArray[np.bool_]
-    task_name: str = "full"
-    n_normalised: int = 0
-    cols: Array = field(init=False, repr=False)
-    active: NDArray[np.bool_] = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        self.active = self.human.feasible & self.in_task
-        sel = self.R[self.active]
-        self.cols = np.ascontiguousarray(np.concatenate([sel[:, :, 0].T, sel[:, :, 2].T], axis=0))
-
-    @property
-    def n_samples(self) -> int:
-        return int(self.quaternions.shape[0])
-
-    @property
-    def n_human(self) -> int:
-        """Human-feasible samples inside the task (the denominator of eq. 10)."""
-        return int(self.cols.shape[1])
-
-    @classmethod
-    def from_quaternions(
-        cls,
-        q: Array,
-        task: Region = FULL,
-        limits: ShoulderLimits = ShoulderLimits(),
-        torso: HumerusTorsoModel = HumerusTorsoModel(),
-    ) -> SampleSet:
-        """Samples from quaternions ``(n, 4)``; non-unit ones are normalised and counted."""
-        unit, changed = normalize_quaternions(q)
-        R = matrix_from_quaternion(unit)
-        return cls(unit, R, human_feasibility(R, limits, torso), task.contains(R), task.name, int(changed.sum()))
-
-    @classmethod
-    def default(
-        cls,
-        task: Region = FULL,
-        method: str = "repulsion",
-        n: int = 30_000,
-        seed: int = 0,
-        limits: ShoulderLimits = ShoulderLimits(),
-        torso: HumerusTorsoModel = HumerusTorsoModel(),
-    ) -> SampleSet:
-        """The built-in set (Carmichael & Liu: 30,000 evenly spread rotations)."""
-        return cls.from_quaternions(rotation_set(method, n, seed).quaternions, task, limits, torso)
-
-
-@dataclass
-class RomResult:
-    """ROM of one design over a sample set.
-
-    ``n_reached + n_unreachable + n_collision + n_singular + n_other == n_human``;
-    ``n_other`` counts samples that fail only user-group constraints.
-    """
-
-    design_deg: dict[str, float]
-    mode: int
-    eps: float
-    rom_percent: float
-    n_samples: int
-    n_human: int
-    n_reached: int
-    n_unreachable: int
-    n_collision: int
-    n_singular: int
-    task: str
-    collision: dict[str, Any]
-    n_normalised: int = 0
-    n_human_outside_limits: int = 0
-    n_human_torso_collision: int = 0
-    failures_by_constraint: dict[str, int] | None = None
-    n_other: int = 0
-    clearance_deg: float = 0.0
-
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["design"] = d.pop("design_deg")
-        if d["failures_by_constraint"] is None:
-            del d["failures_by_constraint"]
-        return d
-
-
-@dataclass
-class PerSample:
-    """Per-sample outcome in input order (all ``(n,)``).
-
-    ``reachable``, ``collision_free``, ``nonsingular`` and ``other_ok`` say whether the
-    sample satisfies every constraint of the reach, collision, singularity and user
-    groups; ``sigma_min`` is the smallest singular value of ``J`` (0 where no ``J``
-    exists, i.e. unreachable samples); ``code`` the exclusive outcome (0 reached,
-    1 unreachable, 2 colliding, 3 singular, 4 other, -1 not human-feasible or outside
-    the task).
-    """
-
-    human_feasible: NDArray[np.bool_]
-    in_task: NDArray[np.bool_]
-    reachable: NDArray[np.bool_]
-    collision_free: NDArray[np.bool_]
-    nonsingular: NDArray[np.bool_]
-    reached: NDArray[np.bool_]
-    sigma_min: Array
-    code: NDArray[np.int8]
-    other_ok: NDArray[np.bool_] | None = None
 
 
 #: Exclusive failure code of each built-in group; any other group counts as OTHER.
@@ -244,7 +113,7 @@ def as_design(design: Any, what: str = "design") -> Design:
 
     A bare sequence of five numbers is refused because it cannot say whether it holds
     degrees or radians: build ``Design.from_degrees([...])`` or ``Design(*radians)``; a
-    sequence of designs belongs to [`RomModel.evaluate_many()`][exoopt.evaluate.RomModel.evaluate_many].
+    sequence of designs belongs to [`RomModel.evaluate_many()`][exoopt.exo.evaluate.RomModel.evaluate_many].
     """
     if isinstance(design, Design):
         return design
@@ -442,13 +311,37 @@ class RomModel:
     def rom_of_designs(self, designs_rad: ArrayLike, eps: float | ArrayLike | None = None) -> Array:
         """ROM (percent), shape ``(m,)``, of ``(m, 5)`` radian designs; the optimisers' fast path.
 
-        ``eps`` as in [`counts()`][exoopt.evaluate.RomModel.counts].
+        ``eps`` as in [`counts()`][exoopt.exo.evaluate.RomModel.counts].
         """
         return 100.0 * self.counts(designs_rad, eps)[:, REACHED] / self.samples.n_human
 
+    def rom_percent(self, designs_deg: Design | list[Design] | ArrayLike) -> float | Array:
+        """ROM (percent) of designs given at the surface: the way to evaluate a ROM.
+
+        Parameters
+        ----------
+        designs_deg : Design, list of Design, or array-like, shape (5,) or (m, 5)
+            A [`Design`][exoopt.exo.Design], several, or the angles ``a0x, a0y, a1, a2, a3``
+            in degrees, one design per row.
+
+        Returns
+        -------
+        float or ndarray, shape (m,)
+            One number for one design (a `Design` or a ``(5,)`` row), else one per design.
+        """
+        if isinstance(designs_deg, Design):
+            return float(self.rom_of_designs(designs_deg.as_array()[None, :])[0])
+        if isinstance(designs_deg, list | tuple) and designs_deg and all(isinstance(d, Design) for d in designs_deg):
+            return self.rom_of_designs(np.stack([d.as_array() for d in designs_deg]))
+        D = np.asarray(designs_deg, float)
+        if D.ndim not in (1, 2) or D.shape[-1] != 5:
+            raise ValueError(f"designs_deg has shape {D.shape}; give (5,) or (m, 5) angles in degrees")
+        out = self.rom_of_designs(np.radians(np.atleast_2d(D)))
+        return float(out[0]) if D.ndim == 1 else out
+
     def evaluate(self, design: Design, per_constraint: bool = True) -> RomResult:
         """ROM and exclusive failure counts of one design; with ``per_constraint`` (default)
-        also [`failures_by_constraint()`][exoopt.evaluate.RomModel.failures_by_constraint]."""
+        also [`failures_by_constraint()`][exoopt.exo.evaluate.RomModel.failures_by_constraint]."""
         design = as_design(design)
         res = self._result(design, self.counts(design.as_array())[0])
         if per_constraint:
@@ -523,7 +416,7 @@ class RomModel:
         """Every check on every input sample, from the numpy margin definitions.
 
         ``reached`` is ``human_feasible & in_task`` and every group satisfied; ``code``
-        the exclusive outcome (see [`PerSample`][exoopt.evaluate.PerSample]).
+        the exclusive outcome (see [`PerSample`][exoopt.exo.evaluate.PerSample]).
         """
         design = as_design(design)
         s = self.samples
@@ -558,102 +451,3 @@ class RomModel:
 # One signature for all six: the design(s), the samples, then ``mode = 2``, ``eps = 0`` and the
 # collision model (positional or keyword), then keyword-only ``constraints`` and
 # ``clearance_deg``; each builds the `RomModel` of these and calls its method of the same name.
-
-
-def evaluate(
-    design: Design,
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float = 0.0,
-    collision: CollisionModel = CollisionModel(),
-    *,
-    constraints: ConstraintSet | None = None,
-    clearance_deg: float = 0.0,
-    per_constraint: bool = False,
-) -> RomResult:
-    """ROM and exclusive failure counts of one design; see [`RomModel.evaluate()`][exoopt.evaluate.RomModel.evaluate].
-
-    With ``per_constraint`` the result also holds, for every named constraint, how
-    many samples violate it ([`RomModel.failures_by_constraint()`][exoopt.evaluate.RomModel.failures_by_constraint]).
-    """
-    design = as_design(design)
-    model = RomModel(samples, mode, eps, clearance_deg, collision, constraints)
-    return model.evaluate(design, per_constraint)
-
-
-def evaluate_many(
-    designs: list[Design],
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float = 0.0,
-    collision: CollisionModel = CollisionModel(),
-    *,
-    constraints: ConstraintSet | None = None,
-    clearance_deg: float = 0.0,
-) -> list[RomResult]:
-    """ROM of many designs; see [`RomModel.evaluate_many()`][exoopt.evaluate.RomModel.evaluate_many]."""
-    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).evaluate_many(designs)
-
-
-def rom_of_designs(
-    designs_rad: ArrayLike,
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float | ArrayLike = 0.0,
-    collision: CollisionModel = CollisionModel(),
-    *,
-    constraints: ConstraintSet | None = None,
-    clearance_deg: float = 0.0,
-) -> Array:
-    """ROM (percent) of ``(m, 5)`` radian designs, ``eps`` a number or ``(m,)``; see
-    [`RomModel.rom_of_designs()`][exoopt.evaluate.RomModel.rom_of_designs]."""
-    scalar = np.ndim(eps) == 0
-    model = RomModel(samples, mode, float(eps) if scalar else 0.0, clearance_deg, collision, constraints)  # type: ignore[arg-type]
-    return model.rom_of_designs(designs_rad, None if scalar else eps)
-
-
-def per_sample(
-    design: Design,
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float = 0.0,
-    collision: CollisionModel = CollisionModel(),
-    *,
-    constraints: ConstraintSet | None = None,
-    clearance_deg: float = 0.0,
-) -> PerSample:
-    """Every check on every input sample; see [`RomModel.per_sample()`][exoopt.evaluate.RomModel.per_sample]."""
-    design = as_design(design)
-    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).per_sample(design)
-
-
-def failures_by_constraint(
-    design: Design,
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float = 0.0,
-    collision: CollisionModel = CollisionModel(),
-    *,
-    constraints: ConstraintSet | None = None,
-    clearance_deg: float = 0.0,
-) -> dict[str, int]:
-    """Per named constraint, its violations (reach over all active samples, every other
-    constraint over those that pass reach); see
-    [`RomModel.failures_by_constraint()`][exoopt.evaluate.RomModel.failures_by_constraint]."""
-    design = as_design(design)
-    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).failures_by_constraint(design)
-
-
-def classify(
-    design: Design,
-    samples: SampleSet,
-    mode: int = 2,
-    eps: float = 0.0,
-    collision: CollisionModel = CollisionModel(),
-    *,
-    constraints: ConstraintSet | None = None,
-    clearance_deg: float = 0.0,
-) -> NDArray[np.int8]:
-    """Exclusive codes (0-4) of the active samples; see [`RomModel.classify()`][exoopt.evaluate.RomModel.classify]."""
-    design = as_design(design)
-    return RomModel(samples, mode, eps, clearance_deg, collision, constraints).classify(design)
