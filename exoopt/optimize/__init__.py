@@ -28,6 +28,10 @@ Example
 >>> result.design, result.objective, result.to_dict()["validation_rom_percent"]
 """
 
+import sys
+import types
+from typing import Any
+
 from exoopt.optimize.cable.problem import CableProblem
 from exoopt.optimize.cable.task import CableTaskProblem
 from exoopt.optimize.core.problem import Evaluation, Problem
@@ -35,6 +39,17 @@ from exoopt.optimize.core.schema import ProblemError, ProblemSpec, load_problem
 from exoopt.optimize.exo.model import load_user_constraints
 from exoopt.optimize.exo.problem import ExoProblem
 from exoopt.optimize.run import OptimizeResult, optimize
+
+
+class _CallableModule(types.ModuleType):
+    """This package, callable as [`optimize()`][exoopt.optimize.optimize]: ``exoopt.optimize(problem, seed=1)``
+    (the package and the function share the name)."""
+
+    def __call__(self, problem: Problem, seed: int | None = None, **keys: Any) -> OptimizeResult:
+        return optimize(problem, seed, **keys)
+
+
+sys.modules[__name__].__class__ = _CallableModule
 
 __all__ = [
     "CableProblem",

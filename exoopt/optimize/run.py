@@ -32,6 +32,7 @@ keeps the orchestration and the result.
 
 from __future__ import annotations
 
+import os
 import platform
 import time
 from dataclasses import dataclass, field
@@ -40,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Evaluation, Problem, rounded
 from exoopt.optimize.core.settings import Settings, nsga2_memory, physical_memory, settings_for
@@ -47,7 +49,6 @@ from exoopt.optimize.core.stage_result import Progress, StageResult, take
 from exoopt.optimize.registry import stage
 
 if TYPE_CHECKING:
-    from exoopt.optimize.core.checkpoint import Checkpoint
     from exoopt.parallel import Executor
 
 Array = NDArray[np.float64]
@@ -181,44 +182,40 @@ def optimize(
     problem: Problem,
     seed: int | None = None,
     *,
-    method: str | None = None,
-    population: int | None = None,
-    generations: int | None = None,
-    starts: int | None = None,
-    refine: bool | None = None,
-    selection_samples: int | None = None,
-    validation_samples: int | None = None,
-    polish: bool | None = None,
-    restarts: int | None = None,
-    front_polish: bool | None = None,
     progress: Progress | None = None,
     executor: Executor | None = None,
-    checkpoint: Checkpoint | None = None,
+    checkpoint: Checkpoint | str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    **optimizer_keys: Any,
 ) -> OptimizeResult:
     """Find the best design of ``problem`` (see the module docstring for the stages).
 
     Parameters
     ----------
     problem : Problem
-        From [`Problem.from_toml()`][exoopt.optimize.Problem.from_toml].
+        From [`Problem.from_toml()`][exoopt.optimize.Problem.from_toml], or built in code
+        (``exoopt.ExoProblem(mode=2, ...)``).
     seed : int, optional
         Overrides ``[optimizer] seed``; the same problem and seed give the same result.
-    method, population, generations, starts, refine, selection_samples, validation_samples, polish, restarts : optional
-        Override the file's ``[optimizer]`` table (``selection_samples = 0`` turns the selection
-        stage off, ``validation_samples = 0`` the validation).
-    front_polish : bool, optional
-        Overrides ``[optimizer] front_polish`` (False: a Pareto front from NSGA-II alone).
     progress : callable, optional
         ``progress(stage, generation, best, designs_per_second)``.
     executor : Executor, optional
         Where the populations, grid blocks, multistart starts and IPOPT starts are
         evaluated (`exoopt.parallel`; default: this process). Every backend gives the
         same result.
-    checkpoint : Checkpoint, optional
+    checkpoint : Checkpoint or path, optional
         Saved after every generation, block and start and after every stage
         (`exoopt.optimize.core.checkpoint`); a resumed checkpoint's finished stages are
         taken from it and its running stage continues where it stopped, so the result is
-        that of an uninterrupted run.
+        that of an uninterrupted run. A folder is opened as a checkpoint of this problem
+        (its identity: `Problem.identity_digest`), resumed when ``resume`` is true.
+    resume : bool
+        With a checkpoint folder: continue the run saved there.
+    **optimizer_keys
+        Any ``[optimizer]`` setting (`exoopt.optimize.core.settings.Settings`: ``method``,
+        ``population``, ``generations``, ``restarts``, ``selection_samples = 0`` to turn the
+        selection stage off, ``validation_samples = 0`` the validation, ``front_polish``, ...),
+        overriding the problem's; ``None`` values are ignored.
 
     Returns
     -------
@@ -226,21 +223,26 @@ def optimize(
 
     Raises
     ------
+    TypeError
+        ``problem`` is not a problem.
+    ValueError
+        An unknown setting or a value out of its range (one line).
     Interrupted
-        A signal asked to stop (see `exoopt.optimize.core.checkpoint.stop_on_signals()`),
+        A signal asked to stop (see `exoopt.optimize.core.signals.stop_on_signals()`),
         after the checkpoint was written.
     """
-    overrides = {"seed": seed, "method": method, "population": population, "generations": generations}
-    more = {
-        "selection_samples": selection_samples,
-        "validation_samples": validation_samples,
-        "polish": polish,
-        "restarts": restarts,
-        "front_polish": front_polish,
-    }
-    settings = settings_for(problem, {**overrides, "starts": starts, "refine": refine, **more})
+    if not isinstance(problem, Problem):
+        raise TypeError(
+            f"problem is a {type(problem).__name__}: build one with exoopt.ExoProblem(...), "
+            "exoopt.CableProblem(...), exoopt.CableTaskProblem(...) or Problem.from_toml(path)"
+        )
+    settings = settings_for(problem, {"seed": seed, **optimizer_keys})
+    ck: Checkpoint | None
+    if checkpoint is None or isinstance(checkpoint, Checkpoint):
+        ck = checkpoint
+    else:
+        ck = Checkpoint.open(checkpoint, problem.spec.path, dict(settings), resume, problem.identity_digest())
     t0 = time.perf_counter()
-    ck = checkpoint
     state = State()
     reports: dict[str, Any] = {}
     for name in problem.stage_names(settings):

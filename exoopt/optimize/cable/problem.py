@@ -6,14 +6,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.cable.layout import DESIGN_BOUNDS_MM
 from exoopt.optimize.cable.schema import CABLE_VARIABLES
 from exoopt.optimize.core.expression import Expression, parse_expression
-from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds, keyword_constructor
 from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 from exoopt.published import seed001_design
@@ -24,6 +25,7 @@ DIMENSIONS = tuple(CABLE_VARIABLES)
 CABLE_DEFAULT_DESIGN = dict(zip(DIMENSIONS, seed001_design("initial_3_3"), strict=True))
 
 
+@keyword_constructor
 @dataclass
 class CableProblem(Problem):
     """A cable-driven rehabilitator problem over ``r1, r2, d1, d2`` (mm)."""
@@ -36,6 +38,7 @@ class CableProblem(Problem):
     interference: Any = None
 
     mechanism = "cable"
+    default_bounds: ClassVar[dict[str, tuple[float, float]] | None] = dict(DESIGN_BOUNDS_MM)
     polish_budget = 160  # a cable design costs ~500 times an exoskeleton design
     design_picture = "workspace.png"
 

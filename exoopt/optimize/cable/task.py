@@ -24,15 +24,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
+from exoopt.cable.layout import DESIGN_BOUNDS_MM
 from exoopt.optimize.cable.poses import TaskScores, read_poses, tension_rows
 from exoopt.optimize.cable.schema import CABLE_VARIABLES, PEAK_TENSION, SCHEMA
 from exoopt.optimize.core.expression import Expression, parse_expression
-from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds, keyword_constructor
 from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 
@@ -48,6 +49,7 @@ DEFAULT_DESIGN = {"r1": 200.0, "r2": 100.0, "d1": 100.0, "d2": 200.0}
 REFINE_STAGE, VERIFY_STAGE = "refine-cable-task", "verify-cable-task"
 
 
+@keyword_constructor
 @dataclass
 class CableTaskProblem(Problem):
     """A rehabilitator design over ``r1, r2, d1, d2`` (mm) for a task of poses (module docstring).
@@ -91,6 +93,7 @@ class CableTaskProblem(Problem):
     interference: Any = None
 
     mechanism = "cable"
+    default_bounds: ClassVar[dict[str, tuple[float, float]] | None] = dict(DESIGN_BOUNDS_MM)
     kind = "cable-task"
     design_picture = "tensions.png"
 

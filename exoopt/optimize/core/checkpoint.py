@@ -164,9 +164,17 @@ class Checkpoint:
 
     @classmethod
     def open(
-        cls, folder: str | Path, problem_file: str | Path | None, settings: dict[str, Any], resume: bool
+        cls,
+        folder: str | Path,
+        problem_file: str | Path | None,
+        settings: dict[str, Any],
+        resume: bool,
+        problem_sha256: str | None = None,
     ) -> Checkpoint:
         """A new checkpoint in ``folder``, or (``resume``) the one there, checked against this run.
+
+        ``problem_sha256`` identifies the problem (`Problem.identity_digest`: a problem built in
+        code, or one with constraint objects); by default the SHA-256 of ``problem_file``'s bytes.
 
         Raises
         ------
@@ -178,7 +186,7 @@ class Checkpoint:
 
         identity: dict[str, Any] = {
             "problem": str(problem_file) if problem_file is not None else None,
-            "problem_sha256": problem_digest(problem_file),
+            "problem_sha256": problem_sha256 if problem_sha256 is not None else problem_digest(problem_file),
             "exoopt": __version__,
             "settings": {k: settings[k] for k in sorted(settings)},
         }

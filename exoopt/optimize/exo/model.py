@@ -8,6 +8,7 @@ call.
 from __future__ import annotations
 
 import importlib.util
+import inspect
 import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
@@ -82,6 +83,42 @@ def _takes_geometry_and_ops(fn: Any) -> bool:
     return True
 
 
+def checked_constraint(obj: Any, where: str, ref: str, file: str, name: str) -> Any:
+    """A user's constraint with its margin checked on every call (`UserMargin`).
+
+    ``obj`` is a [`Constraint`][exoopt.constraints.Constraint] (kept, its margin wrapped) or a
+    function ``margin(geometry, ops)`` (a constraint of group ``"user"`` called ``name``, in
+    radians, described by its docstring).
+
+    Raises
+    ------
+    ProblemError
+        ``obj`` is neither, or its function does not take ``(geometry, ops)``; naming ``ref``.
+    """
+    import dataclasses
+
+    from exoopt.constraints.core import Constraint
+
+    if isinstance(obj, Constraint):
+        fn = obj.margin
+    elif callable(obj):
+        fn = obj
+    else:
+        raise ProblemError(
+            f"{where}: constraints entry {ref!r} is a {type(obj).__name__}, not a constraint: give a "
+            'Constraint, a function margin(geometry, ops) or a "module:function" string'
+        )
+    if not _takes_geometry_and_ops(fn):
+        raise ProblemError(
+            f"{where}: constraint {ref!r} ({file}) must take two arguments (geometry, ops), "
+            f"like examples/my_constraints.py"
+        )
+    margin = UserMargin(fn, where, ref, file)
+    if isinstance(obj, Constraint):
+        return dataclasses.replace(obj, margin=margin)
+    return Constraint(name, "user", margin, "rad", description=(obj.__doc__ or "").strip())
+
+
 def load_user_constraints(spec: ProblemSpec) -> list[Any]:
     """The ``constraints = ["module:function"]`` of a problem, resolved from the file's folder.
 
@@ -91,7 +128,9 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
     a script would. A referenced object that is a
     [`Constraint`][exoopt.constraints.Constraint] is used as it is; a function
     ``margin(geometry, ops)`` becomes a constraint of group ``"user"`` named after the
-    function. Either way its margin is checked on every numeric call (`UserMargin`).
+    function. Either way its margin is checked on every numeric call (`UserMargin`). The
+    constraint objects of a problem built in code (``spec.code_constraints``) follow, checked
+    the same way (`checked_constraint`).
 
     Raises
     ------
@@ -99,12 +138,10 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
         One line naming the problem file and the entry: no such module, one outside the
         folder, an import that fails or exits, no such function, wrong arguments.
     """
-    import dataclasses
 
-    from exoopt.constraints.core import Constraint
 
     out = []
-    where = f"problem file {str(spec.path)!r}"
+    where = f"problem file {str(spec.path)!r}" if spec.path is not None else "problem"
     for ref in spec.constraints:
         mod_name, attr = (s.strip() for s in ref.split(":"))
         if not all(part.isidentifier() for part in mod_name.split(".")) or not attr.isidentifier():
@@ -143,22 +180,16 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
         obj = getattr(module, attr, None)
         if obj is None:
             raise ProblemError(f"{where}: constraints entry {ref!r}: no {attr!r} in {file.name}")
-        if isinstance(obj, Constraint):
-            fn = obj.margin
-        elif callable(obj):
-            fn = obj
-        else:
-            raise ProblemError(f"{where}: constraints entry {ref!r} is not a constraint")
-        if not _takes_geometry_and_ops(fn):
-            raise ProblemError(
-                f"{where}: constraint {ref!r} ({file}) must take two arguments (geometry, ops), "
-                f"like examples/my_constraints.py"
-            )
-        margin = UserMargin(fn, where, ref, str(file))
-        if isinstance(obj, Constraint):
-            out.append(dataclasses.replace(obj, margin=margin))
-        else:
-            out.append(Constraint(attr, "user", margin, "rad", description=(obj.__doc__ or "").strip()))
+        out.append(checked_constraint(obj, where, ref, str(file), attr))
+    for k, obj in enumerate(spec.code_constraints):
+        name = getattr(obj, "name", getattr(obj, "__name__", None))
+        ref = str(name) if isinstance(name, str) else f"constraints[{k}]"
+        fn = getattr(obj, "margin", obj)
+        try:
+            file = inspect.getsourcefile(fn) or "code"
+        except TypeError:
+            file = "code"
+        out.append(checked_constraint(obj, where, ref, file, getattr(fn, "__name__", ref)))
     return out
 
 

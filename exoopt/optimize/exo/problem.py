@@ -9,14 +9,14 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.exo.design import REFERENCE_DESIGN_DEG
+from exoopt.exo.design import BOUNDS_DEG, REFERENCE_DESIGN_DEG
 from exoopt.optimize.core.expression import Expression, parse_expression
-from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds, keyword_constructor
 from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 from exoopt.optimize.exo.model import build_rom_model
@@ -26,6 +26,7 @@ from exoopt.optimize.exo.schema import EXO_VARIABLES
 Array = NDArray[np.float64]
 
 
+@keyword_constructor
 @dataclass
 class ExoProblem(Problem):
     """A 3R exoskeleton problem over the five design angles (degrees) and optionally ``eps``."""
@@ -37,6 +38,7 @@ class ExoProblem(Problem):
     large_sets: dict[tuple[str, int], LargeSet | None] = field(default_factory=dict, repr=False, compare=False)
 
     mechanism = "exo"
+    default_bounds: ClassVar[dict[str, tuple[float, float]] | None] = dict(BOUNDS_DEG)
     polish_budget = 4000
     design_picture = "rom-map.png"
 
