@@ -97,12 +97,12 @@ nav:
       - Minimal tensions for my load: howto/minimal-tensions.md
       - Design a rehabilitator for an exercise: howto/exercise-rehabilitator.md
       - Run on a cluster: cluster.md
+  - Python API: python-api.md
   - Command line: cli.md
   - Pictures: gallery.md
   - Examples: examples.md
   - Reproduction of the papers: reproduction.md
   - API reference:
-      - exoopt.exo.evaluate: api/evaluate.md
       - exoopt.exo: api/exo.md
       - exoopt.human: api/human.md
       - exoopt.cable: api/cable.md

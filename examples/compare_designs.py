@@ -8,8 +8,7 @@ so it shows where the design chosen for the stricter margin gains. Writes
 
 from _common import OUT
 
-from exoopt.exo import Design
-from exoopt.exo.evaluate import RomModel
+from exoopt.exo import Design, RomModel
 from exoopt.exo.samples import SampleSet
 from exoopt.plotting import plot_rom_maps
 from exoopt.published import seed000_cases

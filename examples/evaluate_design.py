@@ -8,8 +8,7 @@ another design for ε = 0.3). Writes ``rom-map.png``.
 
 from _common import OUT
 
-from exoopt.exo import Design
-from exoopt.exo.evaluate import RomModel
+from exoopt.exo import Design, RomModel
 from exoopt.exo.samples import SampleSet
 from exoopt.exo.tasks import TASK_A, TASK_B
 from exoopt.plotting import plot_rom_map

@@ -16,12 +16,11 @@
 import numpy as np
 
 from exoopt.csvfiles import read_quaternions
-from exoopt.exo.evaluate import RomModel
+from exoopt.exo import Design, RomModel
 from exoopt.exo.samples import SampleSet
-from exoopt.exo import Design
+from exoopt.exo.tasks import RecordedRegion
 from exoopt.human import ShoulderLimits
 from exoopt.plotting import plot_rom_map, plot_rom_maps
-from exoopt.exo.tasks import RecordedRegion
 
 # %% [markdown]
 # ## 1. The patient's range of motion

@@ -8,7 +8,7 @@ then singular (singularity group, eq. 8), then other (a user group fails).
 ``ROM = 100 % * n_reached / n_human`` (eq. 10).
 
 Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular, 4 other
-(fails only user-group constraints); [`per_sample()`][exoopt.exo.evaluate.per_sample] gives -1 to samples
+(fails only user-group constraints); [`per_sample()`][exoopt.exo.evaluate.RomModel.per_sample] gives -1 to samples
 that are not human-feasible or lie outside the task.
 
 The counting kernel (`exoopt.exo.kernels`) evaluates the built-in

@@ -16,7 +16,7 @@ from exoopt.optimize.core.settings import settings_for
 from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
 from exoopt.results import write_result_dir
 from tests.cli.helpers import run
-from tests.optimize.test_cable_nlp import task_file
+from tests.optimize.cable.test_nlp import task_file
 
 PROBLEMS = Path(__file__).parents[3] / "problems"
 #: A reduced budget (CI): a short complex search, then IPOPT from its best designs and one Sobol start.
