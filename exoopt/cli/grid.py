@@ -1,9 +1,10 @@
 """``exoopt grid``: exhaustive search over a grid of 3R designs (Carmichael & Liu §4.1).
 
-The grid is evaluated in blocks of `GRID_BLOCK` designs, the work items of
-``--scheduler``/``--workers`` (`exoopt.parallel`); ``--checkpoint DIR`` saves every
-finished block and ``--resume DIR`` evaluates only the blocks not yet done (the built-in grid
-and a problem file's alike).
+The built-in grid (Table 2's bounds) and a problem file's grid are both searched by the grid
+stage's engine ([`run_sample`][exoopt.optimize.search.sampling.run_sample]): blocks of
+`GRID_BLOCK` designs, the work items of ``--scheduler``/``--workers`` (`exoopt.parallel`);
+``--checkpoint DIR`` saves every finished block and ``--resume DIR`` evaluates only the blocks
+not yet done.
 """
 
 from __future__ import annotations
@@ -13,8 +14,6 @@ import os
 import signal
 import time
 from typing import Any
-
-import numpy as np
 
 from exoopt.cli.exo_options import (
     add_collision_options,
@@ -39,7 +38,6 @@ from exoopt.cli.parser import (
 from exoopt.cli.report import IterationBar, note, print_result, progress_bar
 from exoopt.csvfiles import InputError, write_csv
 from exoopt.exo.design import PARAMETER_NAMES
-from exoopt.optimize.core.checkpoint import done_of, state_check
 
 NAME = "grid"
 #: ``--problem`` runs the whole problem (its model, objective, requirements and user constraints).
@@ -147,22 +145,6 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     return p
 
 
-class GridModel:
-    """What every block of the built-in grid needs (sent to each worker once)."""
-
-    def __init__(self, samples: Any, mode: int, eps: float, collision: Any, clearance: float) -> None:
-        self.samples, self.mode, self.eps, self.collision, self.clearance = samples, mode, eps, collision, clearance
-
-
-def grid_block(m: GridModel, G: np.ndarray) -> np.ndarray:
-    """One work item: the ROM (percent) of a block of designs ``G`` ``(k, 5)`` in degrees."""
-
-    from exoopt.exo.evaluate import RomModel
-
-    model = RomModel(m.samples, m.mode, m.eps, m.clearance, m.collision)  # the built-in constraints
-    return np.asarray(model.rom_of_designs(np.radians(G)))
-
-
 def open_checkpoint(
     a: argparse.Namespace, settings: dict[str, Any], problem_file: str | None
 ) -> tuple[Any, str | None]:
@@ -207,13 +189,19 @@ def checkpoint_folder(a: argparse.Namespace) -> str | None:
 
 
 def run(a: argparse.Namespace) -> int:
-    """Evaluate every design of the grid over the built-in set and report the best; returns the exit status."""
-    from exoopt.exo.design import design_grid, design_grid_size
-    from exoopt.exo.samples import SampleSet
-    from exoopt.optimize.core.resumable import run_resumable
+    """Evaluate every design of the grid over the built-in set and report the best; returns the exit status.
+
+    The Table 2 grid is a problem too (maximise the ROM over Table 2's bounds, the model of the
+    options), searched by the grid stage's engine
+    ([`run_sample`][exoopt.optimize.search.sampling.run_sample]) as a problem file's grid is.
+    """
+    from exoopt.cli.exo_options import model_options_from_args
+    from exoopt.exo.design import BOUNDS_DEG, design_grid, design_grid_size
+    from exoopt.optimize import ExoProblem
+    from exoopt.optimize.core.schema import spec_from_keywords
     from exoopt.optimize.core.signals import Interrupted, stop_on_signals
+    from exoopt.optimize.search.sampling import run_sample
     from exoopt.parallel import SerialExecutor
-    from exoopt.sampling.so3 import rotation_set
 
     if a.problem is not None:
         if a.problem_file is not None and a.problem_file != a.problem:
@@ -234,17 +222,17 @@ def run(a: argparse.Namespace) -> int:
     check_output_path(a.out, "--out")
     checkpoint_folder(a)
     executor = executor_from_args(a)
-    samples = SampleSet.from_quaternions(
-        rotation_set(progress=note, tick=IterationBar(a, "repulsion")).quaternions, task
+    opts = model_options_from_args(a)
+    model = opts.build(None, progress=note, tick=IterationBar(a, "repulsion"))  # the built-in constraints
+    samples = model.samples
+    spec = spec_from_keywords(
+        "exo", {"mode": mode, "eps": eps, "clearance": clearance, "objective": {"maximize": "rom"}}, BOUNDS_DEG
     )
+    problem = ExoProblem.build(spec, model=model)
     G = design_grid(step)  # counted and checked above: at most MAX_GRID_DESIGNS
-    rom = np.empty(len(G))
-    chunk = GRID_BLOCK
     t0 = time.time()
-    model = GridModel(samples, mode, eps, collision, clearance)
     if not executor.explicit:  # the default backend: the threaded kernel in this process beats worker processes
         executor = SerialExecutor()
-    starts = list(range(0, len(G), chunk))
     # the run's identity: a checkpoint of another grid, model or sample set is refused
     settings = {
         "command": "grid",
@@ -255,54 +243,42 @@ def run(a: argparse.Namespace) -> int:
         "n_human": samples.n_human,
     }
     ck, folder = open_checkpoint(a, settings, None)
-    blocks = [G[s : s + chunk] for s in starts]
+    n_blocks = -(-len(G) // GRID_BLOCK)
+    note(f"grid: {len(G):,} designs in {n_blocks} blocks on {executor.describe()}")
     try:
         with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
             ticker = ProgressLines(a, len(G))
-            best_rom = -np.inf
 
-            def begin(done: dict[int, np.ndarray]) -> None:
-                nonlocal best_rom
-                todo = len(starts) - len(done)
-                note(f"grid: {len(G):,} designs in {len(starts)} blocks ({todo} to do) on {executor.describe()}")
-                bar.update(sum(len(r) for r in done.values()))
-                best_rom = max((float(np.max(v)) for v in done.values() if len(v)), default=-np.inf)
+            def progress(stage: str, block: int, best: float, rate: float) -> None:
+                bar.update(min(block * GRID_BLOCK, len(G)) - bar.n)
+                ticker(bar.n, best)
 
-            def fold(k: int, r: np.ndarray) -> None:
-                rom[starts[k] : starts[k] + chunk] = r
-
-            def arrived(k: int, r: np.ndarray) -> None:
-                nonlocal best_rom
-                bar.update(len(r))
-                best_rom = max(best_rom, float(np.max(r))) if len(r) else best_rom
-                ticker(bar.n, best_rom)
-
-            run_resumable(
-                grid_block,
-                model,
-                blocks,
-                kind="grid",
+            res = run_sample(
+                problem,
+                G,
+                "grid",
+                n_elite=top,
+                chunk=GRID_BLOCK,
+                progress=progress,
                 executor=executor,
                 checkpoint=ck,
-                fold=fold,
-                begin=begin,
-                arrived=arrived,
-                restore=lambda k, r: np.asarray(r),
+                keep=a.out is not None,
             )
     except Interrupted as stop:
         note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
         return stop.exit_status
     note(f"grid: {len(G):,} designs in {time.time() - t0:.1f} s")
-    order = np.argsort(-rom, kind="stable")[:top]
     if a.out is not None:
+        rom = res.extra["evaluation"].objective
         write_csv(
             a.out,
             [*PARAMETER_NAMES, "rom_percent"],
             [[*(f"{v:g}" for v in d), f"{r:.4f}"] for d, r in zip(G, rom, strict=True)],
         )
+    elite_rom = problem.evaluate(res.elite).objective
     best = [
-        {"design": dict(zip(PARAMETER_NAMES, map(float, G[i]), strict=True)), "rom_percent": float(rom[i])}
-        for i in order
+        {"design": dict(zip(PARAMETER_NAMES, map(float, d), strict=True)), "rom_percent": float(r)}
+        for d, r in zip(res.elite, elite_rom, strict=True)
     ]
     out = {
         "n_designs": len(G),
@@ -318,9 +294,9 @@ def run(a: argparse.Namespace) -> int:
     lines = [
         f"{len(G):,} designs, mode {mode}, eps {eps:g}, task {task.name}; best:",
         "  " + ",".join(PARAMETER_NAMES) + " (deg)  rom_percent",
-        *("  " + ",".join(f"{v:g}" for v in G[i]) + f"  ROM {rom[i]:.2f} %" for i in order),
+        *("  " + ",".join(f"{v:g}" for v in d) + f"  ROM {r:.2f} %" for d, r in zip(res.elite, elite_rom, strict=True)),
     ]
-    computed = {"rom_percent": float(rom[order[0]])}
+    computed = {"rom_percent": float(elite_rom[0])}
     print_result(a, out, lines, computed, (a.out,), "the grid's best design")
     return 0
 
@@ -434,8 +410,3 @@ def run_problem(a: argparse.Namespace) -> int:
     computed = {k: v for k, v in first.items() if isinstance(v, float)}
     print_result(a, out, lines, computed, (a.out,), "the grid's best design")
     return 0
-
-
-state_check(
-    "grid", ("done",), done_of("a block of figures", lambda v: isinstance(v, np.ndarray) and v.ndim == 1)
-)

@@ -72,24 +72,27 @@ def test_builtin_grid_stops_and_resumes_by_block(tmp_path, capsys, monkeypatch):
     import signal
 
     import exoopt.cli.grid as grid
+    import exoopt.optimize.search.sampling as sampling
     from exoopt.optimize.core.signals import request_stop
 
     monkeypatch.setattr(grid, "GRID_BLOCK", 50)  # the 256 designs of the 45 deg grid in 6 blocks
-    real, calls = grid.grid_block, []
+    real, calls = sampling._sample_block, []  # the grid stage's work item: one block
 
-    def block(model, G):
-        calls.append(len(G))
+    def block(problem, item):
+        calls.append(len(item[0]))
         if len(calls) == 2:
             request_stop(signal.SIGINT)  # as Ctrl-C after the second block
-        return real(model, G)
+        return real(problem, item)
 
     base = ["grid", "--step", "45", "--top", "3", "--json"]
     rc, plain, _ = run(base, capsys)
     ck = str(tmp_path / "ck")
-    monkeypatch.setattr(grid, "grid_block", block)
+    monkeypatch.setattr(sampling, "_sample_block", block)
     rc, out, err = run([*base, "--checkpoint", ck], capsys)
     assert rc == 130 and out == "" and f"continue with --resume {ck}" in err and len(calls) == 2
-    monkeypatch.setattr(grid, "grid_block", lambda model, G: calls.append(len(G)) or real(model, G))
+    monkeypatch.setattr(
+        sampling, "_sample_block", lambda problem, item: calls.append(len(item[0])) or real(problem, item)
+    )
     rc, again, _ = run([*base, "--resume", ck], capsys)
     assert rc == 0 and json.loads(again)["best"] == json.loads(plain)["best"]
     assert len(calls) == 6 and sum(calls) == 256  # the remaining four blocks only, none twice

@@ -47,7 +47,9 @@ class ExoProblem(Problem):
         return bool(self.model.threaded)
 
     @classmethod
-    def build(cls, spec: ProblemSpec) -> ExoProblem:
+    def build(cls, spec: ProblemSpec, model: Any = None) -> ExoProblem:
+        """The problem of a validated spec; ``model`` (a [`RomModel`][exoopt.exo.RomModel]) instead of
+        the one the spec describes, when a caller has built it (the command line's grid)."""
         o = spec.options
         names: tuple[str, ...] = (*EXO_VARIABLES, "eps")
         ref = dict(zip(EXO_VARIABLES, o.get("design", REFERENCE_DESIGN_DEG), strict=True))
@@ -63,7 +65,8 @@ class ExoProblem(Problem):
         expr = None
         if spec.objective["sense"] == "minimize":
             expr = parse_expression(spec.objective["terms"], list(EXO_VARIABLES))
-        model = build_rom_model(spec)
+        if model is None:
+            model = build_rom_model(spec)
         problem = cls(
             spec,
             names,
