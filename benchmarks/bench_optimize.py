@@ -19,7 +19,7 @@ from pathlib import Path
 
 from exoopt.optimize import Problem, optimize
 from exoopt.optimize.exo.refine_stages import refine_hard_stage
-from exoopt.optimize.search.evolution import run_ga
+from exoopt.optimize.search.evolution import run_evolution
 from exoopt.optimize.search.sampling import sobol_points
 from exoopt.results import write_result_dir
 
@@ -30,10 +30,10 @@ def main() -> None:
     p = Problem.from_toml(PROBLEMS / "seed000_table3_mode2_eps0.toml")
     p.model.rom_of_designs(p.designs_rad(p.reference_x()[None, :])[0])  # compile the kernel
     t = time.perf_counter()
-    ga = run_ga(p, population=500, generations=100, seed=0)
+    ga = run_evolution(p, population=500, generations=100, seed=0)
     print(f"GA 500 x 100: {time.perf_counter() - t:.2f} s, {ga.n_evaluations:,} designs, best ROM {ga.objective:.2f} %")
     t = time.perf_counter()
-    de = run_ga(p, population=100, generations=500, seed=0, algorithm="de")
+    de = run_evolution(p, population=100, generations=500, seed=0, algorithm="de")
     print(f"DE 100 x 500: {time.perf_counter() - t:.2f} s, {de.n_evaluations:,} designs, best ROM {de.objective:.2f} %")
 
     t = time.perf_counter()

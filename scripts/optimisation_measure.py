@@ -132,10 +132,10 @@ def run_de(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
 
 def run_pymoo_ga(problem: Any, budget: int, seed: int = 0) -> dict[str, Any]:
     """pymoo's GA with its default operators, population 100, ``budget // 100`` generations."""
-    from exoopt.optimize.search.evolution import run_ga
+    from exoopt.optimize.search.evolution import run_evolution
 
     t0 = time.perf_counter()
-    st = run_ga(problem, population=100, generations=max(1, budget // 100), seed=seed, defaults=True)
+    st = run_evolution(problem, population=100, generations=max(1, budget // 100), seed=seed, defaults=True)
     x = np.asarray(st.x, float)
     return {
         "best": float(st.objective),

@@ -45,7 +45,7 @@ from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Evaluation, Problem, rounded
 from exoopt.optimize.core.settings import Settings, nsga2_memory, physical_memory, settings_for
-from exoopt.optimize.core.stage_result import Progress, StageResult, take
+from exoopt.optimize.core.stage_result import Progress, StageResult
 from exoopt.optimize.registry import stage
 
 if TYPE_CHECKING:
@@ -297,5 +297,4 @@ __all__ = [
     "optimize",
     "physical_memory",
     "settings_for",
-    "take",
 ]

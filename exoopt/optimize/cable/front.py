@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.core.stage_result import Progress, StageResult, rank_order, take
+from exoopt.optimize.core.stage_result import Progress, StageResult, rank_order, rows_of
 from exoopt.optimize.search.pattern import pattern_search
 from exoopt.optimize.search.targets import merged_front, run_targets, targets_result
 
@@ -137,7 +137,7 @@ def best_at_or_above(problem: CableProblem, targets: Array, P: Array) -> Array:
     for k in range(len(P)):
         ok = [j for j in range(k, len(P)) if ev.metrics["gsci"][j] >= targets[k] and ev.violation[j] <= 0]
         if ok:
-            b = ok[int(rank_order(take(ev, ok))[0])]
+            b = ok[int(rank_order(rows_of(ev, ok))[0])]
             out[k] = P[b]
     return out
 

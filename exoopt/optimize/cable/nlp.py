@@ -85,7 +85,7 @@ class TaskNLP:
         # objective scale: the expression's magnitude over the bounds
         if p.expression is not None:
             mid = 0.5 * (self.lo + self.hi)
-            fm = float(np.asarray(p.expression.numpy(p.full(mid[None, :])), float).reshape(-1)[0])
+            fm = float(np.asarray(p.expression.numpy(p.all_variables(mid[None, :])), float).reshape(-1)[0])
             self.fscale = max(abs(fm), 1e-6)
         else:
             self.fscale = 1.0

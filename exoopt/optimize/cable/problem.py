@@ -142,7 +142,7 @@ class CableProblem(Problem):
     def scores(self, X: Array) -> Any:
         from exoopt.cable.design_eval import evaluate_designs
 
-        v = self.full(X)
+        v = self.all_variables(X)
         D = np.stack([v[d] for d in DIMENSIONS], axis=1)
         return evaluate_designs(self.family, D, self.n, self.limits, self.load, self.interference)
 

@@ -209,7 +209,7 @@ class CableTaskProblem(Problem):
     # -- exact per-pose figures -------------------------------------------------------------
     def designs_mm(self, X: Array) -> Array:
         """``(k, 4)`` designs ``r1, r2, d1, d2`` (mm) from free variables ``(k, n_free)``."""
-        v = self.full(X)
+        v = self.all_variables(X)
         return np.stack([v[d] for d in DIMENSIONS], axis=1)
 
     def peaks(self, X: Array, poses: NDArray[np.int64] | None = None) -> Array:

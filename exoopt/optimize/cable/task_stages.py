@@ -20,7 +20,7 @@ from exoopt.optimize.core.checkpoint import done_of, state_check
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Problem
 from exoopt.optimize.core.settings import Settings
-from exoopt.optimize.core.stage_result import StageResult, better
+from exoopt.optimize.core.stage_result import StageResult, ranks_ahead
 from exoopt.optimize.search.ipopt import SUCCESS_STATUSES, certifies
 
 Array = NDArray[np.float64]
@@ -240,7 +240,7 @@ def refine_task_stage(
     for rec in recs:
         x = np.asarray(rec["x"], float)
         ev = problem.evaluate(x[None, :])
-        if best_ev is None or better(ev, best_ev):
+        if best_ev is None or ranks_ahead(ev, best_ev):
             best_x, best_ev, best_rec = x, ev, rec
     assert best_x is not None and best_ev is not None and best_rec is not None
     statuses = [s["status"] for r in recs for s in r["solves"]]

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.core.problem import Evaluation, Problem
-from exoopt.optimize.core.stage_result import Progress, StageResult, better
+from exoopt.optimize.core.stage_result import Progress, StageResult, ranks_ahead
 
 if TYPE_CHECKING:
     from exoopt.optimize.core.checkpoint import Checkpoint
@@ -92,7 +92,7 @@ class State:
         """Record a finished stage; its design becomes the incumbent when it ranks ahead."""
         self.stages.append(st)
         # a stage that decides on other evidence (the selection set) says so in its result
-        if st.extra.get("replaces_incumbent") or self.evaluation is None or better(st.evaluation, self.evaluation):
+        if st.extra.get("replaces_incumbent") or self.evaluation is None or ranks_ahead(st.evaluation, self.evaluation):
             self.x, self.evaluation = st.x, st.evaluation
 
     def incumbent(self) -> tuple[Array, Evaluation]:

@@ -172,7 +172,7 @@ class Problem:
         backend keeps populations here rather than paying for worker processes)."""
         return False
 
-    def full(self, X: Array) -> dict[str, Array]:
+    def all_variables(self, X: Array) -> dict[str, Array]:
         """Every variable's value per design: free columns from ``X`` ``(k, n_free)``, the rest held."""
         X = np.atleast_2d(np.asarray(X, float))
         k = X.shape[0]
@@ -192,7 +192,7 @@ class Problem:
 
     def design_dict(self, x: Array) -> dict[str, float]:
         """Name -> value (surface units) of one design given by its free variables."""
-        v = self.full(np.asarray(x, float)[None, :])
+        v = self.all_variables(np.asarray(x, float)[None, :])
         return {n: float(v[n][0]) for n in self.names}
 
     # -- the minimised expression -------------------------------------------------------------
@@ -200,7 +200,7 @@ class Problem:
         """The ``minimize`` expression at each design, shape ``(k,)``; NaN or infinite where it is not a number."""
         expr = getattr(self, "expression", None)
         assert expr is not None
-        return np.asarray(expr.numpy(self.full(X)), float) * np.ones(len(X))
+        return np.asarray(expr.numpy(self.all_variables(X)), float) * np.ones(len(X))
 
     def check_objective_at_reference(self) -> None:
         """Refuse a ``minimize`` expression that is not a number at the file's design.
@@ -329,7 +329,7 @@ class Problem:
 
     def reference_report(self, settings: Settings | None = None) -> dict[str, Any]:
         """The file's design under the same model, with the same figures (``result.json``'s ``reference``)."""
-        v = self.full(np.zeros((1, self.n_free)))
+        v = self.all_variables(np.zeros((1, self.n_free)))
         x = np.array([self.reference[n] for n in self.free])
         ev = self.evaluate(x[None, :])
         out: dict[str, Any] = {

@@ -1,4 +1,4 @@
-"""The result of one optimisation stage and how results rank: `StageResult`, `rank_order`, `better`, `take`."""
+"""The result of one optimisation stage and how results rank: `StageResult`, `rank_order`, `ranks_ahead`, `rows_of`."""
 
 from __future__ import annotations
 
@@ -84,12 +84,12 @@ def scalar_fitness(ev: Evaluation) -> Array:
     return f
 
 
-def take(ev: Evaluation, idx: Any) -> Evaluation:
+def rows_of(ev: Evaluation, idx: Any) -> Evaluation:
     """Rows ``idx`` of an evaluation."""
     return Evaluation(ev.keys[idx], ev.violation[idx], ev.objective[idx], {k: v[idx] for k, v in ev.metrics.items()})
 
 
-def better(a: Evaluation, b: Evaluation) -> bool:
+def ranks_ahead(a: Evaluation, b: Evaluation) -> bool:
     """Whether the single design of ``a`` ranks strictly ahead of that of ``b``."""
     va, vb = float(a.violation[0]), float(b.violation[0])
     if va != vb and (va > 0 or vb > 0):

@@ -185,7 +185,7 @@ def monotone_sweep(problem: ExoProblem, P: Array) -> Array:
 def rom_eps_front_rows(problem: ExoProblem, X: Array, ev: Any, selection: Any = None) -> list[dict[str, float]]:
     """The rows of ``pareto.csv``: ``rom_percent``, ``eps``, every variable, and with a selection
     set (`exoopt.optimize.exo.sample_sets.LargeSet`) each design's ``selection_rom_percent``."""
-    full = problem.full(X)
+    full = problem.all_variables(X)
     sel = problem.rom(X, selection.model) if selection is not None and len(X) else None
     rows = []
     for r in range(len(X)):

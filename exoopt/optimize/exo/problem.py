@@ -103,7 +103,7 @@ class ExoProblem(Problem):
 
     def designs_rad(self, X: Array) -> tuple[Array, Array]:
         """``(designs (k, 5) rad, eps (k,))`` of a population of free variables."""
-        v = self.full(X)
+        v = self.all_variables(X)
         D = np.radians(np.stack([v[n] for n in EXO_VARIABLES], axis=1))
         return D, v["eps"]
 
@@ -120,7 +120,7 @@ class ExoProblem(Problem):
         viol = np.maximum(0.0, req - rom) if req is not None else np.zeros(len(rom))
         metrics = {"rom_percent": rom}
         if self.is_pareto:
-            eps = self.full(X)["eps"]
+            eps = self.all_variables(X)["eps"]
             return Evaluation(np.stack([-rom, -eps], 1), viol, rom, {**metrics, "eps": eps})
         if self.expression is not None:
             val = self.expression_values(X)

@@ -22,7 +22,7 @@ from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Problem
 from exoopt.optimize.core.resumable import run_resumable
 from exoopt.optimize.core.settings import Settings
-from exoopt.optimize.core.stage_result import StageResult, better
+from exoopt.optimize.core.stage_result import StageResult, ranks_ahead
 from exoopt.optimize.exo.problem import ExoProblem
 from exoopt.optimize.search.ipopt import certifies
 from exoopt.optimize.search.sampling import sobol_points
@@ -161,7 +161,7 @@ def _merge_refine_starts(results: list[StageResult], seconds: float) -> StageRes
 
     best = results[0]
     for r in results[1:]:
-        if better(r.evaluation, best.evaluation):
+        if ranks_ahead(r.evaluation, best.evaluation):
             best = r
     statuses = [st for r in results for st in r.extra["solver"]["statuses"]]
     ok = sum(st in SUCCESS_STATUSES for st in statuses)

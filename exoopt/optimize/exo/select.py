@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from exoopt.optimize.core.stage_result import StageResult, rank_order, take
+from exoopt.optimize.core.stage_result import StageResult, rank_order, rows_of
 from exoopt.optimize.exo.sample_sets import SEED_BASE, LargeSet, binomial_se
 from exoopt.optimize.search.evolution import de_search
 from exoopt.optimize.search.pattern import pattern_search
@@ -196,7 +196,7 @@ def select_stage(
     return StageResult(
         "select",
         R[best],
-        take(final, [best]),
+        rows_of(final, [best]),
         n_eval,
         time.perf_counter() - t0,
         f"{len(C)} candidates on {selection.n_human} samples{searched}, best {n_polish if polish else 0} polished",

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from pymoo.core.problem import Problem as PymooProblem
 
 from exoopt.optimize.core.problem import Evaluation, Problem
-from exoopt.optimize.core.stage_result import Progress, StageResult, better, rank_order, scalar_fitness, take
+from exoopt.optimize.core.stage_result import Progress, StageResult, rank_order, ranks_ahead, rows_of, scalar_fitness
 from exoopt.optimize.search.population import concat_evaluations, elite_of, evaluate_population, record_generation
 
 if TYPE_CHECKING:
@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 Array = NDArray[np.float64]
 
 
-class _GAProblem(PymooProblem):
+class PymooView(PymooProblem):
     """The GA's (and NSGA-II's) view of a problem for pymoo: bounds, ``n_obj`` objectives, one constraint.
 
     ``fn(X, out)`` evaluates (it holds the problem and the executor; it is never saved with a
@@ -66,7 +66,7 @@ def run_pymoo(
         The stage's name in the checkpoint (a saved state of another kind is not resumed).
     make : callable
         ``make()`` builds the algorithm of a fresh run.
-    pymoo_problem : _GAProblem
+    pymoo_problem : PymooView
         Set up with ``termination=("n_gen", generations)`` and ``seed``.
     evaluate : callable
         ``evaluate(X, out)`` (the one ``pymoo_problem`` calls; never saved with a checkpoint).
@@ -114,7 +114,7 @@ def run_pymoo(
     return algo
 
 
-def run_ga(
+def run_evolution(
     problem: Problem,
     *,
     population: int = 500,
@@ -162,8 +162,8 @@ def run_ga(
 
     def consider(X: Array, ev: Evaluation) -> None:
         i = int(rank_order(ev)[0])
-        cand = take(ev, [i])
-        if state["best"] is None or better(cand, state["best"]):
+        cand = rows_of(ev, [i])
+        if state["best"] is None or ranks_ahead(cand, state["best"]):
             state["best"], state["bestx"] = cand, X[i].copy()
 
     def evaluate(X: Array, out: dict[str, Any]) -> None:
@@ -198,7 +198,7 @@ def run_ga(
     algo = run_pymoo(
         "ga",
         make,
-        _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate),
+        PymooView(problem.n_free, problem.lower, problem.upper, evaluate),
         generations,
         seed,
         evaluate,
@@ -293,13 +293,13 @@ def run_restarts(
     stage_index: int = 0,
     algorithm: str = "ga",
 ) -> StageResult:
-    """`run_ga` split into ``restarts`` independent runs that share its budget.
+    """`run_evolution` split into ``restarts`` independent runs that share its budget.
 
     Run ``k`` has its own Latin-hypercube start and seed (`restart_seed`) and
     `restart_generations` of the ``generations``, so the stage costs ``population *
     generations`` evaluations whatever ``restarts`` is; independent populations settle in
     different basins of a multimodal count more often than one population twice as long does.
-    ``restarts=1`` is `run_ga` itself.
+    ``restarts=1`` is `run_evolution` itself.
 
     Returns
     -------
@@ -322,7 +322,9 @@ def run_restarts(
         "algorithm": algorithm,
     }
     if restarts == 1:
-        return run_ga(problem, generations=generations, seed=seed, checkpoint=checkpoint, progress=progress, **kw)
+        return run_evolution(
+            problem, generations=generations, seed=seed, checkpoint=checkpoint, progress=progress, **kw
+        )
     t0 = time.perf_counter()
     sign = -1.0 if problem.sense == "maximize" else 1.0
     shown: dict[str, Any] = {"offset": 0, "best": None}
@@ -335,7 +337,7 @@ def run_restarts(
         progress(name, shown["offset"] + gen, shown["best"], rate)
 
     def one(k: int, g: int) -> StageResult:
-        r = run_ga(
+        r = run_evolution(
             problem,
             generations=g,
             seed=restart_seed(seed, k),
@@ -353,7 +355,7 @@ def run_restarts(
     runs = [one(k, g) for k, g in enumerate(gens)]
     best = runs[0]
     for r in runs[1:]:
-        if better(r.evaluation, best.evaluation):
+        if ranks_ahead(r.evaluation, best.evaluation):
             best = r
     X = np.vstack([r.elite for r in runs])
     elite = elite_of(X, evaluate_population(problem, X, executor), restarts * n_elite)
@@ -393,5 +395,3 @@ def run_restarts(
 
 def _objective_from_fitness(problem: Problem, F: Array) -> Array:
     return -F if problem.sense == "maximize" else F
-
-

@@ -19,7 +19,7 @@ from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Evaluation, Problem
 from exoopt.optimize.core.resumable import run_resumable
 from exoopt.optimize.core.settings import Settings
-from exoopt.optimize.core.stage_result import Progress, StageResult, better
+from exoopt.optimize.core.stage_result import Progress, StageResult, ranks_ahead
 from exoopt.optimize.search.evolution import run_restarts
 from exoopt.optimize.search.pattern import pattern_search
 from exoopt.optimize.search.sampling import grid_points, run_sample, sobol_points
@@ -28,7 +28,7 @@ Array = NDArray[np.float64]
 
 
 class EvolutionStage:
-    """Differential evolution (``"de"``) or the real-coded GA (``"ga"``), `run_ga`, in
+    """Differential evolution (``"de"``) or the real-coded GA (``"ga"``), `run_evolution`, in
     ``restarts`` independent runs sharing the budget (`run_restarts`)."""
 
     record = True
@@ -97,7 +97,7 @@ class MultistartStage:
             nonlocal n_eval, best
             n_eval += r.n_evaluations
             runs.append(r)
-            if best is None or better(r.evaluation, best.evaluation):
+            if best is None or ranks_ahead(r.evaluation, best.evaluation):
                 best = r
             history.append(
                 {
@@ -208,7 +208,7 @@ class ComplexStage:
             statuses.append(res.status)
             ev = problem.evaluate(res.x_best[None, :])
             ends.append(res.x_best)
-            if best_ev is None or better(ev, best_ev):
+            if best_ev is None or ranks_ahead(ev, best_ev):
                 best_x, best_ev = res.x_best, ev
 
         def after(i: int, out: Any) -> None:

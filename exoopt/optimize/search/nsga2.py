@@ -16,8 +16,8 @@ from numpy.typing import NDArray
 from exoopt.optimize.core.pipeline import Context, State
 from exoopt.optimize.core.problem import Evaluation, Problem
 from exoopt.optimize.core.settings import Settings
-from exoopt.optimize.core.stage_result import Progress, StageResult, take
-from exoopt.optimize.search.evolution import _GAProblem, run_pymoo
+from exoopt.optimize.core.stage_result import Progress, StageResult, rows_of
+from exoopt.optimize.search.evolution import PymooView, run_pymoo
 from exoopt.optimize.search.population import evaluate_population
 
 if TYPE_CHECKING:
@@ -49,7 +49,7 @@ def front_rows(problem: Problem, X: Array, F: Array) -> list[dict[str, float]]:
     """A front as rows: the two objectives (``rom_percent`` for ``rom``) from ``F`` ``(k, 2)``
     (the minimised keys, negated back), then every variable of ``X`` ``(k, n_free)`` (surface units)."""
     names = [t if t != "rom" else "rom_percent" for t in problem.terms]
-    full = problem.full(X)
+    full = problem.all_variables(X)
     rows = []
     for r in range(len(X)):
         row = {names[0]: float(-F[r, 0]), names[1]: float(-F[r, 1])}
@@ -116,7 +116,7 @@ def run_nsga2(
     run_pymoo(
         "nsga2",
         lambda: NSGA2(pop_size=population, sampling=LHS()),
-        _GAProblem(problem.n_free, problem.lower, problem.upper, evaluate, n_obj=2),
+        PymooView(problem.n_free, problem.lower, problem.upper, evaluate, n_obj=2),
         generations,
         seed,
         evaluate,
@@ -137,7 +137,7 @@ def run_nsga2(
     rows = front_rows(problem, Xf[idx], Ff[idx])
     # the stage's "best": the front's point with the largest first objective
     j = int(idx[np.argmin(Ff[idx, 0])])
-    ev: Evaluation = take(problem.evaluate(Xf[[j]]), [0])
+    ev: Evaluation = rows_of(problem.evaluate(Xf[[j]]), [0])
     st = StageResult(
         "nsga2",
         Xf[j],

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.optimize.core.problem import Problem
-from exoopt.optimize.core.stage_result import StageResult, better, rank_order, take
+from exoopt.optimize.core.stage_result import StageResult, rank_order, ranks_ahead, rows_of
 from exoopt.optimize.search.population import record_generation
 
 if TYPE_CHECKING:
@@ -56,9 +56,9 @@ def pattern_search(
         ev = problem.evaluate(Y)
         n += len(Y)
         i = int(rank_order(ev)[0])
-        cand = take(ev, [i])
+        cand = rows_of(ev, [i])
         it += 1
-        if better(cand, cur):
+        if ranks_ahead(cand, cur):
             x, cur = Y[i], cand
         else:
             frac *= 0.5

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from exoopt.optimize.core.checkpoint import done_of, state_check
 from exoopt.optimize.core.codec import is_type
 from exoopt.optimize.core.problem import Evaluation, Problem
-from exoopt.optimize.core.stage_result import Progress, StageResult, better, rank_order, take
+from exoopt.optimize.core.stage_result import Progress, StageResult, rank_order, ranks_ahead, rows_of
 from exoopt.optimize.search.population import concat_evaluations, elite_of, population_stats, record_generation
 
 if TYPE_CHECKING:
@@ -44,9 +44,9 @@ def _sample_block(problem: Problem, item: tuple[Array, int, bool]) -> dict[str, 
     return {
         "n": len(X),
         "x": X[j].copy(),
-        "cand": take(ev, [j]),
+        "cand": rows_of(ev, [j]),
         "top_x": X[top],
-        "top_ev": take(ev, top),
+        "top_ev": rows_of(ev, top),
         "stats": population_stats(ev),
         "all": ev if keep else None,
     }
@@ -88,7 +88,7 @@ def run_sample(
     def fold(b: int, r: dict[str, Any]) -> None:
         nonlocal best, best_x, elite_ev, n
         n += r["n"]
-        if best is None or better(r["cand"], best):
+        if best is None or ranks_ahead(r["cand"], best):
             best, best_x = r["cand"], r["x"]
         elites.append(r["top_x"])
         elite_ev = r["top_ev"] if elite_ev is None else concat_evaluations([elite_ev, r["top_ev"]])

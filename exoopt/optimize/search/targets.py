@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 from exoopt.optimize.core.checkpoint import done_of, state_check
 from exoopt.optimize.core.codec import is_type
 from exoopt.optimize.core.problem import Problem
-from exoopt.optimize.core.stage_result import StageResult, rank_order, take
+from exoopt.optimize.core.stage_result import StageResult, rank_order, rows_of
 
 if TYPE_CHECKING:
     from exoopt.optimize.core.checkpoint import Checkpoint
@@ -63,7 +63,7 @@ def targets_result(
     return StageResult(
         method,
         P[b],
-        take(ev, [b]),
+        rows_of(ev, [b]),
         sum(r.n_evaluations for r in runs),
         seconds,
         status,
@@ -94,9 +94,9 @@ def merged_front(problem: Problem, X: Array) -> tuple[Array, Any]:
     if not np.any(feas):
         feas = ev.violation <= ev.violation.min()
     Xf = X[feas]
-    evf = take(ev, np.flatnonzero(feas))
+    evf = rows_of(ev, np.flatnonzero(feas))
     idx = nondominated(evf.keys[:, :2])[::-1]
-    return Xf[idx], take(evf, idx)
+    return Xf[idx], rows_of(evf, idx)
 
 
 state_check("front-polish", ("done",), done_of("a stage result", is_type("StageResult")))

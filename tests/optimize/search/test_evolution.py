@@ -9,8 +9,8 @@ from exoopt.optimize import Problem, optimize
 from exoopt.optimize.core.checkpoint import Checkpoint
 from exoopt.optimize.core.settings import settings_for
 from exoopt.optimize.core.signals import Interrupted, request_stop, stop_on_signals
-from exoopt.optimize.core.stage_result import better
-from exoopt.optimize.search.evolution import restart_generations, restart_seed, run_ga, run_restarts
+from exoopt.optimize.core.stage_result import ranks_ahead
+from exoopt.optimize.search.evolution import restart_generations, restart_seed, run_evolution, run_restarts
 from tests.test_parallel import small_problem
 
 
@@ -29,14 +29,14 @@ def test_restarts_are_independent_runs_combined(tmp_path, algorithm):
     p = Problem.from_toml(small_problem(tmp_path))
     kw = {"population": 12, "n_elite": 5, "algorithm": algorithm}
     one = run_restarts(p, restarts=1, generations=7, seed=3, **kw)
-    alone = run_ga(p, generations=7, seed=3, **kw)
+    alone = run_evolution(p, generations=7, seed=3, **kw)
     np.testing.assert_array_equal(one.x, alone.x)
     assert one.history == alone.history
     got = run_restarts(p, restarts=3, generations=7, seed=3, **kw)
-    runs = [run_ga(p, generations=g, seed=restart_seed(3, k), **kw) for k, g in enumerate([3, 2, 2])]
+    runs = [run_evolution(p, generations=g, seed=restart_seed(3, k), **kw) for k, g in enumerate([3, 2, 2])]
     best = runs[0]
     for r in runs[1:]:
-        if better(r.evaluation, best.evaluation):
+        if ranks_ahead(r.evaluation, best.evaluation):
             best = r
     np.testing.assert_array_equal(got.x, best.x)
     assert got.objective == best.objective == max(r.objective for r in runs)
