@@ -198,7 +198,7 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.cli.exo_options import model_options_from_args
     from exoopt.exo.design import BOUNDS_DEG, design_grid, design_grid_size
     from exoopt.optimize import ExoProblem
-    from exoopt.optimize.core.schema import spec_from_keywords
+    from exoopt.optimize.core.keywords import spec_from_keywords
     from exoopt.optimize.core.signals import Interrupted, stop_on_signals
     from exoopt.optimize.search.sampling import run_sample
     from exoopt.parallel import SerialExecutor

@@ -1,31 +1,26 @@
 """Design optimisation: problems, global searches, refinement, Pareto fronts.
 
-This layer sits above both mechanisms' evaluation layers and is imported by none of them.
+This layer sits above both mechanisms (`exoopt.exo`, `exoopt.cable`) and is imported by
+neither. It is built in wings, each rule an import contract checked in CI:
 
-- `exoopt.optimize.core.schema` -- the problem-file schema (strict, one module);
-- `exoopt.optimize.core.problem` -- the problem object every optimiser takes (the base, with
-  what differs between mechanisms as methods), one kind per module:
-  `exoopt.optimize.exo.problem`, `exoopt.optimize.cable.problem`, `exoopt.optimize.cable.task`
-  (a cable design for a task of poses, with its NLP and stages in `exoopt.optimize.cable.nlp`);
-- `exoopt.optimize.core.settings` -- the typed ``[optimizer]`` settings and their defaults;
-- `exoopt.optimize.core.pipeline` / `exoopt.optimize.registry` -- the shape of a stage
-  and the table of every stage (how to add one: `exoopt.optimize.core.pipeline`);
-- `exoopt.optimize.core.resumable` -- the one resumable loop over work items;
-- `exoopt.optimize.search.evolution` -- GA (pymoo), Sobol starts, grid and compass search;
-- `exoopt.optimize.search.global_stages` -- the global stages built on them;
-- `exoopt.optimize.search.complex` -- Box's complex method as modified by Deb (1998);
-- `exoopt.optimize.cable.configurations` -- the configuration study's optimisation;
-- `exoopt.optimize.exo.refine` / `exoopt.optimize.exo.refine_stages` -- IPOPT refinement;
-- `exoopt.optimize.search.nsga2` -- NSGA-II fronts; `exoopt.optimize.exo.front` and
-  `exoopt.optimize.cable.front` -- their polish (ROM-ε; WMI against GSCI);
-- `exoopt.optimize.search.finishing` -- the compass-search polish and the validation;
-- `exoopt.optimize.run` -- [`optimize()`][exoopt.optimize.optimize], the front door.
+- `exoopt.optimize.core` -- the engine, which knows no mechanism: the problem base, the
+  settings (each declared once), the schema, problems built in code, the stage protocol and
+  results, the resumable loop, checkpoints and signals; it imports nothing from the wings;
+- `exoopt.optimize.search` -- the optimisers (DE and GA with restarts, Sobol and grid sampling,
+  the compass search, Box's complex method, NSGA-II, target polishing); it imports only the core;
+- `exoopt.optimize.exo` and `exoopt.optimize.cable` -- one wing per mechanism (its problem,
+  schema part, default settings, model, refinement, fronts and stages); neither imports the other;
+- `exoopt.optimize.registry` -- the table of every stage; `exoopt.optimize.run` --
+  [`optimize()`][exoopt.optimize.optimize], the orchestrator: the only modules that import the
+  mechanism wings.
+
+This package is callable as `optimize()` (``exoopt.optimize(problem, seed=1)``).
 
 Example
 -------
->>> from exoopt.optimize import Problem, optimize          # doctest: +SKIP
->>> result = optimize(Problem.from_toml("problems/seed000_table3_mode2_eps0.toml"), seed=1)
->>> result.design, result.objective, result.to_dict()["validation_rom_percent"]
+>>> import exoopt                                          # doctest: +SKIP
+>>> result = exoopt.optimize(exoopt.ExoProblem(mode=2, eps=0.0), seed=1)
+>>> result.design, result.rom_percent, result.validation_rom_percent
 """
 
 import sys

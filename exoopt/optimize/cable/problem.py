@@ -14,7 +14,8 @@ from numpy.typing import NDArray
 from exoopt.cable.layout import DESIGN_BOUNDS_MM
 from exoopt.optimize.cable.schema import CABLE_VARIABLES
 from exoopt.optimize.core.expression import Expression, parse_expression
-from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds, keyword_constructor
+from exoopt.optimize.core.keywords import keyword_constructor
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 from exoopt.published import seed001_design

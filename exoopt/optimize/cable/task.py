@@ -33,7 +33,8 @@ from exoopt.cable.layout import DESIGN_BOUNDS_MM
 from exoopt.optimize.cable.poses import TaskScores, read_poses, tension_rows
 from exoopt.optimize.cable.schema import CABLE_VARIABLES, PEAK_TENSION, SCHEMA
 from exoopt.optimize.core.expression import Expression, parse_expression
-from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds, keyword_constructor
+from exoopt.optimize.core.keywords import keyword_constructor
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 

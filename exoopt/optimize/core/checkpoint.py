@@ -1,4 +1,4 @@
-"""Checkpoint and resume of an optimisation run, and a clean stop on SIGINT/SIGTERM.
+"""Checkpoint and resume of an optimisation run.
 
 A run with a checkpoint folder writes its state there atomically after every GA/DE/NSGA-II
 generation, every grid block, every multistart start, complex restart and refinement start,
@@ -28,10 +28,10 @@ constructors, after a check of their fields.
 another problem file, exoopt version or settings, and one that is damaged: unreadable,
 missing fields, a field of the wrong type, a block missing or changed.
 
-`stop_on_signals()` turns SIGINT and SIGTERM into a request to stop: the run stops at
-the next checkpoint, after writing it, by raising `Interrupted` (exit status 130 or
-143 at the command line), and says on stderr that it is stopping. A second signal stops at
-once (`StopNow`; exit status 130 or 143, no traceback).
+Each kind of resumable work checks its own saved state (`state_check`, registered beside the
+code that writes it); the data codec is `exoopt.optimize.core.codec`. A stop on SIGINT or
+SIGTERM (`exoopt.optimize.core.signals.stop_on_signals`) raises `Interrupted` at the next
+checkpoint, after writing it.
 """
 
 from __future__ import annotations

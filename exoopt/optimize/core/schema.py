@@ -36,12 +36,10 @@ import codecs
 import math
 import os
 import tomllib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from exoopt.optimize.core.settings import OPTIMIZER_KEYS, OPTIMIZER_LIMITS
 
@@ -347,73 +345,6 @@ def validate(raw: dict[str, Any], path: Path | None = None) -> ProblemSpec:
     if schema.check_spec is not None:
         schema.check_spec(where, spec)
     spec.optimizer = _optimizer(where, mech, _norm_keys(where, raw.get("optimizer", {})), spec)
-    return spec
-
-
-def _plain(where: str, key: str, value: Any) -> Any:
-    """A value given in code as a problem file would hold it: numpy scalars and arrays, tuples
-    and mappings become numbers, lists and tables (TOML's types)."""
-    if isinstance(value, Mapping):
-        return {str(k): _plain(where, f"{key}.{k}", v) for k, v in value.items()}
-    if isinstance(value, np.ndarray):
-        return [_plain(where, key, v) for v in value.tolist()]
-    if isinstance(value, list | tuple):
-        return [_plain(where, key, v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, os.PathLike):
-        return os.fspath(value)
-    if value is None or isinstance(value, bool | int | float | str):
-        return value
-    raise ProblemError(f"{where}: {key} = {value!r} is a {type(value).__name__}, not a number, string or list")
-
-
-def spec_from_keywords(
-    mechanism: str, keys: Mapping[str, Any], default_bounds: Mapping[str, tuple[float, float]] | None = None
-) -> ProblemSpec:
-    """The validated spec of a problem built in code: the keys of its file as keyword arguments.
-
-    Parameters
-    ----------
-    mechanism : str
-        The kind's mechanism (``"exo"``, ``"cable"``).
-    keys : mapping
-        Every top-level key of a problem file, hyphens as underscores (``arm_mass``); ``bounds``,
-        ``objective``, ``require``, ``optimizer`` as mappings; ``constraints`` a list whose items
-        are ``"module:function"`` strings (resolved from the working folder, as a file's are from
-        its folder) or objects ([`Constraint`][exoopt.constraints.Constraint], functions
-        ``margin(geometry, ops)``).
-    default_bounds : mapping, optional
-        The bounds searched when ``keys`` holds none.
-
-    Raises
-    ------
-    ProblemError
-        One line naming the key, as for a file (``problem: ...``).
-    """
-    where = "problem"
-    raw: dict[str, Any] = {}
-    code: list[Any] = []
-    for k, v in keys.items():
-        if v is None:
-            continue
-        if k == "constraints":
-            if not isinstance(v, list | tuple):
-                raise ProblemError(f"{where}: constraints = {v!r} must be a list")
-            raw["constraints"] = [c for c in v if isinstance(c, str)]
-            code = [c for c in v if not isinstance(c, str)]
-            continue
-        raw[k] = _plain(where, k, v)
-    if raw.get("mechanism", mechanism) != mechanism:
-        raise ProblemError(f"{where}: mechanism = {raw['mechanism']!r}, but this kind of problem is {mechanism!r}")
-    raw = {"mechanism": mechanism, **{k: v for k, v in raw.items() if k != "mechanism"}}
-    if "bounds" not in raw and default_bounds is not None:
-        raw["bounds"] = {n: [float(lo), float(hi)] for n, (lo, hi) in default_bounds.items()}
-    if code and not MECHANISMS[mechanism].constraints:
-        only = " or ".join(m.label for m in MECHANISMS.values() if m.constraints)
-        raise ProblemError(f"{where}: constraints = ... applies to the {only} only")
-    spec = validate(raw, None)
-    spec.code_constraints = code
     return spec
 
 

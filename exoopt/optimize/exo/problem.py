@@ -16,7 +16,8 @@ from numpy.typing import NDArray
 
 from exoopt.exo.design import BOUNDS_DEG, REFERENCE_DESIGN_DEG
 from exoopt.optimize.core.expression import Expression, parse_expression
-from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds, keyword_constructor
+from exoopt.optimize.core.keywords import keyword_constructor
+from exoopt.optimize.core.problem import Evaluation, Problem, free_bounds
 from exoopt.optimize.core.schema import ProblemError, ProblemSpec
 from exoopt.optimize.core.settings import Settings
 from exoopt.optimize.exo.model import build_rom_model

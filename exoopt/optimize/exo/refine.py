@@ -2,7 +2,7 @@
 
 Both refinements work on the constraints' source of truth, the CasADi function
 ``margins(design[5], col1[3], col3[3]) -> margins[m]`` (each margin satisfied when
-``>= 0``; see [`exoopt.constraints.margins_function()`][exoopt.constraints.margins_function]), mapped over the samples,
+``>= 0``; see [`exoopt.exo.margins_function()`][exoopt.exo.margins_function]), mapped over the samples,
 never on a black-box count:
 
 - `refine_rom()` raises the range of motion (a count of reached samples,
@@ -10,7 +10,7 @@ never on a black-box count:
   a sigmoid of the sample's smooth smallest normalised margin, at a temperature that
   shrinks over a few solves. A refined design is kept only when its exact count (the
   caller's fast kernel) is at least the incumbent's.
-- `refine_hard()` minimises an objective subject to every margin of every
+- `refine_hard()` (`exoopt.optimize.exo.refine_hard`) minimises an objective subject to every margin of every
   required sample, ``g_ij(x) >= floor_i``, a semi-infinite-like program solved by an
   exchange (active-set) method (Hettich & Kortanek, SIAM Review 35, 1993): solve on
   the active samples, add every required sample the new design violates, repeat until

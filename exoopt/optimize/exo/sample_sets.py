@@ -1,4 +1,5 @@
-"""Large independent sample sets for choosing and checking a ROM design, and the stage that uses them.
+"""Large independent sample sets for choosing and checking a ROM design (the selection stage that
+uses them is `exoopt.optimize.exo.select`).
 
 The global search counts reached samples on the problem's own (training) set — 30,000
 rotations by default, about 5,200 of them human-feasible — because it evaluates tens of

@@ -1,9 +1,12 @@
-"""Search stages over a [`Problem`][exoopt.optimize.Problem]: GA, multistart points, grid, pattern search.
+"""Evolutionary searches over a [`Problem`][exoopt.optimize.Problem]: differential evolution and the
+GA (pymoo, `run_evolution`), in independent restarts that share a budget (`run_restarts`), and the
+DE of the selection stage and the front polish (`de_search`).
 
-Each stage takes the problem, minimises its lexicographic keys subject to
-``violation <= 0`` (infeasible designs rank behind every feasible one, by violation),
-evaluates whole populations at once, and returns a `StageResult` with its
-per-generation history. Randomness comes only from the ``seed`` argument.
+Each search minimises the problem's lexicographic keys subject to ``violation <= 0``
+(infeasible designs rank behind every feasible one, by violation), evaluates whole populations
+at once (`exoopt.optimize.search.population`), and returns a `StageResult` with its
+per-generation history. Randomness comes only from the ``seed`` argument. The stages built on
+these searches are in `exoopt.optimize.search.global_stages`.
 """
 
 from __future__ import annotations
