@@ -82,3 +82,19 @@ def tension_rows(v: dict[str, Any], poses_deg: Array, t_min: float, t_max: float
             row.append(fmt(float(c)) if np.isfinite(c) else "")
         rows.append(row)
     return rows
+
+
+def failing_pose_rows(v: dict[str, Any], poses_deg: Array) -> list[dict[str, Any]]:
+    """Each pose a verified design fails (`CableTaskProblem.verify`'s summary ``v``): its index,
+    ``phi, theta, sigma`` (degrees, rounded to 1e-6) and its peak tension (N; None where no
+    tensions hold it), as ``result.json``'s ``violations`` lists them."""
+    return [
+        {
+            "index": int(j),
+            "phi": round(float(poses_deg[j, 0]), 6),
+            "theta": round(float(poses_deg[j, 1]), 6),
+            "sigma": round(float(poses_deg[j, 2]), 6),
+            "peak": float(v["peak"][j]) if np.isfinite(v["peak"][j]) else None,
+        }
+        for j in v["failing"]
+    ]

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from exoopt.cable.layout import DESIGN_BOUNDS_MM
-from exoopt.optimize.cable.poses import TaskScores, read_poses, tension_rows
+from exoopt.optimize.cable.poses import TaskScores, failing_pose_rows, read_poses, tension_rows
 from exoopt.optimize.cable.schema import CABLE_VARIABLES, PEAK_TENSION, SCHEMA
 from exoopt.optimize.core.expression import Expression, parse_expression
 from exoopt.optimize.core.keywords import keyword_constructor
@@ -458,16 +458,7 @@ class CableTaskProblem(Problem):
                     "required": self.percent,
                     "achieved": 100.0 * v["n_held"] / self.n_poses,
                 },
-                "failing_poses": [
-                    {
-                        "index": int(j),
-                        "phi": round(float(deg[j, 0]), 6),
-                        "theta": round(float(deg[j, 1]), 6),
-                        "sigma": round(float(deg[j, 2]), 6),
-                        "peak": float(v["peak"][j]) if np.isfinite(v["peak"][j]) else None,
-                    }
-                    for j in v["failing"]
-                ],
+                "failing_poses": failing_pose_rows(v, deg),
             }
         }
 

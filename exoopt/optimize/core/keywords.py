@@ -48,6 +48,8 @@ def constraint_entry(obj: Any, folder: Path) -> str:
     module = sys.modules.get(str(getattr(fn, "__module__", "")))
     file = getattr(module, "__file__", None)
     where = f"problem: constraint {name!r} cannot be written to a problem file"
+    if not hasattr(obj, "margin") and not qual.isidentifier():
+        raise ProblemError(f"{where}: its function {qual or fn!r} is not defined at the top level of a module")
     if file is None:
         raise ProblemError(
             f"{where}: its function is not defined in a file (write it in a .py file beside the problem)"

@@ -59,7 +59,7 @@ class Settings(Mapping[str, Any]):
     starts: int = setting(
         1, "Multistart starts, complex restarts, Sobol starts of the hard-margin refinement.", (1, 10_000)
     )
-    step: float = setting(10.0, "Grid step (degrees or mm).")
+    step: float = setting(10.0, "Grid step (degrees or mm), positive.")
     polish: bool = setting(True, "Whether the compass search on the problem's samples runs after the refinements.")
     selection_samples: int = setting(
         0, "Rotations of the selection set of a ROM problem (0: no selection stage).", (0, 20_000_000)
@@ -143,6 +143,15 @@ def describe() -> list[dict[str, Any]]:
         }
         for f in fields(Settings)
     ]
+
+
+def settings_table() -> str:
+    """The documentation's table of settings (Markdown), from the declarations (`describe()`)."""
+    rows = ["| setting | type | valid range | what |", "|---|---|---|---|"]
+    for r in describe():
+        lo_hi = f"{r['limits'][0]:,} to {r['limits'][1]:,}" if r["limits"] is not None else ""
+        rows.append(f"| `{r['name']}` | {r['type']} | {lo_hi} | {r['help']} |")
+    return "\n".join(rows) + "\n"
 
 
 def _typed(key: str, v: Any) -> Any:
@@ -243,4 +252,5 @@ __all__ = [
     "physical_memory",
     "setting",
     "settings_for",
+    "settings_table",
 ]
