@@ -18,7 +18,7 @@ Adding a stage
    checkpointed when it finishes).
 2. Add one line to `STAGES`: ``"my-stage": MyStage(),``.
 3. Name it in the pipeline of the problems that run it: a global method is chosen by
-   ``[optimizer] method`` (add it to `METHODS`); a refinement
+   ``[optimizer] method`` (add it to the mechanisms' `MechanismSchema.methods`); a refinement
    or final stage is returned by the kind's
    [`refinement_stages`][exoopt.optimize.Problem.refinement_stages] or
    [`final_stages`][exoopt.optimize.Problem.final_stages].
