@@ -159,6 +159,8 @@ class Sets:
         """The selection stage (`select_stage`, its defaults unless ``kw`` says otherwise) from ``candidates``."""
         from exoopt.optimize.exo.select import select_stage
 
+        d = self.problem.default_settings()  # the default run's selection stage
+        kw = {"generations": d.select_generations, "n_polish": d.select_polish, **kw}
         st = select_stage(self.problem, np.asarray(candidates, float), self.sel, seed=seed, **kw)
         return st.x, st.seconds
 

@@ -41,9 +41,8 @@ Array = NDArray[np.float64]
 
 #: Grid step of the target margins.
 EPS_STEP = 0.05
-#: DE population and generations per target, and the front designs that seed it.
-POPULATION = 100
-GENERATIONS = 300
+#: The front designs that seed the DE of a target (its population and generations are the
+#: ``front_population`` and ``front_generations`` settings).
 WARM = 8
 
 
@@ -112,8 +111,8 @@ def polish_front(
     *,
     seed: int = 0,
     targets: Array | None = None,
-    population: int = POPULATION,
-    generations: int = GENERATIONS,
+    population: int,
+    generations: int,
     warm: int = WARM,
     checkpoint: Checkpoint | None = None,
     stage_index: int = 0,

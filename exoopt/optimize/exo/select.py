@@ -25,20 +25,9 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 
-
-#: How many of the best designs the selection stage polishes by default (0: none; measured, the
-#: polish after the DE changes the validation ROM by less than its standard error, see
-#: docs/optimisation.md).
-SELECT_POLISH = 0
-
-
-#: The selection stage's differential evolution: population, and generations by default (0: none).
+#: The population of the selection stage's differential evolution (its generations are the
+#: ``select_generations`` setting, its polish ``select_polish``).
 SELECT_POPULATION = 100
-
-
-SELECT_GENERATIONS = 40
-
-
 #: The polish on the selection set: compass search from this fraction of each range, down to ``POLISH_MIN``.
 POLISH_STEP = 0.02
 
@@ -100,8 +89,8 @@ def select_stage(
     candidates: Array,
     selection: LargeSet,
     *,
-    n_polish: int = SELECT_POLISH,
-    generations: int = SELECT_GENERATIONS,
+    n_polish: int,
+    generations: int,
     seed: int = 0,
     polish: bool = True,
 ) -> StageResult:

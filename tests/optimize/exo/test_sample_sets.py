@@ -119,14 +119,14 @@ def test_selection_stage_returns_the_best_candidate_on_the_selection_set(tmp_pat
     rng = np.random.default_rng(11)
     C = rng.uniform(p.lower, p.upper, (12, p.n_free))
     C[3] = [70.0, 33.0, 64.0, 70.0, -26.0]  # a good design among random ones
-    st = select_stage(p, np.vstack([C, C[:2]]), sel, polish=False)
+    st = select_stage(p, np.vstack([C, C[:2]]), sel, n_polish=0, generations=40, polish=False)
     roms = p.rom(C, sel.model)
     assert st.extra["n_candidates"] == 12
     assert st.objective == pytest.approx(roms.max(), abs=1e-12)
     assert np.array_equal(st.x, C[int(np.argmax(roms))])
     assert st.extra["selection_rom"] == sorted(st.extra["selection_rom"], reverse=True)
     # polished: at least the best candidate, and the best of every design it ranked
-    st2 = select_stage(p, C, sel, n_polish=2)
+    st2 = select_stage(p, C, sel, n_polish=2, generations=40)
     assert st2.objective >= roms.max()
     ranked = p.rom(st2.elite, sel.model)
     assert st2.objective == pytest.approx(ranked.max(), abs=1e-12)
