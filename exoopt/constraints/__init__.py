@@ -3,7 +3,7 @@
 The generic part: a [`Constraint`][exoopt.constraints.Constraint] (name, group, margin
 function, unit, scale) and a [`ConstraintSet`][exoopt.constraints.ConstraintSet]. The
 exoskeleton's constraints (reach, collision, singularity) are defined in
-[`exoopt.exo.margins`][exoopt.exo.margins].
+`exoopt.exo.margins` (the names are in [`exoopt.exo`][exoopt.exo]).
 """
 
 from exoopt.constraints.core import Constraint, ConstraintSet

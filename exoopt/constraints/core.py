@@ -31,7 +31,7 @@ class Constraint:
         Failure class it belongs to (``"reach"``, ``"collision"``, ``"singularity"``
         or a user group); evaluation counts failures per group, in group order.
     margin : callable
-        ``margin(geometry, ops) -> g``; ``geometry`` is an [`ExoGeometry`][exoopt.constraints.ExoGeometry].
+        ``margin(geometry, ops) -> g``; ``geometry`` is an [`ExoGeometry`][exoopt.exo.ExoGeometry].
     unit : str
         Unit of the margin (``"rad"`` or ``"1"``).
     strict : bool

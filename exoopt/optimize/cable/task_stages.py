@@ -217,7 +217,7 @@ def refine_task_stage(
 
     Each start is one work item of
     [`run_resumable`][exoopt.optimize.core.resumable.run_resumable], checkpointed as it finishes
-    (kind ``"cable-nlp"``; the records as [`exchange`][exoopt.optimize.cable.nlp.exchange]
+    (kind ``"cable-nlp"``; the records as [`exchange`][exoopt.optimize.cable.task_stages.exchange]
     returns them, plain JSON values). The stage's design is the best verified one over the
     starts, or, when none is feasible, the one that violates the fewest required poses.
     """
@@ -317,7 +317,7 @@ def task_starts(problem: CableTaskProblem, glob: StageResult, starts: int, seed:
 class TaskRefineStage:
     """The IPOPT stage of a cable task (``refine-cable-task``): the exchange method from the global
     stage's best designs and ``starts`` Sobol points
-    ([`refine_task_stage`][exoopt.optimize.cable.nlp.refine_task_stage])."""
+    ([`refine_task_stage`][exoopt.optimize.cable.task_stages.refine_task_stage])."""
 
     name = "refine-cable-task"
     record = True
@@ -332,7 +332,7 @@ class TaskRefineStage:
 
 class TaskVerifyStage:
     """The verification of a cable task's final design pose by pose (``verify-cable-task``;
-    [`verification_stage`][exoopt.optimize.cable.nlp.verification_stage]). Recorded, so that the
+    [`verification_stage`][exoopt.optimize.cable.task_stages.verification_stage]). Recorded, so that the
     result lists it and the problem's final check reads it; its design is the incumbent's."""
 
     name = "verify-cable-task"
