@@ -13,13 +13,13 @@ The front door (each name is imported on first use)::
     print(result.design, result.rom_percent)
 
 - problems: [`ExoProblem`][exoopt.optimize.ExoProblem], [`CableProblem`][exoopt.optimize.CableProblem],
-  [`CableTaskProblem`][exoopt.optimize.CableTaskProblem] (built from the keys of a problem file,
+  [`CableTaskProblem`][exoopt.optimize.cable.task.CableTaskProblem] (built from the keys of a problem file,
   or ``Problem.from_toml(path)``), [`Constraint`][exoopt.constraints.Constraint] (a constraint
   written in code), [`optimize`][exoopt.optimize.optimize] and its ``OptimizeResult``,
   ``ProblemError``;
 - the exoskeleton's range of motion: [`RomModel`][exoopt.exo.RomModel] over a
   [`SampleSet`][exoopt.exo.SampleSet] for a [`Design`][exoopt.exo.Design];
-- the rehabilitator's cable tensions: [`minimal_tensions`][exoopt.cable.minimal_tensions].
+- the rehabilitator's cable tensions: [`minimal_tensions`][exoopt.cable.tensions.minimal_tensions].
 
 Packages
 --------

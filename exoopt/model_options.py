@@ -193,13 +193,13 @@ class ModelOptions:
         return rotation_set(method, n, seed, progress=progress, tick=tick).quaternions
 
     def sample_set(self, q: Array) -> SampleSet:
-        """The [`SampleSet`][exoopt.exo.evaluate.SampleSet] of rotations ``q`` under this task and human model."""
+        """The [`SampleSet`][exoopt.exo.SampleSet] of rotations ``q`` under this task and human model."""
         from exoopt.exo.samples import SampleSet
 
         return SampleSet.from_quaternions(q, self.task_region(), self.shoulder_limits(), self.torso_model())
 
     def rom_model(self, samples: SampleSet, constraints: ConstraintSet | None = None) -> RomModel:
-        """The [`RomModel`][exoopt.exo.evaluate.RomModel] over ``samples`` (default constraint set when None)."""
+        """The [`RomModel`][exoopt.exo.RomModel] over ``samples`` (default constraint set when None)."""
         from exoopt.exo.evaluate import RomModel
 
         return RomModel(

@@ -1,7 +1,7 @@
 """``exoopt grid``: exhaustive search over a grid of 3R designs (Carmichael & Liu §4.1).
 
 The built-in grid (Table 2's bounds) and a problem file's grid are both searched by the grid
-stage's engine ([`run_sample`][exoopt.optimize.search.sampling.run_sample]): blocks of
+stage's engine (`run_sample`): blocks of
 `GRID_BLOCK` designs, the work items of ``--scheduler``/``--workers`` (`exoopt.parallel`);
 ``--checkpoint DIR`` saves every finished block and ``--resume DIR`` evaluates only the blocks
 not yet done.
@@ -193,7 +193,7 @@ def run(a: argparse.Namespace) -> int:
 
     The Table 2 grid is a problem too (maximise the ROM over Table 2's bounds, the model of the
     options), searched by the grid stage's engine
-    ([`run_sample`][exoopt.optimize.search.sampling.run_sample]) as a problem file's grid is.
+    (`run_sample`) as a problem file's grid is.
     """
     from exoopt.cli.exo_options import model_options_from_args
     from exoopt.exo.design import BOUNDS_DEG, design_grid, design_grid_size

@@ -1,6 +1,6 @@
 """Exoskeleton range of motion (Carmichael & Liu eqs. (9)-(11)) for one design or many.
 
-[`RomModel`][exoopt.exo.evaluate.RomModel] holds everything an evaluation depends on (samples, IK mode,
+[`RomModel`][exoopt.exo.RomModel] holds everything an evaluation depends on (samples, IK mode,
 ``eps``, clearance, collision model, constraint set), validated once. Counts are
 exclusive, in this order, among the human-feasible samples of the task:
 unreachable (reach group fails, eq. 5), then colliding (collision group, eq. 6),
@@ -8,7 +8,7 @@ then singular (singularity group, eq. 8), then other (a user group fails).
 ``ROM = 100 % * n_reached / n_human`` (eq. 10).
 
 Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular, 4 other
-(fails only user-group constraints); [`per_sample()`][exoopt.exo.evaluate.RomModel.per_sample] gives -1 to samples
+(fails only user-group constraints); [`per_sample()`][exoopt.exo.RomModel.per_sample] gives -1 to samples
 that are not human-feasible or lie outside the task.
 
 The counting kernel (`exoopt.exo.kernels`) evaluates the built-in
@@ -113,7 +113,7 @@ def as_design(design: Any, what: str = "design") -> Design:
 
     A bare sequence of five numbers is refused because it cannot say whether it holds
     degrees or radians: build ``Design.from_degrees([...])`` or ``Design(*radians)``; a
-    sequence of designs belongs to [`RomModel.evaluate_many()`][exoopt.exo.evaluate.RomModel.evaluate_many].
+    sequence of designs belongs to [`RomModel.evaluate_many()`][exoopt.exo.RomModel.evaluate_many].
     """
     if isinstance(design, Design):
         return design
@@ -179,6 +179,8 @@ class RomModel:
         object.__setattr__(self, "clearance_deg", float(self.clearance_deg))
         if self.constraints is not None and not isinstance(self.constraints, ConstraintSet):
             raise ValueError(f"constraints {self.constraints!r} is not a ConstraintSet")
+        if not isinstance(self.samples, SampleSet):
+            raise ValueError(f"samples {self.samples!r} is not a SampleSet (build one with SampleSet.default())")
         if self.samples.n_human == 0:
             raise ValueError(f"no human-feasible samples in task {self.samples.task_name}")
         object.__setattr__(self, "_plan", _plan(self.constraints, self.collision))
@@ -311,7 +313,7 @@ class RomModel:
     def rom_of_designs(self, designs_rad: ArrayLike, eps: float | ArrayLike | None = None) -> Array:
         """ROM (percent), shape ``(m,)``, of ``(m, 5)`` radian designs; the optimisers' fast path.
 
-        ``eps`` as in [`counts()`][exoopt.exo.evaluate.RomModel.counts].
+        ``eps`` as in [`counts()`][exoopt.exo.RomModel.counts].
         """
         return 100.0 * self.counts(designs_rad, eps)[:, REACHED] / self.samples.n_human
 
@@ -341,7 +343,7 @@ class RomModel:
 
     def evaluate(self, design: Design, per_constraint: bool = True) -> RomResult:
         """ROM and exclusive failure counts of one design; with ``per_constraint`` (default)
-        also [`failures_by_constraint()`][exoopt.exo.evaluate.RomModel.failures_by_constraint]."""
+        also [`failures_by_constraint()`][exoopt.exo.RomModel.failures_by_constraint]."""
         design = as_design(design)
         res = self._result(design, self.counts(design.as_array())[0])
         if per_constraint:
@@ -416,7 +418,7 @@ class RomModel:
         """Every check on every input sample, from the numpy margin definitions.
 
         ``reached`` is ``human_feasible & in_task`` and every group satisfied; ``code``
-        the exclusive outcome (see [`PerSample`][exoopt.exo.evaluate.PerSample]).
+        the exclusive outcome (see [`PerSample`][exoopt.exo.PerSample]).
         """
         design = as_design(design)
         s = self.samples

@@ -15,7 +15,7 @@ that both forms classify random samples and designs identically.
   definite, by Sylvester's criterion on its leading minors.
 
 Sample codes: 0 reached, 1 unreachable, 2 colliding, 3 singular (4, failing only
-a user group, is given by [`exoopt.exo.evaluate`][exoopt.exo.evaluate]). A check can be switched off per
+a user group, is given by `exoopt.exo.evaluate`). A check can be switched off per
 call: collision by ``CollisionModel.enabled``, reach by bounds of -inf/+inf,
 singularity by a huge diagonal (see `design_vectors()`).
 """

@@ -41,8 +41,8 @@ def test_roles_become_links_to_shown_objects_and_code_otherwise(crossrefs, shown
     )
     out = crossrefs.rewrite(text, ev, "RomModel", shown)
     assert out == (
-        "[`RomModel`][exoopt.exo.evaluate.RomModel], [`from_degrees()`][exoopt.exo.Design.from_degrees], "
-        "`exoopt.exo.kernels`, `ValueError`, [`evaluate()`][exoopt.exo.evaluate.RomModel.evaluate]"
+        "[`RomModel`][exoopt.exo.RomModel], [`from_degrees()`][exoopt.exo.Design.from_degrees], "
+        "`exoopt.exo.kernels`, `ValueError`, [`evaluate()`][exoopt.exo.RomModel.evaluate]"
     )
     assert crossrefs.rewrite(out, ev, "RomModel", shown) == out  # idempotent
 

@@ -369,8 +369,8 @@ def test_evaluate_refuses_what_it_cannot_mean(default_samples):
         RomModel(default_samples).evaluate_many((best,))[0].n_reached
         == RomModel(default_samples).evaluate(best, per_constraint=False).n_reached
     )
-    with pytest.raises(TypeError, match="not a Design"):  # the design is checked before the samples
-        RomModel(None).evaluate([71.5, 32.3, 63.8, 71.1, -25.7], per_constraint=False)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"samples None is not a SampleSet \(build one with SampleSet\.default\(\)\)"):
+        RomModel(None)  # type: ignore[arg-type]
 
 
 def test_sigma_min_is_zero_for_unreachable_samples(default_samples):

@@ -2,7 +2,7 @@
 options, objectives, requirements and global methods, the checks of its option values and
 of a task of poses (``poses = "file.csv"``, kind ``cable-task``).
 
-Registered with the generic schema ([`exoopt.optimize.core.schema`][exoopt.optimize.core.schema])
+Registered with the generic schema (`exoopt.optimize.core.schema`)
 when this module is imported (the package [`exoopt.optimize`][exoopt.optimize] imports it).
 """
 

@@ -2,7 +2,7 @@
 
 A [`Problem`][exoopt.optimize.Problem] is built once from a validated [`ProblemSpec`][exoopt.optimize.ProblemSpec]
 (``Problem.from_toml(path)``). It holds the evaluation model (an
-[`RomModel`][exoopt.exo.evaluate.RomModel] for the exoskeleton, a cable design evaluator for the
+[`RomModel`][exoopt.exo.RomModel] for the exoskeleton, a cable design evaluator for the
 rehabilitator), the free variables with their bounds in surface units (degrees, mm; ``eps``
 unitless) and the reference design, and evaluates a whole population at once
 (`Problem.evaluate()`): every optimiser minimises the lexicographic keys it returns,

@@ -1,6 +1,6 @@
 """The exoskeleton problem's model.
 
-The [`RomModel`][exoopt.exo.evaluate.RomModel] a problem describes, with the user's constraints
+The [`RomModel`][exoopt.exo.RomModel] a problem describes, with the user's constraints
 (`"module:function"` entries, or `Constraint` objects built in code), each checked on every
 call.
 """
@@ -194,7 +194,7 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
 
 
 def build_rom_model(spec: ProblemSpec, validation: bool = False) -> Any:
-    """The [`RomModel`][exoopt.exo.evaluate.RomModel] a problem file describes.
+    """The [`RomModel`][exoopt.exo.RomModel] a problem file describes.
 
     Built by `exoopt.model_options.ModelOptions`, the builder the command line uses
     too. With ``validation`` the sample set is an independent one of the same size and method

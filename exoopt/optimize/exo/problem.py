@@ -1,5 +1,5 @@
 """Exoskeleton problems: the five design angles of the 3R exoskeleton (degrees) and optionally ``eps``,
-scored by the ROM of a [`RomModel`][exoopt.exo.evaluate.RomModel] (or an expression of the angles under
+scored by the ROM of a [`RomModel`][exoopt.exo.RomModel] (or an expression of the angles under
 a ROM requirement)."""
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Adapters between an [`ExoProblem`][exoopt.optimize.ExoProblem] (free variables in degrees)
 and `exoopt.optimize.exo.refine` (five design angles in radians, the model's symbolic
-margins from [`margins_function`][exoopt.exo.evaluate.RomModel.margins_function]), and the two refinement
+margins from [`margins_function`][exoopt.exo.RomModel.margins_function]), and the two refinement
 stages of the pipeline: ``refine-rom`` (`RomRefineStage`) and ``refine-hard``
 (`HardRefineStage`).
 """

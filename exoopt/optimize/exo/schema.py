@@ -1,7 +1,7 @@
 """The exoskeleton's part of the problem-file schema: its design variables, model options,
 objectives, requirements and global methods, and the checks of its option values.
 
-Registered with the generic schema ([`exoopt.optimize.core.schema`][exoopt.optimize.core.schema])
+Registered with the generic schema (`exoopt.optimize.core.schema`)
 when this module is imported (the package [`exoopt.optimize`][exoopt.optimize] imports it).
 """
 
