@@ -15,6 +15,8 @@ import signal
 import time
 from typing import Any
 
+import numpy as np
+
 from exoopt.cli.exo_options import (
     add_collision_options,
     add_model_options,
@@ -188,6 +190,47 @@ def checkpoint_folder(a: argparse.Namespace) -> str | None:
     return folder
 
 
+def search_grid(
+    a: argparse.Namespace,
+    problem: Any,
+    G: np.ndarray,
+    top: int,
+    executor: Any,
+    ck: Any,
+    folder: str | None,
+    postfix: bool,
+) -> Any:
+    """Every design of ``G`` through the grid stage's engine, with a progress bar and a clean stop;
+    the stage result, or the exit status of a stop on a signal (after the checkpoint is written)."""
+    from exoopt.optimize.core.signals import Interrupted, stop_on_signals
+    from exoopt.optimize.search.sampling import run_sample
+
+    try:
+        with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
+            ticker = ProgressLines(a, len(G))
+
+            def progress(stage: str, block: int, best: float, rate: float) -> None:
+                bar.update(min(block * GRID_BLOCK, len(G)) - bar.n)
+                if postfix:
+                    bar.set_postfix_str(f"best {best:.4g}")
+                ticker(bar.n, best)
+
+            return run_sample(
+                problem,
+                G,
+                "grid",
+                n_elite=top,
+                chunk=GRID_BLOCK,
+                progress=progress,
+                executor=executor,
+                checkpoint=ck,
+                keep=a.out is not None,
+            )
+    except Interrupted as stop:
+        note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
+        return stop.exit_status
+
+
 def run(a: argparse.Namespace) -> int:
     """Evaluate every design of the grid over the built-in set and report the best; returns the exit status.
 
@@ -199,8 +242,6 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.exo.design import BOUNDS_DEG, design_grid, design_grid_size
     from exoopt.optimize import ExoProblem
     from exoopt.optimize.core.keywords import spec_from_keywords
-    from exoopt.optimize.core.signals import Interrupted, stop_on_signals
-    from exoopt.optimize.search.sampling import run_sample
     from exoopt.parallel import SerialExecutor
 
     if a.problem is not None:
@@ -224,6 +265,7 @@ def run(a: argparse.Namespace) -> int:
     executor = executor_from_args(a)
     opts = model_options_from_args(a)
     model = opts.build(None, progress=note, tick=IterationBar(a, "repulsion"))  # the built-in constraints
+    assert model is not None  # built-in samples, never a file's
     samples = model.samples
     spec = spec_from_keywords(
         "exo", {"mode": mode, "eps": eps, "clearance": clearance, "objective": {"maximize": "rom"}}, BOUNDS_DEG
@@ -245,28 +287,9 @@ def run(a: argparse.Namespace) -> int:
     ck, folder = open_checkpoint(a, settings, None)
     n_blocks = -(-len(G) // GRID_BLOCK)
     note(f"grid: {len(G):,} designs in {n_blocks} blocks on {executor.describe()}")
-    try:
-        with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
-            ticker = ProgressLines(a, len(G))
-
-            def progress(stage: str, block: int, best: float, rate: float) -> None:
-                bar.update(min(block * GRID_BLOCK, len(G)) - bar.n)
-                ticker(bar.n, best)
-
-            res = run_sample(
-                problem,
-                G,
-                "grid",
-                n_elite=top,
-                chunk=GRID_BLOCK,
-                progress=progress,
-                executor=executor,
-                checkpoint=ck,
-                keep=a.out is not None,
-            )
-    except Interrupted as stop:
-        note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
-        return stop.exit_status
+    res = search_grid(a, problem, G, top, executor, ck, folder, postfix=False)
+    if isinstance(res, int):
+        return res
     note(f"grid: {len(G):,} designs in {time.time() - t0:.1f} s")
     if a.out is not None:
         rom = res.extra["evaluation"].objective
@@ -306,9 +329,8 @@ def run_problem(a: argparse.Namespace) -> int:
     from exoopt.grids import grid_size
     from exoopt.optimize import Problem, ProblemError
     from exoopt.optimize.core.schema import load_problem
-    from exoopt.optimize.core.signals import Interrupted, stop_on_signals
     from exoopt.optimize.core.stage_result import rank_order
-    from exoopt.optimize.search.sampling import grid_points, run_sample
+    from exoopt.optimize.search.sampling import grid_points
 
     typed = [d for d in MODEL_OPTIONS if d in getattr(a, "_cmdline", set())]
     ignored_options(a, typed, "with a problem file (the file's model is searched; edit the file to change it)")
@@ -345,29 +367,9 @@ def run_problem(a: argparse.Namespace) -> int:
     n_blocks = -(-len(G) // GRID_BLOCK)
     note(f"grid: {len(G):,} designs over {', '.join(problem.free)}, {n_blocks} blocks on {executor.describe()}")
 
-    try:
-        with executor, stop_on_signals(), progress_bar(a, "grid", len(G), "design") as bar:
-            ticker = ProgressLines(a, len(G))
-
-            def progress(stage: str, block: int, best: float, rate: float) -> None:
-                bar.update(min(block * GRID_BLOCK, len(G)) - bar.n)
-                bar.set_postfix_str(f"best {best:.4g}")
-                ticker(bar.n, best)
-
-            res = run_sample(
-                problem,
-                G,
-                "grid",
-                n_elite=top,
-                chunk=GRID_BLOCK,
-                progress=progress,
-                executor=executor,
-                checkpoint=ck,
-                keep=a.out is not None,
-            )
-    except Interrupted as stop:
-        note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
-        return stop.exit_status
+    res = search_grid(a, problem, G, top, executor, ck, folder, postfix=True)
+    if isinstance(res, int):
+        return res
     try:
         problem.check_objective_found(float(res.evaluation.objective[0]))
     except ProblemError as exc:

@@ -241,7 +241,9 @@ def optimize(
     if checkpoint is None or isinstance(checkpoint, Checkpoint):
         ck = checkpoint
     else:
-        ck = Checkpoint.open(checkpoint, problem.spec.path, dict(settings), resume, problem.identity_digest())
+        ck = Checkpoint.open(
+            os.fspath(checkpoint), problem.spec.path, dict(settings), resume, problem.identity_digest()
+        )
     t0 = time.perf_counter()
     state = State()
     reports: dict[str, Any] = {}

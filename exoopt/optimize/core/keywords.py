@@ -127,7 +127,8 @@ def keyword_constructor(cls: T) -> T:
     ``bounds`` it searches the kind's `default_bounds`. The dataclass's own constructor (a
     `ProblemSpec` first, as the kinds' ``build`` and `dataclasses.replace` call it) is kept.
     """
-    field_init = cls.__init__
+    field_init: Any = cls.__init__  # type: ignore[misc]
+    kind: Any = cls
 
     def __init__(self: Any, *args: Any, **kwargs: Any) -> None:  # noqa: N807 - the class's constructor
         if (args and isinstance(args[0], ProblemSpec)) or "spec" in kwargs:
@@ -135,7 +136,7 @@ def keyword_constructor(cls: T) -> T:
             return
         if args:
             raise TypeError(f"{cls.__name__}() takes the keys of a problem file as keyword arguments only")
-        built = cls.from_keywords(**kwargs)
+        built = kind.from_keywords(**kwargs)
         self.__dict__.update(built.__dict__)
 
     __init__.__doc__ = keyword_constructor.__doc__

@@ -273,7 +273,9 @@ class Problem:
         entries += [constraint_entry(c, folder) for c in self.spec.code_constraints]
         if entries:
             raw["constraints"] = entries
-        tables = {k: raw.pop(k) for k in ("published", "bounds", "objective", "require", "optimizer") if k in raw}
+        tables: dict[str, dict[str, Any]] = {
+            k: raw.pop(k) for k in ("published", "bounds", "objective", "require", "optimizer") if k in raw
+        }
         text = toml_text(raw, tables)
         if path is not None:
             with atomic_write(Path(path), "w", encoding="utf-8") as fh:

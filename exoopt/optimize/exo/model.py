@@ -186,10 +186,10 @@ def load_user_constraints(spec: ProblemSpec) -> list[Any]:
         ref = str(name) if isinstance(name, str) else f"constraints[{k}]"
         fn = getattr(obj, "margin", obj)
         try:
-            file = inspect.getsourcefile(fn) or "code"
+            source = inspect.getsourcefile(fn) or "code"
         except TypeError:
-            file = "code"
-        out.append(checked_constraint(obj, where, ref, file, getattr(fn, "__name__", ref)))
+            source = "code"
+        out.append(checked_constraint(obj, where, ref, source, getattr(fn, "__name__", ref)))
     return out
 
 
