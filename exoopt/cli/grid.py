@@ -286,7 +286,9 @@ def run(a: argparse.Namespace) -> int:
     }
     ck, folder = open_checkpoint(a, settings, None)
     n_blocks = -(-len(G) // GRID_BLOCK)
-    note(f"grid: {len(G):,} designs in {n_blocks} blocks on {executor.describe()}")
+    saved = ck.running(0, "sample") if ck is not None else None
+    todo = n_blocks - (len(saved["done"]) if saved is not None else 0)
+    note(f"grid: {len(G):,} designs in {n_blocks} blocks ({todo} to do) on {executor.describe()}")
     res = search_grid(a, problem, G, top, executor, ck, folder, postfix=False)
     if isinstance(res, int):
         return res
