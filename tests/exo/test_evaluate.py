@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -149,6 +151,14 @@ def _z1_below_cap(g, ops):
     return ops.acos(ops.comp(g.z1, 2)) - np.radians(30.0)
 
 
+ROOT = Path(__file__).resolve().parents[2]
+#: Carmichael & Liu's best design with the z1 cap on the built-in set (reached, unreachable,
+#: colliding, singular, other), as docs/constraints.md quotes them. A snapshot of the built-in
+#: sample set's human-feasible region (5,208 samples with the dependencies of 2026-12; 5,207 with
+#: earlier ones, where one sample on the boundary of eq. (1) fell outside).
+QUOTED = [2711, 129, 640, 0, 1728]
+
+
 def _user_set():
     from exoopt.constraints import Constraint
     from exoopt.exo.margins import default_constraints
@@ -182,17 +192,18 @@ def test_custom_constraint_counted_alike_by_every_path(default_samples):
     for k, g in reversed(list(enumerate(("reach", "collision", "singularity", "user"), start=1))):
         code[failing[g]] = k  # the first failing group wins: assigned last
     expected = np.bincount(code, minlength=5).tolist()
-    assert expected == [2710, 129, 640, 0, 1728]  # the counts docs/constraints.md quotes
+    assert expected == QUOTED  # the counts docs/constraints.md quotes
+    assert f"the counts are `{QUOTED}`" in (ROOT / "docs" / "constraints.md").read_text(encoding="utf-8")
     assert model.counts(BEST.as_array()).tolist() == [expected]
     r = model.evaluate(BEST)
     assert [r.n_reached, r.n_unreachable, r.n_collision, r.n_singular, r.n_other] == expected
     assert r.failures_by_constraint["z1_below_cap"] >= r.n_other
     assert model.evaluate_many([BEST, BEST])[1].to_dict() == model.evaluate(BEST, per_constraint=False).to_dict()
-    assert model.rom_of_designs(BEST.as_array())[0] == pytest.approx(100 * 2710 / default_samples.n_human)
+    assert model.rom_of_designs(BEST.as_array())[0] == pytest.approx(100 * QUOTED[0] / default_samples.n_human)
     assert _codes(model.per_sample(BEST)).tolist() == expected
     assert np.bincount(model.classify(BEST), minlength=5).tolist() == expected
     # the module-level functions take the same set
-    assert RomModel(default_samples, constraints=cs).evaluate(BEST, per_constraint=False).n_reached == 2710
+    assert RomModel(default_samples, constraints=cs).evaluate(BEST, per_constraint=False).n_reached == QUOTED[0]
     assert RomModel(default_samples, constraints=cs).evaluate_many([BEST])[0].n_other == 1728
     assert (
         RomModel(default_samples, mode=2, constraints=cs).rom_of_designs(BEST.as_array()[None], 0.0)[0] == r.rom_percent
@@ -203,7 +214,7 @@ def test_custom_constraint_counted_alike_by_every_path(default_samples):
         == expected
     )
     # without the user constraint the samples it removed are reached
-    assert RomModel(default_samples).counts(BEST.as_array())[0, 0] == 2710 + 1728
+    assert RomModel(default_samples).counts(BEST.as_array())[0, 0] == QUOTED[0] + QUOTED[4]
 
 
 def test_custom_sets_kernel_and_definitions_agree(default_samples):
