@@ -218,6 +218,10 @@ class Checkpoint:
                 f"{where}: the checkpoint was written by exoopt {old_id['exoopt']}, this is {__version__}"
             )
         if old_id["problem_sha256"] != identity["problem_sha256"]:
+            if old_id["problem"] is None and identity["problem"] is None:  # both built in code
+                raise CheckpointError(
+                    f"{where}: the checkpoint is of another problem (its keys or its constraints' code differ)"
+                )
             raise CheckpointError(
                 f"{where}: the checkpoint is of another problem file "
                 f"({old_id['problem']!r}, not {identity['problem']!r} as it is now)"

@@ -237,3 +237,23 @@ def test_optimize_takes_any_setting_and_refuses_unknown_ones():
         exoopt.optimize(p, generation=3)
     with pytest.raises(TypeError, match=r"build one with exoopt\.ExoProblem"):
         exoopt.optimize("problems/seed001_3_3.toml")
+
+
+def test_a_checkpoint_of_a_code_built_problem_knows_its_constraints(tmp_path):
+    """A run checkpointed from code resumes to the same result; the same folder resumed with a
+    changed constraint function is another problem, refused with one line."""
+    from exoopt.optimize.core.codec import CheckpointError
+
+    one = _module(tmp_path, "ck_one", "def cap(g, ops):\n    return ops.comp(g.z1, 2) + 0.5\n")
+    two = _module(tmp_path, "ck_two", "def cap(g, ops):\n    return ops.comp(g.z1, 2) + 0.25\n")
+    keys = {"mode": 2, "n_samples": 2000, "bounds": {"a1": [40.0, 120.0], "a2": [40.0, 120.0]}}
+    settings = {"population": 8, "generations": 2, "restarts": 1, "selection_samples": 0, "validation_samples": 0}
+    folder = tmp_path / "ck"
+    first = exoopt.optimize(ExoProblem(**keys, constraints=[one.cap]), seed=4, checkpoint=folder, **settings)
+    again = exoopt.optimize(
+        ExoProblem(**keys, constraints=[one.cap]), seed=4, checkpoint=folder, resume=True, **settings
+    )
+    assert again.design == first.design and again.objective == first.objective
+    with pytest.raises(CheckpointError, match=r"another problem \(its keys or its constraints' code differ\)") as info:
+        exoopt.optimize(ExoProblem(**keys, constraints=[two.cap]), seed=4, checkpoint=folder, resume=True, **settings)
+    assert "\n" not in str(info.value)
