@@ -159,3 +159,36 @@ def test_nothing_to_optimise_and_missing_module(tmp_path):
     f.write_text('constraints = ["nowhere:fn"]\n[bounds]\na1 = [20, 160]\n')
     with pytest.raises(ProblemError, match="no module"):
         Problem.from_toml(f)
+
+
+def test_status_from_the_kinds_best_value_and_the_certified_flag():
+    """``optimal`` exactly when the objective is at its best possible value (every sample reached)
+    or a recorded stage certified this very design; ``infeasible`` when a requirement is missed."""
+    from exoopt.optimize import ExoProblem
+    from exoopt.optimize.core.problem import Evaluation
+    from exoopt.optimize.core.stage_result import StageResult
+    from exoopt.optimize.run import _status
+    from exoopt.optimize.search.ipopt import certifies
+
+    p = ExoProblem(mode=2, n_samples=2000)
+    x = np.array([71.5, 32.3, 63.8, 71.1, -25.7])
+
+    def ev(rom, violation=0.0):
+        return Evaluation(np.array([[-rom]]), np.array([violation]), np.array([rom]), {"rom_percent": np.array([rom])})
+
+    assert _status(p, x, ev(100.0), []) == "optimal"
+    assert _status(p, x, ev(99.99), []) == "feasible"
+    assert _status(p, x, ev(100.0, violation=0.5), []) == "infeasible"
+    cert = StageResult("ipopt-exchange", x.copy(), ev(90.0), 1, 0.0, certified=True)
+    other = StageResult("ipopt-exchange", x + 1e-6, ev(90.0), 1, 0.0, certified=True)
+    plain = StageResult("ipopt-exchange", x.copy(), ev(90.0), 1, 0.0)
+    assert _status(p, x, ev(90.0), [plain, cert]) == "optimal"
+    assert _status(p, x, ev(90.0), [plain, other]) == "feasible"  # a certificate of another design
+    assert _status(p, x, ev(90.0), [plain]) == "feasible"
+    # the certificate: a feasible design and a solve IPOPT reports as succeeded, not only acceptable
+    assert certifies(["Infeasible_Problem_Detected", "Solve_Succeeded"], True)
+    assert not certifies(["Solved_To_Acceptable_Level"], True)
+    assert not certifies(["Solve_Succeeded"], False)
+    # a minimising problem has no best possible value: a ROM of 100 is not a certificate there
+    m = ExoProblem(mode=2, n_samples=2000, objective={"minimize": "a1 + a2"}, require={"reached_percent": 50})
+    assert _status(m, x, ev(100.0), []) == "feasible"

@@ -257,3 +257,21 @@ def test_a_checkpoint_of_a_code_built_problem_knows_its_constraints(tmp_path):
     with pytest.raises(CheckpointError, match=r"another problem \(its keys or its constraints' code differ\)") as info:
         exoopt.optimize(ExoProblem(**keys, constraints=[two.cap]), seed=4, checkpoint=folder, resume=True, **settings)
     assert "\n" not in str(info.value)
+
+
+def test_to_toml_text_reads_back_as_the_same_keys():
+    """Strings with quotes, backslashes and non-ASCII text, floats of every size, booleans and
+    lists read back from the written file as they were given."""
+    p = ExoProblem(
+        description='a "quoted" design \\ of ε = 0.1 – task A',
+        mode=1,
+        eps=1e-05,
+        clearance=2.5,
+        no_collision=True,
+        design=[71.5, 32.3, 63.8, 71.1, -25.7],
+        bounds={"a1": [20, 160.0]},
+        optimizer={"population": 12, "refine": False, "step": 0.5},
+    )
+    back = tomllib.loads(p.to_toml())
+    assert back == {k: v for k, v in p.spec.raw.items()}
+    assert back["description"] == 'a "quoted" design \\ of ε = 0.1 – task A' and back["eps"] == 1e-05
