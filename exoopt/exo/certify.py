@@ -245,7 +245,9 @@ class RomCertifier:
         return ca.Function("certify", [d, v, ab], [out], ["design", "x", "aux"], ["margins"])
 
     # -- classification --------------------------------------------------------------------
-    def enclose(self, design_lo: ArrayLike, design_hi: ArrayLike, lo: Array, hi: Array, form: str) -> tuple[Array, Array]:
+    def enclose(
+        self, design_lo: ArrayLike, design_hi: ArrayLike, lo: Array, hi: Array, form: str
+    ) -> tuple[Array, Array]:
         """Bounds of every output over the boxes: design ``[design_lo, design_hi]`` (rad, (5,))
         and rotation vectors ``[lo, hi]`` (``(n, 3)``); returns ``(n, n_out)`` twice."""
         n = len(lo)

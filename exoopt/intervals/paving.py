@@ -130,7 +130,7 @@ class Paving:
 
     @property
     def n_cells(self) -> int:
-        return int(len(self.volume))
+        return len(self.volume)
 
     def class_volumes(self) -> Array:
         """Measure of each class, in the order `GOOD`, `BAD`, `OUTSIDE`, `OPEN`, shape ``(4,)``."""

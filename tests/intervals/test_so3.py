@@ -93,9 +93,7 @@ def test_norm_range_brackets_the_norms_in_the_box():
 
 
 @settings(max_examples=60, deadline=None)
-@given(
-    st.floats(0.0, 3.0), st.floats(0.0, 0.5)
-)
+@given(st.floats(0.0, 3.0), st.floats(0.0, 0.5))
 def test_sinc_terms_enclose_A_and_B(t0, dt):
     t1 = t0 + dt
     alo, ahi, blo, bhi = sinc_terms(np.array([t0]), np.array([t1]))
