@@ -57,7 +57,7 @@ from collections.abc import Sequence
 from typing import Any, Protocol
 
 from exoopt import __version__
-from exoopt.cli import cable, grid, optimize, rom, samples, show, tensions
+from exoopt.cli import cable, certify, grid, optimize, rom, samples, show, tensions
 from exoopt.cli.parser import Parser, refuse_overwriting_inputs
 from exoopt.cli.problem import apply_problem
 from exoopt.cli.report import drop_warnings, flush_warnings
@@ -76,7 +76,7 @@ class Command(Protocol):
 
 
 #: The commands, in the order ``exoopt --help`` lists them. A new command is one module and one entry here.
-COMMANDS: tuple[Command, ...] = (rom, samples, grid, optimize, cable, tensions, show)
+COMMANDS: tuple[Command, ...] = (rom, certify, samples, grid, optimize, cable, tensions, show)
 
 #: The command run by a bare ``exoopt``.
 DEFAULT_COMMAND = "rom"
