@@ -22,7 +22,7 @@ def plot_certified_rom(certified: Any, chart: Any, title: str, path: str | os.Pa
     Each cell is drawn at the elbow direction ``-R_H[:, 2]`` of its centre (Lambert equal-area
     disc centred on the lateral direction, as the ROM map), coloured by its class; its Haar
     measure sets the marker's area. Cells that differ in humeral rotation only land on one
-    spot; the undecided ones are drawn on top.
+    spot; the undecided ones are drawn underneath.
     """
     pv = certified.paving
     plt = pyplot()
@@ -30,7 +30,7 @@ def plot_certified_rom(certified: Any, chart: Any, title: str, path: str | os.Pa
     rng = np.random.default_rng(0)
     vmax = float(np.max(pv.volume)) if pv.n_cells else 1.0
     vols = certified.class_volumes()
-    for k in (0, 1, 3):
+    for k in (3, 1, 0):  # undecided underneath, the certain classes on top
         idx = np.flatnonzero(pv.status == k)
         if len(idx) == 0:
             continue
