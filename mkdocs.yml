@@ -90,6 +90,7 @@ nav:
       - Cable stiffness: cable-stiffness.md
       - Constraints and margins: constraints.md
       - Interval enclosures: intervals.md
+      - Certified range of motion: certify.md
       - The optimisers: optimisation.md
   - How-tos:
       - Evaluate my design: howto/evaluate-design.md
