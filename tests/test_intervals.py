@@ -461,3 +461,24 @@ def test_the_c_library_is_within_libm_ulps_of_exact():
             assert np.max(np.array(err) / np.spacing(np.abs(y))) < LIBM_ULPS, name
     finally:
         flint.ctx.prec = old
+
+
+def test_if_else_is_the_hull_of_its_branches_not_of_their_sum():
+    # SX writes if_else(c, a, b) as if_else_zero(c, a) + if_else_zero(not c, b); both evaluators
+    # read that sum as a selection: where c is uncertain the value is a or b, so the hull of the two
+    x = ca.SX.sym("x", 3)
+    f = ca.Function("f", [x], [ca.if_else(ca.fmin(x[0], x[1]) >= 0, 2 + ca.sin(x[2]), 2 + ca.cos(x[2]))])
+    F = IntervalFunction(f)
+    lo, hi = F(np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 0.1]))
+    assert lo[0] == pytest.approx(2.0) and hi[0] == pytest.approx(3.0)  # the sum's hull would be [0, 5.1]
+    rl, rh = reference_enclosure(f, [-1.0, -1.0, 0.0], [1.0, 1.0, 0.1])
+    assert lo[0] <= rl[0] <= 2.0 and 3.0 <= rh[0] <= hi[0]  # numpy encloses Arb, which is tight
+    assert rl[0] == pytest.approx(2.0) and rh[0] == pytest.approx(3.0)
+    # certain conditions take one branch
+    lo, hi = F(np.array([1.0, 1.0, 0.0]), np.array([2.0, 2.0, 0.1]))
+    assert lo[0] == pytest.approx(2.0) and hi[0] == pytest.approx(2 + np.sin(0.1))
+    lo, hi = F(np.array([-2.0, -2.0, 0.0]), np.array([-1.0, -1.0, 0.1]))
+    assert lo[0] == pytest.approx(2 + np.cos(0.1)) and hi[0] == pytest.approx(3.0)
+    # a plain sum of two if_else_zero with unrelated conditions is not a selection
+    g = ca.Function("g", [x], [ca.if_else(x[0] >= 0, x[2], 0) + ca.if_else(x[1] >= 0, x[2], 0)])
+    assert IntervalFunction(g)._tape.selects == ()

@@ -179,6 +179,10 @@ class RomCertifier:
         (docs/certify.md).
     chart : HumerusAngleChart or RotationVectorChart
         The coordinates SO(3) is paved in (`CHARTS`).
+    mean_value_below_deg : float
+        With ``form="mean-value"``, only cells whose widest side is below this (degrees of the
+        chart's coordinates) get the mean-value form: on larger cells it rarely decides what
+        the natural form left open and costs about ten times as much.
     """
 
     model: RomModel
@@ -187,6 +191,7 @@ class RomCertifier:
     task: Region = FULL
     form: str = "natural"
     chart: Chart = field(default_factory=HumerusAngleChart)
+    mean_value_below_deg: float = 1.0
     function: ca.Function = field(init=False, repr=False)
     n_margins: int = field(init=False)
     _natural: IntervalFunction = field(init=False, repr=False)
@@ -200,7 +205,7 @@ class RomCertifier:
         self.function = self._build()
         self.n_margins = len(self.model.constraint_set.names)
         self._natural = IntervalFunction(self.function)
-        self._mean_value = MeanValueForm(self.function) if self.form == "mean-value" else None
+        self._mean_value = MeanValueForm(self._good_function) if self.form == "mean-value" else None
 
     # -- the composed function -------------------------------------------------------------
     def _region_parts(self, c1: Any, c2: Any, c3: Any) -> list[Any]:
@@ -234,7 +239,7 @@ class RomCertifier:
         v = ca.SX.sym("x", 3)
         ab = ca.SX.sym("aux", 2)
         c1, c2, c3 = self.chart.columns(v, ab)
-        margins = self.model.margins_function()(d, c1, c3)
+        margins = self.model.margins_function(interval_form=True)(d, c1, c3)
         a1, a2 = self.chart.humerus_angles(v, ab, c1, c2, c3)
         sol1 = joint_limit_margins(*a1, self.limits, CASADI)
         sol2 = joint_limit_margins(*a2, self.limits, CASADI)
@@ -242,14 +247,16 @@ class RomCertifier:
         region = self._region_parts(c1, c2, c3)
         self._n_torso, self._n_region = len(torso), len(region)
         out = ca.vertcat(margins, *sol1, *sol2, *torso, *region)
+        self._good_function = ca.Function("certify_good", [d, v, ab], [margins], ["design", "x", "aux"], ["margins"])
         return ca.Function("certify", [d, v, ab], [out], ["design", "x", "aux"], ["margins"])
 
     # -- classification --------------------------------------------------------------------
     def enclose(
         self, design_lo: ArrayLike, design_hi: ArrayLike, lo: Array, hi: Array, form: str
     ) -> tuple[Array, Array]:
-        """Bounds of every output over the boxes: design ``[design_lo, design_hi]`` (rad, (5,))
-        and rotation vectors ``[lo, hi]`` (``(n, 3)``); returns ``(n, n_out)`` twice."""
+        """Bounds over the boxes of design ``[design_lo, design_hi]`` (rad, (5,)) and chart cells
+        ``[lo, hi]`` (``(n, 3)``), ``(n, n_out)`` twice: every output of `function` by the natural
+        form, the design's margins alone (the first ``n_margins``) by the mean-value form."""
         n = len(lo)
         aux_lo, aux_hi = self.chart.aux_bounds(lo, hi)
         D_lo = np.broadcast_to(np.asarray(design_lo, float), (n, 5))
@@ -258,7 +265,8 @@ class RomCertifier:
         H = np.hstack([D_hi, hi, aux_hi])
         if form == "natural":
             return self._natural(L, H)
-        assert self._mean_value is not None
+        if self._mean_value is None:
+            raise ValueError("the mean-value form was not built (form='natural')")
         return self._mean_value(L, H)
 
     def _answers(self, lo: Array, hi: Array) -> tuple[NDArray[np.int8], NDArray[np.int8]]:
@@ -283,16 +291,22 @@ class RomCertifier:
         return _tri(dom_yes, dom_no), _tri(good_yes, good_no)
 
     def classifier(self, design_lo: ArrayLike, design_hi: ArrayLike) -> Callable[[Array, Array], tuple[Any, Any]]:
-        """The paving's classifier for the design box: ``(lo, hi) -> (domain, good)``."""
+        """The paving's classifier for the design box: ``(lo, hi) -> (domain, good)``.
+
+        The natural form decides both answers; with ``form="mean-value"`` the cells it leaves
+        open on the design's margins (and not out of the domain) get the mean-value form of the
+        margins, intersected with the natural one.
+        """
 
         def classify(lo: Array, hi: Array) -> tuple[NDArray[np.int8], NDArray[np.int8]]:
             dom, good = self._answers(*self.enclose(design_lo, design_hi, lo, hi, "natural"))
             if self._mean_value is not None:
-                open_ = (dom == UNKNOWN) | ((dom == YES) & (good == UNKNOWN))
+                small = np.max(hi - lo, axis=1) < math.radians(self.mean_value_below_deg)
+                open_ = (dom != NO) & (good == UNKNOWN) & small
                 if open_.any():
-                    d2, g2 = self._answers(*self.enclose(design_lo, design_hi, lo[open_], hi[open_], "mean-value"))
-                    dom[open_] = np.where(dom[open_] == UNKNOWN, d2, dom[open_])
-                    good[open_] = np.where(good[open_] == UNKNOWN, g2, good[open_])
+                    ml, mh = self.enclose(design_lo, design_hi, lo[open_], hi[open_], "mean-value")
+                    yes, no = _certain(ml, mh)
+                    good[open_] = _tri(yes, no)
             return dom, good
 
         return classify

@@ -414,11 +414,13 @@ class RomModel:
         n = self.samples.n_human
         return {k: np.broadcast_to(np.asarray(v, float), (n,)) for k, v in self._plan.constraints.margins(geo).items()}
 
-    def margins_function(self) -> ca.Function:
+    def margins_function(self, interval_form: bool = False) -> ca.Function:
         """CasADi ``(design[5], col1[3], col3[3]) -> margins[m]`` of the constraint set, with
-        ``eps`` and the clearance baked in; outputs follow ``constraint_set.names``."""
+        ``eps`` and the clearance baked in; outputs follow ``constraint_set.names``.
+        ``interval_form`` writes the middle axis in the form interval arithmetic prefers
+        ([`exo_geometry`][exoopt.exo.exo_geometry]), the same function."""
         p = self._plan
-        return _margins_function(self.mode, self.eps, self.collision, p.constraints, self.clearance)
+        return _margins_function(self.mode, self.eps, self.collision, p.constraints, self.clearance, interval_form)
 
     def failures_by_constraint(self, design: Design) -> dict[str, int]:
         """Per named constraint, how many active samples violate it (not exclusive).

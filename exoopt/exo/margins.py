@@ -65,6 +65,7 @@ def exo_geometry(
     collision: CollisionModel,
     ops: Ops = NUMPY,
     clearance: float = 0.0,
+    interval_form: bool = False,
 ) -> ExoGeometry:
     """Geometry of design ``design`` at humerus orientations with columns ``col1``, ``col3``.
 
@@ -83,6 +84,12 @@ def exo_geometry(
         ``NUMPY`` or ``CASADI``.
     clearance : float
         Extra angle (rad) added to both collision radii, >= 0.
+    interval_form : bool
+        Write ``z1`` as ``cos a1 z0 + b (z2 - c z0) + s sqrt(G) / (1 - c^2) (z0 x z2)`` with
+        ``G = sin^2 a1 sin^2 a2 - (c - cos a1 cos a2)^2`` (the Gram determinant of the three
+        axes): the same vector (``tests/exo/test_margins.py`` holds the two to 1e-12), in which
+        interval arithmetic loses much less to repeated occurrences of ``c`` and ``z2``
+        (`exoopt.exo.certify` uses it; counting uses the form above).
     """
     if mode not in (1, 2):
         raise ValueError(f"mode {mode} must be 1 or 2")
@@ -95,11 +102,20 @@ def exo_geometry(
     c = ops.minimum(ops.maximum(ops.dot(z0, z2), -1.0), 1.0)
     c1, c2 = ops.cos(a1), ops.cos(a2)
     one_m_c2 = ops.maximum(1.0 - c * c, 1e-300)
-    a = (c1 - c * c2) / one_m_c2
-    b = (c2 - c * c1) / one_m_c2
-    k = ops.sqrt(ops.maximum(1.0 - a * a - b * b - 2.0 * a * b * c, 0.0) / one_m_c2)
     s = -1.0 if mode == 1 else 1.0
-    z1 = a * z0 + b * z2 + (s * k) * ops.cross(z0, z2)
+    if interval_form:
+        # the same vector with c, z2 repeated less (interval arithmetic pays for each repetition):
+        # a z0 + b z2 = c1 z0 + b (z2 - c z0), and (1 - c^2) (1 - a^2 - b^2 - 2abc) is the Gram
+        # determinant of z0, z1, z2, sin^2 a1 sin^2 a2 - (c - cos a1 cos a2)^2
+        s1, s2 = ops.sin(a1), ops.sin(a2)
+        gram = ops.maximum(s1 * s1 * s2 * s2 - (c - c1 * c2) * (c - c1 * c2), 0.0)
+        b = (c2 - c * c1) / one_m_c2
+        z1 = c1 * z0 + b * (z2 - c * z0) + (s * ops.sqrt(gram) / one_m_c2) * ops.cross(z0, z2)
+    else:
+        a = (c1 - c * c2) / one_m_c2
+        b = (c2 - c * c1) / one_m_c2
+        k = ops.sqrt(ops.maximum(1.0 - a * a - b * b - 2.0 * a * b * c, 0.0) / one_m_c2)
+        z1 = a * z0 + b * z2 + (s * k) * ops.cross(z0, z2)
     return ExoGeometry(
         a1=a1,
         a2=a2,
@@ -199,16 +215,18 @@ def margins_function(
     collision: CollisionModel = CollisionModel(),
     constraints: ConstraintSet | None = None,
     clearance: float = 0.0,
+    interval_form: bool = False,
 ) -> ca.Function:
     """CasADi function ``(design[5], col1[3], col3[3]) -> margins[m]`` of the symbolic definitions.
 
     The outputs follow ``constraints.names``; design angles and ``clearance`` in radians,
-    ``col1``, ``col3`` the first and third columns of ``R_H``.
+    ``col1``, ``col3`` the first and third columns of ``R_H``; ``interval_form`` builds the
+    geometry's interval form (`exo_geometry`).
     """
     cs = constraints if constraints is not None else default_constraints(collision.enabled)
     d = ca.SX.sym("design", 5)
     c1 = ca.SX.sym("col1", 3)
     c3 = ca.SX.sym("col3", 3)
-    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance)
+    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance, interval_form)
     out = ca.vertcat(*[c.evaluate(geo, CASADI) for c in cs])
     return ca.Function("exo_margins", [d, c1, c3], [out], ["design", "col1", "col3"], ["margins"])

@@ -83,6 +83,40 @@ class _Tape:
     out_column: tuple[tuple[int, ...], ...]  # per output, the dense column of each nonzero
     n_in: int
     n_out: int
+    # if_else(c, a, b), which SX writes if_else_zero(c, a) + if_else_zero(!c, b): the indices of
+    # the two if_else_zero instructions whose arguments are kept, and per such sum the pair
+    # (positive one, negative one)
+    kept: frozenset[int] = frozenset()
+    selects: tuple[tuple[int, tuple[int, int]], ...] = ()
+
+
+def _selects(ops: list[tuple[int, tuple[int, ...], tuple[int, ...], float]]) -> dict[int, tuple[int, int]]:
+    """The sums ``if_else_zero(c, a) + if_else_zero(not c, b)`` of an SX algorithm, by instruction.
+
+    Work registers are reused, so each instruction's arguments are traced to the instruction
+    that last wrote them.
+    """
+    last: dict[int, int] = {}
+    args: dict[int, tuple[int, ...]] = {}
+    for k, (op, i, o, _) in enumerate(ops):
+        if op not in _STRUCTURAL:
+            args[k] = tuple(last.get(r, -1) for r in i)
+        if op != ca.OP_OUTPUT:
+            for r in o:
+                last[r] = k
+    found = {}
+    for k, (op, _, _, _) in enumerate(ops):
+        if op != ca.OP_ADD:
+            continue
+        p, q = args[k]
+        if p < 0 or q < 0 or ops[p][0] != ca.OP_IF_ELSE_ZERO or ops[q][0] != ca.OP_IF_ELSE_ZERO:
+            continue
+        cp, cq = args[p][0], args[q][0]
+        if cq >= 0 and ops[cq][0] == ca.OP_NOT and args[cq][0] == cp:
+            found[k] = (p, q)
+        elif cp >= 0 and ops[cp][0] == ca.OP_NOT and args[cp][0] == cq:
+            found[k] = (q, p)
+    return found
 
 
 def _tape(f: ca.Function) -> _Tape:
@@ -101,7 +135,9 @@ def _tape(f: ca.Function) -> _Tape:
         rows, cols = sp.get_triplet()
         out_column.append(tuple(start + r + c * sp.size1() for r, c in zip(rows, cols, strict=True)))
         start += sp.numel()
-    return _Tape(tuple(ops), f.sz_w(), in_offset, tuple(out_column), in_offset[-1], start)
+    sel = _selects(ops)
+    kept = frozenset(k for pair in sel.values() for k in pair)
+    return _Tape(tuple(ops), f.sz_w(), in_offset, tuple(out_column), in_offset[-1], start, kept, tuple(sel.items()))
 
 
 class IntervalFunction:
@@ -164,9 +200,15 @@ class IntervalFunction:
         wh: list[Array] = [np.empty(0)] * t.n_work
         out_lo = np.zeros((t.n_out, n))
         out_hi = np.zeros((t.n_out, n))
+        selects = dict(t.selects)
+        saved: dict[int, tuple[Array, Array, Array, Array]] = {}
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            for op, i, o, const in t.ops:
-                if op == ca.OP_INPUT:
+            for k, (op, i, o, const) in enumerate(t.ops):
+                if k in t.kept:  # an if_else_zero of an if_else: its condition and argument, for the sum
+                    saved[k] = (wl[i[0]], wh[i[0]], wl[i[1]], wh[i[1]])
+                if k in selects:
+                    wl[o[0]], wh[o[0]] = _select(saved[selects[k][0]], saved[selects[k][1]])
+                elif op == ca.OP_INPUT:
                     col = t.in_offset[i[0]] + i[1]
                     wl[o[0]], wh[o[0]] = Lt[col], Ht[col]
                 elif op == ca.OP_OUTPUT:
@@ -180,6 +222,17 @@ class IntervalFunction:
                     wl[o[0]], wh[o[0]] = _BINARY[op](wl[i[0]], wh[i[0]], wl[i[1]], wh[i[1]])
         rl, rh = out_lo.T, out_hi.T
         return (rl[0], rh[0]) if single else (rl, rh)
+
+
+def _select(pos: tuple[Array, Array, Array, Array], neg: tuple[Array, Array, Array, Array]) -> tuple[Array, Array]:
+    """``if_else(c, a, b)``: ``a`` where ``c`` is certainly true, ``b`` where certainly false, and
+    the hull of both where it is uncertain (the value is one of the two at every point)."""
+    cl, ch, al, ah = pos
+    _, _, bl, bh = neg
+    true, false = cl >= 1.0, ch <= 0.0
+    lo = np.where(true, al, np.where(false, bl, np.minimum(al, bl)))
+    hi = np.where(true, ah, np.where(false, bh, np.maximum(ah, bh)))
+    return lo, hi
 
 
 def concatenated_inputs(f: ca.Function) -> tuple[ca.SX, list[ca.SX], ca.SX]:

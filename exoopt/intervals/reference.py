@@ -160,6 +160,22 @@ def _unary(c: _Ctx, op: int, a: Iv) -> Iv:
     raise NotImplementedError(f"no reference form of {op}")
 
 
+def _select(pos: tuple[Iv, Iv], neg: tuple[Iv, Iv]) -> Iv:
+    """``if_else(c, a, b)`` (SX's ``if_else_zero(c, a) + if_else_zero(not c, b)``): ``a`` where ``c``
+    is certainly true, ``b`` where certainly false, else the hull of the two."""
+    cond, a = pos
+    _, b = neg
+    if cond is None:
+        return None
+    if cond[0] >= 1:  # comparisons give exact 0 and 1
+        return a
+    if cond[1] <= 0:
+        return b
+    if a is None or b is None:
+        return None
+    return a[0].min(b[0]), a[1].max(b[1])
+
+
 def _logic(c: _Ctx, true: bool, false: bool) -> Iv:
     return c.arb(1 if true else 0), c.arb(0 if false else 1)
 
@@ -311,8 +327,14 @@ def reference_enclosure(f: ca.Function, lo: ArrayLike, hi: ArrayLike) -> tuple[A
         c = _Ctx(flint)
         w: list[Iv] = [None] * t.n_work
         out: list[Iv] = [(c.arb(0), c.arb(0))] * t.n_out
-        for op, i, o, const in t.ops:
-            if op == ca.OP_INPUT:
+        selects = dict(t.selects)
+        saved: dict[int, tuple[Iv, Iv]] = {}
+        for k, (op, i, o, const) in enumerate(t.ops):
+            if k in t.kept:
+                saved[k] = (w[i[0]], w[i[1]])
+            if k in selects:
+                w[o[0]] = _select(saved[selects[k][0]], saved[selects[k][1]])
+            elif op == ca.OP_INPUT:
                 col = t.in_offset[i[0]] + i[1]
                 w[o[0]] = None if math.isnan(L[col] + H[col]) else (c.num(L[col]), c.num(H[col]))
             elif op == ca.OP_OUTPUT:

@@ -70,6 +70,32 @@ def test_symbolic_and_numeric_margins_agree(mode):
 
 
 @pytest.mark.parametrize("mode", [1, 2])
+def test_interval_form_of_the_geometry_is_the_same_function(mode):
+    # the middle axis in its interval form (the Gram determinant) against the definition, symbolic
+    # and numeric, over random designs, rotations and collision models, reachable or not
+    rng = np.random.default_rng(60 + mode)
+    R = matrix_from_quaternion(random_rotations(300, seed=70 + mode))
+    for _ in range(5):
+        d = random_design(rng)
+        cm = random_collision(rng)
+        eps = rng.uniform(0, 0.4)
+        g0 = exo_geometry(d.as_array(), *cols(R), mode, eps, cm)
+        g1 = exo_geometry(d.as_array(), *cols(R), mode, eps, cm, interval_form=True)
+        np.testing.assert_allclose(g1.z1, g0.z1, rtol=0, atol=1e-12)
+        cs = default_constraints()
+        f0 = margins_function(mode, eps, cm, cs)
+        f1 = margins_function(mode, eps, cm, cs, interval_form=True)
+        for i in range(0, len(R), 7):
+            a = f0(d.as_array(), R[i, :, 0], R[i, :, 2]).full().ravel()
+            b = f1(d.as_array(), R[i, :, 0], R[i, :, 2]).full().ravel()
+            np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
+    # the two forms are not the same expression (the test would hold for a copy too)
+    f0 = margins_function(mode, 0.1, cm, default_constraints())
+    f1 = margins_function(mode, 0.1, cm, default_constraints(), interval_form=True)
+    assert f0.n_instructions() != f1.n_instructions()
+
+
+@pytest.mark.parametrize("mode", [1, 2])
 def test_kernel_classifies_like_the_definitions(mode):
     rng = np.random.default_rng(30 + mode)
     R = matrix_from_quaternion(random_rotations(4000, seed=50 + mode))
