@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from exoopt.exo.evaluate import RomModel
+from exoopt.exo.margins import exo_geometry
 from exoopt.exo.tasks import FULL, DirectionRegion, RecordedRegion, Region
 from exoopt.human.rom import HumerusTorsoModel, ShoulderLimits, human_feasibility, joint_limit_margins
 from exoopt.intervals import IntervalFunction, MeanValueForm
@@ -239,7 +240,16 @@ class RomCertifier:
         v = ca.SX.sym("x", 3)
         ab = ca.SX.sym("aux", 2)
         c1, c2, c3 = self.chart.columns(v, ab)
-        margins = self.model.margins_function(interval_form=True)(d, c1, c3)
+        # the design's margins in both interval forms of the geometry (their atan2 cuts apart,
+        # intersected by _answers), given c = z0 . z2 as an input of its own: its enclosure comes
+        # from the mean-value form of c alone, about twice as tight as its natural form
+        cz = ca.SX.sym("c")
+        geo = exo_geometry(d, c1, c3, self.model.mode, 0.0, self.model.collision, CASADI)
+        self._c_natural = IntervalFunction(ca.Function("c", [d, v, ab], [geo.c]))
+        self._c_mean_value = MeanValueForm(ca.Function("c", [d, v, ab], [ca.dot(geo.z0, geo.z2)]))
+        margins = ca.vertcat(
+            *(self.model.margins_function(interval_form=k, c_input=True)(d, c1, c3, cz) for k in (1, 2))
+        )
         a1, a2 = self.chart.humerus_angles(v, ab, c1, c2, c3)
         sol1 = joint_limit_margins(*a1, self.limits, CASADI)
         sol2 = joint_limit_margins(*a2, self.limits, CASADI)
@@ -247,8 +257,9 @@ class RomCertifier:
         region = self._region_parts(c1, c2, c3)
         self._n_torso, self._n_region = len(torso), len(region)
         out = ca.vertcat(margins, *sol1, *sol2, *torso, *region)
-        self._good_function = ca.Function("certify_good", [d, v, ab], [margins], ["design", "x", "aux"], ["margins"])
-        return ca.Function("certify", [d, v, ab], [out], ["design", "x", "aux"], ["margins"])
+        names = ["design", "x", "aux", "c"]
+        self._good_function = ca.Function("certify_good", [d, v, ab, cz], [margins], names, ["margins"])
+        return ca.Function("certify", [d, v, ab, cz], [out], names, ["margins"])
 
     # -- classification --------------------------------------------------------------------
     def enclose(
@@ -263,15 +274,32 @@ class RomCertifier:
         D_hi = np.broadcast_to(np.asarray(design_hi, float), (n, 5))
         L = np.hstack([D_lo, lo, aux_lo])
         H = np.hstack([D_hi, hi, aux_hi])
+        # c = z0 . z2: the mean-value form of the dot product, clipped to [-1, 1] as the
+        # definition clips it, intersected with the natural form of the clipped value
+        cl, ch = self._c_natural(L, H)
+        ml, mh = self._c_mean_value(L, H)
+        with np.errstate(invalid="ignore"):
+            cl = np.fmax(cl, np.clip(ml, -1.0, 1.0))
+            ch = np.fmin(ch, np.clip(mh, -1.0, 1.0))
+        L = np.hstack([L, cl])
+        H = np.hstack([H, ch])
         if form == "natural":
             return self._natural(L, H)
         if self._mean_value is None:
             raise ValueError("the mean-value form was not built (form='natural')")
         return self._mean_value(L, H)
 
-    def _answers(self, lo: Array, hi: Array) -> tuple[NDArray[np.int8], NDArray[np.int8]]:
+    def _good(self, lo: Array, hi: Array) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """Certainly reached, certainly not, from the two forms' margins (columns ``0:2m``), intersected."""
         m = self.n_margins
-        good_yes, good_no = _certain(lo[:, :m], hi[:, :m])
+        with np.errstate(invalid="ignore"):
+            ml = np.fmax(lo[:, :m], lo[:, m : 2 * m])
+            mh = np.fmin(hi[:, :m], hi[:, m : 2 * m])
+        return _certain(ml, mh)
+
+    def _answers(self, lo: Array, hi: Array) -> tuple[NDArray[np.int8], NDArray[np.int8]]:
+        good_yes, good_no = self._good(lo, hi)
+        m = 2 * self.n_margins
         s1_yes, s1_no = _certain(lo[:, m : m + 6], hi[:, m : m + 6])
         s2_yes, s2_no = _certain(lo[:, m + 6 : m + 12], hi[:, m + 6 : m + 12])
         k = m + 12
@@ -304,8 +332,7 @@ class RomCertifier:
                 small = np.max(hi - lo, axis=1) < math.radians(self.mean_value_below_deg)
                 open_ = (dom != NO) & (good == UNKNOWN) & small
                 if open_.any():
-                    ml, mh = self.enclose(design_lo, design_hi, lo[open_], hi[open_], "mean-value")
-                    yes, no = _certain(ml, mh)
+                    yes, no = self._good(*self.enclose(design_lo, design_hi, lo[open_], hi[open_], "mean-value"))
                     good[open_] = _tri(yes, no)
             return dom, good
 

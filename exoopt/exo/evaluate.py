@@ -414,13 +414,16 @@ class RomModel:
         n = self.samples.n_human
         return {k: np.broadcast_to(np.asarray(v, float), (n,)) for k, v in self._plan.constraints.margins(geo).items()}
 
-    def margins_function(self, interval_form: bool = False) -> ca.Function:
+    def margins_function(self, interval_form: int = 0, c_input: bool = False) -> ca.Function:
         """CasADi ``(design[5], col1[3], col3[3]) -> margins[m]`` of the constraint set, with
         ``eps`` and the clearance baked in; outputs follow ``constraint_set.names``.
-        ``interval_form`` writes the middle axis in the form interval arithmetic prefers
-        ([`exo_geometry`][exoopt.exo.exo_geometry]), the same function."""
+        ``interval_form`` (1 or 2) writes the middle axis in the forms interval arithmetic
+        prefers ([`exo_geometry`][exoopt.exo.exo_geometry]), the same function wherever the
+        design reaches; ``c_input`` takes ``c = z0 . z2`` as a fourth input."""
         p = self._plan
-        return _margins_function(self.mode, self.eps, self.collision, p.constraints, self.clearance, interval_form)
+        return _margins_function(
+            self.mode, self.eps, self.collision, p.constraints, self.clearance, interval_form, c_input
+        )
 
     def failures_by_constraint(self, design: Design) -> dict[str, int]:
         """Per named constraint, how many active samples violate it (not exclusive).

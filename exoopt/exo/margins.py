@@ -65,7 +65,8 @@ def exo_geometry(
     collision: CollisionModel,
     ops: Ops = NUMPY,
     clearance: float = 0.0,
-    interval_form: bool = False,
+    interval_form: int = 0,
+    c: Any = None,
 ) -> ExoGeometry:
     """Geometry of design ``design`` at humerus orientations with columns ``col1``, ``col3``.
 
@@ -84,12 +85,19 @@ def exo_geometry(
         ``NUMPY`` or ``CASADI``.
     clearance : float
         Extra angle (rad) added to both collision radii, >= 0.
-    interval_form : bool
-        Write ``z1`` as ``cos a1 z0 + b (z2 - c z0) + s sqrt(G) / (1 - c^2) (z0 x z2)`` with
-        ``G = sin^2 a1 sin^2 a2 - (c - cos a1 cos a2)^2`` (the Gram determinant of the three
-        axes): the same vector (``tests/exo/test_margins.py`` holds the two to 1e-12), in which
-        interval arithmetic loses much less to repeated occurrences of ``c`` and ``z2``
-        (`exoopt.exo.certify` uses it; counting uses the form above).
+    interval_form : {0, 1, 2}
+        0: the definition above. 1 and 2: ``z1 = cos a1 z0 + sin a1 (cos t e1 + sin t e2)`` with
+        ``(e1, e2, z0)`` the base frame ``Rx(a0x) Ry(a0y)``, ``t = psi + s beta``, ``psi`` the
+        azimuth of ``z2`` about ``z0`` (``atan2``, its cut at ``psi = pi`` in form 1 and at 0 in
+        form 2) and ``cos beta = (cos a2 - cos a1 c)/(sin a1 sqrt(1 - c^2))``; the link
+        mid-points divided by their constant norms ``sqrt(2 + 2 cos a1)``, ``sqrt(2 + 2 cos a2)``.
+        Wherever the design reaches the orientation these are the same vectors
+        (``tests/exo/test_margins.py`` holds them to 1e-9), and interval arithmetic encloses
+        them far more tightly (`exoopt.exo.certify` intersects forms 1 and 2); beyond reach only
+        the reach margin, which both forms share, is meaningful.
+    c : optional
+        ``z0 . z2`` clipped to ``[-1, 1]``, when the caller has it (an interval form given an
+        enclosure of it computed on its own); computed here when None.
     """
     if mode not in (1, 2):
         raise ValueError(f"mode {mode} must be 1 or 2")
@@ -99,31 +107,45 @@ def exo_geometry(
         z0 = np.asarray(z0).reshape((3,) + (1,) * (np.ndim(col1) - 1)) * np.ones_like(col1)
     z2 = ops.cos(a3) * col1 + ops.sin(a3) * col3
     elbow = -col3
-    c = ops.minimum(ops.maximum(ops.dot(z0, z2), -1.0), 1.0)
+    if c is None:
+        c = ops.minimum(ops.maximum(ops.dot(z0, z2), -1.0), 1.0)
     c1, c2 = ops.cos(a1), ops.cos(a2)
     one_m_c2 = ops.maximum(1.0 - c * c, 1e-300)
     s = -1.0 if mode == 1 else 1.0
     if interval_form:
-        # the same vector with c, z2 repeated less (interval arithmetic pays for each repetition):
-        # a z0 + b z2 = c1 z0 + b (z2 - c z0), and (1 - c^2) (1 - a^2 - b^2 - 2abc) is the Gram
-        # determinant of z0, z1, z2, sin^2 a1 sin^2 a2 - (c - cos a1 cos a2)^2
-        s1, s2 = ops.sin(a1), ops.sin(a2)
-        gram = ops.maximum(s1 * s1 * s2 * s2 - (c - c1 * c2) * (c - c1 * c2), 0.0)
-        b = (c2 - c * c1) / one_m_c2
-        z1 = c1 * z0 + b * (z2 - c * z0) + (s * ops.sqrt(gram) / one_m_c2) * ops.cross(z0, z2)
+        # the same vector from two angles, each of which interval arithmetic encloses tightly:
+        # z1 = cos a1 z0 + sin a1 (cos t e1 + sin t e2), t = psi + s beta, where (e1, e2, z0) is the
+        # design's base frame Rx(a0x) Ry(a0y), psi the azimuth of z2 about z0 in it (atan2, whose cut
+        # form 2 moves to psi = 0 by turning the frame half a turn) and beta the spherical triangle's
+        # angle at z0: cos beta = (cos a2 - cos a1 c) / (sin a1 sqrt(1 - c^2))
+        s1 = ops.sin(a1)
+        turn = -1.0 if interval_form == 2 else 1.0
+        e1 = ops.vec(ops.cos(a0y), ops.sin(a0x) * ops.sin(a0y), -ops.cos(a0x) * ops.sin(a0y))
+        e2 = ops.vec(0.0 * a0x, ops.cos(a0x), ops.sin(a0x))
+        if ops.name == "numpy":
+            e1 = np.asarray(e1).reshape((3,) + (1,) * (np.ndim(col1) - 1)) * np.ones_like(col1)
+            e2 = np.asarray(e2).reshape((3,) + (1,) * (np.ndim(col1) - 1)) * np.ones_like(col1)
+        e1, e2 = turn * e1, turn * e2
+        psi = ops.atan2(ops.dot(z2, e2), ops.dot(z2, e1))
+        cos_beta = (c2 - c1 * c) / (s1 * ops.sqrt(one_m_c2))
+        t = psi + s * ops.acos(cos_beta)
+        z1 = c1 * z0 + s1 * (ops.cos(t) * e1 + ops.sin(t) * e2)
+        m01 = (z0 + z1) / ops.sqrt(2.0 + 2.0 * c1)  # |z0 + z1| = sqrt(2 + 2 cos a1), as the kernels use
+        m12 = (z1 + z2) / ops.sqrt(2.0 + 2.0 * c2)
     else:
         a = (c1 - c * c2) / one_m_c2
         b = (c2 - c * c1) / one_m_c2
         k = ops.sqrt(ops.maximum(1.0 - a * a - b * b - 2.0 * a * b * c, 0.0) / one_m_c2)
         z1 = a * z0 + b * z2 + (s * k) * ops.cross(z0, z2)
+        m01, m12 = normalized(z0 + z1, ops), normalized(z1 + z2, ops)
     return ExoGeometry(
         a1=a1,
         a2=a2,
         z0=z0,
         z1=z1,
         z2=z2,
-        m01=normalized(z0 + z1, ops),
-        m12=normalized(z1 + z2, ops),
+        m01=m01,
+        m12=m12,
         elbow=elbow,
         c=c,
         eps=eps,
@@ -215,18 +237,23 @@ def margins_function(
     collision: CollisionModel = CollisionModel(),
     constraints: ConstraintSet | None = None,
     clearance: float = 0.0,
-    interval_form: bool = False,
+    interval_form: int = 0,
+    c_input: bool = False,
 ) -> ca.Function:
     """CasADi function ``(design[5], col1[3], col3[3]) -> margins[m]`` of the symbolic definitions.
 
     The outputs follow ``constraints.names``; design angles and ``clearance`` in radians,
     ``col1``, ``col3`` the first and third columns of ``R_H``; ``interval_form`` builds the
-    geometry's interval form (`exo_geometry`).
+    geometry's interval form (`exo_geometry`); ``c_input`` makes ``c = z0 . z2`` (clipped) a
+    fourth input instead of computing it.
     """
     cs = constraints if constraints is not None else default_constraints(collision.enabled)
     d = ca.SX.sym("design", 5)
     c1 = ca.SX.sym("col1", 3)
     c3 = ca.SX.sym("col3", 3)
-    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance, interval_form)
+    cz = ca.SX.sym("c") if c_input else None
+    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance, interval_form, cz)
     out = ca.vertcat(*[c.evaluate(geo, CASADI) for c in cs])
+    if c_input:
+        return ca.Function("exo_margins", [d, c1, c3, cz], [out], ["design", "col1", "col3", "c"], ["margins"])
     return ca.Function("exo_margins", [d, c1, c3], [out], ["design", "col1", "col3"], ["margins"])

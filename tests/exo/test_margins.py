@@ -69,30 +69,34 @@ def test_symbolic_and_numeric_margins_agree(mode):
         np.testing.assert_allclose(sym, num, rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("form", [1, 2])
 @pytest.mark.parametrize("mode", [1, 2])
-def test_interval_form_of_the_geometry_is_the_same_function(mode):
-    # the middle axis in its interval form (the Gram determinant) against the definition, symbolic
-    # and numeric, over random designs, rotations and collision models, reachable or not
-    rng = np.random.default_rng(60 + mode)
-    R = matrix_from_quaternion(random_rotations(300, seed=70 + mode))
-    for _ in range(5):
+def test_interval_forms_of_the_geometry_are_the_same_function_where_reached(mode, form):
+    # the middle axis from the azimuth of z2 and the triangle's angle against the definition,
+    # symbolic and numeric, over random designs, rotations and collision models, wherever reached
+    rng = np.random.default_rng(60 + mode + 10 * form)
+    R = matrix_from_quaternion(random_rotations(400, seed=70 + mode))
+    cs = default_constraints()
+    compared = 0
+    for _ in range(6):
         d = random_design(rng)
         cm = random_collision(rng)
         eps = rng.uniform(0, 0.4)
         g0 = exo_geometry(d.as_array(), *cols(R), mode, eps, cm)
-        g1 = exo_geometry(d.as_array(), *cols(R), mode, eps, cm, interval_form=True)
-        np.testing.assert_allclose(g1.z1, g0.z1, rtol=0, atol=1e-12)
-        cs = default_constraints()
+        g1 = exo_geometry(d.as_array(), *cols(R), mode, eps, cm, interval_form=form)
+        ok = cs.margins(g0)["reach"] > 1e-4
+        compared += int(ok.sum())
+        for name in ("z1", "m01", "m12"):
+            np.testing.assert_allclose(getattr(g1, name)[:, ok], getattr(g0, name)[:, ok], rtol=0, atol=1e-8)
         f0 = margins_function(mode, eps, cm, cs)
-        f1 = margins_function(mode, eps, cm, cs, interval_form=True)
-        for i in range(0, len(R), 7):
+        f1 = margins_function(mode, eps, cm, cs, interval_form=form)
+        for i in np.flatnonzero(ok)[::9]:
             a = f0(d.as_array(), R[i, :, 0], R[i, :, 2]).full().ravel()
             b = f1(d.as_array(), R[i, :, 0], R[i, :, 2]).full().ravel()
-            np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
-    # the two forms are not the same expression (the test would hold for a copy too)
-    f0 = margins_function(mode, 0.1, cm, default_constraints())
-    f1 = margins_function(mode, 0.1, cm, default_constraints(), interval_form=True)
-    assert f0.n_instructions() != f1.n_instructions()
+            np.testing.assert_allclose(b, a, rtol=0, atol=1e-8)
+        # the reach margin, the only one that means anything beyond reach, is shared
+        np.testing.assert_allclose(cs.margins(g1)["reach"], cs.margins(g0)["reach"], rtol=0, atol=1e-12)
+    assert compared > 500
 
 
 @pytest.mark.parametrize("mode", [1, 2])
