@@ -196,6 +196,11 @@ class IntervalFunction:
             raise ValueError("box bounds must have lo <= hi")
         n = L.shape[0]
         Lt, Ht = np.ascontiguousarray(L.T), np.ascontiguousarray(H.T)
+        # an input column the same in every box (a design, say) is one value that numpy broadcasts:
+        # everything computed from such columns and constants alone is computed once, not n times
+        same = np.all(Lt == Lt[:, :1], axis=1) & np.all(Ht == Ht[:, :1], axis=1)
+        cols_lo = [Lt[j, :1] if same[j] else Lt[j] for j in range(t.n_in)]
+        cols_hi = [Ht[j, :1] if same[j] else Ht[j] for j in range(t.n_in)]
         wl: list[Array] = [np.empty(0)] * t.n_work
         wh: list[Array] = [np.empty(0)] * t.n_work
         out_lo = np.zeros((t.n_out, n))
@@ -210,12 +215,12 @@ class IntervalFunction:
                     wl[o[0]], wh[o[0]] = _select(saved[selects[k][0]], saved[selects[k][1]])
                 elif op == ca.OP_INPUT:
                     col = t.in_offset[i[0]] + i[1]
-                    wl[o[0]], wh[o[0]] = Lt[col], Ht[col]
+                    wl[o[0]], wh[o[0]] = cols_lo[col], cols_hi[col]
                 elif op == ca.OP_OUTPUT:
                     col = t.out_column[o[0]][o[1]]
                     out_lo[col], out_hi[col] = wl[i[0]], wh[i[0]]
                 elif op == ca.OP_CONST:
-                    wl[o[0]] = wh[o[0]] = np.full(n, const)
+                    wl[o[0]] = wh[o[0]] = np.full(1, const)
                 elif op in _UNARY:
                     wl[o[0]], wh[o[0]] = _UNARY[op](wl[i[0]], wh[i[0]])
                 else:
