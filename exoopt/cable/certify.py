@@ -27,6 +27,7 @@ import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+
 import casadi as ca
 import numpy as np
 from numpy.typing import NDArray
