@@ -134,7 +134,8 @@ def rom_page(
             return np.min(v, axis=0) if v else np.full(n, np.nan)
 
         cols = [ang[:, 0], ang[:, 1], ang[:, 2], np.degrees(m["reach"]) if "reach" in m else np.full(len(idx), np.nan)]
-        cols += [group_min("arm_clearance_"), group_min("torso_clearance_"), g["sigma_min"]]
+        # sigma_min is the run's own per-sample array (``--per-sample``'s column), not recomputed
+        cols += [group_min("arm_clearance_"), group_min("torso_clearance_"), np.asarray(ps.sigma_min, float)[idx]]
         custom = np.column_stack([idx, *cols, np.arange(n_rows, n_rows + len(idx))])
         n_rows += len(idx)
         for key, v in frames_data(g).items():

@@ -147,6 +147,55 @@ def test_rom_page_decimates_the_drawn_points_never_the_counts(monkeypatch):
     assert again["frames"] == data["frames"]
 
 
+def figure(text: str) -> dict:
+    """The plotly figure a page draws (its data and layout, as embedded)."""
+    m = re.search(r"const FIG = (\{.*?\});\n  const gd", text, re.S)
+    assert m
+    return json.loads(m.group(1))
+
+
+def test_rom_hover_is_the_samples_angles_margins_and_per_sample_sigma():
+    """Each drawn sample's hover: humerus angles that rebuild its orientation, the model's own margins
+    (`RomModel.margins()`) and the per-sample sigma_min (``rom --per-sample``'s column)."""
+    from exoopt.exo.evaluate import RomModel
+    from exoopt.exo.samples import SampleSet
+    from exoopt.human.rom import humerus_angles, humerus_matrix, joint_limit_margins
+    from exoopt.plotting import rom_html
+
+    samples = SampleSet.from_quaternions(np.random.default_rng(8).normal(size=(3000, 4)))
+    model = RomModel(samples, 2, 0.0)
+    res, ps = model.evaluate(PAPER), model.per_sample(PAPER)
+    text, _ = rom_html.rom_page(samples, ps, res, PAPER, model.collision, "opts", model.constraint_set)
+    margins = {k: np.degrees(v) for k, v in model.margins(PAPER.as_array()).items()}
+    active = {int(i): k for k, i in enumerate(np.flatnonzero(samples.active))}
+    labels = {label: c for c, (_col, _m, _s, label) in rom_html.OUTCOMES.items()}
+    seen = 0
+    for t in figure(text)["data"]:
+        if "customdata" not in t:
+            continue
+        label = t["name"].split(" (")[0]
+        c = np.array(t["customdata"], float)
+        i = c[:, 0].astype(int)
+        assert np.all(ps.code[i] == labels[label]), label  # drawn under its own outcome
+        k = np.array([active[j] for j in i])
+        R = humerus_matrix(*np.radians(c[:, 1:4]).T)
+        np.testing.assert_allclose(R, samples.R[i], atol=1e-4, err_msg=label)
+        # of the two angle sets of an orientation, the one within the joint limits of Table 1
+        a1, a2 = humerus_angles(samples.R[i])
+        within = [np.all(np.stack(joint_limit_margins(*a)) >= 0.0, axis=0) for a in (a1, a2)]
+        shown = np.all(np.stack(joint_limit_margins(*np.radians(c[:, 1:4]).T)) >= -1e-4, axis=0)
+        assert np.any(within[0] | within[1]) and np.all(shown[within[0] | within[1]]), label
+        np.testing.assert_allclose(c[:, 4], margins["reach"][k], atol=6e-4, err_msg=label)
+        if labels[label] != 1:  # beyond reach the clearances are undefined
+            arm = np.min([v[k] for n, v in margins.items() if n.startswith("arm_clearance_")], axis=0)
+            torso = np.min([v[k] for n, v in margins.items() if n.startswith("torso_clearance_")], axis=0)
+            np.testing.assert_allclose(c[:, 5], arm, atol=6e-4, err_msg=label)
+            np.testing.assert_allclose(c[:, 6], torso, atol=6e-4, err_msg=label)
+        np.testing.assert_allclose(c[:, 7], ps.sigma_min[i], atol=6e-4, err_msg=label)
+        seen += len(i)
+    assert seen == res.n_human > 0
+
+
 def test_cable_page_keeps_every_count():
     from exoopt.plotting import cable_html
 
