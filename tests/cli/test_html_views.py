@@ -4,6 +4,8 @@ numbers, and bad input is one line, exit status 2, no file written (the browser 
 
 from __future__ import annotations
 
+import csv
+import html
 import json
 import re
 import sys
@@ -98,3 +100,87 @@ def test_without_plotly_html_is_one_line_and_the_rest_works(tmp_path, capsys, mo
     assert not out.exists()
     rc, _so, se = run(["show", f"--design={PAPER}", "--out", str(tmp_path / "a.png")], capsys)
     assert rc == 0, se
+
+
+def figure(path) -> dict:
+    """The plotly figure the page draws (data and layout, as embedded)."""
+    m = re.search(r"const FIG = (\{.*?\});\n  const gd", path.read_text(), re.S)
+    assert m
+    return json.loads(m.group(1))
+
+
+def about(path) -> str:
+    """The page's header lines, one a line."""
+    m = re.search(r'<div id="exoopt-about">(.*?)</div>', path.read_text(), re.S)
+    assert m
+    return html.unescape(re.sub(r"</p><p>", "\n", m.group(1)).replace("<p>", "").replace("</p>", ""))
+
+
+def test_cable_html_cloud_is_the_per_pose_file(tmp_path, capsys):
+    """The cloud's classes, hover poses and SCI are the ``--per-pose`` rows; its counts ``--json``'s."""
+    poses = write(tmp_path / "p.csv", "phi,theta,sigma\n" + "".join(f"{p},{t},{s}\n" for p, t, s in
+                  ((0, 0, 0), (0, 30, 0), (45, 60, 10), (90, 90, -20), (180, 120, 0), (-90, 150, 30))))  # fmt: skip
+    common = ["cable", *RINGS, "--poses", poses, "--n", "4"]
+    rc, so, se = run(
+        [*common, "--json", "--per-pose", str(tmp_path / "pp.csv"), "--html", str(tmp_path / "c.html")], capsys
+    )
+    assert rc == 0, se
+    expected = json.loads(so)
+    rows = list(csv.DictReader((tmp_path / "pp.csv").open()))
+    counts = embedded(tmp_path / "c.html")["counts"]
+    assert counts.get("force-closed", 0) == expected["n_force_closure"] == sum(int(r["force_closure"]) for r in rows)
+    assert counts.get("not force-closed", 0) == len(rows) - expected["n_force_closure"]
+    seen = set()
+    for t in figure(tmp_path / "c.html")["data"]:
+        if "customdata" not in t or not t.get("name", "").startswith(("force-closed", "not force-closed")):
+            continue
+        closed = t["name"].startswith("force-closed")
+        for pose, phi, theta, sigma, sci, _k in t["customdata"]:
+            r = rows[int(pose) - 1]
+            assert int(r["force_closure"]) == closed
+            assert [phi, theta, sigma] == pytest.approx(
+                [float(r["phi"]), float(r["theta"]), float(r["sigma"])], abs=1e-4
+            )
+            assert sci == pytest.approx(float(r["sci"]), abs=6e-5)
+            seen.add(int(pose))
+    assert seen == set(range(1, len(rows) + 1))
+
+
+def test_tensions_html_embeds_the_json_tensions(tmp_path, capsys):
+    poses = write(tmp_path / "p.csv", "phi,theta,sigma\n0,0,0\n0,30,0\n0,60,0\n0,90,0\n")
+    common = ["tensions", *RINGS, "--poses", poses, "--arm-mass", "2", "--tmin", "5", "--tmax", "300"]
+    rc, so, se = run([*common, "--json", "--html", str(tmp_path / "t.html")], capsys)
+    assert rc == 0, se
+    expected = json.loads(so)
+    data = embedded(tmp_path / "t.html")
+    assert data["counts"].get("feasible", 0) == expected["n_feasible"]
+    assert len(data["tensions"]) == len(expected["poses"]) == 4
+    for shown, pose in zip(data["tensions"], expected["poses"], strict=True):
+        if pose["tensions"] is None:
+            assert shown == [None] * len(shown)
+        else:
+            assert shown == pytest.approx(pose["tensions"], abs=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("args", "needles"),
+    [
+        (["show", "--design=60,30,70,80,-20", "--frames", "3"], ["a0x 60°, a0y 30°, a1 70°, a2 80°, a3 -20°; mode 2",
+                                                               "upper-arm cap", "torso band", "(3 frames)"]),
+        (["rom", "--design=60,30,70,80,-20", "--n-samples", "500", "--eps", "0.05", "--arm-radius", "40"],
+         ["a0x 60°, a0y 30°, a1 70°, a2 80°, a3 -20°; mode 2, ε 0.05", "500 rotations", "arm radius 40"]),
+        (["cable", *RINGS, "--n", "4"], ["r1 398.0, r2 103.0, d1 148.0, d2 96.0 mm", "(n = 4"]),
+        (["tensions", *RINGS, "--poses", "{dir}/p.csv", "--arm-mass", "2", "--tmin", "5", "--tmax", "300"],
+         ["r1 398.0, r2 103.0, d1 148.0, d2 96.0 mm", "within 5-300 N", "arm 2 kg"]),
+    ],
+)  # fmt: skip
+def test_each_page_states_its_design_options_and_version(tmp_path, capsys, args, needles):
+    from exoopt import __version__
+
+    write(tmp_path / "p.csv", "phi,theta,sigma\n0,30,0\n")
+    out = tmp_path / "v.html"
+    rc, _so, se = run([a.replace("{dir}", str(tmp_path)) for a in args] + ["--html", str(out)], capsys)
+    assert rc == 0, se
+    text = about(out)
+    for needle in [*needles, f"drawn by exoopt {__version__}"]:
+        assert needle in text, (needle, text)
