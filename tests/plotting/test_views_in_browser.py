@@ -1,7 +1,8 @@
 """The HTML views in a real browser (headless Chromium, Playwright): each page loads with no console
 error and no request to another host, its slider or hover moves the mechanism to the kinematics of
-that pose (computed here with exoopt's kinematics functions, not the page's geometry), the ROM
-view's counts are ``rom --json``'s, and a screenshot is not blank.
+that pose (computed here with exoopt's kinematics functions, not the page's geometry), a link is
+drawn red exactly where a collision margin on it fails, the cables are coloured by ``--json``'s
+tensions, the ROM view's counts are ``rom --json``'s, and a screenshot is not blank.
 
 Skipped, with the reason, where Playwright or Chromium is missing (``apt-get install chromium``;
 ``pip install playwright``); CI installs both (``.ci/run``).
@@ -109,6 +110,27 @@ def test_show_html_slider_moves_the_mechanism(tmp_path, capsys):
         np.testing.assert_allclose(shown, np.degrees(theta), atol=0.006)
         assert "frame 2 of 6" in status
         assert_not_blank(v.page, tmp_path / "show.png")
+
+
+def test_show_html_draws_a_link_red_where_its_collision_margin_fails(tmp_path, capsys):
+    """Along a frontal-plane sweep the links come into the torso region: at each frame the drawn
+    colours are red exactly where the embedded per-link failure says so, and the status names the margin."""
+    from exoopt.plotting.exo_html import FAIL_COLOUR, LINK_COLOURS
+
+    out = tmp_path / "show.html"
+    run_cli(["show", f"--design={PAPER}", "--html", str(out), "--sweep", "0,20,72,0", "--frames", "3"], capsys)
+    with open_view(out) as v:
+        assert_clean(v)
+        data = v.page.evaluate("window.exoopt.data")
+        fails = data["frames"]["link_fail"]
+        assert any(any(f) for f in fails) and not all(any(f) for f in fails), fails  # red at some frames only
+        for k, fail in enumerate(fails):
+            v.page.evaluate(f"async () => {{ await window.exoopt.show({k}); }}")
+            for j, bad in enumerate(fail):
+                colour = v.page.evaluate(f"window.exoopt.gd.data[{data['traces'][f'link-{j + 1}']}].line.color")
+                assert colour == (FAIL_COLOUR if bad else LINK_COLOURS[j]), (k, j, colour)
+            status = v.page.inner_text("#exoopt-status")
+            assert ("clearance_" in status) == any(fail), status
 
 
 def test_a_page_opened_from_disk_plays(tmp_path, capsys):
@@ -274,4 +296,14 @@ def test_tensions_html_shows_the_json_tensions(tmp_path, capsys):
                 " window.exoopt.data.first + 3 + window.exoopt.data.m).map(function (t) { return t.line.dash; })"
             )
             assert dashes == ["dash" if s else "solid" for s in slack]
+            # coloured by tension: the run's lower bound at the scale's foot, the largest tension drawn at its top
+            from plotly.colors import sample_colorscale
+
+            top = max(max(p["tensions"]) for p in expected if p["tensions"] is not None)
+            colours = v.page.evaluate(
+                "window.exoopt.gd.data.slice(window.exoopt.data.first + 3,"
+                " window.exoopt.data.first + 3 + window.exoopt.data.m).map(function (t) { return t.line.color; })"
+            )
+            assert colours == sample_colorscale("Plasma", [(t - 5.0) / (top - 5.0) for t in expected[1]["tensions"]])
+            assert len(set(colours)) > 1
         assert_not_blank(v.page, tmp_path / "tensions.png")
