@@ -3,7 +3,8 @@
 `open_view()` serves a page from a local HTTP server on 127.0.0.1 (started and stopped around
 the page), opens it in headless Chromium, and records every console error, page error and
 request: a request to any other host is aborted and recorded, so a test can assert there was none.
-Where Chromium or Playwright is missing, `require_browser()` skips with the reason and the fix.
+Where Chromium or Playwright is missing, `require_browser()` skips with the reason and the fix; under
+CI (``$CI`` set) it fails instead, since CI must run these tests.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import http.server
+import importlib
 import os
 import shutil
 import threading
@@ -39,13 +41,27 @@ def chromium_path() -> str | None:
     return found
 
 
+def _missing(reason: str) -> None:
+    """Skip with ``reason``; under CI (``$CI`` set, as ``.ci/run`` runs), where the browser must be had, fail."""
+    if os.environ.get("CI"):
+        pytest.fail(f"CI must run the browser tests: {reason}", pytrace=False)
+    pytest.skip(reason)
+
+
 def require_browser() -> str:
-    """Skip the test unless Playwright and a Chromium are installed; the Chromium's path."""
-    pytest.importorskip("plotly", reason="the HTML views need plotly: pip install 'exoopt[html]'")
-    pytest.importorskip("playwright", reason="the browser tests drive Chromium with Playwright: pip install playwright")
+    """Skip the test unless Playwright and a Chromium are installed (fail under CI); the Chromium's path."""
+    for module, reason in (
+        ("plotly", "the HTML views need plotly: pip install 'exoopt[html]'"),
+        ("playwright", "the browser tests drive Chromium with Playwright: pip install playwright"),
+    ):
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            _missing(reason)
     path = chromium_path()
     if path is None:
-        pytest.skip("no Chromium to run the HTML views in: apt-get install chromium (or set EXOOPT_CHROMIUM)")
+        _missing("no Chromium to run the HTML views in: apt-get install chromium (or set EXOOPT_CHROMIUM)")
+    assert path is not None
     return path
 
 

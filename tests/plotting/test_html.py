@@ -213,3 +213,18 @@ def test_missing_plotly_is_named(monkeypatch):
     monkeypatch.setitem(sys.modules, "plotly", None)
     with pytest.raises(pages.PlotlyMissingError, match=r"pip install 'exoopt\[html\]'"):
         pages.require_plotly()
+
+
+def test_a_missing_browser_skips_locally_and_fails_under_ci(monkeypatch):
+    from tests.plotting import browser
+
+    monkeypatch.setattr(browser, "chromium_path", lambda: None)
+    monkeypatch.delenv("CI", raising=False)
+    with pytest.raises(pytest.skip.Exception, match="apt-get install chromium"):
+        browser.require_browser()
+    monkeypatch.setenv("CI", "true")
+    with pytest.raises(pytest.fail.Exception, match="CI must run the browser tests: no Chromium"):
+        browser.require_browser()
+    monkeypatch.setitem(sys.modules, "playwright", None)
+    with pytest.raises(pytest.fail.Exception, match="pip install playwright"):
+        browser.require_browser()
