@@ -25,6 +25,10 @@ from urllib.parse import urlsplit
 
 import pytest
 
+#: Seconds a page may take to draw before it counts as hung (software WebGL on two busy shared cores
+#: has taken 30 s for the 30,000-sample ROM view); the views' own budget is checked separately.
+HANG_SECONDS = 90.0
+
 #: Chromium from the system's package manager (``apt-get install chromium``); ``$EXOOPT_CHROMIUM`` overrides.
 CHROMIUM_CANDIDATES = ("/usr/bin/chromium", "/usr/bin/chromium-browser", "/usr/bin/google-chrome")
 
@@ -129,7 +133,7 @@ def open_view(path: Path, width: int = 1400, height: int = 900, from_disk: bool 
             page.on("pageerror", lambda e: visit.console_errors.append(f"page error: {e}"))
             start = time.perf_counter()
             page.goto(visit.url, wait_until="load")
-            page.wait_for_function("window.exoopt && window.exoopt.ready === true", timeout=30_000)
+            page.wait_for_function("window.exoopt && window.exoopt.ready === true", timeout=HANG_SECONDS * 1000)
             visit.load_seconds = time.perf_counter() - start
             yield visit
         finally:

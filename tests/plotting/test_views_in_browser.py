@@ -25,7 +25,7 @@ from exoopt.exo.design import Design
 from exoopt.exo.kinematics import inverse_kinematics, joint_axes
 from exoopt.render import humerus_from_angles
 from exoopt.rotations import matrix_from_quaternion
-from tests.plotting.browser import distinct_colours, open_view, require_browser
+from tests.plotting.browser import HANG_SECONDS, distinct_colours, open_view, require_browser
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER = "71.5,32.3,63.8,71.1,-25.7"
@@ -33,7 +33,7 @@ RINGS = ["--layout", "3-3", "--r1", "398", "--r2", "103", "--d1", "148", "--d2",
 #: What a page may add to a baseline page of plotly.js and two empty 3-D scenes, in the same browser (s).
 OWN_LOAD_BUDGET = 2.0
 #: A page that takes longer than this has hung (software WebGL on a busy CI machine is slow).
-LOAD_LIMIT = 30.0
+LOAD_LIMIT = HANG_SECONDS
 #: A screenshot with fewer distinct colours is blank (a white page with text has a few dozen).
 MIN_COLOURS = 200
 
