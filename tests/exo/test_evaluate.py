@@ -416,3 +416,221 @@ def test_reached_set_shrinks_as_eps_and_clearance_grow(random_samples, design, e
     (e0, e1), (c0, c1) = eps, clearance
     for small, large in (((e0, c0), (e1, c0)), ((e0, c0), (e0, c1)), ((e0, c1), (e1, c1))):
         assert not np.any(reached[large] & ~reached[small]), (small, large)
+
+
+# --- the model's surface: every path, every field ----------------------------------------------
+
+
+def test_rom_percent_takes_every_documented_form(default_samples):
+    model = RomModel(default_samples)
+    # the README and docs/examples.md quote 85.23 % for the reference design (4,439 of 5,208)
+    one = model.rom_percent(BEST)
+    assert isinstance(one, float) and one == pytest.approx(100 * 4439 / 5208) and round(one, 2) == 85.23
+    row = model.rom_percent(np.array(BEST.degrees()))
+    assert isinstance(row, float) and row == pytest.approx(one)
+    other = Design.from_degrees([70.0, 30.0, 60.0, 60.0, 0.0])
+    two = model.rom_percent([BEST, other])
+    assert isinstance(two, np.ndarray) and two.shape == (2,)
+    assert two[0] == pytest.approx(one) and two[1] == pytest.approx(model.rom_percent(other))
+    rows = model.rom_percent(np.array([BEST.degrees(), other.degrees()]))
+    assert isinstance(rows, np.ndarray) and rows.shape == (2,)
+    np.testing.assert_allclose(rows, two)
+    # degrees, not radians: the same design given in radians is another design entirely
+    assert model.rom_percent(np.array(BEST.degrees())) != pytest.approx(model.rom_percent(BEST.as_array()))
+    for bad in ([], np.zeros(4), np.zeros((2, 4)), np.zeros((1, 1, 5))):
+        with pytest.raises(ValueError, match=r"^designs_deg has shape .*; give \(5,\) or \(m, 5\) angles in degrees$"):
+            model.rom_percent(bad)
+
+
+def test_codes_of_many_designs_are_the_definition_codes(default_samples):
+    from exoopt.exo.margins import default_constraints
+
+    rng = np.random.default_rng(31)
+    designs = [*_random_designs(rng, 2), BEST]
+    D = np.stack([d.as_array() for d in designs])
+    eps = np.array([0.0, 0.2, 0.4])
+    # the kernel's set; a user group, which fails on some samples of the reference design; no
+    # reach group, so that singularity is evaluated by its definition at each design's eps
+    for cs, seen in ((None, 3), (_user_set(), 4), (default_constraints().without_group("reach"), 3)):
+        model = RomModel(default_samples, constraints=cs)
+        # each row from the numpy definitions of per_sample at that design's eps
+        want = np.stack(
+            [
+                model.replace(eps=float(e)).per_sample(d).code[default_samples.active]
+                for d, e in zip(designs, eps, strict=True)
+            ]
+        )
+        got = model.codes(D, eps)
+        assert got.dtype == np.int8 and got.shape == (3, default_samples.n_human)
+        np.testing.assert_array_equal(got, want)
+        assert np.count_nonzero(got[2] == seen) > 0
+        one = model.replace(eps=0.2).codes(D[1])
+        assert one.shape == (1, default_samples.n_human)
+        np.testing.assert_array_equal(one[0], want[1])
+        np.testing.assert_array_equal(model.codes(D, 0.2)[1], want[1])
+        for j in range(3):
+            assert np.bincount(got[j], minlength=5).tolist() == model.counts(D[j], eps[j])[0].tolist()
+
+
+def test_counts_are_integers_in_five_columns(default_samples):
+    for cs in (None, _user_set()):
+        c = RomModel(default_samples, constraints=cs).counts(BEST.as_array())
+        assert c.dtype == np.int64 and c.shape == (1, 5)
+    assert RomModel(default_samples).counts(BEST.as_array()).tolist() == [[QUOTED[0] + QUOTED[4], 129, 640, 0, 0]]
+
+
+def test_design_array_refuses_other_shapes_by_name(default_samples):
+    model = RomModel(default_samples)
+    with pytest.raises(ValueError, match=r"^designs have shape \(4,\), expected \(m, 5\) radians$"):
+        model.counts(np.zeros(4))
+    with pytest.raises(ValueError, match=r"^designs have shape \(2, 4\), expected \(m, 5\) radians$"):
+        model.counts(np.zeros((2, 4)))
+
+
+def test_per_design_eps_checks_every_entry(default_samples):
+    model = RomModel(default_samples)
+    D = np.stack([BEST.as_array(), BEST.as_array()])
+    # the valid edges are accepted per design, and give the counts of the same model at that eps
+    edges = model.counts(D, [0.0, 1.0])
+    assert edges.tolist() == [
+        model.counts(BEST.as_array())[0].tolist(),
+        model.replace(eps=1.0).counts(BEST.as_array())[0].tolist(),
+    ]
+    assert edges[1, 0] == 0  # sigma_min of unit columns is <= 1
+    # one bad entry beside a valid one (also a valid edge) is named, whatever comes first
+    for eps in ([0.0, 1.5], [1.0, 1.5], [0.1, 1.5], [1.5, 0.1]):
+        with pytest.raises(ValueError, match=r"^eps 1\.5 must be a finite number in \[0, 1\]"):
+            model.counts(D, eps)
+
+
+def test_model_fields_are_normalised(default_samples):
+    model = RomModel(default_samples, mode=2.0, eps=0, clearance_deg=1)
+    assert type(model.mode) is int and model.mode == 2
+    assert type(model.eps) is float and model.eps == 0.0
+    assert type(model.clearance_deg) is float and model.clearance_deg == 1.0
+    with pytest.raises(ValueError, match=r"^collision 'none' is not a CollisionModel$"):
+        RomModel(default_samples, collision="none")  # type: ignore[arg-type]
+
+
+def test_design_refusal_names_the_design():
+    from exoopt.exo.evaluate import as_design
+
+    with pytest.raises(TypeError, match=r"^design must be a Design, got str$"):
+        as_design("71.5,32.3,63.8,71.1,-25.7")
+    with pytest.raises(TypeError, match=r"^design \[1, 2, 3, 4, 5\] is a list, not a Design"):
+        as_design([1, 2, 3, 4, 5])
+
+
+def test_evaluate_many_refuses_one_design_in_full(default_samples):
+    with pytest.raises(TypeError, match=r"^evaluate_many takes a sequence of designs; use evaluate for one Design$"):
+        RomModel(default_samples).evaluate_many(BEST)
+
+
+def test_result_reports_the_model_and_the_samples():
+    q = random_rotations(3000, seed=41)
+    q[:7] *= 2.5  # seven quaternions that are not unit length
+    s = SampleSet.from_quaternions(q, TASK_A)
+    cm = CollisionModel(arm_radius_deg=40.0)
+    model = RomModel(s, mode=1, eps=0.1, clearance_deg=2.5, collision=cm)
+    r = model.evaluate(BEST)
+    assert r.design_deg == {"a0x": 71.5, "a0y": 32.3, "a1": 63.8, "a2": 71.1, "a3": -25.7}
+    assert (r.mode, r.eps, r.clearance_deg, r.task) == (1, 0.1, 2.5, "A")
+    assert r.n_samples == 3000 and r.n_normalised == 7
+    assert r.collision == {
+        "enabled": True,
+        "arm_radius_deg": 40.0,
+        "torso_a": list(cm.torso_a),
+        "torso_b": list(cm.torso_b),
+        "torso_radius_deg": cm.torso_radius_deg,
+    }
+    # the human model's removals, counted here from its two checks
+    within, free = s.human.within_limits, s.human.torso_free
+    assert r.n_human_outside_limits == int(np.sum(~within)) > 0
+    assert r.n_human_torso_collision == int(np.sum(within & ~free)) > 0
+    assert r.n_human == int(np.sum(within & free & s.in_task))
+    d = r.to_dict()
+    assert "design_deg" not in d and d["design"] == r.design_deg
+    assert d["failures_by_constraint"] == r.failures_by_constraint
+    bare = model.evaluate(BEST, per_constraint=False).to_dict()
+    assert "failures_by_constraint" not in bare and bare["design"] == r.design_deg
+
+
+def _two_user_groups():
+    from exoopt.constraints import Constraint
+    from exoopt.exo.margins import default_constraints
+
+    def always(g, ops):
+        return g.c * 0.0 + 2.0
+
+    cap = Constraint("z1_below_cap", "cap", _z1_below_cap)
+    return default_constraints().with_constraint(cap).with_constraint(Constraint("always", "loose", always))
+
+
+def test_per_sample_fields_follow_the_margins(default_samples):
+    """Each group flag of per_sample against the margins of the active samples, and the codes
+    against the kernel's, with a clearance, a second user group and collision switched off."""
+    act = default_samples.active
+    cases = [
+        RomModel(default_samples, mode=1, eps=0.2, clearance_deg=5.0, constraints=_two_user_groups()),
+        RomModel(default_samples, eps=0.1, collision=CollisionModel(enabled=False)),
+        RomModel(default_samples, mode=2, eps=0.3, clearance_deg=3.0),
+    ]
+    for model in cases:
+        ps = model.per_sample(BEST)
+        m = model.margins(BEST.as_array())
+        group_ok = {}
+        for c in model.constraint_set:
+            ok = m[c.name] > 0 if c.strict else m[c.name] >= 0
+            group_ok[c.group] = group_ok.get(c.group, True) & ok
+        n = model.n_human
+        for field, group in (("reachable", "reach"), ("collision_free", "collision"), ("nonsingular", "singularity")):
+            np.testing.assert_array_equal(getattr(ps, field)[act], np.broadcast_to(group_ok.get(group, True), (n,)))
+        user = np.ones(n, bool)
+        for g, ok in group_ok.items():
+            if g not in ("reach", "collision", "singularity"):
+                user &= ok
+        assert ps.other_ok is not None
+        np.testing.assert_array_equal(ps.other_ok[act], user)
+        np.testing.assert_array_equal(ps.in_task, default_samples.in_task)
+        assert ps.code.dtype == np.int8
+        assert np.all(ps.code[~act] == -1) and np.all(ps.code[act] >= 0)
+        np.testing.assert_array_equal(ps.code[act], model.classify(BEST))
+    # the second user group passes everywhere, so the cap's failures are the "other" samples
+    assert np.bincount(cases[0].classify(BEST), minlength=5)[4] > 0
+
+
+def test_classify_evaluates_singularity_by_definition_without_reach(default_samples):
+    from exoopt.exo.margins import default_constraints
+
+    model = RomModel(default_samples, eps=0.3, constraints=default_constraints().without_group("reach"))
+    ps = model.per_sample(BEST)
+    code = model.classify(BEST)
+    np.testing.assert_array_equal(code, ps.code[default_samples.active])
+    assert np.count_nonzero(code == 3) > 0  # eps 0.3 leaves singular samples of the reference design
+
+
+def test_failures_by_constraint_past_every_reach_constraint(default_samples):
+    from exoopt.constraints import Constraint
+
+    # a second reach-group constraint, after the built-in one: the others count only past both
+    cs = _user_set().without_group("user").with_constraint(Constraint("z1_below_cap", "reach", _z1_below_cap))
+    model = RomModel(default_samples, constraints=cs)
+    m = model.margins(BEST.as_array())
+    past = (m["reach"] > 0) & (m["z1_below_cap"] >= 0)
+    f = model.failures_by_constraint(BEST)
+    assert f["z1_below_cap"] == int(np.sum(m["z1_below_cap"] < 0))
+    for c in cs:
+        if c.group != "reach":
+            fail = ~(m[c.name] > 0) if c.strict else m[c.name] < 0
+            assert f[c.name] == int(np.sum(fail & past)), c.name
+    # past the cap alone (the last reach constraint) some constraint fails on more samples
+    cap_only = {c.name: int(np.sum((m[c.name] < 0) & (m["z1_below_cap"] >= 0))) for c in cs if c.group != "reach"}
+    assert any(f[k] != v for k, v in cap_only.items())
+
+
+def test_margins_are_float_for_integer_margins(default_samples):
+    from exoopt.constraints import Constraint
+
+    cs = _user_set().with_constraint(Constraint("count", "user", lambda g, ops: np.ones(np.shape(g.c), int)))
+    m = RomModel(default_samples, constraints=cs).margins(BEST.as_array())
+    assert m["count"].dtype == np.float64 and np.all(m["count"] == 1.0)
