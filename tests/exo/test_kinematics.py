@@ -102,3 +102,55 @@ def test_design_validation():
         inverse_kinematics(Design.from_degrees([0, 0, 90, 90, 0]), np.eye(3), 3)
     d = Design.from_degrees([71.5, 32.3, 63.8, 71.1, -25.7])
     np.testing.assert_allclose(d.degrees(), [71.5, 32.3, 63.8, 71.1, -25.7])
+
+
+def _vee(W):
+    """The vector of a skew-symmetric matrix (angular velocity from R' R^T)."""
+    return np.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], -1)
+
+
+def test_jacobian_columns_are_the_angular_velocity_per_joint():
+    # eq. (7) by its meaning: J @ theta_dot is the angular velocity of R_H, here from central
+    # differences of the forward kinematics (dR/dt R^T = [omega]x)
+    rng = np.random.default_rng(12)
+    h = 1e-6
+    for _ in range(5):
+        d = random_design(rng)
+        th = rng.uniform(-np.pi, np.pi, (50, 3))
+        rate = rng.standard_normal((50, 3))
+        R = forward_kinematics(d, th)
+        dR = (forward_kinematics(d, th + h * rate) - forward_kinematics(d, th - h * rate)) / (2 * h)
+        omega = _vee(dR @ np.swapaxes(R, -1, -2))
+        np.testing.assert_allclose(np.einsum("nij,nj->ni", jacobian(d, th), rate), omega, atol=1e-7)
+
+
+def test_jacobian_of_one_configuration_by_hand():
+    # a0 = 0: z0 = +z; a1 = 90 deg, theta1 = 90 deg: z1 = Rz(90) (0, -1, 0) = +x; a2 = 90 deg,
+    # theta2 = 0: z2 = Rz(90) Rx(90) (0, -1, 0) = -z. J's columns are z0, z1, z2.
+    d = Design.from_degrees([0, 0, 90, 90, 0])
+    J = jacobian(d, np.radians([90.0, 0.0, 30.0]))
+    np.testing.assert_allclose(J, [[0, 1, 0], [0, 0, 0], [1, 0, -1]], atol=1e-15)
+
+
+def test_ik_of_one_orientation_and_of_a_grid_of_them():
+    rng = np.random.default_rng(13)
+    d = random_design(rng)
+    R = matrix_from_quaternion(random_rotations(24, seed=14)).reshape(4, 6, 3, 3)
+    th, ok = inverse_kinematics(d, R, 2)
+    assert th.shape == (4, 6, 3) and ok.shape == (4, 6)
+    flat, flat_ok = inverse_kinematics(d, R.reshape(24, 3, 3), 2)
+    np.testing.assert_allclose(th.reshape(24, 3), flat)
+    np.testing.assert_array_equal(ok.reshape(24), flat_ok)
+    one, one_ok = inverse_kinematics(d, R[1, 2], 2)
+    assert one.shape == (3,) and one_ok.shape == ()
+    np.testing.assert_allclose(one, th[1, 2])
+
+
+def test_reach_bounds_are_strict():
+    # eq. (5) with strict inequalities: z0 . z2 = 1 is reached by no design with a1 = a2 (theta2 = 0
+    # folds z2 onto z0 only as a limit), and z0 . z2 = -1 by none with a1 + a2 = 180 deg
+    d = Design.from_degrees([0, 0, 90, 90, 0])  # z0 = +z, z2 = R_H e_x
+    onto = np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]])  # R_H e_x = +z
+    away = np.array([[0.0, 0, 1], [0, 1, 0], [-1, 0, 0]])  # R_H e_x = -z
+    _, ok = inverse_kinematics(d, np.stack([onto, away, np.eye(3)]), 1)
+    np.testing.assert_array_equal(ok, [False, False, True])

@@ -194,3 +194,97 @@ def test_clearance_zero_changes_nothing_and_more_never_reaches_more():
     for name in m0:
         shift = np.radians(5.0) if "clearance" in name else 0.0
         np.testing.assert_allclose(m0[name] - m5[name], shift, atol=1e-12)
+
+
+def _hand_geometry(clearance=0.0, ops=None):
+    # z0 = +z, R_H = I: z2 = +x, elbow = -z; a1 = a2 = 90 deg, mode 1: z1 = -y (as above);
+    # mid-points m01 = (0, -1, 1)/sqrt 2, m12 = (1, -1, 0)/sqrt 2; the torso arc is the quarter
+    # circle from -y to -x in the horizontal plane
+    d = Design.from_degrees([0, 0, 90, 90, 0])
+    cm = CollisionModel(30.0, (0, -1, 0), (-1, 0, 0), 10.0)
+    return exo_geometry(
+        d.as_array(), np.array([[1.0], [0], [0]]), np.array([[0.0], [0], [1]]), 1, 0.0, cm, clearance=clearance
+    )
+
+
+#: By hand: each point's angle to the elbow (-z) and its distance to the torso arc (degrees). +z is
+#: the arc's pole; -y is its end; m01 projects onto the end -y (45 deg above it); m12 (azimuth -45)
+#: and +x lie beyond the end -y.
+HAND_ARM = {"z0": 180.0, "z1": 90.0, "z2": 90.0, "m01": 135.0, "m12": 90.0}
+HAND_TORSO = {"z0": 90.0, "z1": 0.0, "z2": 90.0, "m01": 45.0, "m12": 45.0}
+
+
+@pytest.mark.parametrize("clearance", [0.0, 0.05])
+def test_each_collision_margin_by_hand(clearance):
+    from exoopt.exo.margins import CHECK_POINTS, _arm_margin, _torso_margin
+    from exoopt.ops import NUMPY
+
+    g = _hand_geometry(clearance)
+    m = default_constraints().margins(g)
+    for p in CHECK_POINTS:
+        arm = np.radians(HAND_ARM[p] - 30.0) - clearance
+        torso = np.radians(HAND_TORSO[p] - 10.0) - clearance
+        for got, want in ((m[f"arm_clearance_{p}"], arm), (_arm_margin(p)(g, NUMPY), arm)):
+            assert float(got[0]) == pytest.approx(want, abs=1e-12), p
+        for got, want in ((m[f"torso_clearance_{p}"], torso), (_torso_margin(p)(g, NUMPY), torso)):
+            assert float(got[0]) == pytest.approx(want, abs=1e-12), p
+        assert _arm_margin(p).__doc__ == (
+            f"Angle (rad) from {p} to the elbow direction, less the arm radius and clearance."
+        )
+        assert _torso_margin(p).__doc__ == (
+            f"Angular distance (rad) from {p} to the torso arc, less the torso radius and clearance."
+        )
+
+
+def test_collision_margin_factories_symbolically():
+    import casadi as ca
+
+    from exoopt.exo.margins import CHECK_POINTS, _arm_margin, _torso_margin
+    from exoopt.ops import CASADI
+
+    d = Design.from_degrees([0, 0, 90, 90, 0]).as_array()
+    cm = CollisionModel(30.0, (0, -1, 0), (-1, 0, 0), 10.0)
+    c1, c3 = ca.SX.sym("c1", 3), ca.SX.sym("c3", 3)
+    g = exo_geometry(d, c1, c3, 1, 0.0, cm, CASADI, 0.05)
+    for p in CHECK_POINTS:
+        for factory, table, radius in ((_arm_margin, HAND_ARM, 30.0), (_torso_margin, HAND_TORSO, 10.0)):
+            f = ca.Function("f", [c1, c3], [factory(p)(g, CASADI)])
+            got = float(f([1, 0, 0], [0, 0, 1]))
+            assert got == pytest.approx(np.radians(table[p] - radius) - 0.05, abs=1e-12), (factory, p)
+
+
+def test_margins_function_defaults_and_names():
+    rng = np.random.default_rng(80)
+    R = matrix_from_quaternion(random_rotations(30, seed=81))
+    d = random_design(rng).as_array()
+    for cm in (CollisionModel(), CollisionModel(enabled=False)):
+        f = margins_function(2, 0.1, cm)  # the set defaults to default_constraints(cm.enabled)
+        cs = default_constraints(cm.enabled)
+        assert f.size1_out(0) == len(cs) == (12 if cm.enabled else 2)
+        assert f.name() == "exo_margins"
+        assert f.name_in() == ["design", "col1", "col3"] and f.name_out() == ["margins"]
+        m = cs.margins(exo_geometry(d, *cols(R), 2, 0.1, cm))
+        for i in range(len(R)):
+            out = f(design=d, col1=R[i, :, 0], col3=R[i, :, 2])["margins"].full().ravel()
+            np.testing.assert_allclose(out, [m[n][i] for n in cs.names], atol=1e-12)
+
+
+def test_margins_function_evaluates_the_definitions_symbolically():
+    from exoopt.ops import CASADI
+
+    seen = []
+
+    def z1_height(g, ops):
+        seen.append(ops)
+        return ops.where(ops.comp(g.z1, 2) > 0.5, 1.0, -1.0)
+
+    cs = default_constraints().with_constraint(Constraint("z1_height", "user", z1_height))
+    f = margins_function(1, 0.0, CollisionModel(), cs)
+    assert seen == [CASADI]
+    assert f.size1_out(0) == 13
+
+
+def test_geometry_refuses_an_unknown_mode():
+    g = np.array([[1.0], [0], [0]]), np.array([[0.0], [0], [1]])
+    with pytest.raises(ValueError, match=r"^mode 0 must be 1 or 2$"):
+        exo_geometry(Design.from_degrees([0, 0, 90, 90, 0]).as_array(), *g, 0, 0.0, CollisionModel())
