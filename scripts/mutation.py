@@ -53,7 +53,7 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     "evaluate": (["exoopt/exo/evaluate.py", "exoopt/exo/rom_result.py"], ["tests/exo/test_evaluate.py"]),
     "exo-margins": (
         ["exoopt/exo/margins.py", "exoopt/exo/kinematics.py", "exoopt/exo/collision.py", "exoopt/constraints/core.py"],
-        ["tests/exo"],
+        ["tests/exo", "tests/constraints"],
     ),
     "exo-tasks": (["exoopt/exo/tasks.py", "exoopt/exo/samples.py", "exoopt/exo/design.py"], ["tests/exo"]),
     "human": (["exoopt/human/rom.py"], ["tests/human"]),
