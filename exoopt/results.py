@@ -4,7 +4,8 @@
 
 - ``result.json`` -- `to_dict()`;
 - ``history.csv`` -- one row per generation of every stage:
-  ``stage,generation,n_evaluations,best,mean,n_feasible,best_violation``;
+  ``stage,generation,n_evaluations,best,mean,n_feasible,best_violation`` (an infinite figure
+  written ``inf`` or ``-inf``, an undefined one ``nan``);
 - ``convergence.png`` -- best and mean objective per generation;
 - ``rom-map.png`` (exoskeleton) or ``workspace.png`` (cable) -- the best design
   (the problem's ``plot_design``);
@@ -17,11 +18,10 @@
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from exoopt.csvfiles import write_csv
 from exoopt.fileio import atomic_write, dumps_json
@@ -69,8 +69,14 @@ HISTORY_COLUMNS = ("stage", "generation", "n_evaluations", "best", "mean", "n_fe
 
 
 def _fmt(v: Any) -> str:
+    """A history figure as text: ``nan``, ``inf`` and ``-inf`` as themselves (an infinite best or
+    mean is an infeasible generation's, not an undefined one), others to 10 significant digits."""
     if isinstance(v, float):
-        return "nan" if not np.isfinite(v) else f"{v:.10g}"
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return f"{v:.10g}"
     return str(v)
 
 
