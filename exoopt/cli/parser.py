@@ -189,6 +189,7 @@ def check_output_path(path: str | None, option: str) -> None:
     if target.exists() and not target.is_file():
         if not os.access(target, os.W_OK):
             raise InputError(f"{option} {path!r} is not writable")
+        check_device_takes_bytes(target, option, path)
         return
     if target.is_file() and not target.stat().st_mode & 0o222:
         raise InputError(f"{option} {path!r} is read-only")
@@ -198,6 +199,32 @@ def check_output_path(path: str | None, option: str) -> None:
     if not os.access(d, os.W_OK):
         raise InputError(f"{option} {path!r}: directory {d!r} is not writable")
     check_takes_files(d, option, path)
+
+
+def check_device_takes_bytes(target: os.PathLike[str] | str, option: str, path: str) -> None:
+    """Refuse a character device that takes no bytes (``/dev/full``) before any work: an empty
+    write is made to it, which writes nothing to any device and fails as a real write would.
+    Other files (a FIFO, which no probe may open without a reader) are left to the write."""
+    import stat
+
+    try:
+        st = os.stat(target)
+    except OSError:
+        return
+    if not stat.S_ISCHR(st.st_mode):
+        return
+    try:
+        fd = os.open(target, os.O_WRONLY | os.O_NONBLOCK | os.O_NOCTTY)
+    except OSError as exc:
+        raise InputError(f"{option} {path!r} cannot be written: {exc.strerror or exc}") from None
+    try:
+        os.write(fd, b"")
+    except BlockingIOError:
+        pass
+    except OSError as exc:
+        raise InputError(f"{option} {path!r} cannot be written: {exc.strerror or exc}") from None
+    finally:
+        os.close(fd)
 
 
 def check_takes_files(folder: str, option: str, path: str) -> None:

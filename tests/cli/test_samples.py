@@ -46,3 +46,20 @@ def test_building_a_set_shows_progress_on_a_terminal(tmp_path, capsys, monkeypat
     monkeypatch.setattr(sys.stderr, "isatty", lambda: False)
     rc, _, err = run(["samples", "--n", "300", "--seed", "8"], capsys)
     assert rc == 0 and "iteration" not in err  # quiet when stderr is not a terminal
+
+
+def test_out_dev_full_is_refused_before_the_set_is_built(monkeypatch, capsys):
+    import exoopt.sampling.so3 as so3
+
+    def built(*args, **kwargs):
+        raise AssertionError("the set was built before --out was checked")
+
+    monkeypatch.setattr(so3, "rotation_set", built)
+    rc, out, err = run(["samples", "--n", "10", "--method", "random", "--out", "/dev/full"], capsys)
+    assert rc == 2 and out == ""
+    assert err.strip().splitlines() == ["exoopt: error: --out '/dev/full' cannot be written: No space left on device"]
+
+
+def test_out_dev_null_is_written(capsys):
+    rc, _, err = run(["samples", "--n", "10", "--method", "random", "--out", "/dev/null"], capsys)
+    assert rc == 0 and "error" not in err
