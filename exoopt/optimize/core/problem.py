@@ -287,21 +287,28 @@ class Problem:
 
     def input_digests(self) -> dict[str, str]:
         """SHA-256 of every data file the problem names (``samples``, ``task_file``, ``poses``,
-        ``profile``, a ``layout`` file), by ``"KEY file 'PATH'"``: part of a checkpoint's identity,
-        so a resume after one of them changed is refused naming it.
+        ``profile``, a ``layout`` file), by ``"KEY file 'PATH'"``, and of the ``.py`` file of every
+        module its ``constraints = ["module:function"]`` name, by ``"constraint module 'PATH'"``:
+        part of a checkpoint's identity, so a resume after one of them changed is refused naming it.
 
         Raises
         ------
         ProblemError
             A file that cannot be read (see `exoopt.fileio.read_input()`).
         """
-        from exoopt.fileio import MAX_TABLE_BYTES, ReadError, input_digest
+        from exoopt.fileio import MAX_TABLE_BYTES, MAX_TEXT_BYTES, ReadError, input_digest
 
         out: dict[str, str] = {}
         for key, path in self.spec.input_files().items():
             label = f"{key} file {path!r}"
             try:
                 out[label] = input_digest(path, f"{key} file", MAX_TABLE_BYTES)
+            except ReadError as exc:
+                raise ProblemError(str(exc)) from None
+        for path in self.spec.constraint_files():
+            label = f"constraint module {path!r}"
+            try:
+                out[label] = input_digest(path, "constraint module", MAX_TEXT_BYTES)
             except ReadError as exc:
                 raise ProblemError(str(exc)) from None
         return out

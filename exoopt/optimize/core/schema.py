@@ -123,6 +123,18 @@ class ProblemSpec:
                 out[key] = self.resolve(v)
         return out
 
+    def constraint_files(self) -> list[str]:
+        """The ``.py`` file of each module the ``constraints = ["module:function"]`` name (each
+        once, in order), resolved from the file's folder as
+        `exoopt.optimize.exo.model.load_user_constraints` finds them."""
+        out: list[str] = []
+        for ref in self.constraints:
+            mod = ref.split(":")[0].strip()
+            path = str(self.folder / (mod.replace(".", "/") + ".py"))
+            if path not in out:
+                out.append(path)
+        return out
+
     @property
     def kind(self) -> str:
         """The kind of problem (``Problem.kinds``): the mechanism's, e.g. ``"cable-task"`` for a cable

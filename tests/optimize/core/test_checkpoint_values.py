@@ -120,6 +120,49 @@ def test_a_changed_data_file_is_refused_naming_it(tmp_path):
         Checkpoint.open(tmp_path / "ck", f, SETTINGS, resume=True, inputs={})
 
 
+MARGIN = (
+    'def tilt(g, ops):\n    """A margin always met."""\n    return ops.comp(g.z1, 2) * 0 + {}\n\n\n'
+    "def lean(g, ops):\n    return tilt(g, ops)\n"
+)
+
+
+def test_a_changed_constraint_module_is_refused_naming_it(tmp_path):
+    (tmp_path / "mymod.py").write_text(MARGIN.format(1.0))
+    f = tmp_path / "p.toml"
+    f.write_text(
+        'n_samples = 300\nconstraints = ["mymod:tilt", "mymod:lean"]\n[bounds]\na1 = [20.0, 160.0]\n'
+        '[objective]\nmaximize = "rom"\n'
+    )
+    p = Problem.from_toml(f)
+    inputs = p.input_digests()
+    assert list(inputs) == [f"constraint module {str(tmp_path / 'mymod.py')!r}"]  # each module once
+    Checkpoint.open(tmp_path / "ck", f, SETTINGS, resume=False, inputs=inputs).save()
+    Checkpoint.open(tmp_path / "ck", f, SETTINGS, resume=True, inputs=p.input_digests())  # unchanged: resumes
+    (tmp_path / "mymod.py").write_text(MARGIN.format(2.0))
+    with pytest.raises(CheckpointError, match=r"the constraint module '.*mymod.py' has changed since the checkpoint"):
+        Checkpoint.open(tmp_path / "ck", f, SETTINGS, resume=True, inputs=Problem.from_toml(f).input_digests())
+
+
+def test_grid_resume_after_its_constraint_module_changed_is_refused(tmp_path, monkeypatch, capsys):
+    from exoopt.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "mymod.py").write_text(MARGIN.format(1.0))
+    (tmp_path / "p.toml").write_text(
+        'n_samples = 300\nconstraints = ["mymod:tilt"]\n[bounds]\na1 = [20.0, 160.0]\n[objective]\nmaximize = "rom"\n'
+    )
+    assert main(["grid", "p.toml", "--step", "30", "--checkpoint", "ck"]) == 0
+    (tmp_path / "mymod.py").write_text(MARGIN.format(2.0))
+    capsys.readouterr()
+    before = (tmp_path / "ck" / "checkpoint.json").read_bytes()
+    assert main(["grid", "p.toml", "--step", "30", "--resume", "ck"]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "exoopt: error: --resume 'ck': the constraint module 'mymod.py' has changed since the checkpoint was "
+        "written; restore it, or start again without --resume"
+    ]
+    assert (tmp_path / "ck" / "checkpoint.json").read_bytes() == before
+
+
 def test_a_problem_from_stdin_is_hashed_on_the_bytes_read(tmp_path):
     """``cat a.toml | exoopt grid /dev/stdin``, then another problem through stdin: refused."""
     a = 'mode = 2\nn_samples = 300\nsampler = "random"\n[bounds]\na1 = [20.0, 160.0]\na2 = [20.0, 160.0]\n'
