@@ -106,7 +106,8 @@ def check_current(current: Any) -> None:
         need(ok, f"the running stage's {key!r} is a {type(current[key]).__name__}")
     need(current["index"] >= 0, f"the running stage's 'index' is {current['index']}")
     kind = current["kind"]
-    needs, check = STATE_CHECKS.get(kind, ((), None))
+    need(kind in STATE_CHECKS, f"the running stage's kind {kind!r} is not one whose state exoopt checks")
+    needs, check = STATE_CHECKS[kind]
     for key in needs:
         need(key in current, f"the running {kind} stage's state has no {key!r}")
     if check is not None:

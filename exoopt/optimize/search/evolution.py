@@ -19,8 +19,10 @@ import numpy as np
 from numpy.typing import NDArray
 from pymoo.core.problem import Problem as PymooProblem
 
+from exoopt.optimize.core.codec import CheckpointError
 from exoopt.optimize.core.problem import Evaluation, Problem
 from exoopt.optimize.core.stage_result import Progress, StageResult, rank_order, ranks_ahead, rows_of, scalar_fitness
+from exoopt.optimize.search import pymoo_state  # registers the check of a saved DE, GA or NSGA-II state
 from exoopt.optimize.search.population import concat_evaluations, elite_of, evaluate_population, record_generation
 
 if TYPE_CHECKING:
@@ -87,8 +89,6 @@ def run_pymoo(
     pymoo Algorithm
         After its last generation.
     """
-    from exoopt.optimize.search import pymoo_state
-
     saved = checkpoint.running(stage_index, kind) if checkpoint is not None else None
     if saved is not None and saved["state"].get("restart", 0) != state.get("restart", 0):
         saved = None  # another restart of the same stage was running: this one starts afresh
@@ -97,7 +97,16 @@ def run_pymoo(
     if saved is not None:
         assert checkpoint is not None
         checkpoint.restore_random()
-        pymoo_state.restore(algo, saved["algorithm"])  # data only: the population, counters, random state
+        where = f"--resume {str(checkpoint.folder)!r}"
+        try:
+            pymoo_state.restore(algo, saved["algorithm"])  # data only: the population, counters, random state
+        except CheckpointError as exc:
+            raise CheckpointError(f"{where}: {exc}") from None
+        bestx = saved["state"].get("bestx")
+        if bestx is not None and len(bestx) != int(pymoo_problem.n_var):
+            raise CheckpointError(
+                f"{where}: the {kind} stage's state.bestx has {len(bestx)} values, not {int(pymoo_problem.n_var)}"
+            )
         state.update(saved["state"])
         history[:] = saved["history"]
     # pymoo's own loop (Algorithm.run), one generation at a time so that each can be checkpointed

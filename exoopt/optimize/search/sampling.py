@@ -106,6 +106,7 @@ def run_sample(
             ev = checkpoint.load_block(b)
             if not is_type("Evaluation")(ev) or len(ev.objective) != min(chunk, len(X) - b * chunk):
                 raise CheckpointError(f"{_where(checkpoint)}: block {b:06d} does not hold one row per design")
+            check_kept_block(b, X[b * chunk : (b + 1) * chunk], r, ev, checkpoint)
             return {**r, "all": ev}
         return r
 
@@ -211,6 +212,32 @@ def check_block(problem: Problem, b: int, designs: Array, r: dict[str, Any], che
     saved = r["cand"].objective
     if saved.shape != again.shape or not np.allclose(saved, again, rtol=1e-9, atol=1e-12, equal_nan=True):
         raise CheckpointError(f"{where}: its best design's objective {saved.tolist()} is not what it evaluates to")
+
+
+def _same(a: Any, b: Any) -> bool:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return a.shape == b.shape and bool(np.all((a == b) | (np.isnan(a) & np.isnan(b))))
+
+
+def check_kept_block(b: int, designs: Array, r: dict[str, Any], ev: Evaluation, checkpoint: Checkpoint | None) -> None:
+    """Refuse a block's kept file (every design's figures) that is not the one its summary was
+    made from: its statistics (mean objective, feasible count) and the figures of the summary's
+    best designs must be those of the file's rows of the same designs, so a file of another
+    block (blocks swapped, their hashes updated) or an edited one is one `CheckpointError`
+    naming the folder and the block (the summary itself is checked by `check_block`)."""
+    where = f"{_where(checkpoint)}: block {b}"
+    bad = CheckpointError(f"{where}: its file does not hold the figures of its designs (moved, swapped or edited)")
+    stats, top = r["stats"], r["top_ev"]
+    if not (isinstance(stats, tuple | list) and len(stats) == 2 and is_type("Evaluation")(top)):
+        raise bad
+    mean, n_feasible = population_stats(ev)
+    if n_feasible != stats[1] or not _same(mean, stats[0]):
+        raise bad
+    for i, row in enumerate((r["x"], *r["top_x"])):
+        j = int(np.flatnonzero(np.all(designs == row, axis=1))[0])  # among them: check_block
+        saved = r["cand"] if i == 0 else rows_of(top, [i - 1])
+        if not (_same(ev.objective[j], saved.objective[0]) and _same(ev.violation[j], saved.violation[0])):
+            raise bad
 
 
 #: Fields of a finished block's summary (`run_sample`'s work item).

@@ -591,6 +591,15 @@ def test_load_block_refuses_a_block_not_recorded_missing_changed_or_unreadable(t
 LABEL = "samples file 'q.csv'"
 
 
+@pytest.fixture(autouse=True)
+def _probe_kind(monkeypatch):
+    """The small checkpoints' running stage is of kind ``probe``, registered here (a kind without
+    a registered check is refused)."""
+    from exoopt.optimize.core import checkpoint as ckm
+
+    monkeypatch.setitem(ckm.STATE_CHECKS, "probe", ((), None))
+
+
 def _small_checkpoint(folder, **over):
     """A saved checkpoint of a problem built in code: one finished stage, a running state, a block."""
     from exoopt.optimize.core.problem import Evaluation

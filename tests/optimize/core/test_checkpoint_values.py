@@ -181,3 +181,70 @@ def test_a_problem_from_stdin_is_hashed_on_the_bytes_read(tmp_path):
     other = grid(b, "--resume", str(tmp_path / "ck"))
     assert other.returncode == 2 and other.stdout == "" and other.stderr.count("\n") == 1
     assert "the problem file '/dev/stdin' has changed since the checkpoint was written" in other.stderr
+
+
+def test_the_saved_evolution_state_is_checked_when_the_command_line_opens_it():
+    """The check of a saved DE, GA or NSGA-II state is registered before a resume reads one (it
+    was registered only when a stage first ran, so ``state.n = -5`` resumed unchecked)."""
+    code = (
+        "import exoopt.cli.optimize, exoopt.optimize.search.global_stages\n"
+        "from exoopt.optimize.core.checkpoint import STATE_CHECKS\n"
+        "print(sorted(k for k in ('ga', 'nsga2') if k in STATE_CHECKS))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": os.getcwd()}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert out.stdout.strip() == "['ga', 'nsga2']", out.stderr
+
+
+def test_a_running_stage_of_a_kind_without_a_check_is_refused():
+    from exoopt.optimize.core.checkpoint import check_current
+
+    with pytest.raises(CheckpointError, match="the running stage's kind 'nope' is not one whose state exoopt checks"):
+        check_current({"index": 0, "kind": "nope"})
+
+
+@pytest.fixture
+def stopped_kept_grid(tmp_path):
+    """A grid of 750 designs in blocks of 100 with every design's figures kept, stopped after its third block."""
+    f = small_problem(tmp_path, n_samples=600)
+    p = Problem.from_toml(f)
+    G = grid_points(p, 30.0)
+    ck = Checkpoint.open(tmp_path / "g", f, SETTINGS, resume=False)
+    stop = lambda *a: a[1] == 3 and request_stop(signal.SIGINT)  # noqa: E731
+    with stop_on_signals(), pytest.raises(Interrupted):
+        run_sample(p, G, "grid", n_elite=3, chunk=100, checkpoint=ck, progress=stop, keep=True)
+    return f, p, G, tmp_path / "g"
+
+
+def _swap_block_files(ck):
+    a, b = ck.block_path(0), ck.block_path(1)
+    ra, rb = a.read_bytes(), b.read_bytes()
+    a.write_bytes(rb)
+    b.write_bytes(ra)
+    ck.blocks[0], ck.blocks[1] = ck.blocks[1], ck.blocks[0]  # the hashes follow the files
+
+
+def _edit_block_file(ck):
+    from exoopt.optimize.core.codec import dump_data, load_data, sha256_hex
+
+    ev = load_data(ck.block_path(1).read_bytes())
+    ev.objective[:] = ev.objective + 1.0
+    raw = dump_data(ev)
+    ck.block_path(1).write_bytes(raw)
+    ck.blocks[1] = sha256_hex(raw)
+
+
+@pytest.mark.parametrize(("change", "block"), [(_swap_block_files, 0), (_edit_block_file, 1)])
+def test_a_kept_block_file_swapped_or_edited_is_refused(stopped_kept_grid, change, block):
+    f, p, G, folder = stopped_kept_grid
+    ck = Checkpoint.open(folder, f, SETTINGS, resume=True)
+    whole = run_sample(p, G, "grid", n_elite=3, chunk=100, checkpoint=ck, keep=True)  # untouched: resumes
+    assert len(whole.extra["evaluation"].objective) == len(G)
+    ck = Checkpoint.open(folder, f, SETTINGS, resume=True)
+    change(ck)
+    ck.save()
+    with pytest.raises(CheckpointError, match=f"--resume '{folder}'") as e:
+        run_sample(
+            p, G, "grid", n_elite=3, chunk=100, checkpoint=Checkpoint.open(folder, f, SETTINGS, resume=True), keep=True
+        )
+    assert f"block {block}: its file does not hold the figures of its designs" in str(e.value)
