@@ -49,7 +49,7 @@ WARM = 8
 def eps_targets(lower: float, upper: float, step: float = EPS_STEP) -> Array:
     """Target margins ``lower, lower + step, ...`` up to ``upper`` (both ends included)."""
     n = int(np.floor((upper - lower) / step + 1e-9))
-    t = lower + step * np.arange(n + 1)
+    t = lower + step * np.arange(n + 1, dtype=np.float64)
     if upper - t[-1] > 1e-9:
         t = np.append(t, upper)
     return np.round(t, 12)
