@@ -138,6 +138,7 @@ def run(a: argparse.Namespace) -> int:
         ck = Checkpoint.open(
             out, a.problem_file, dict(settings), resume=a.resume is not None, inputs=problem.input_digests()
         )
+        ck.check_problem(problem)  # before the executor starts or any stage's setup
     except (ProblemError, ValueError) as exc:
         raise InputError(str(exc).splitlines()[0]) from None
     executor = executor_from_args(a)

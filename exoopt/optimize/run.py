@@ -255,6 +255,8 @@ def optimize(
             problem.identity_digest(),
             problem.input_digests(),
         )
+    if ck is not None:
+        ck.check_problem(problem)  # saved designs of another length: refused before any stage runs
     t0 = time.perf_counter()
     state = State()
     reports: dict[str, Any] = {}

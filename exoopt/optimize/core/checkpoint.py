@@ -90,9 +90,22 @@ def check_done(kind: str, done: Any, item: Callable[[Any], bool], what: str) -> 
 STATE_CHECKS: dict[str, tuple[tuple[str, ...], Callable[[str, dict[str, Any]], None] | None]] = {}
 
 
-def state_check(kind: str, needs: tuple[str, ...], check: Callable[[str, dict[str, Any]], None] | None = None) -> None:
-    """Register what a running stage's state of ``kind`` must hold: its keys, then ``check(kind, state)``."""
+#: Kind of a running stage's state -> check of it against the problem resumed,
+#: ``fits(kind, state, problem)`` (`state_check`'s ``fits``; run by `Checkpoint.check_problem`).
+FITS_CHECKS: dict[str, Callable[[str, dict[str, Any], Any], None]] = {}
+
+
+def state_check(
+    kind: str,
+    needs: tuple[str, ...],
+    check: Callable[[str, dict[str, Any]], None] | None = None,
+    fits: Callable[[str, dict[str, Any], Any], None] | None = None,
+) -> None:
+    """Register what a running stage's state of ``kind`` must hold: its keys, then ``check(kind, state)``;
+    ``fits(kind, state, problem)`` checks it against the problem resumed (its number of variables)."""
     STATE_CHECKS[kind] = (needs, check)
+    if fits is not None:
+        FITS_CHECKS[kind] = fits
 
 
 def check_current(current: Any) -> None:
@@ -318,11 +331,14 @@ class Checkpoint:
             identity["problem"] is None or isinstance(identity["problem"], str),
             "the identity's problem is not a file name",
         )
-        stages = decode(manifest["stages"], arrays)
-        need(
-            isinstance(stages, list) and all(is_type("StageResult")(s) for s in stages),
-            "field 'stages' is not a list of stages",
-        )
+        need(isinstance(manifest["stages"], list), "field 'stages' is not a list of stages")
+        stages = []
+        for i, item in enumerate(manifest["stages"]):
+            try:
+                stages.append(decode(item, arrays))
+            except CheckpointError as exc:
+                raise CheckpointError(f"finished stage {i}: {exc}") from None
+        need(all(is_type("StageResult")(s) for s in stages), "field 'stages' is not a list of stages")
         current = decode(manifest["current"], arrays)
         check_current(current)
         blocks = manifest["blocks"]
@@ -363,6 +379,40 @@ class Checkpoint:
             "blocks": out_blocks,
             "numpy_random": numpy_random,
         }
+
+    def check_problem(self, problem: Any) -> None:
+        """Refuse a resumed checkpoint whose designs are not of ``problem``, before any work.
+
+        Every finished stage's ``x`` must hold the problem's ``n_free`` values, its elite rows
+        as many, and its evaluation the one row of its ``x``; the running stage's state is
+        checked by its kind's ``fits`` (`state_check`): a DE, GA or NSGA-II population and
+        incumbent of the problem's number of variables. Needs only the checkpoint and the
+        problem, so a command runs it as soon as both are read.
+
+        Raises
+        ------
+        CheckpointError
+            One line naming the folder, the stage and the field.
+        """
+        if not self.resumed:
+            return
+        where = f"--resume {str(self.folder)!r}"
+        n = int(problem.n_free)
+        for i, st in enumerate(self.stages):
+            what = f"{where}: finished stage {i} ({st.method!r})"
+            need(st.x.size == n, f"{what}: its x has {st.x.size} values, not the problem's {n}")
+            need(
+                st.elite.size == 0 or st.elite.shape[1] == n,
+                f"{what}: its elite designs have {st.elite.shape[1]} values, not the problem's {n}",
+            )
+            rows = len(st.evaluation.objective)
+            need(rows == 1, f"{what}: its evaluation has {rows} rows, not the one of its x")
+        c = self.current
+        if c is not None and c["kind"] in FITS_CHECKS:
+            try:
+                FITS_CHECKS[c["kind"]](c["kind"], c, problem)
+            except CheckpointError as exc:
+                raise CheckpointError(f"{where}: {exc}") from None
 
     def save(self) -> None:
         """Write the checkpoint atomically: the arrays file first, then the manifest naming it."""
@@ -466,6 +516,7 @@ class Checkpoint:
 __all__ = [
     "BLOCKS",
     "FILE",
+    "FITS_CHECKS",
     "FORMAT",
     "STATE_CHECKS",
     "Checkpoint",

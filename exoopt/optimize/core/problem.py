@@ -68,9 +68,11 @@ class Evaluation:
     def checkpoint_check(self) -> str | None:
         """What makes these figures impossible (read from a checkpoint), or None.
 
-        Violations are never NaN and never negative (an infeasible design's is ``inf``); the
-        objective is NaN only where the violation is ``inf`` or the primary key is not finite
-        (a figure undefined at that design), and a key is NaN only where the objective is.
+        Violations are never NaN and never negative (an infeasible design's is ``inf``); a
+        design that meets its requirements (violation 0) has a finite objective whatever its
+        keys hold; elsewhere the objective is NaN only where the violation is ``inf`` or the
+        primary key is not finite (a figure undefined at that design), and a key is NaN only
+        where the objective is.
         """
         from exoopt.optimize.core.codec import numeric_problem
 
@@ -87,10 +89,14 @@ class Evaluation:
         if np.any(self.violation < 0):
             return "violation is negative"
         nan = np.isnan(self.objective)
+        met = ~np.isfinite(self.objective) & (self.violation == 0)
+        if np.any(met):
+            v = float(self.objective[met][0])
+            return f"objective is {'NaN' if math.isnan(v) else v} at a design that meets its requirements"
         if np.any(np.isnan(self.keys).any(axis=1) & ~nan):
             return "keys hold NaN where the objective is a number"
         if k and self.keys.shape[1] and np.any(nan & ~np.isposinf(self.violation) & np.isfinite(self.keys[:, 0])):
-            return "objective is NaN at a design that meets its requirements"
+            return "objective is NaN at a design ranked by its figures (a finite violation and primary key)"
         for name, m in self.metrics.items():
             problem = numeric_problem(f"metric {name!r}", m, 1, k, nan=True)
             if problem is not None:

@@ -150,8 +150,19 @@ def _check_pymoo_state(kind: str, current: dict[str, Any]) -> None:
     need(bad is None, f"the {kind} stage's {bad}")
 
 
+def _fits_pymoo_state(kind: str, current: dict[str, Any], problem: Any) -> None:
+    """A saved DE, GA or NSGA-II state against the problem resumed: its population and
+    incumbent of the problem's number of variables (these stages search every free variable)."""
+    n = int(problem.n_free)
+    cols = int(current["algorithm"]["X"].shape[1])
+    need(cols == n, f"the {kind} stage's population has {cols} variables, not the problem's {n}")
+    bestx = current["state"].get("bestx")
+    if bestx is not None:
+        need(len(bestx) == n, f"the {kind} stage's state.bestx has {len(bestx)} values, not the problem's {n}")
+
+
 for _kind in ("ga", "nsga2"):
-    state_check(_kind, ("algorithm", "state", "history"), _check_pymoo_state)
+    state_check(_kind, ("algorithm", "state", "history"), _check_pymoo_state, _fits_pymoo_state)
 
 
 __all__ = ["capture", "restore"]

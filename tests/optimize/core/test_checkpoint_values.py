@@ -248,3 +248,120 @@ def test_a_kept_block_file_swapped_or_edited_is_refused(stopped_kept_grid, chang
             p, G, "grid", n_elite=3, chunk=100, checkpoint=Checkpoint.open(folder, f, SETTINGS, resume=True), keep=True
         )
     assert f"block {block}: its file does not hold the figures of its designs" in str(e.value)
+
+
+def _reopened(folder, change):
+    """The checkpoint in ``folder`` reopened with its own identity, ``change(ck)`` applied and
+    saved (its hashes right), as a folder edited with care would be."""
+    from exoopt.optimize.core.codec import decode, read_npz
+
+    manifest = json.loads((folder / "checkpoint.json").read_text())
+    arrays = read_npz((folder / manifest["arrays"]["file"]).read_bytes())
+    ident = decode(manifest["identity"], arrays)
+    ck = Checkpoint.open(folder, ident["problem"], ident["settings"], True, ident["problem_sha256"], ident["inputs"])
+    change(ck)
+    ck.save()
+
+
+SMALL_DE = (
+    'mode = 2\neps = 0.3\nn_samples = 300\nsampler = "random"\ndesign = [90.0, 31.2, 59.6, 63.4, -39.8]\n'
+    "[bounds]\na0x = [-45.0, 90.0]\na0y = [0.0, 45.0]\na1 = [20.0, 160.0]\na2 = [20.0, 160.0]\n"
+    'a3 = [-60.0, 0.0]\n[objective]\nmaximize = "rom"\n[optimizer]\nmethod = "de"\npopulation = 10\n'
+    "generations = {generations}\nrestarts = {restarts}\nrefine = false\nseed = 0\nselection_samples = 0\n"
+    "validation_samples = 0\n"
+)
+
+
+@pytest.fixture
+def finished_de(tmp_path, monkeypatch, capsys):
+    """``exoopt optimize`` of a small DE run, finished: its folder holds one finished stage."""
+    from exoopt.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.toml").write_text(SMALL_DE.format(generations=3, restarts=1))
+    assert main(["optimize", "p.toml", "--out", "o", "--no-plots"]) == 0
+    capsys.readouterr()
+    return tmp_path / "o"
+
+
+def _nan_stage_objective_and_keys(ck):
+    ev = ck.stages[0].evaluation
+    ev.objective[:] = np.nan
+    ev.keys[:] = np.nan
+
+
+def _short_stage_x(ck):
+    ck.stages[0].x = ck.stages[0].x[:3]
+
+
+def _short_stage_elite(ck):
+    ck.stages[0].elite = ck.stages[0].elite[:, :3]
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (
+            _nan_stage_objective_and_keys,
+            "checkpoint.json is damaged: finished stage 0: a Evaluation whose objective is NaN at a design that "
+            "meets its requirements",
+        ),
+        (_short_stage_x, "finished stage 0 ('de'): its x has 3 values, not the problem's 5"),
+        (_short_stage_elite, "finished stage 0 ('de'): its elite designs have 3 values, not the problem's 5"),
+    ],
+)
+def test_a_finished_stage_crafted_is_refused_in_one_line(finished_de, change, message, capsys):
+    """A finished stage's NaN objective at a feasible design (its keys NaN too) resumed with exit
+    0 and ``maximize rom = nan``; an ``x`` of 3 values for 5 variables was an IndexError."""
+    from exoopt.cli import main
+
+    _reopened(finished_de, change)
+    assert main(["optimize", "p.toml", "--resume", "o", "--no-plots"]) == 2
+    out = capsys.readouterr()
+    assert out.out == "" and out.err.splitlines() == [f"exoopt: error: --resume 'o': {message}"]
+
+
+@pytest.mark.parametrize(
+    ("violation", "objective", "keys", "bad"),
+    [
+        (0.0, np.nan, np.nan, "objective is NaN at a design that meets its requirements"),
+        (0.0, np.nan, np.inf, "objective is NaN at a design that meets its requirements"),
+        (0.0, np.inf, np.inf, "objective is inf at a design that meets its requirements"),
+        (1.5, np.nan, 2.0, "objective is NaN at a design ranked by its figures"),
+        (np.inf, np.nan, np.inf, None),  # an objective expression that is not a number there: infeasible
+        (1.5, np.nan, np.inf, None),
+        (0.0, 3.0, -3.0, None),
+    ],
+)
+def test_a_feasible_design_has_a_finite_objective_whatever_its_keys(violation, objective, keys, bad):
+    from exoopt.optimize.core.problem import Evaluation
+
+    ev = Evaluation(np.array([[keys]]), np.array([violation]), np.array([objective]))
+    problem = ev.checkpoint_check()
+    assert problem == bad if bad is None else problem is not None and problem.startswith(bad)
+
+
+def test_a_resumed_evolution_of_another_length_is_refused_before_any_evaluation(tmp_path, monkeypatch):
+    """A DE state of its second run (of three restarts) with an incumbent of 3 values: refused
+    before the first run is recomputed (it was refused after it, about 9 s on the full sets)."""
+    from exoopt.optimize import optimize
+
+    f = tmp_path / "p.toml"
+    f.write_text(SMALL_DE.format(generations=6, restarts=3))
+    p = Problem.from_toml(f)
+    stop = lambda stage, gen, *a: gen >= 3 and request_stop(signal.SIGINT)  # noqa: E731
+    with stop_on_signals(), pytest.raises(Interrupted):
+        optimize(p, progress=stop, checkpoint=tmp_path / "ck", resume=False)
+
+    def short(ck):
+        assert ck.current["state"]["restart"] == 1
+        ck.current["state"]["bestx"] = ck.current["state"]["bestx"][:3]
+
+    _reopened(tmp_path / "ck", short)
+    calls = []
+    real = type(p).evaluate
+    monkeypatch.setattr(type(p), "evaluate", lambda self, X: calls.append(len(X)) or real(self, X))
+    with pytest.raises(CheckpointError) as e:
+        optimize(Problem.from_toml(f), checkpoint=tmp_path / "ck", resume=True)
+    assert calls == [], "work before the refusal"
+    assert str(e.value) == f"--resume '{tmp_path / 'ck'}': the ga stage's state.bestx has 3 values, not the problem's 5"
