@@ -196,6 +196,19 @@ def checkpoint_folder(a: argparse.Namespace) -> str | None:
     return folder
 
 
+def check_resumed_blocks(a: argparse.Namespace, problem: Any, G: np.ndarray, ck: Any) -> dict[int, Any]:
+    """The blocks a resumed checkpoint holds, each checked against its place in ``G``
+    (`resumed_blocks`) before the grid's first progress line, so a refused block is the only
+    line on stderr."""
+    from exoopt.optimize.core.codec import CheckpointError
+    from exoopt.optimize.search.sampling import resumed_blocks
+
+    try:
+        return resumed_blocks(problem, G, chunk=GRID_BLOCK, checkpoint=ck, keep=a.out is not None)
+    except CheckpointError as exc:
+        raise InputError(str(exc)) from None
+
+
 def search_grid(
     a: argparse.Namespace,
     problem: Any,
@@ -205,9 +218,11 @@ def search_grid(
     ck: Any,
     folder: str | None,
     postfix: bool,
+    resumed: dict[int, Any] | None = None,
 ) -> Any:
     """Every design of ``G`` through the grid stage's engine, with a progress bar and a clean stop;
-    the stage result, or the exit status of a stop on a signal (after the checkpoint is written)."""
+    the stage result, or the exit status of a stop on a signal (after the checkpoint is written).
+    ``resumed``: the checkpoint's blocks, checked (`resumed_blocks`)."""
     from exoopt.optimize.core.signals import Interrupted, stop_on_signals
     from exoopt.optimize.search.sampling import run_sample
 
@@ -231,6 +246,7 @@ def search_grid(
                 executor=executor,
                 checkpoint=ck,
                 keep=a.out is not None,
+                resumed=resumed,
             )
     except Interrupted as stop:
         note(f"stopped by {signal.Signals(stop.signum).name}; checkpoint in {folder}; continue with --resume {folder}")
@@ -295,11 +311,11 @@ def run(a: argparse.Namespace) -> int:
     files = {k: getattr(a, k) for k in ("samples", "task_file") if getattr(a, k, None)}
     inputs = {f"{k} file {v!r}": input_digest(v, f"{k} file", MAX_TABLE_BYTES) for k, v in files.items()}
     ck, folder = open_checkpoint(a, settings, None, inputs)
+    resumed = check_resumed_blocks(a, problem, G, ck)
     n_blocks = -(-len(G) // GRID_BLOCK)
-    saved = ck.running(0, "sample") if ck is not None else None
-    todo = n_blocks - (len(saved["done"]) if saved is not None else 0)
+    todo = n_blocks - len(resumed)
     note(f"grid: {len(G):,} designs in {n_blocks} blocks ({todo} to do) on {executor.describe()}")
-    res = search_grid(a, problem, G, top, executor, ck, folder, postfix=False)
+    res = search_grid(a, problem, G, top, executor, ck, folder, postfix=False, resumed=resumed)
     if isinstance(res, int):
         return res
     note(f"grid: {len(G):,} designs in {time.time() - t0:.1f} s")
@@ -383,11 +399,12 @@ def run_problem(a: argparse.Namespace) -> int:
     except ProblemError as exc:
         raise InputError(str(exc)) from None
     ck, folder = open_checkpoint(a, settings, a.problem_file, inputs)
+    resumed = check_resumed_blocks(a, problem, G, ck)
     executor = executor_from_args(a)
     n_blocks = -(-len(G) // GRID_BLOCK)
     note(f"grid: {len(G):,} designs over {', '.join(problem.free)}, {n_blocks} blocks on {executor.describe()}")
 
-    res = search_grid(a, problem, G, top, executor, ck, folder, postfix=True)
+    res = search_grid(a, problem, G, top, executor, ck, folder, postfix=True, resumed=resumed)
     if isinstance(res, int):
         return res
     try:

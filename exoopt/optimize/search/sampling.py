@@ -64,6 +64,7 @@ def run_sample(
     checkpoint: Checkpoint | None = None,
     stage_index: int = 0,
     keep: bool = False,
+    resumed: dict[int, dict[str, Any]] | None = None,
 ) -> StageResult:
     """Evaluate a given set of designs (Sobol starts, a grid) in blocks of ``chunk``; the best and the elite.
 
@@ -72,6 +73,8 @@ def run_sample(
     ``checkpoint``, every finished block is saved and a resumed run evaluates only the
     blocks not yet done. ``keep=True`` also returns every design's evaluation, in
     ``extra["evaluation"]`` (with a checkpoint, each block's is saved beside it).
+    ``resumed`` holds the saved blocks already checked by `resumed_blocks` (a command that
+    checks them before it reports anything); the others are checked here.
     """
     from exoopt.optimize.core.resumable import run_resumable
 
@@ -99,16 +102,9 @@ def run_sample(
             progress(method, b + 1, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
 
     def restore(b: int, r: dict[str, Any]) -> dict[str, Any]:
-        """A block from the checkpoint, checked against the designs its index implies, with its
-        evaluation read back from its file when kept."""
-        check_block(problem, b, X[b * chunk : (b + 1) * chunk], r, checkpoint)
-        if keep and checkpoint is not None:
-            ev = checkpoint.load_block(b)
-            if not is_type("Evaluation")(ev) or len(ev.objective) != min(chunk, len(X) - b * chunk):
-                raise CheckpointError(f"{_where(checkpoint)}: block {b:06d} does not hold one row per design")
-            check_kept_block(b, X[b * chunk : (b + 1) * chunk], r, ev, checkpoint)
-            return {**r, "all": ev}
-        return r
+        if resumed is not None and b in resumed:
+            return resumed[b]
+        return restore_block(problem, X, b, r, chunk=chunk, checkpoint=checkpoint, keep=keep)
 
     def arrived(b: int, r: dict[str, Any]) -> None:
         """A kept block's evaluation goes to its own file (the checkpoint holds the rest)."""
@@ -132,6 +128,50 @@ def run_sample(
     elite = elite_of(np.vstack(elites), elite_ev, n_elite)
     extra = {"evaluation": concat_evaluations(parts)} if keep else {}
     return StageResult(method, best_x, best, n, time.perf_counter() - t0, f"{n} designs", history, elite, extra)
+
+
+def restore_block(
+    problem: Problem, X: Array, b: int, r: dict[str, Any], *, chunk: int, checkpoint: Checkpoint | None, keep: bool
+) -> dict[str, Any]:
+    """Block ``b``'s saved summary ``r`` of `run_sample` over ``X``, checked against the designs
+    its index implies (`check_block`), with its evaluation read back from its file when kept
+    (`check_kept_block`)."""
+    designs = X[b * chunk : (b + 1) * chunk]
+    check_block(problem, b, designs, r, checkpoint)
+    if keep and checkpoint is not None:
+        ev = checkpoint.load_block(b)
+        if not is_type("Evaluation")(ev) or len(ev.objective) != len(designs):
+            raise CheckpointError(f"{_where(checkpoint)}: block {b:06d} does not hold one row per design")
+        check_kept_block(b, designs, r, ev, checkpoint)
+        return {**r, "all": ev}
+    return r
+
+
+def resumed_blocks(
+    problem: Problem,
+    X: Array,
+    *,
+    chunk: int,
+    checkpoint: Checkpoint | None,
+    stage_index: int = 0,
+    keep: bool = False,
+) -> dict[int, dict[str, Any]]:
+    """Every block of `run_sample` over ``X`` that ``checkpoint`` holds as done, checked
+    (`restore_block`): a command calls it before it reports anything, so that a refused block
+    is the only line it prints, and hands the result to `run_sample` (``resumed``).
+
+    Raises
+    ------
+    CheckpointError
+        A block that is not the one its place in ``X`` implies, naming the folder and the block.
+    """
+    saved = checkpoint.running(stage_index, "sample") if checkpoint is not None else None
+    if saved is None:
+        return {}
+    return {
+        b: restore_block(problem, X, b, r, chunk=chunk, checkpoint=checkpoint, keep=keep)
+        for b, r in saved["done"].items()
+    }
 
 
 #: The largest grid step of an exoskeleton problem (degrees), as for the built-in grid.

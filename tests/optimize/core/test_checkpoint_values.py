@@ -365,3 +365,23 @@ def test_a_resumed_evolution_of_another_length_is_refused_before_any_evaluation(
         optimize(Problem.from_toml(f), checkpoint=tmp_path / "ck", resume=True)
     assert calls == [], "work before the refusal"
     assert str(e.value) == f"--resume '{tmp_path / 'ck'}': the ga stage's state.bestx has 3 values, not the problem's 5"
+
+
+def test_a_refused_grid_block_is_the_only_line(tmp_path, monkeypatch, capsys):
+    """``exoopt grid --resume`` printed ``grid: N designs over … blocks`` before refusing a block."""
+    from exoopt.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "g.toml").write_text(SMALL_DE.format(generations=3, restarts=1).split("[optimizer]")[0])
+    assert main(["grid", "g.toml", "--step", "12", "--checkpoint", "ck"]) == 0  # 41,472 designs: 3 blocks
+    capsys.readouterr()
+
+    def minus_five(ck):
+        ck.current["done"][1]["n"] = -5
+
+    _reopened(tmp_path / "ck", minus_five)
+    assert main(["grid", "g.toml", "--step", "12", "--resume", "ck"]) == 2
+    out = capsys.readouterr()
+    assert out.out == "" and out.err.splitlines() == [
+        "exoopt: error: --resume 'ck': block 1 counts -5 designs, not the 20000 of its place in the grid"
+    ]
