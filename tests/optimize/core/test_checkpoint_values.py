@@ -279,7 +279,7 @@ def finished_de(tmp_path, monkeypatch, capsys):
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "p.toml").write_text(SMALL_DE.format(generations=3, restarts=1))
-    assert main(["optimize", "p.toml", "--out", "o", "--no-plots"]) == 0
+    assert main(["optimize", "p.toml", "--out", "o", "--no-plots", "--scheduler", "serial"]) == 0
     capsys.readouterr()
     return tmp_path / "o"
 
@@ -316,7 +316,7 @@ def test_a_finished_stage_crafted_is_refused_in_one_line(finished_de, change, me
     from exoopt.cli import main
 
     _reopened(finished_de, change)
-    assert main(["optimize", "p.toml", "--resume", "o", "--no-plots"]) == 2
+    assert main(["optimize", "p.toml", "--resume", "o", "--no-plots", "--scheduler", "serial"]) == 2
     out = capsys.readouterr()
     assert out.out == "" and out.err.splitlines() == [f"exoopt: error: --resume 'o': {message}"]
 
@@ -373,14 +373,16 @@ def test_a_refused_grid_block_is_the_only_line(tmp_path, monkeypatch, capsys):
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "g.toml").write_text(SMALL_DE.format(generations=3, restarts=1).split("[optimizer]")[0])
-    assert main(["grid", "g.toml", "--step", "12", "--checkpoint", "ck"]) == 0  # 41,472 designs: 3 blocks
+    assert (
+        main(["grid", "g.toml", "--step", "12", "--scheduler", "serial", "--checkpoint", "ck"]) == 0
+    )  # 41,472 designs: 3 blocks
     capsys.readouterr()
 
     def minus_five(ck):
         ck.current["done"][1]["n"] = -5
 
     _reopened(tmp_path / "ck", minus_five)
-    assert main(["grid", "g.toml", "--step", "12", "--resume", "ck"]) == 2
+    assert main(["grid", "g.toml", "--step", "12", "--scheduler", "serial", "--resume", "ck"]) == 2
     out = capsys.readouterr()
     assert out.out == "" and out.err.splitlines() == [
         "exoopt: error: --resume 'ck': block 1 counts -5 designs, not the 20000 of its place in the grid"
