@@ -64,6 +64,7 @@ def run_sample(
     checkpoint: Checkpoint | None = None,
     stage_index: int = 0,
     keep: bool = False,
+    resumed: dict[int, dict[str, Any]] | None = None,
 ) -> StageResult:
     """Evaluate a given set of designs (Sobol starts, a grid) in blocks of ``chunk``; the best and the elite.
 
@@ -72,6 +73,8 @@ def run_sample(
     ``checkpoint``, every finished block is saved and a resumed run evaluates only the
     blocks not yet done. ``keep=True`` also returns every design's evaluation, in
     ``extra["evaluation"]`` (with a checkpoint, each block's is saved beside it).
+    ``resumed`` holds the saved blocks already checked by `resumed_blocks` (a command that
+    checks them before it reports anything); the others are checked here.
     """
     from exoopt.optimize.core.resumable import run_resumable
 
@@ -99,15 +102,9 @@ def run_sample(
             progress(method, b + 1, float(best.objective[0]), n / max(time.perf_counter() - t0, 1e-9))
 
     def restore(b: int, r: dict[str, Any]) -> dict[str, Any]:
-        """A block from the checkpoint, checked against the designs its index implies, with its
-        evaluation read back from its file when kept."""
-        check_block(problem, b, X[b * chunk : (b + 1) * chunk], r, checkpoint)
-        if keep and checkpoint is not None:
-            ev = checkpoint.load_block(b)
-            if not is_type("Evaluation")(ev) or len(ev.objective) != min(chunk, len(X) - b * chunk):
-                raise CheckpointError(f"{_where(checkpoint)}: block {b:06d} does not hold one row per design")
-            return {**r, "all": ev}
-        return r
+        if resumed is not None and b in resumed:
+            return resumed[b]
+        return restore_block(problem, X, b, r, chunk=chunk, checkpoint=checkpoint, keep=keep)
 
     def arrived(b: int, r: dict[str, Any]) -> None:
         """A kept block's evaluation goes to its own file (the checkpoint holds the rest)."""
@@ -131,6 +128,50 @@ def run_sample(
     elite = elite_of(np.vstack(elites), elite_ev, n_elite)
     extra = {"evaluation": concat_evaluations(parts)} if keep else {}
     return StageResult(method, best_x, best, n, time.perf_counter() - t0, f"{n} designs", history, elite, extra)
+
+
+def restore_block(
+    problem: Problem, X: Array, b: int, r: dict[str, Any], *, chunk: int, checkpoint: Checkpoint | None, keep: bool
+) -> dict[str, Any]:
+    """Block ``b``'s saved summary ``r`` of `run_sample` over ``X``, checked against the designs
+    its index implies (`check_block`), with its evaluation read back from its file when kept
+    (`check_kept_block`)."""
+    designs = X[b * chunk : (b + 1) * chunk]
+    check_block(problem, b, designs, r, checkpoint)
+    if keep and checkpoint is not None:
+        ev = checkpoint.load_block(b)
+        if not is_type("Evaluation")(ev) or len(ev.objective) != len(designs):
+            raise CheckpointError(f"{_where(checkpoint)}: block {b:06d} does not hold one row per design")
+        check_kept_block(b, designs, r, ev, checkpoint)
+        return {**r, "all": ev}
+    return r
+
+
+def resumed_blocks(
+    problem: Problem,
+    X: Array,
+    *,
+    chunk: int,
+    checkpoint: Checkpoint | None,
+    stage_index: int = 0,
+    keep: bool = False,
+) -> dict[int, dict[str, Any]]:
+    """Every block of `run_sample` over ``X`` that ``checkpoint`` holds as done, checked
+    (`restore_block`): a command calls it before it reports anything, so that a refused block
+    is the only line it prints, and hands the result to `run_sample` (``resumed``).
+
+    Raises
+    ------
+    CheckpointError
+        A block that is not the one its place in ``X`` implies, naming the folder and the block.
+    """
+    saved = checkpoint.running(stage_index, "sample") if checkpoint is not None else None
+    if saved is None:
+        return {}
+    return {
+        b: restore_block(problem, X, b, r, chunk=chunk, checkpoint=checkpoint, keep=keep)
+        for b, r in saved["done"].items()
+    }
 
 
 #: The largest grid step of an exoskeleton problem (degrees), as for the built-in grid.
@@ -211,6 +252,32 @@ def check_block(problem: Problem, b: int, designs: Array, r: dict[str, Any], che
     saved = r["cand"].objective
     if saved.shape != again.shape or not np.allclose(saved, again, rtol=1e-9, atol=1e-12, equal_nan=True):
         raise CheckpointError(f"{where}: its best design's objective {saved.tolist()} is not what it evaluates to")
+
+
+def _same(a: Any, b: Any) -> bool:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return a.shape == b.shape and bool(np.all((a == b) | (np.isnan(a) & np.isnan(b))))
+
+
+def check_kept_block(b: int, designs: Array, r: dict[str, Any], ev: Evaluation, checkpoint: Checkpoint | None) -> None:
+    """Refuse a block's kept file (every design's figures) that is not the one its summary was
+    made from: its statistics (mean objective, feasible count) and the figures of the summary's
+    best designs must be those of the file's rows of the same designs, so a file of another
+    block (blocks swapped, their hashes updated) or an edited one is one `CheckpointError`
+    naming the folder and the block (the summary itself is checked by `check_block`)."""
+    where = f"{_where(checkpoint)}: block {b}"
+    bad = CheckpointError(f"{where}: its file does not hold the figures of its designs (moved, swapped or edited)")
+    stats, top = r["stats"], r["top_ev"]
+    if not (isinstance(stats, tuple | list) and len(stats) == 2 and is_type("Evaluation")(top)):
+        raise bad
+    mean, n_feasible = population_stats(ev)
+    if n_feasible != stats[1] or not _same(mean, stats[0]):
+        raise bad
+    for i, row in enumerate((r["x"], *r["top_x"])):
+        j = int(np.flatnonzero(np.all(designs == row, axis=1))[0])  # among them: check_block
+        saved = r["cand"] if i == 0 else rows_of(top, [i - 1])
+        if not (_same(ev.objective[j], saved.objective[0]) and _same(ev.violation[j], saved.violation[0])):
+            raise bad
 
 
 #: Fields of a finished block's summary (`run_sample`'s work item).
