@@ -29,6 +29,7 @@ from exoopt.cli.exo_options import (
 from exoopt.cli.parser import (
     add_json_option,
     add_problem_option,
+    check_html_path,
     check_output_path,
     check_png_path,
     parse_floats,
@@ -40,7 +41,7 @@ from exoopt.csvfiles import InputError, write_csv
 NAME = "certify"
 PROBLEM_KEYS = ("constraints",)
 INPUT_FILES = ("problem", "samples", "task_file")
-OUTPUT_FILES = ("cells", "counterexamples", "plot")
+OUTPUT_FILES = ("cells", "counterexamples", "plot", "html")
 MECHANISM = "exo"
 
 #: Defaults of the paving: the target width of the bounds (points) and the time budget (s).
@@ -91,6 +92,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     p.add_argument("--n-counterexamples", help=f"how many at most (default {DEFAULT_COUNTEREXAMPLES})")
     p.add_argument("--plot", help="draw the cells on the disc of elbow directions to this PNG (default: none)")
+    p.add_argument(
+        "--html",
+        help="write the cells on the sphere of elbow directions as an interactive 3-D page (HTML, plotly inline, "
+        "opens offline), coloured by class, each cell's bounds on hover (default: none)",
+    )
     add_json_option(p)
     add_problem_option(p)
     return p
@@ -127,8 +133,9 @@ def run(a: argparse.Namespace) -> int:
     for path, option in ((a.cells, "--cells"), (a.counterexamples, "--counterexamples")):
         check_output_path(path, option)
     check_png_path(a.plot, "--plot")
-    if [a.cells, a.counterexamples, a.plot].count("-") > 1:
-        raise InputError("only one of --cells, --counterexamples and --plot can be standard output (-)")
+    check_html_path(a.html, "--html")
+    if [a.cells, a.counterexamples, a.plot, a.html].count("-") > 1:
+        raise InputError("only one of --cells, --counterexamples, --plot and --html can be standard output (-)")
     torso = opts.torso_model()
     samples = SampleSet.from_quaternions(quaternions_from_args(a), task, limits, torso)
     try:
@@ -197,7 +204,7 @@ def run(a: argparse.Namespace) -> int:
         rng = np.random.default_rng(0)
         idx = np.flatnonzero(np.isin(pv.status, (1, 3)))
         idx = idx[np.argsort(-pv.volume[idx], kind="stable")]
-        found = []
+        found: list[list[str]] = []
         for i in idx:
             if len(found) >= n_ce:
                 break
@@ -218,6 +225,13 @@ def run(a: argparse.Namespace) -> int:
             + (f", tolerance +-{tolerance:g} deg" if tolerance else "")
         )
         plot_certified_rom(res, cert.chart, title, a.plot)
+    if a.html is not None:
+        from exoopt.cli.rom import options_text
+        from exoopt.plotting.certify_html import certify_page
+        from exoopt.plotting.html import write_page
+
+        page, _ = certify_page(res, cert.chart, out, design, model.collision, options_text(opts))
+        write_page(page, a.html)
     tol = f" for every design within +-{tolerance:g} deg" if tolerance else ""
     line = (
         f"certified ROM in [{res.rom_lower:.2f}, {res.rom_upper:.2f}] %{tol} (samples: {estimate.rom_percent:.2f} % "
@@ -227,5 +241,5 @@ def run(a: argparse.Namespace) -> int:
         f"{','.join(f'{v:g}' for v in design.degrees())} deg, mode {model.mode}, eps {model.eps:g}, "
         f"task {samples.task_name}"
     )
-    print_result(a, out, [line], {"rom_percent": estimate.rom_percent}, (a.cells, a.counterexamples, a.plot))
+    print_result(a, out, [line], {"rom_percent": estimate.rom_percent}, (a.cells, a.counterexamples, a.plot, a.html))
     return 0

@@ -153,8 +153,8 @@ def _angles_from_matrix(c1: Any, c2: Any, c3: Any) -> tuple[tuple[Any, Any, Any]
     )
 
 
-CHARTS = {"humerus-angles": HumerusAngleChart(), "rotation-vector": RotationVectorChart()}
 Chart = HumerusAngleChart | RotationVectorChart
+CHARTS: dict[str, Chart] = {"humerus-angles": HumerusAngleChart(), "rotation-vector": RotationVectorChart()}
 
 
 @dataclass
