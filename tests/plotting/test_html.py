@@ -228,3 +228,93 @@ def test_a_missing_browser_skips_locally_and_fails_under_ci(monkeypatch):
     monkeypatch.setitem(sys.modules, "playwright", None)
     with pytest.raises(pytest.fail.Exception, match="pip install playwright"):
         browser.require_browser()
+
+
+@pytest.fixture(scope="module")
+def certified():
+    """A short paving of the paper's design (the humerus-angle chart) and the figures ``certify --json`` gives."""
+    from exoopt.exo.certify import STATUS_NAMES, RomCertifier, certify_rom
+    from exoopt.exo.evaluate import RomModel
+    from exoopt.exo.samples import SampleSet
+
+    model = RomModel(SampleSet.from_quaternions(np.random.default_rng(3).normal(size=(2000, 4))), 2, 0.0)
+    cert = RomCertifier(model)
+    res = certify_rom(cert, PAPER.as_array(), time_limit=60.0, max_cells=12_000, batch=1000)
+    pv = res.paving
+    est = model.evaluate(PAPER)
+    out = {
+        "mode": 2, "eps": 0.0, "clearance_deg": 0.0, "task": "full", "tolerance_deg": 0.0, "form": cert.form,
+        "rom_lower": res.rom_lower, "rom_upper": res.rom_upper, "rom_samples": est.rom_percent,
+        "n_human_samples": est.n_human, "volumes": res.class_volumes(), "n_cells": pv.n_cells,
+        "n_cells_by_class": {s: int(np.count_nonzero(pv.status == k)) for k, s in enumerate(STATUS_NAMES)},
+        "rounds": pv.rounds, "stopped": pv.stopped, "seconds": pv.seconds,
+    }  # fmt: skip
+    return res, cert.chart, out
+
+
+def test_certify_page_embeds_the_pavings_own_cells(certified):
+    """Each drawn cell is a row of the paving: its class, its bounds (degrees) and volume on hover, drawn at
+    the elbow direction of its centre; the counts and volumes of every class are the paving's."""
+    from exoopt.plotting import certify_html
+
+    res, chart, out = certified
+    pv = res.paving
+    text, data = certify_html.certify_page(res, chart, out, PAPER, CollisionModel(), "opts")
+    assert embedded(text) == data and data["result"] == out
+    assert not REMOTE.findall(text)
+    vols = res.class_volumes()
+    codes = {label: k for k, (_c, label, _r) in certify_html.CLASSES.items()}
+    assert set(data["classes"]) == {"reached", "unreached", "undecided"}
+    for label, c in data["classes"].items():
+        assert c["count"] == int(np.count_nonzero(pv.status == codes[label])) == out["n_cells_by_class"][label]
+        assert c["volume"] == vols[label] == out["volumes"][label]
+        assert c["drawn"] == len(c["cells"]) == c["count"]  # a short paving: every cell drawn
+        assert np.all(pv.status[c["cells"]] == codes[label])
+    assert data["not_drawn"]["not_human"] == {
+        "count": out["n_cells_by_class"]["not_human"],
+        "volume": vols["not_human"],
+    }
+    seen = 0
+    for t in figure(text)["data"]:
+        if "customdata" not in t:
+            continue
+        label = t["name"].split(" (")[0]
+        assert label != "not_human"
+        c = np.array(t["customdata"], float)
+        i = c[:, 0].astype(int)
+        assert i.tolist() == data["classes"][label]["cells"]
+        assert np.all(pv.status[i] == codes[label])
+        np.testing.assert_allclose(c[:, 1:7:2], np.degrees(pv.lo[i]), atol=6e-5)
+        np.testing.assert_allclose(c[:, 2:7:2], np.degrees(pv.hi[i]), atol=6e-5)
+        np.testing.assert_allclose(c[:, 7], 100 * pv.volume[i], rtol=6e-4)
+        R = chart.matrices((pv.lo[i] + pv.hi[i]) / 2)
+        e = np.array([t["x"], t["y"], t["z"]], float).T
+        np.testing.assert_allclose(e / np.linalg.norm(e, axis=1, keepdims=True), -R[:, :, 2], atol=2e-4)
+        n = out["n_cells_by_class"][label]
+        assert t["name"] == f"{label} ({n:,} cells, {100 * vols[label]:.3f} % of SO(3))"
+        seen += len(i)
+    assert seen == sum(out["n_cells_by_class"][s] for s in ("reached", "unreached", "undecided")) > 0
+    assert f"certified ROM in [{out['rom_lower']:.2f}, {out['rom_upper']:.2f}] %" in text
+    assert f"samples: {out['rom_samples']:.2f} %" in text
+
+
+def test_certify_page_decimates_the_drawn_cells_never_the_counts(certified, monkeypatch):
+    from exoopt.plotting import certify_html
+
+    res, chart, out = certified
+    pv = res.paving
+    monkeypatch.setattr(certify_html, "MAX_DRAWN", 40)
+    text, data = certify_html.certify_page(res, chart, out, PAPER, CollisionModel(), "opts")
+    codes = {label: k for k, (_c, label, _r) in certify_html.CLASSES.items()}
+    for label, c in data["classes"].items():
+        n = int(np.count_nonzero(pv.status == codes[label]))
+        assert c["count"] == n and c["drawn"] == min(n, 40) == len(set(c["cells"]))
+        assert c["volume"] == res.class_volumes()[label]
+        assert np.all(pv.status[c["cells"]] == codes[label])
+        if n > 40:
+            assert f"{label} ({n:,} cells, {100 * c['volume']:.3f} % of SO(3); 40 drawn)" in text
+    assert sum(c["count"] > 40 for c in data["classes"].values()) >= 2
+    # the same seed draws the same cells; another seed others
+    assert certify_html.certify_page(res, chart, out, PAPER, CollisionModel(), "opts")[1] == data
+    other = certify_html.certify_page(res, chart, out, PAPER, CollisionModel(), "opts", seed=1)[1]
+    assert other["classes"]["reached"]["cells"] != data["classes"]["reached"]["cells"]
