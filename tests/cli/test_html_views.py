@@ -1,4 +1,4 @@
-"""``--html`` of ``show``, ``rom``, ``cable`` and ``tensions``: the page is written from the run's own
+"""``--html`` of ``show``, ``rom``, ``cable``, ``tensions`` and ``certify``: the page is written from the run's own
 numbers, and bad input is one line, exit status 2, no file written (the browser tests are in
 ``tests/plotting/test_views_in_browser.py``)."""
 
@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import html
 import json
+import math
 import re
 import sys
 
@@ -73,6 +74,11 @@ def test_rom_html_embeds_the_json_result(tmp_path, capsys):
         (["rom", "--html", "-", "--plot", "-"], "standard output"),
         (["cable", *RINGS, "--html", "{dir}/x.htm.png"], "must name a .html file"),
         (["tensions", *RINGS, "--poses", "{dir}/p.csv", "--arm-mass", "2", "--html", "{dir}"], "is a directory"),
+        (["certify", "--time", "1", "--html", "{dir}/x.png"], "must name a .html file"),
+        (["certify", "--time", "1", "--html", "{dir}"], "is a directory"),
+        (["certify", "--time", "1", "--html", "{dir}/no/x.html"], "does not exist"),
+        (["certify", "--time", "1", "--html", "-", "--cells", "-"], "standard output"),
+        (["certify", "--time", "1", "--html", "{dir}/d.csv"], "must name a .html file"),
     ],
 )
 def test_bad_html_options_are_one_line_and_write_nothing(tmp_path, capsys, args, needle):
@@ -172,6 +178,10 @@ def test_tensions_html_embeds_the_json_tensions(tmp_path, capsys):
         (["cable", *RINGS, "--n", "4"], ["r1 398.0, r2 103.0, d1 148.0, d2 96.0 mm", "(n = 4"]),
         (["tensions", *RINGS, "--poses", "{dir}/p.csv", "--arm-mass", "2", "--tmin", "5", "--tmax", "300"],
          ["r1 398.0, r2 103.0, d1 148.0, d2 96.0 mm", "within 5-300 N", "arm 2 kg"]),
+        (["certify", "--design=60,30,70,80,-20", "--time", "1", "--n-samples", "500", "--eps", "0.05",
+          "--tolerance", "0.5", "--arm-radius", "40"],
+         ["a0x 60°, a0y 30°, a1 70°, a2 80°, a3 -20° (every design within ±0.5°); mode 2, ε 0.05",
+          "chart humerus-angles, natural interval form", "500 rotations", "arm radius 40"]),
     ],
 )  # fmt: skip
 def test_each_page_states_its_design_options_and_version(tmp_path, capsys, args, needles):
@@ -184,3 +194,43 @@ def test_each_page_states_its_design_options_and_version(tmp_path, capsys, args,
     text = about(out)
     for needle in [*needles, f"drawn by exoopt {__version__}"]:
         assert needle in text, (needle, text)
+
+
+def test_certify_html_embeds_the_json_figures_and_the_cells_file(tmp_path, capsys):
+    """The page's figures are ``--json``'s, and every drawn cell is a row of ``--cells``: its class, its
+    bounds (degrees on the page, radians in the file)."""
+    out, cells = tmp_path / "c.html", tmp_path / "cells.csv"
+    args = ["certify", "--time", "2", "--n-samples", "3000", "--html", str(out), "--cells", str(cells), "--json"]
+    rc, so, se = run(args, capsys)
+    assert rc == 0, se
+    expected = json.loads(so)
+    data = embedded(out)
+    assert data["view"] == "certify" and data["result"] == expected
+    rows = list(csv.DictReader(cells.open()))
+    assert len(rows) == expected["n_cells"]
+    names = ("phi_a", "phi_f", "phi_r")
+    assert data["chart"] == {"name": "humerus-angles", "coordinates": list(names)}
+    for label, c in data["classes"].items():
+        assert c["count"] == expected["n_cells_by_class"][label] > 0
+        assert c["volume"] == expected["volumes"][label]
+        assert 0 < c["drawn"] <= min(c["count"], 10_000)
+        assert {rows[i]["status"] for i in c["cells"]} == {label}
+    assert data["not_drawn"]["not_human"]["count"] == expected["n_cells_by_class"]["not_human"]
+    seen = 0
+    for t in figure(out)["data"]:
+        if "customdata" not in t:
+            continue
+        label, n = t["name"].split(" (")[0], expected["n_cells_by_class"][t["name"].split(" (")[0]]
+        assert t["name"].startswith(f"{label} ({n:,} cells, {100 * expected['volumes'][label]:.3f} % of SO(3)")
+        for row in t["customdata"]:
+            r = rows[int(row[0])]
+            assert r["status"] == label
+            bounds = [math.degrees(float(r[f"{n}_{e}"])) for n in names for e in ("lo", "hi")]
+            assert row[1:7] == pytest.approx(bounds, abs=6e-5)
+            seen += 1
+    assert seen == sum(c["drawn"] for c in data["classes"].values())
+    text = about(out)
+    assert f"certified ROM in [{expected['rom_lower']:.2f}, {expected['rom_upper']:.2f}] %" in text
+    assert f"samples: {expected['rom_samples']:.2f} %" in text
+    for s, v in expected["volumes"].items():
+        assert f"{s} {100 * v:.3f} % ({expected['n_cells_by_class'][s]:,} cells)" in text
