@@ -2,7 +2,8 @@
 error and no request to another host, its slider or hover moves the mechanism to the kinematics of
 that pose (computed here with exoopt's kinematics functions, not the page's geometry), a link is
 drawn red exactly where a collision margin on it fails, the cables are coloured by ``--json``'s
-tensions, the ROM view's counts are ``rom --json``'s, and a screenshot is not blank.
+tensions, the ROM view's counts are ``rom --json``'s, the certified ROM's legend is ``certify --json``'s, and a
+screenshot is not blank.
 
 Skipped, with the reason, where Playwright or Chromium is missing (``apt-get install chromium``;
 ``pip install playwright``); CI installs both (``.ci/run``).
@@ -307,3 +308,39 @@ def test_tensions_html_shows_the_json_tensions(tmp_path, capsys):
             assert colours == sample_colorscale("Plasma", [(t - 5.0) / (top - 5.0) for t in expected[1]["tensions"]])
             assert len(set(colours)) > 1
         assert_not_blank(v.page, tmp_path / "tensions.png")
+
+
+def test_certify_html_legend_is_the_json_and_hover_names_the_cell(tmp_path, capsys):
+    """The certified ROM's page: no console error, no request elsewhere, the legend's cell counts and
+    shares of SO(3) are ``certify --json``'s, hovering a cell states its class and bounds, and it draws."""
+    out = tmp_path / "certify.html"
+    expected = json.loads(
+        run_cli(["certify", "--time", "2", "--n-samples", "3000", "--html", str(out), "--json"], capsys)
+    )
+    with open_view(out) as v:
+        assert_clean(v)
+        names = v.page.evaluate("window.exoopt.gd.data.map(function (t) { return t.name; })")
+        shown = {}
+        for name in names:
+            m = re.fullmatch(
+                r"(reached|unreached|undecided) \(([\d,]+) cells, ([\d.]+) % of SO\(3\)(; [\d,]+ drawn)?\)", name or ""
+            )
+            if m:
+                shown[m.group(1)] = (int(m.group(2).replace(",", "")), float(m.group(3)))
+        assert set(shown) == {"reached", "unreached", "undecided"}, names
+        for label, (n, share) in shown.items():
+            assert n == expected["n_cells_by_class"][label]
+            assert share == pytest.approx(100 * expected["volumes"][label], abs=6e-4)
+        assert not any(n and n.startswith("not_human") for n in names)
+        header = v.page.inner_text("#exoopt-about")
+        assert f"[{expected['rom_lower']:.2f}, {expected['rom_upper']:.2f}] %" in header
+        assert f"not_human {100 * expected['volumes']['not_human']:.3f} %" in header
+        # hovering a reached cell states its class and bounds in the status line
+        k = next(i for i, n in enumerate(names) if n and n.startswith("reached"))
+        n_points = v.page.evaluate(f"window.exoopt.gd.data[{k}].x.length")
+        v.page.evaluate(f"() => window.exoopt.gd.emit('plotly_hover', {{points: [{{data: window.exoopt.gd.data[{k}],"
+                        f" customdata: window.exoopt.gd.data[{k}].customdata[{n_points // 2}]}}]}})")  # fmt: skip
+        c = v.page.evaluate(f"window.exoopt.gd.data[{k}].customdata[{n_points // 2}]")
+        status = v.page.inner_text("#exoopt-status")
+        assert status.startswith(f"reached cell {int(c[0])}: phi_a [{c[1]:.3f}°, {c[2]:.3f}°]"), status
+        assert_not_blank(v.page, tmp_path / "certify.png")
