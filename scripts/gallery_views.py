@@ -2,7 +2,8 @@
 
 Usage::
 
-    python scripts/gallery_views.py   # redraw docs/img/view-*.png (needs plotly, playwright and chromium)
+    python scripts/gallery_views.py           # redraw docs/img/view-*.png (needs plotly, playwright and chromium)
+    python scripts/gallery_views.py certify   # only the views named
 
 The documentation build (``scripts/mkdocs_hooks.py``) calls `write_views()` at every build: each
 view is the page of one ``exoopt ... --html`` command of `VIEWS`, run from the repository's root,
@@ -30,17 +31,24 @@ VIEWS: dict[str, list[str]] = {
     "tensions": ["tensions", *RINGS, "--poses", "problems/rehab_exercise.csv", "--arm-mass", "2", "--tmin", "5",
                  "--tmax", "300"],
 }  # fmt: skip
+#: Views whose screenshot the gallery shows but that the documentation build does not write: the
+#: certified ROM's paving takes its ``--time`` (and what a time budget paves differs from run to run).
+STILL_VIEWS: dict[str, list[str]] = {
+    "certify": ["certify", f"--design={PAPER}", "--time", "20"],
+}
 #: The file plotly.js is served from, beside the views.
 PLOTLYJS = "plotly.min.js"
 
 
 def command_text(name: str) -> str:
     """The shell command of view ``name``, as the gallery prints it."""
-    return "exoopt " + " ".join(VIEWS[name]) + f" --html {name}.html"
+    return "exoopt " + " ".join({**VIEWS, **STILL_VIEWS}[name]) + f" --html {name}.html"
 
 
-def write_views(folder: Path, self_contained: bool = False) -> dict[str, Path]:
-    """Write every view of `VIEWS` into ``folder``; ``{name: path}`` of the files written.
+def write_views(
+    folder: Path, self_contained: bool = False, views: dict[str, list[str]] | None = None
+) -> dict[str, Path]:
+    """Write every view of ``views`` (default `VIEWS`) into ``folder``; ``{name: path}`` of the files written.
 
     With ``self_contained`` each page carries plotly.js (as ``--html`` writes it); otherwise
     the pages load it from ``folder / PLOTLYJS``, written once.
@@ -54,7 +62,7 @@ def write_views(folder: Path, self_contained: bool = False) -> dict[str, Path]:
     out = {}
     try:
         os.chdir(ROOT)
-        for name, args in VIEWS.items():
+        for name, args in (VIEWS if views is None else views).items():
             path = folder / f"{name}.html"
             with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()) as err:
                 status = main([*args, "--html", str(path)])
@@ -79,6 +87,7 @@ SCREENSHOT_STEPS = {
     "cable": "async () => {}",
     "tensions": "async () => { const s = document.getElementById('exoopt-slider'); s.value = '20';"
     " s.dispatchEvent(new Event('input')); await window.exoopt.drawn; }",
+    "certify": "async () => {}",
 }
 
 
@@ -90,7 +99,9 @@ def screenshots(folder: Path, img: Path) -> None:
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-dev-shm-usage"])
         try:
-            for name in VIEWS:
+            for name in SCREENSHOT_STEPS:
+                if not (folder / f"{name}.html").exists():
+                    continue
                 page = browser.new_page(viewport={"width": 1400, "height": 900})
                 page.goto((folder / f"{name}.html").as_uri(), wait_until="load")
                 page.wait_for_function("window.exoopt && window.exoopt.ready === true", timeout=60_000)
@@ -102,13 +113,19 @@ def screenshots(folder: Path, img: Path) -> None:
             browser.close()
 
 
-def main() -> None:
+def main(names: list[str] | None = None) -> None:
+    every = {**VIEWS, **STILL_VIEWS}
+    unknown = sorted(set(names or ()) - set(every))
+    if unknown:
+        raise SystemExit(f"no view {', '.join(unknown)}: the views are {', '.join(every)}")
     with tempfile.TemporaryDirectory(prefix="exoopt-views-") as tmp:
-        views = write_views(Path(tmp), self_contained=True)
+        views = write_views(
+            Path(tmp), self_contained=True, views={k: v for k, v in every.items() if not names or k in names}
+        )
         for name, path in views.items():
             print(f"{command_text(name)}: {path.stat().st_size / 1e6:.2f} MB")
         screenshots(Path(tmp), ROOT / "docs" / "img")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
