@@ -34,13 +34,13 @@ from exoopt.cli.parser import (
     parse_floats,
     parse_int,
 )
-from exoopt.cli.report import print_result
+from exoopt.cli.report import print_result, progress_bar
 from exoopt.csvfiles import InputError, read_table, refuse_repeats, write_csv
 
 NAME = "cable"
 #: Options naming files read, and files written: an output that is an input is refused.
 INPUT_FILES = ("problem", "layout", "poses", "profile")
-OUTPUT_FILES = ("per_pose", "plot", "html")
+OUTPUT_FILES = ("per_pose", "plot", "html", "cells")
 #: The mechanism a ``--problem`` file must describe.
 MECHANISM = "cable"
 
@@ -86,7 +86,91 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="with --arm-mass: also report sfi, the share of the workspace where tensions within "
         "--tmin/--tmax hold the arm with lambda_min of sym K(T) >= this (N m/rad)",
     )
+    p.add_argument(
+        "--certify",
+        action="store_true",
+        help="also bound the WMI for every pose, not the partition's points: pave the workspace box and prove "
+        "force closure (or its absence) on each cell by interval analysis (docs/certify.md)",
+    )
+    p.add_argument("--width", help="with --certify: stop when the WMI bounds are this close (default 0.02)")
+    p.add_argument("--time", help="with --certify: stop after this many seconds of paving (default 60)")
+    p.add_argument(
+        "--cells",
+        help="with --certify: write one CSV row per cell, phi_lo,phi_hi,theta_lo,theta_hi,sigma_lo,sigma_hi "
+        "(deg) and status (inside, outside, undecided) (default: none)",
+    )
     return p
+
+
+#: Options that --certify does not take (it bounds the force-closed share of the workspace box).
+NOT_CERTIFIED = (
+    "poses", "profile", "arm_mass", "arm_com", "tmin", "tmax", "tension_stiffness", "min_stiffness", "k_prime",
+    "per_pose", "plot", "html",
+)  # fmt: skip
+
+
+def run_certify(a: argparse.Namespace, layout: Any, n: int, tmax: float) -> int:
+    """``exoopt cable --certify``: certified bounds on the WMI of force closure over the workspace box."""
+    from exoopt.cable.certify import STATUS_NAMES, certify_workspace
+    from exoopt.cable.workspace import WorkspaceLimits, evaluate_workspace
+    from exoopt.cli.parser import given
+
+    for dest in NOT_CERTIFIED:
+        if given(a, dest):
+            flag = "--" + dest.replace("_", "-")
+            raise InputError(
+                f"{flag} is not taken with --certify (it bounds the force-closed share of the box theta <= "
+                "--theta-max, sigma in [-90, 90]; loads, profiles and given poses are not certified yet)"
+            )
+    if interference_from_args(a) is not None:
+        raise InputError("the interference options are not taken with --certify (force closure only)")
+    width = parse_floats(a.width, 1, "--width")[0] if a.width is not None else 0.02
+    if not 0.0 <= width <= 1.0:
+        raise InputError(f"--width {a.width!r} must be a share between 0 and 1")
+    seconds = parse_floats(a.time, 1, "--time")[0] if a.time is not None else 60.0
+    if not 0.0 <= seconds <= 7 * 24 * 3600.0:
+        raise InputError(f"--time {a.time!r} must be between 0 and {7 * 24 * 3600} seconds")
+    check_output_path(a.cells, "--cells")
+    estimate = evaluate_workspace(layout, n, WorkspaceLimits(theta_max_deg=tmax))
+    with progress_bar(a, "certify", None, "round") as bar:
+
+        def progress(rounds: int, n_cells: int, b: Any) -> None:
+            bar.set_postfix_str(f"{n_cells:,} cells, WMI in [{b.lower:.4f}, {b.upper:.4f}]")
+            bar.update(1)
+
+        res = certify_workspace(layout, theta_max_deg=tmax, width=width, time_limit=seconds, progress=progress)
+    pv = res.paving
+    if a.cells is not None:
+        rows = [
+            [*(f"{x:.12g}" for pair in zip(np.degrees(lo), np.degrees(hi), strict=True) for x in pair), STATUS_NAMES[s]]
+            for lo, hi, s in zip(pv.lo, pv.hi, pv.status, strict=True)
+        ]
+        header = ["phi_lo", "phi_hi", "theta_lo", "theta_hi", "sigma_lo", "sigma_hi", "status"]
+        write_csv(a.cells, header, rows)
+    vols = res.class_volumes()
+    out: dict[str, Any] = {
+        "wmi_lower": res.wmi_lower,
+        "wmi_upper": res.wmi_upper,
+        "wmi": estimate.wmi,
+        "n": n,
+        "theta_max_deg": tmax,
+        "volumes": vols,
+        "n_cells": pv.n_cells,
+        "n_cells_by_class": {STATUS_NAMES[k]: int(np.count_nonzero(pv.status == k)) for k in (0, 1, 3)},
+        "rounds": pv.rounds,
+        "stopped": pv.stopped,
+        "seconds": pv.seconds,
+        "layout": layout.name,
+        "cables": layout.to_json(),
+    }
+    line = (
+        f"certified WMI in [{res.wmi_lower:.4f}, {res.wmi_upper:.4f}] (partition n = {n}: {estimate.wmi:.4f}); "
+        f"{pv.n_cells:,} cells in {pv.seconds:.1f} s, stopped: {pv.stopped}; inside {100 * vols['inside']:.2f} %, "
+        f"outside {100 * vols['outside']:.2f} %, undecided {100 * vols['undecided']:.2f} % of the workspace "
+        f"({layout.name}, {layout.m} cables)"
+    )
+    print_result(a, out, [line], {"wmi": estimate.wmi}, (a.cells,))
+    return 0
 
 
 def run(a: argparse.Namespace) -> int:
@@ -94,14 +178,7 @@ def run(a: argparse.Namespace) -> int:
     from exoopt.cable.kernels.closure import fc_sci_batch
     from exoopt.cable.workspace import WorkspaceLimits, evaluate_workspace
 
-    if a.arm_mass is None:
-        ignored_options(a, ["arm_com"], "without --arm-mass")
-        if not a.tension_stiffness:
-            ignored_options(a, ["tmin", "tmax"], "without --arm-mass or --tension-stiffness")
-    if not a.tension_stiffness and a.min_stiffness is None:
-        ignored_options(a, ["k_prime"], "without --tension-stiffness or --min-stiffness")
     layout = layout_from_args(a)
-    interference = interference_from_args(a)
     n = parse_int(a.n, "--n", 1)
     if n > 80:
         raise InputError(f"--n {n} is too fine (4 n^3 = {4 * n**3} poses); use at most 80")
@@ -110,6 +187,16 @@ def run(a: argparse.Namespace) -> int:
         raise InputError(f"--theta-max {tmax:g} must be in (0, 180] degrees")
     if tmax <= math.pi:
         raise InputError(f"--theta-max {tmax:g} deg: it looks like radians; give degrees ({math.degrees(tmax):.4g})")
+    if a.certify:
+        return run_certify(a, layout, n, tmax)
+    ignored_options(a, ["width", "time", "cells"], "without --certify")
+    if a.arm_mass is None:
+        ignored_options(a, ["arm_com"], "without --arm-mass")
+        if not a.tension_stiffness:
+            ignored_options(a, ["tmin", "tmax"], "without --arm-mass or --tension-stiffness")
+    if not a.tension_stiffness and a.min_stiffness is None:
+        ignored_options(a, ["k_prime"], "without --tension-stiffness or --min-stiffness")
+    interference = interference_from_args(a)
     profile = None
     if a.profile is not None:
         ignored_options(a, ["theta_max"], "with --profile (the profile gives the limit at every phi)")

@@ -251,9 +251,11 @@ def margins_function(
     d = ca.SX.sym("design", 5)
     c1 = ca.SX.sym("col1", 3)
     c3 = ca.SX.sym("col3", 3)
-    cz = ca.SX.sym("c") if c_input else None
-    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance, interval_form, cz)
-    out = ca.vertcat(*[c.evaluate(geo, CASADI) for c in cs])
     if c_input:
+        cz = ca.SX.sym("c")
+        geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance, interval_form, cz)
+        out = ca.vertcat(*[c.evaluate(geo, CASADI) for c in cs])
         return ca.Function("exo_margins", [d, c1, c3, cz], [out], ["design", "col1", "col3", "c"], ["margins"])
+    geo = exo_geometry(d, c1, c3, mode, eps, collision, CASADI, clearance, interval_form)
+    out = ca.vertcat(*[c.evaluate(geo, CASADI) for c in cs])
     return ca.Function("exo_margins", [d, c1, c3], [out], ["design", "col1", "col3"], ["margins"])
