@@ -342,5 +342,7 @@ def test_certify_html_legend_is_the_json_and_hover_names_the_cell(tmp_path, caps
                         f" customdata: window.exoopt.gd.data[{k}].customdata[{n_points // 2}]}}]}})")  # fmt: skip
         c = v.page.evaluate(f"window.exoopt.gd.data[{k}].customdata[{n_points // 2}]")
         status = v.page.inner_text("#exoopt-status")
-        assert status.startswith(f"reached cell {int(c[0])}: phi_a [{c[1]:.3f}°, {c[2]:.3f}°]"), status
+        assert status.startswith(f"reached cell {int(c[0])}: phi_a ["), status
+        shown = [float(x) for x in re.findall(r"\[(-?[\d.]+)°, (-?[\d.]+)°\]", status)[0]]
+        np.testing.assert_allclose(shown, [c[1], c[2]], atol=6e-4)  # the bounds to 3 decimals (JavaScript rounds)
         assert_not_blank(v.page, tmp_path / "certify.png")

@@ -124,16 +124,9 @@ class ProblemSpec:
         return out
 
     def constraint_files(self) -> list[str]:
-        """The ``.py`` file of each module the ``constraints = ["module:function"]`` name (each
-        once, in order), resolved from the file's folder as
-        `exoopt.optimize.exo.model.load_user_constraints` finds them."""
-        out: list[str] = []
-        for ref in self.constraints:
-            mod = ref.split(":")[0].strip()
-            path = str(self.folder / (mod.replace(".", "/") + ".py"))
-            if path not in out:
-                out.append(path)
-        return out
+        """Each ``constraints`` module's ``.py`` file, once, in order, resolved from the file's folder."""
+        paths = (str(self.folder / (r.split(":")[0].strip().replace(".", "/") + ".py")) for r in self.constraints)
+        return list(dict.fromkeys(paths))
 
     @property
     def kind(self) -> str:

@@ -548,7 +548,7 @@ def test_done_of_checks_the_done_map_of_a_state():
 
 
 def test_a_registered_state_check_is_applied_to_a_running_state_of_its_kind(monkeypatch):
-    from exoopt.optimize.core import checkpoint as ckm
+    from exoopt.optimize.core import state_checks as ckm  # the registry's own module
 
     monkeypatch.setattr(ckm, "STATE_CHECKS", dict(ckm.STATE_CHECKS))
     seen = []
