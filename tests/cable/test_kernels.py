@@ -70,3 +70,31 @@ def test_kernel_force_closure_is_the_lp_definition(A):
     expected = _closure_by_lp(A)
     assert bool(_closure(np.ascontiguousarray(A), 1e-12)) == expected
     assert bool(induced_vector_closure(A)) == expected
+
+
+@pytest.mark.parametrize("t_max", [np.inf, 1e12])
+@pytest.mark.parametrize("norm", [1, 2])
+def test_exact_minimal_tensions_without_an_upper_bound_are_scipys_lp(t_max, norm):
+    # no upper tension limit (the workspace's default) or a huge one: a pose is wrench-feasible
+    # exactly when scipy's LP finds tensions >= t_min, and the tensions hold the moment
+    from scipy.optimize import linprog
+
+    from exoopt.cable.layout import layout_3_3
+    from exoopt.cable.statics import arm_moment, structure_matrix
+    from exoopt.cable.tensions import minimal_tensions
+
+    lay = layout_3_3(398, 103, 148, 96)
+    rng = np.random.default_rng(0)
+    R = tilt_torsion_matrix(rng.uniform(-3, 3, 120), rng.uniform(0, 2.4, 120), rng.uniform(-1.5, 1.5, 120))
+    A, _ = structure_matrix(R, lay)
+    w = arm_moment(R, 2.0, 150.0)
+    lps = [linprog(np.ones(6), A_eq=A[i], b_eq=-w[i], bounds=[(1.0, None)] * 6, method="highs") for i in range(120)]
+    held = np.array([lp.status == 0 for lp in lps])
+    assert 0 < held.sum() < len(held)
+    mt = minimal_tensions(A, w, 1.0, t_max, norm, method="fast")
+    np.testing.assert_array_equal(mt.feasible, held)
+    T = mt.tensions[held]
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", A[held], T), -w[held], atol=1e-9)
+    assert T.min() >= 1.0
+    if norm == 1:
+        np.testing.assert_allclose(T.sum(1), [lp.fun for lp in np.array(lps, object)[held]], rtol=1e-9)

@@ -31,16 +31,25 @@ def face_table(m: int, min_free: int = 3) -> NDArray[np.int8]:
 
 @numba.njit(cache=True, error_model="numpy")
 def _solve_face(A, w, code, lo, hi, norm, out, tolf):
-    """Tensions on one face; returns objective or +inf when infeasible/degenerate."""
+    """Tensions on one face; returns objective or +inf when infeasible/degenerate.
+
+    ``tolf`` is relative: a free tension may pass a bound by ``tolf`` times the largest of 1,
+    ``|t_min|``, the face's fixed tensions and the free tension itself (the size of its rounding
+    error), so that an upper bound that is huge or infinite and not on the face widens nothing.
+    """
     m = A.shape[1]
     # right-hand side r = -w - A_fixed T_fixed
     r0, r1, r2 = -w[0], -w[1], -w[2]
     nfree = 0
+    scale = max(abs(lo), 1.0)
     for i in range(m):
         if code[i] == 0:
             nfree += 1
         else:
+            if code[i] == 2 and not hi < np.inf:
+                return np.inf  # no tension sits at an infinite upper bound
             v = lo if code[i] == 1 else hi
+            scale = max(scale, abs(v))
             out[i] = v
             r0 -= A[0, i] * v
             r1 -= A[1, i] * v
@@ -73,7 +82,8 @@ def _solve_face(A, w, code, lo, hi, norm, out, tolf):
     for i in range(m):
         if code[i] == 0:
             t = A[0, i] * y0 + A[1, i] * y1 + A[2, i] * y2
-            if t < lo - tolf or t > hi + tolf:
+            tol = tolf * max(scale, abs(t))
+            if t < lo - tol or t > hi + tol:
                 return np.inf
             out[i] = min(max(t, lo), hi)
         obj += out[i] if norm == 1 else out[i] * out[i]
@@ -109,7 +119,7 @@ def min_tensions_batch(A, w, lo, hi, faces, norm):
     T = np.full((n, m), np.nan)
     feas = np.zeros(n, np.bool_)
     cand = np.empty(m)
-    tolf = 1e-9 * max(abs(hi), abs(lo), 1.0)
+    tolf = 1e-9  # relative to each face's tensions (`_solve_face`)
     for t in range(n):
         best = np.inf
         for f in range(faces.shape[0]):

@@ -301,7 +301,7 @@ def max_stiffness_batch(A, w, K0, G, lo, hi, vertices, rtol, threshold, max_newt
     Hz = np.empty((d, 3, 3))
     Nn = np.empty((m, d))
     x = np.empty(d + 1)
-    tolf = 1e-9 * max(abs(hi), abs(lo), 1.0)
+    tolf = 1e-9  # relative to each vertex's tensions (`min_tensions._solve_face`)
     for t in range(n):
         nfeas = 0
         for i in range(m):
