@@ -335,3 +335,175 @@ def test_geometry_to_json_names_each_length_in_mm():
 
     g = Interference(humerus_length=300.0, humerus_radius=45.0, cable_clearance=2.5)
     assert g.to_json() == {"humerus_length_mm": 300.0, "humerus_radius_mm": 45.0, "cable_clearance_mm": 2.5}
+
+
+# ---------------------------------------------------------------- edges of the geometry and the forms
+
+
+def test_geometry_accepts_zero_and_small_radius_and_clearance_and_names_the_rule():
+    # a radius or clearance of 0 (a line arm, touching cables allowed) and below 1 mm are valid
+    for v in (0.0, 0.5):
+        g = Interference(humerus_length=300.0, humerus_radius=v, cable_clearance=v)
+        assert (g.humerus_radius, g.cable_clearance) == (v, v)
+    assert Interference(humerus_length=0.5).humerus_length == 0.5
+    with pytest.raises(ValueError, match=r"humerus_length = 0 mm must be positive$"):
+        Interference(humerus_length=0)
+    with pytest.raises(ValueError, match=r"humerus_radius = -1 mm must be >= 0$"):
+        Interference(humerus_radius=-1)
+    with pytest.raises(ValueError, match=r"cable_clearance = -0.5 mm must be >= 0$"):
+        Interference(cable_clearance=-0.5)
+    # at most 10,000 mm, that included
+    assert Interference(humerus_length=1e4).humerus_length == 1e4
+    with pytest.raises(ValueError, match=r"^humerus_length = 10000.5 mm is above 10,000 mm"):
+        Interference(humerus_length=10000.5)
+
+
+def test_numpy_margins_of_one_cable_from_lists_and_columns():
+    # one cable from (-100, 60, 150) to (100, 60, 150) at R = I: 60 mm from the humerus axis
+    # (the z axis up to 300 mm); the points given as plain lists or as (3, 1) columns
+    geo = Interference(300.0, 40.0, 5.0)
+    for b, p in (
+        ([-100, 60, 150], [100, 60, 150]),
+        (np.array([[-100.0], [60], [150]]), np.array([[100.0], [60], [150]])),
+    ):
+        arm, cab = cable_margins(np.eye(3).tolist(), [b], [p], [(0, 0)], geo, NUMPY_OPS)
+        assert cab == [] and len(arm) == 1
+        assert np.ndim(arm[0]) == 0 and float(arm[0]) == pytest.approx(20.0, abs=1e-12)
+
+
+def test_pose_margins_of_a_layout_without_disjoint_pairs():
+    # every cable shares the base point: no cable-cable margin, an (n, 0) array
+    base = np.array([[300.0, 0, -50]])
+    plat = np.array([[100.0, 0, 200], [-50, 87, 200], [-50, -87, 200], [0, -100, 150]])
+    lay = CableLayout(base, plat, ((0, 0), (0, 1), (0, 2), (0, 3)))
+    arm, cab = pose_margins(np.stack([np.eye(3)] * 2), lay)
+    assert arm.shape == (2, 4) and cab.shape == (2, 0)
+
+
+def test_separation_constraints_on_numpy_points_by_hand():
+    # the plane x = 1 between [(2, 0, 0), (2, 1, 0)] and [(0, 0, 0), (0, 0, 1)], gap 0.5
+    x, y, z = np.eye(3)
+    g = separation_constraints(2 * x, 2 * x + y, 0 * x, z, x, 1.0, 0.5)
+    assert all(isinstance(v, float | np.floating) for v in g)
+    np.testing.assert_allclose(g, [0.5, 0.5, 1.0, 1.0, 0.0], atol=1e-15)
+
+
+def test_separation_start_by_hand():
+    x, y, z = np.eye(3)
+    # half a millimetre apart along x: the unit normal from the second segment to the first
+    n, c = separation_start(0.5 * x - y, 0.5 * x + y, -z, z)
+    np.testing.assert_allclose(n, x, atol=1e-15)
+    assert c == pytest.approx(0.0, abs=1e-15)
+    # the points as rows (1, 3) are read as the same points
+    n2, c2 = separation_start(*(v.reshape(1, 3) for v in (0.5 * x - y, 0.5 * x + y, -z, z)))
+    np.testing.assert_allclose(n2, n) and c2 == c
+    # touching segments (crossing at (0, 0, 2)): a unit normal, no NaN, and c = n . b*
+    n, c = separation_start(-x + 2 * z, x + 2 * z, -y + 2 * z, y + 2 * z)
+    assert np.all(np.isfinite(n)) and np.linalg.norm(n) == pytest.approx(1.0, abs=1e-15)
+    assert c == pytest.approx(float(n @ (2 * z)), abs=1e-15)
+
+
+def _numeric_margin_values(con, R, lay, geo):
+    """g at the start values, through a CasADi function of the constraint variables only."""
+    f = ca.Function("g", [con.x], [con.g])
+    return np.array(f(con.start(R, lay, geo))).ravel()
+
+
+def test_interference_constraints_bounds_names_and_numeric_pose():
+    lay = configuration("3-3").build(398, 103, 148, 96)
+    geo = Interference()
+    R = tilt_torsion_matrix(0.4, 1.1, -0.3)
+    con = interference_constraints(R, list(lay.base), list(lay.platform), lay.cables, geo)
+    k = con.n_margins
+    # n in [-1, 1]^3 and c in [-c_bound, c_bound], the default bound 10,000 mm
+    np.testing.assert_array_equal(con.lbx, np.tile([-1.0, -1.0, -1.0, -1e4], k))
+    np.testing.assert_array_equal(con.ubx, np.tile([1.0, 1.0, 1.0, 1e4], k))
+    assert [v.name() for v in ca.symvar(con.x)] == [f"sep_{i}" for i in range(k)]
+    # a numeric pose (numpy R) gives the same constraints as the symbolic one evaluated there
+    Rs = ca.MX.sym("R", 3, 3)
+    sym = interference_constraints(Rs, list(lay.base), list(lay.platform), lay.cables, geo, prefix="q")
+    x0 = con.start(R, lay, geo)
+    expect = np.array(ca.Function("g", [Rs, sym.x], [sym.g])(R, x0)).ravel()
+    np.testing.assert_allclose(_numeric_margin_values(con, R, lay, geo), expect, atol=1e-9)
+
+
+def test_interference_constraints_on_symbolic_points():
+    # base and platform points as expressions of design variables (here one scale factor)
+    lay = configuration("3-2").build(400, 100, 0.3, 93.3)
+    s = ca.MX.sym("s")
+    R = tilt_torsion_matrix(-0.7, 0.9, 0.2)
+    con = interference_constraints(
+        R, [s * ca.DM(b) for b in lay.base], [s * ca.DM(p) for p in lay.platform], lay.cables
+    )
+    num = interference_constraints(R, list(lay.base), list(lay.platform), lay.cables)
+    x0 = num.start(R, lay)
+    got = np.array(ca.Function("g", [s, con.x], [con.g])(1.0, x0)).ravel()
+    np.testing.assert_allclose(got, _numeric_margin_values(num, R, lay, Interference()), atol=1e-9)
+
+
+def test_start_values_are_clipped_to_the_plane_offset_bound():
+    lay = configuration("3-3").build(398, 103, 148, 96)
+    geo = Interference()
+    R = tilt_torsion_matrix(1.0, 2.0, -1.0)  # plane offsets from -89 to 75 mm
+    bound = 50.0
+    con = interference_constraints(R, list(lay.base), list(lay.platform), lay.cables, geo, c_bound=bound)
+    got = con.start(R, lay, geo).reshape(-1, 4)
+    # the offsets from the exact closest points, margin by margin, then clipped by hand
+    B, P = lay.cable_base_points(), lay.cable_platform_points() @ R.T
+    tip = geo.humerus_length * R[:, 2]
+    raw = [separation_start(B[i], P[i], np.zeros(3), tip) for i in range(lay.m)]
+    raw += [separation_start(B[i], P[i], B[j], P[j]) for i, j in disjoint_pairs(lay.cables)]
+    c = np.array([ci for _, ci in raw])
+    assert (c > bound).any() and (c < -bound).any()
+    np.testing.assert_allclose(got[:, 3], np.minimum(np.maximum(c, -bound), bound), atol=1e-12)
+    np.testing.assert_allclose(got[:, :3], np.array([n for n, _ in raw]), atol=1e-12)
+
+
+def test_kernel_margins_of_single_precision_angles_are_computed_in_double():
+    # float32 angles are read as the doubles they round to: the numpy definition at those doubles
+    lay = configuration("3-3").build(398, 103, 148, 96)
+    rng = np.random.default_rng(8)
+    ang = [rng.uniform(-3, 3, 20).astype(np.float32), rng.uniform(0, 2.4, 20).astype(np.float32)]
+    ang.append(rng.uniform(-1.5, 1.5, 20).astype(np.float32))
+    arm, cab = pose_margins(tilt_torsion_matrix(*(a.astype(float) for a in ang)), lay)
+    ka, kc = margins_batch(*ang, lay)
+    np.testing.assert_allclose(ka, arm.min(1), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(kc, cab.min(1), rtol=0, atol=1e-9)
+
+
+def test_degenerate_segments_get_parameter_zero():
+    # a segment of zero length gets parameter 0 (its only point), whichever segment it is
+    x, y = np.eye(3)[:2]
+    for p0, p1, q0, q1, expect in (
+        (2 * y, 2 * y, -x, x, (0.0, 0.5)),  # the first a point above Q's middle
+        (-x, x, 3 * y, 3 * y, (0.5, 0.0)),  # the second a point
+        (x, x, 2 * y, 2 * y, (0.0, 0.0)),  # both points
+    ):
+        assert tuple(float(v) for v in closest_parameters(p0, p1, q0, q1)) == expect
+    # a point half a unit from Q's start, nearer than Q is long: read as a point, not divided by 0
+    s, t = closest_parameters(0.5 * y, 0.5 * y, 0 * x, 4 * x)
+    assert (float(s), float(t)) == (0.0, 0.0)
+    assert dist(0.5 * y, 0.5 * y, 0 * x, 4 * x) == 0.5
+    # nearly zero length (1e-10 mm at 1,000 mm from the other segment) counts as a point: parameter 0,
+    # though its end nearer to the other segment is p1
+    p0 = np.array([1000.0, 0.0, 0.0])
+    q0, q1 = np.array([4000.0, -1.0, 0.0]), np.array([4000.0, 1.0, 0.0])
+    s, t = closest_parameters(p0, p0 + [1e-10, 0, 0], q0, q1)
+    assert float(s) == 0.0 and float(t) == pytest.approx(0.5)
+    s, t = closest_parameters(q0, q1, p0, p0 + [1e-10, 0, 0])
+    assert float(t) == 0.0 and float(s) == pytest.approx(0.5)
+
+
+def test_the_parallel_cut_is_relative_to_both_lengths():
+    # a 10 mm segment crossing a 100 mm one at 2e-7 rad: sin^2 = 4e-14 is below the cut 1e-12
+    # (relative to both squared lengths), so they count as parallel and the closest pair has an end
+    # point (1e-6 mm apart, the angle times the 5 mm to the crossing)
+    p0, p1 = np.array([45.0, 0, 0]), np.array([55.0, 0, 0])
+    s, t = (float(v) for v in closest_parameters(p0, p1, np.array([0, -1e-5, 0.0]), np.array([100, 1e-5, 0.0])))
+    assert s == 0.0 and t == pytest.approx(0.45, abs=1e-12)
+    # at 2e-5 rad (sin^2 = 4e-10) they are not: the crossing in both interiors is found
+    s, t = (float(v) for v in closest_parameters(p0, p1, np.array([0, -1e-3, 0.0]), np.array([100, 1e-3, 0.0])))
+    assert s == pytest.approx(0.5, abs=1e-5) and t == pytest.approx(0.5, abs=1e-6)
+    # a segment of 1e-13 mm ending on the other's start point is a point: parameter 0
+    s, t = closest_parameters(np.array([0, -1e-13, 0.0]), np.zeros(3), np.zeros(3), np.array([1.0, 0, 0]))
+    assert (float(s), float(t)) == (0.0, 0.0)

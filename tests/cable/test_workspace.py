@@ -174,3 +174,241 @@ def test_unresolved_poses_are_counted_not_silently_infeasible(monkeypatch):
     assert calls[0] > 0
     # every third clarabel solve is stuck: over the WFI and the tension-SCI passes
     assert res.n_unresolved == calls[0] // 3 > 0
+
+
+def _expm_skew(w):
+    th = np.linalg.norm(w)
+    K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / th
+    return np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K
+
+
+def _tension_sci_by_definition(lay, R, load, t_min, t_max, kp):
+    """Per pose: the least-sum tensions by scipy's LP, the stiffness of spring cables holding
+    them by central differences of the moment, and the SCI of its symmetric part (NaN without
+    tensions)."""
+    from scipy.optimize import linprog
+
+    from exoopt.cable.statics import structure_matrix
+
+    out = []
+    for Ri in R:
+        A, L0 = structure_matrix(Ri, lay)
+        w = np.zeros(3) if load is None else load(Ri[None])[0]
+        lp = linprog(np.ones(lay.m), A_eq=A, b_eq=-w, bounds=[(t_min, t_max)] * lay.m, method="highs")
+        if lp.status != 0:
+            out.append(np.nan)
+            continue
+
+        def moment(v, Ri=Ri, L0=L0, T0=lp.x):
+            A, L = structure_matrix(_expm_skew(v) @ Ri, lay)
+            return A @ (T0 + kp / (L0 * 1e-3) * (L - L0) * 1e-3)
+
+        h = 1e-6
+        K = -np.stack([(moment(h * e) - moment(-h * e)) / (2 * h) for e in np.eye(3)], 1)
+        ev = np.linalg.eigvalsh(0.5 * (K + K.T))
+        out.append(max(ev[0], 0.0) / ev[-1])
+    return np.array(out)
+
+
+def test_tension_sci_against_the_lp_and_finite_differences():
+    from exoopt.cable.pose import tilt_torsion_matrix
+    from exoopt.cable.workspace import tension_sci
+
+    lay = layout_3_3(398, 103, 148, 96)
+    rng = np.random.default_rng(4)
+    R = tilt_torsion_matrix(rng.uniform(-np.pi, np.pi, 24), rng.uniform(0.2, 1.8, 24), rng.uniform(-1.2, 1.2, 24))
+    load = arm_load(2.0, 150.0)
+    # soft cables (k' = 500 N): the tension term moves the SCI; t_max = 40 N leaves some poses without tensions
+    expect = _tension_sci_by_definition(lay, R, load, 5.0, 40.0, 500.0)
+    sci, ok = tension_sci(R, lay, load, 5.0, 40.0, 500.0)
+    assert sci.dtype == float and 0 < ok.sum() < len(R)
+    np.testing.assert_array_equal(ok, np.isfinite(expect))
+    np.testing.assert_allclose(sci, expect, rtol=1e-5, atol=1e-7)
+    sci3, ok3, n_unres = tension_sci(R, lay, load, 5.0, 40.0, 500.0, with_unresolved=True)
+    np.testing.assert_array_equal(sci3, sci)
+    assert sci3.dtype == float and np.array_equal(ok3, ok) and n_unres == 0
+    # no load: the least tensions of at least 5 N that balance each other (force-closed poses only)
+    expect0 = _tension_sci_by_definition(lay, R, None, 5.0, 1e3, 500.0)
+    sci0, ok0 = tension_sci(R, lay, None, 5.0, 1e3, 500.0)
+    np.testing.assert_array_equal(ok0, np.isfinite(expect0))
+    np.testing.assert_allclose(sci0, expect0, rtol=1e-5, atol=1e-7)
+
+
+def test_tension_sci_bounds_on_k_prime_and_t_max():
+    from exoopt.cable.pose import tilt_torsion_matrix
+    from exoopt.cable.workspace import tension_sci
+
+    lay = layout_3_3(398, 103, 148, 96)
+    R = tilt_torsion_matrix(np.array([0.3]), np.array([0.8]), np.array([0.1]))
+    for kp, t_max in ((0.0, 10.0), (-1.0, 10.0), (np.inf, 10.0), (1.0, 0.0), (1.0, -2.0)):
+        with pytest.raises(ValueError, match="k_prime > 0"):
+            tension_sci(R, lay, None, 0.0, t_max, kp)
+    # any positive k' and t_max, however small: zero tensions hold no load, eq. (3)'s SCI
+    sci, ok = tension_sci(R, lay, None, 0.0, 0.5, 0.5)
+    assert ok[0] and sci[0] == pytest.approx(_tension_sci_by_definition(lay, R, None, 0.0, 0.5, 0.5)[0], rel=1e-6)
+
+
+def test_human_profile_bins_by_hand(monkeypatch):
+    # the elbow directions replaced by hand-placed ones (base frame): per 10 deg bin of phi, the
+    # largest theta; the bins are [lo, hi), a direction on an edge counts in the bin above it
+    import exoopt.frames
+    from exoopt.cable.workspace import human_theta_max_profile
+
+    c, s = np.cos(np.radians(175.0)), np.sin(np.radians(175.0))
+    h = np.sqrt(0.5)
+    e = np.array(
+        [
+            [0.0, 1.0, 0.0],  # phi 90 exactly, theta 90: bin [90, 100)
+            [0.0, -1.0, 0.0],  # phi -90 exactly, theta 90: bin [-90, -80)
+            [-h, -h, 0.0],  # phi -135, theta 90: bin [-140, -130)
+            [c, s, 0.0],  # phi 175, theta 90: the last bin [170, 180)
+            [0.5, 0.0, np.sqrt(0.75)],  # phi 0, theta 30: bin [0, 10)
+            [0.0, 0.0, 1.0 + 4e-16],  # rounding just beyond the poles: theta 0 and 180, not NaN
+            [0.0, 0.0, -1.0 - 4e-16],
+        ]
+    )
+    monkeypatch.setattr(exoopt.frames, "seed000_to_seed001", lambda v: e)
+    phi, tmax = human_theta_max_profile(n=2_000)
+    assert phi == (-135.0, -85.0, 5.0, 95.0, 175.0)
+    np.testing.assert_allclose(tmax, [90.0, 90.0, 180.0, 90.0, 90.0], atol=1e-12)
+    # 20 deg bins
+    phi, tmax = human_theta_max_profile(bin_deg=20.0, n=2_000)
+    assert phi == (-130.0, -90.0, 10.0, 90.0, 170.0)
+
+
+def test_human_profile_defaults_and_seeds():
+    from exoopt.cable.workspace import human_theta_max_profile
+
+    # 10 deg bins over 200,000 rotations of seed 0, reproducibly; another seed, another sample
+    base = human_theta_max_profile()
+    assert base == human_theta_max_profile(10.0, 200_000, 0)
+    assert np.allclose(np.diff(base[0]), 10.0)
+    one, two = human_theta_max_profile(n=20_000, seed=1), human_theta_max_profile(n=20_000, seed=2)
+    assert one == human_theta_max_profile(n=20_000, seed=1) and one != two
+
+
+def test_workspace_limits_contain_their_edges():
+    from exoopt.cable.workspace import Partition
+
+    # poses exactly on the edges of the box (theta = theta_max, sigma = either torsion limit) are inside
+    lim = WorkspaceLimits(theta_max_deg=90.0, sigma_deg=(-45.0, 45.0))
+    t, s = np.radians(90.0), np.radians(45.0)
+    part = Partition(1, np.zeros(5), np.array([t, t, t, np.nextafter(t, 4.0), t]), np.array([0.0, -s, s, 0.0, -0.8]))
+    np.testing.assert_array_equal(lim.contains(part), [True, True, True, False, False])
+    # and on the edge of an irregular boundary (100 deg at phi = 90 deg, between the knots 140 and 60)
+    prof = WorkspaceLimits(theta_max_profile=((0.0, 180.0), (140.0, 60.0)))
+    part = Partition(1, np.radians([90.0, 90.0, 0.0]), np.radians([100.0, 100.5, 139.0]), np.zeros(3))
+    np.testing.assert_array_equal(prof.contains(part), [True, False, True])
+
+
+def _eq3_sci(lay, part, idx):
+    from exoopt.cable.pose import tilt_torsion_matrix
+    from exoopt.cable.statics import structure_matrix
+
+    A, L = structure_matrix(tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx]), lay)
+    s = np.linalg.svd(np.einsum("nim,nm,njm->nij", A, 1.0 / L, A), compute_uv=False)
+    return s[:, -1] / s[:, 0]
+
+
+def test_defaults_resolution_bounds_and_eq3_sci():
+    from scipy.optimize import linprog
+
+    from exoopt.cable.pose import tilt_torsion_matrix
+    from exoopt.cable.statics import structure_matrix
+    from exoopt.cable.workspace import tension_sci
+
+    lay = layout_3_3(398, 103, 148, 96)
+    # resolution 25 by default
+    assert evaluate_workspace(lay).partition.n == 25
+    # with a load and nothing else: tensions in [0, inf) (scipy's LP) and eq. (3)'s SCI
+    load = arm_load(2.0, 150.0)
+    r = evaluate_workspace(lay, 5, load=load)
+    part, inside = r.partition, r.in_workspace
+    R = tilt_torsion_matrix(part.phi[inside], part.theta[inside], part.sigma[inside])
+    A, _ = structure_matrix(R, lay)
+    w = load(R)
+    held = np.array(
+        [linprog(np.zeros(6), A_eq=A[i], b_eq=-w[i], bounds=[(0.0, None)] * 6).status == 0 for i in range(len(R))]
+    )
+    np.testing.assert_array_equal(r.wrench_feasible[inside], held)
+    fc = np.flatnonzero(r.force_closure)
+    np.testing.assert_allclose(r.sci[fc], _eq3_sci(lay, part, fc), rtol=1e-9, atol=1e-12)
+    assert r.n_sci_eq3_fallback == 0
+    # the tension term with the default cable stiffness k' = 1e4 N
+    t = evaluate_workspace(lay, 5, load=load, t_min=5.0, t_max=300.0, tension_stiffness=True)
+    idx = np.flatnonzero(t.force_closure & t.in_workspace)
+    R = tilt_torsion_matrix(part.phi[idx], part.theta[idx], part.sigma[idx])
+    sci, ok = tension_sci(R, lay, load, 5.0, 300.0, 1e4)
+    assert ok.any()
+    np.testing.assert_allclose(t.sci[idx[ok]], sci[ok], rtol=1e-12)
+
+
+def test_interference_geometry_and_zero_margins():
+    from exoopt.cable.interference import Interference, pose_margins
+    from exoopt.cable.layout import CableLayout
+    from exoopt.cable.pose import tilt_torsion_matrix
+
+    # a geometry other than the default one is the one checked: margins as the numpy definition gives them
+    lay = layout_3_3(398, 103, 148, 96)
+    geo = Interference(250.0, 30.0, 2.0)
+    r = evaluate_workspace(lay, 4, interference=geo)
+    part = r.partition
+    arm, cab = pose_margins(tilt_torsion_matrix(part.phi, part.theta, part.sigma), lay, geo)
+    np.testing.assert_allclose(r.arm_margin, arm.min(1), atol=1e-9)
+    np.testing.assert_allclose(r.cable_margin, cab.min(1), atol=1e-9)
+    assert r.interference is geo
+    # a margin of exactly 0 is interference-free (every margin >= 0): two cables leave the
+    # shoulder centre (two base points there), so at every pose they touch each other and the
+    # humerus axis; with a line arm and no clearance both smallest margins are 0
+    base = np.array([[0.0, 0, 0], [0, 0, 0], [200, 0, -50], [-200, 0, -50]])
+    plat = np.array([[100.0, 0, 150], [0, 100, 150], [-100, 0, 150], [0, -100, 150]])
+    touch = CableLayout(base, plat, ((0, 0), (1, 1), (2, 2), (3, 3)))
+    z = evaluate_workspace(touch, 4, interference=Interference(300.0, 0.0, 0.0))
+    assert np.all(z.arm_margin == 0.0) and np.all(z.cable_margin == 0.0)
+    assert z.interference_free.all() and z.interference_free_share == 1.0
+
+
+def test_indices_of_an_empty_workspace_and_of_small_weights():
+    import warnings
+
+    w = np.array([0.1, 0.2, 0.3])
+    none = np.zeros(3, bool)
+    ach = np.array([True, False, True])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no 0/0 is computed
+        # no pose in the workspace: WMI undefined; no pose achieved: GSCI 0
+        assert np.isnan(workspace_matching_index(ach, none, w))
+        assert global_stiffness_conditioning_index(np.array([0.5, 0.9, 0.1]), none, w) == 0.0
+    # weights summing to less than 1 are a share like any others
+    assert workspace_matching_index(ach, np.ones(3, bool), w) == pytest.approx(0.4 / 0.6)
+    assert global_stiffness_conditioning_index(np.array([0.5, 0.9, 0.1]), ach, w) == pytest.approx(0.08 / 0.4)
+
+
+def test_stiffness_options_are_reported_and_a_missing_load_named():
+    lay = layout_3_3(398, 103, 148, 96)
+    r = evaluate_workspace(lay, 3, load=arm_load(2.0, 150.0), t_min=5.0, t_max=300.0, min_stiffness=150.0)
+    assert r.min_stiffness == 150.0 and r.sfi is not None
+    with pytest.raises(ValueError, match=r"^the stiffness-feasible workspace \(min_stiffness\) needs a load$"):
+        evaluate_workspace(lay, 3, min_stiffness=1.0)
+
+
+def test_partition_order_default_and_refusal():
+    # eq. (5)'s order: k = 1..4(2j-1) within each ring j, the rings inside out, then the heights
+    p = partition(1)
+    np.testing.assert_allclose(p.phi, [np.pi / 4, 3 * np.pi / 4, -3 * np.pi / 4, -np.pi / 4])
+    p2 = partition(2)
+    np.testing.assert_allclose(p2.phi[4:8], np.array([1, 3, 5, 7]) * np.pi / 12)
+    np.testing.assert_allclose(p2.theta[:5], [np.pi / 4] * 4 + [3 * np.pi / 4])
+    np.testing.assert_allclose(p2.sigma[[0, 15, 16]], [-np.pi / 4, -np.pi / 4, np.pi / 4])
+    assert partition().n == 25 and partition().phi.size == 4 * 25**3
+    with pytest.raises(ValueError, match=r"^partition resolution n=0 must be at least 1$"):
+        partition(0)
+
+
+def test_box_and_periodic_profile_limits():
+    # the box gives one theta_max per phi
+    box = WorkspaceLimits(theta_max_deg=120.0)
+    np.testing.assert_allclose(box.theta_max(np.zeros(3)), np.radians([120.0] * 3))
+    # knots at -90, 0 and 90 deg only: phi = 180 deg lies between 90 deg and 270 = -90 deg (periodic)
+    lim = WorkspaceLimits(theta_max_profile=((-90, 0, 90), (100, 140, 120)))
+    np.testing.assert_allclose(np.degrees(lim.theta_max(np.radians([180.0, -135.0, 135.0]))), [110, 105, 115])
