@@ -232,6 +232,15 @@ def test_tension_sci_against_the_lp_and_finite_differences():
     sci0, ok0 = tension_sci(R, lay, None, 5.0, 1e3, 500.0)
     np.testing.assert_array_equal(ok0, np.isfinite(expect0))
     np.testing.assert_allclose(sci0, expect0, rtol=1e-5, atol=1e-7)
+    # twelve cables (solved by clarabel, one pose at a time), no load
+    from exoopt.cable.layout import layout_n_n
+
+    lay12 = layout_n_n(12, 300.0, 120.0, 100.0, 200.0)
+    expect12 = _tension_sci_by_definition(lay12, R[:4], None, 5.0, 1e3, 500.0)
+    sci12, ok12 = tension_sci(R[:4], lay12, None, 5.0, 1e3, 500.0)
+    assert ok12.any()
+    np.testing.assert_array_equal(ok12, np.isfinite(expect12))
+    np.testing.assert_allclose(sci12, expect12, rtol=1e-5, atol=1e-7)
 
 
 def test_tension_sci_bounds_on_k_prime_and_t_max():
@@ -331,6 +340,8 @@ def test_defaults_resolution_bounds_and_eq3_sci():
         [linprog(np.zeros(6), A_eq=A[i], b_eq=-w[i], bounds=[(0.0, None)] * 6).status == 0 for i in range(len(R))]
     )
     np.testing.assert_array_equal(r.wrench_feasible[inside], held)
+    # tensions from 0 N by default: no load is held by slack cables at every pose of the workspace
+    assert evaluate_workspace(lay, 5, load=arm_load(0.0, 150.0)).wfi == 1.0
     fc = np.flatnonzero(r.force_closure)
     np.testing.assert_allclose(r.sci[fc], _eq3_sci(lay, part, fc), rtol=1e-9, atol=1e-12)
     assert r.n_sci_eq3_fallback == 0
@@ -408,7 +419,8 @@ def test_partition_order_default_and_refusal():
 def test_box_and_periodic_profile_limits():
     # the box gives one theta_max per phi
     box = WorkspaceLimits(theta_max_deg=120.0)
-    np.testing.assert_allclose(box.theta_max(np.zeros(3)), np.radians([120.0] * 3))
+    tm = box.theta_max(np.zeros(3))
+    assert tm.shape == (3,) and np.all(tm == np.radians(120.0))
     # knots at -90, 0 and 90 deg only: phi = 180 deg lies between 90 deg and 270 = -90 deg (periodic)
     lim = WorkspaceLimits(theta_max_profile=((-90, 0, 90), (100, 140, 120)))
     np.testing.assert_allclose(np.degrees(lim.theta_max(np.radians([180.0, -135.0, 135.0]))), [110, 105, 115])
