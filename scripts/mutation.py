@@ -59,7 +59,17 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
     "human": (["exoopt/human/rom.py"], ["tests/human"]),
     "cable-statics": (
         ["exoopt/cable/statics.py", "exoopt/cable/stiffness.py", "exoopt/cable/tensions.py"],
-        ["tests/cable/test_statics.py", "tests/cable/test_stiffness.py", "tests/cable/test_tensions.py"],
+        [
+            "tests/cable/test_statics.py",
+            "tests/cable/test_stiffness.py",
+            "tests/cable/test_tensions.py",
+            # the induced-vector test against clarabel's LP on 10,000 poses (about 46 s on two busy
+            # cores, per surviving mutant) is left to the ordinary suite: here the degenerate cases
+            # check induced_vector_closure and ForceClosureLP by hand, and the kernel-against-numpy
+            # test on 10,000 poses of random layouts the induced-vector test itself
+            "-k",
+            "not induced_vectors_agree_with_lp_on_10000_poses",
+        ],
     ),
     "cable-workspace": (
         ["exoopt/cable/workspace.py", "exoopt/cable/interference.py"],
@@ -94,6 +104,11 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
             "tests/optimize/core/test_problem.py",
             "tests/optimize/core/test_keywords.py",
             "tests/cli/test_bad_inputs.py",
+            # the keywords-against-file test evaluates four shipped problems' designs (over 30 s per
+            # surviving mutant) and is left to the ordinary suite; the spec comparisons of the other
+            # keyword tests and the schema's own tests hold its checks of the validation here
+            "-k",
+            "not keywords_give_the_problem_of_the_same_file",
         ],
     ),
 }
