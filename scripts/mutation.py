@@ -104,11 +104,13 @@ GROUPS: dict[str, tuple[list[str], list[str]]] = {
             "tests/optimize/core/test_problem.py",
             "tests/optimize/core/test_keywords.py",
             "tests/cli/test_bad_inputs.py",
-            # the keywords-against-file test evaluates four shipped problems' designs (over 30 s per
-            # surviving mutant) and is left to the ordinary suite; the spec comparisons of the other
-            # keyword tests and the schema's own tests hold its checks of the validation here
+            # the keywords-against-file test evaluates four shipped problems' designs, three keyword
+            # tests run whole optimisations (together over a minute per surviving mutant): they are
+            # left to the ordinary suite; the schema's own tests, the other keyword tests and the
+            # command-line refusals hold their checks of the validation here
             "-k",
-            "not keywords_give_the_problem_of_the_same_file",
+            "not keywords_give_the_problem_of_the_same_file and not a_constraint_object_counts"
+            " and not optimize_takes_any_setting and not optimize_result_equals",
         ],
     ),
 }
