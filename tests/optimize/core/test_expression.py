@@ -79,3 +79,88 @@ def test_non_finite_values_at_designs_are_returned_without_warnings():
         warnings.simplefilter("error")
         v = e.numpy({"a1": np.array([2.0, 63.8, 1.0]), "a2": np.array([1.0, 1.0, -1.0])})
     assert v[0] == 2.0**1000 + 1 and v[1] == np.inf and np.isnan(v[2])
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("", "expression '' is empty"),
+        ("   ", "expression '   ' is empty"),
+        (None, "expression None is empty"),
+        ("a1 +", "expression 'a1 +' is not valid arithmetic"),
+        ("'s'", "expression \"'s'\": 's' is not a number"),
+        ("a1 + True", "expression 'a1 + True': True is not a number"),
+        ("b1", "expression 'b1': unknown variable 'b1' (known: a0x, a0y, a1, a2, a3)"),
+        ("a1 & a2", "expression 'a1 & a2': operator BitAnd is not allowed"),
+        ("not a1", "expression 'not a1': UnaryOp is not allowed"),
+        ("a1.real", "expression 'a1.real': Attribute is not allowed"),
+        ("exp(a1)", "expression 'exp(a1)': only sin, cos, sqrt, abs may be called"),
+        ("sqrt(a1, a2)", "expression 'sqrt(a1, a2)': sqrt takes one argument"),
+        # the constant part named is the innermost that fails, inside a call too
+        ("a1 + sqrt(1/0)", "expression 'a1 + sqrt(1/0)': the constant part '1 / 0' divides by zero"),
+        # an infinite literal, and an integer too large for a double
+        ("a1 + 1e999", "expression 'a1 + 1e999': the constant part '1e309' overflows"),
+        pytest.param(
+            "a1 + 1" + "0" * 400,
+            "expression 'a1 + 1" + "0" * 400 + "': the constant part '1" + "0" * 39 + "...' overflows",
+            id="a1 + 1e400 as an integer",
+        ),
+    ],
+)
+def test_every_refusal_has_its_exact_message(text, message):
+    with pytest.raises(ExpressionError) as e:
+        parse_expression(text, NAMES)
+    assert str(e.value) == message
+
+
+def test_long_texts_and_parts_are_shortened_beyond_60_characters():
+    # the expression: shown whole up to 60 characters, else its first 40 and its length
+    text60, text61 = "a1 + " * 11 + "a2 + ", "a1 + " * 11 + "a2 +  "
+    with pytest.raises(ExpressionError) as e:
+        parse_expression(text60, NAMES)
+    assert str(e.value) == f"expression {text60!r} is not valid arithmetic"
+    with pytest.raises(ExpressionError) as e:
+        parse_expression(text61, NAMES)
+    assert str(e.value) == f"expression {text61[:40] + '... (61 characters)'!r} is not valid arithmetic"
+    # the constant part likewise: whole up to 60 characters, else its first 40 and "..."
+    part60 = "(11 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1) / 0"
+    part61 = "(111 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1 + 1) / 0"
+    assert (len(part60), len(part61)) == (60, 61)
+    for part, shown in ((part60, part60), (part61, part61[:40] + "...")):
+        with pytest.raises(ExpressionError) as e:
+            parse_expression(f"a1 + {part}", NAMES)
+        assert str(e.value) == f"expression 'a1 + {part}': the constant part {shown!r} divides by zero"
+
+
+@pytest.mark.parametrize(
+    ("fits", "too_deep"),
+    [
+        (" + ".join(["a1"] * 201), " + ".join(["a1"] * 202)),  # left operands: 200 and 201 deep
+        ("a1" + "**a1" * 200, "a1" + "**a1" * 201),  # right operands
+        ("-" * 200 + "a1", "-" * 201 + "a1"),  # unary operands
+        ("-" * 150 + "sqrt(" * 50 + "a1" + ")" * 50, "-" * 150 + "sqrt(" * 51 + "a1" + ")" * 51),  # arguments
+    ],
+)
+def test_nesting_is_counted_up_to_max_depth_for_every_kind_of_operand(fits, too_deep):
+    from exoopt.optimize.core.expression import MAX_DEPTH
+
+    assert MAX_DEPTH == 200
+    assert parse_expression(fits, NAMES).names == ("a1",)
+    with pytest.raises(ExpressionError, match="too deeply nested"):
+        parse_expression(too_deep, NAMES)
+
+
+def test_unary_operators_and_functions_by_hand():
+    vals = {"a1": 4.0, "a2": -2.5}
+    assert parse_expression("+a1", NAMES).numpy(vals) == 4.0
+    assert parse_expression("-sqrt(a1)", NAMES).numpy(vals) == -2.0
+    assert parse_expression("-abs(a2) + cos(0) * sin(0)", NAMES).numpy(vals) == -2.5
+    s = ca.SX.sym("a1")
+    f = ca.Function("f", [s], [parse_expression("+a1 - sqrt(a1)", NAMES).casadi({"a1": s})])
+    assert float(f(9.0)) == 6.0
+
+
+def test_python_numbers_at_designs_overflow_to_inf_not_an_exception():
+    # the constants are numpy doubles, so plain floats at a design overflow or divide as numpy does
+    assert parse_expression("a1 ** 1000", NAMES).numpy({"a1": 63.8}) == np.inf
+    assert parse_expression("a1 / (a2 - 2)", NAMES).numpy({"a1": 1.0, "a2": 2.0}) == np.inf

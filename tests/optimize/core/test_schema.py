@@ -230,3 +230,251 @@ def test_the_keys_every_mechanism_shares_are_typed(raw, message):
         validate(raw)
     assert str(err.value) == message
     assert validate({"published": {"rom_percent": 86.42}, "description": "x"}).mechanism == "exo"
+
+
+# --- the spec's paths and the spelling of parametrised names
+
+
+def test_paths_named_in_a_file_are_read_from_its_folder():
+    from exoopt.optimize.core.schema import ProblemSpec
+
+    spec = ProblemSpec(
+        Path("/data/study/p.toml"),
+        "cable",
+        {"poses": "task.csv", "layout": "mine.JSON", "samples": 5000, "profile": "", "population": "/abs/pop.csv"},
+    )
+    assert spec.resolve("task.csv") == "/data/study/task.csv" and spec.resolve("/abs/x.csv") == "/abs/x.csv"
+    # the files: named by a non-empty string; a layout only as a .json file (not a configuration's name)
+    assert spec.input_files() == {
+        "poses": "/data/study/task.csv",
+        "layout": "/data/study/mine.JSON",
+        "population": "/abs/pop.csv",
+    }
+    assert ProblemSpec(None, "cable", {"layout": "3-3", "samples": 0}).input_files() == {}
+
+
+def test_parametrised_names_are_spelt_with_q():
+    from exoopt.optimize.core.schema import parametrised
+
+    assert parametrised("rom_quantile(0.1)") == "rom_quantile(q)"
+    assert parametrised("f(g(0.1))") == "f(q)"  # everything after the first parenthesis is the argument
+    assert parametrised("wmi") == "wmi"
+
+
+# --- the objective, requirement and optimiser tables: edges and exact messages
+
+
+_NAME_RULE = (
+    "the module must be a plain dotted name of a file below the problem file's folder"
+    ' ("my_constraints", "pkg.mod") and the function a name'
+)
+
+
+def _optimizer_keys():
+    from exoopt.optimize.core.settings import OPTIMIZER_KEYS
+
+    return list(OPTIMIZER_KEYS)
+
+
+def _refusal(raw):
+    from exoopt.optimize.core.schema import validate
+
+    with pytest.raises(ProblemError) as err:
+        validate(raw)
+    return str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("raw", "message"),
+    [
+        ({"objective": {"x-y": "rom", "x_y": "rom"}}, "problem: key 'x_y' is given twice"),
+        ({"objective": {"best": "rom"}}, "problem: objective.best: unknown key (use maximize or minimize)"),
+        ({"objective": {"minimize": 3}}, "problem: objective.minimize = 3 must be an expression string"),
+        (
+            {"objective": {"maximize": "reach"}},
+            "problem: objective.maximize = 'reach' is not one of rom, rom_mean, rom_min, rom_quantile(q)",
+        ),
+        (
+            {"mechanism": "cable", "objective": {"minimize": "peak_tension"}},
+            'problem: objective.minimize = "peak_tension" needs a task: poses = "file.csv"',
+        ),
+        (
+            {"require": {"reach": 50}},
+            "problem: require.reach: unknown requirement (known: reached_percent, rom_mean, rom_min, rom_quantile(q))",
+        ),
+        ({"mechanism": "cable", "require": {"wmi": "high"}}, "problem: require.wmi = 'high' must be a number"),
+        (
+            {"mechanism": "cable", "require": {"min_stiffness": 0}},
+            "problem: require.min_stiffness = 0 N m/rad must be positive",
+        ),
+        ({"mechanism": "cable", "require": {"wmi": 0}}, "problem: require.wmi = 0 must be in (0, 1]"),
+        ({"mechanism": "cable", "require": {"wmi": 1.5}}, "problem: require.wmi = 1.5 must be in (0, 1]"),
+        ({"mechanism": "cable", "require": {"gsci": 50}}, "problem: require.gsci = 50 must be in (0, 1]"),
+        ({"require": {"rom_mean": 100.5}}, "problem: require.rom_mean = 100.5 must be in (0, 100]"),
+        (
+            {"optimizer": {"speed": 1}},
+            "problem: optimizer.speed: unknown key (known: " + ", ".join(_optimizer_keys()) + ")",
+        ),
+        (
+            {"optimizer": {"method": "anneal"}},
+            "problem: optimizer.method = 'anneal' is not one of de, ga, multistart, grid, complex, nsga2",
+        ),
+        (
+            {"objective": {"maximize": "rom"}, "optimizer": {"method": "nsga2"}},
+            "problem: optimizer.method = 'nsga2': a Pareto objective takes nsga2 and only it takes nsga2",
+        ),
+        (
+            {"objective": {"maximize": ["rom", "eps"]}, "bounds": {"eps": [0.0, 0.5]}, "optimizer": {"method": "de"}},
+            "problem: optimizer.method = 'de': a Pareto objective takes nsga2 and only it takes nsga2",
+        ),
+        (
+            {"optimizer": {"selection_samples": 1}},
+            "problem: optimizer.selection_samples = 1 must be 0 (off) or at least 2",
+        ),
+        (
+            {"optimizer": {"validation_samples": 1}},
+            "problem: optimizer.validation_samples = 1 must be 0 (off) or at least 2",
+        ),
+        ({"optimizer": {"step": 0}}, "problem: optimizer.step = 0 must be positive"),
+        ({"optimizer": {"step": -0.5}}, "problem: optimizer.step = -0.5 must be positive"),
+    ],
+)
+def test_table_refusals_have_their_exact_message(raw, message):
+    assert _refusal(raw) == message
+
+
+def test_requirements_at_their_edges_are_kept():
+    from exoopt.optimize.core.schema import validate
+
+    # min_stiffness is any positive stiffness (N m/rad), the shares are in (0, 1], the percentages in (0, 100]
+    task = {"mechanism": "cable", "poses": "task.csv", "arm_mass": 2.0}
+    for req in ({"min_stiffness": 0.5, "wrench_feasible_percent": 100.0}, {"min_stiffness": 150.0}):
+        assert validate({**task, "require": req}).require == req
+    req = {"wmi": 1.0, "gsci": 0.001, "wfi": 0.5}
+    assert validate({"mechanism": "cable", "require": req}).require == req
+    assert validate({"require": {"reached_percent": 100}}).require == {"reached_percent": 100.0}
+    pop = {"population": "wearers.csv"}
+    assert validate({**pop, "require": {"rom_mean": 50, "rom_quantile(0.1)": 100}}).require == {
+        "rom_mean": 50.0,
+        "rom_quantile(0.1)": 100.0,
+    }
+
+
+def test_optimizer_limits_at_their_edges():
+    from exoopt.optimize.core.schema import validate
+    from exoopt.optimize.core.settings import OPTIMIZER_LIMITS
+
+    for key, (lo, hi) in OPTIMIZER_LIMITS.items():
+        for v in (lo, hi):
+            if key in ("selection_samples", "validation_samples") and v == 1:
+                continue
+            assert validate({"optimizer": {key: v}}).optimizer == {key: v}
+        assert _refusal({"optimizer": {key: lo - 1}}) == f"problem: optimizer.{key} = {lo - 1} must be at least {lo}"
+        assert _refusal({"optimizer": {key: hi + 1}}) == f"problem: optimizer.{key} = {hi + 1} must be at most {hi:,}"
+    # two selection samples are the fewest that compare; 0 is off
+    for key in ("selection_samples", "validation_samples"):
+        assert validate({"optimizer": {key: 2}}).optimizer == {key: 2}
+        assert validate({"optimizer": {key: 0}}).optimizer == {key: 0}
+    assert validate({"optimizer": {"step": 1e-6}}).optimizer == {"step": 1e-6}
+
+
+def test_a_named_minimize_objective_of_a_task():
+    from exoopt.optimize.core.schema import validate
+
+    raw = {"mechanism": "cable", "poses": "task.csv", "arm_mass": 2.0, "objective": {"minimize": "peak_tension"}}
+    spec = validate(raw)
+    assert spec.objective == {"sense": "minimize", "terms": "peak_tension"}
+
+
+@pytest.mark.parametrize(
+    ("raw", "message"),
+    [
+        ({"arm-mass": 2.0, "arm_mass": 3.0}, "problem: key 'arm_mass' is given twice"),
+        ({"mechanism": "robot"}, 'problem: mechanism = \'robot\' must be "exo" or "cable"'),
+        (
+            {"bounds": {"b1": [0, 1]}},
+            "problem: bounds.b1: unknown variable 'b1' (known: a0x, a0y, a1, a2, a3, eps)",
+        ),
+        ({"population": {"sexes": "female"}}, "problem: population.sexes = 'female' must be a list of strings"),
+        (
+            {"population": {"sexes": ["female", 3]}},
+            "problem: population.sexes = ['female', 3] must be a list of strings",
+        ),
+    ],
+)
+def test_top_level_refusals_have_their_exact_message(raw, message):
+    assert _refusal(raw) == message
+
+
+def test_the_mechanism_is_read_from_keys_spelt_either_way():
+    from exoopt.optimize.core.schema import mechanism_of
+
+    assert mechanism_of({"arm-mass": 2.0}) == "cable" and mechanism_of({"arm_mass": 2.0}) == "cable"
+    assert mechanism_of({"mode": 2}) == "exo" and mechanism_of({}) == "exo"
+    with pytest.raises(ProblemError) as err:
+        mechanism_of({"mechanism": "robot"})
+    assert str(err.value) == 'problem: mechanism = \'robot\' must be "exo" or "cable"'
+
+
+def test_a_list_of_strings_is_kept_as_a_list():
+    from exoopt.optimize.core.schema import validate
+
+    pop = {"model": "normative", "n_wearers": 10, "seed": 1, "sexes": ["female"]}
+    assert validate({"population": pop}).options["population"]["sexes"] == ["female"]
+
+
+@pytest.mark.parametrize(
+    ("raw", "message"),
+    [
+        # a table first, an option after it: the option is checked all the same
+        ({"bounds": {}, "mode": "two"}, "problem: mode = 'two' must be an integer"),
+        ({"constraints": ["m:f"], "mode": "two"}, "problem: mode = 'two' must be an integer"),
+        ({"mechanism": "cable", "constraints": ["m:f"]}, "problem: constraints = ... applies to the exoskeleton only"),
+        ({"constraints": "mod:fn"}, "problem: constraints = 'mod:fn' must be a list of \"module:function\" strings"),
+        ({"constraints": ["mod:"]}, "problem: constraints entry 'mod:' must read \"module:function\""),
+        ({"constraints": ["my-mod:fn"]}, "problem: constraints entry 'my-mod:fn': " + _NAME_RULE),
+        ({"constraints": ["mod:f-n"]}, "problem: constraints entry 'mod:f-n': " + _NAME_RULE),
+        ({"published": {"wmi": "x"}}, "problem: published.wmi = 'x' must be a number"),
+        ({"colour": 1}, "problem: unknown key 'colour'"),
+        ({"mechanism": "exo", "layout": "3-3"}, "problem: unknown key 'layout' (a cable option)"),
+        (
+            {"mechanism": "cable", "poses": "t.csv", "arm_mass": 2.0, "require": {"wfi": 0.5}},
+            "problem: require.wfi scores the workspace partition; a task of poses requires"
+            " wrench_feasible_percent or min_stiffness",
+        ),
+    ],
+)
+def test_option_and_constraint_refusals_have_their_exact_message(raw, message):
+    assert _refusal(raw) == message
+
+
+def test_constraints_and_published_figures_are_kept(tmp_path):
+    from exoopt.optimize.core.schema import validate
+
+    spec = validate({"constraints": ["pkg.mod:fn", " a : b "], "published": {"wmi": 0.5}})
+    assert spec.constraints == ["pkg.mod:fn", " a : b "] and spec.published == {"wmi": 0.5}
+    # a file's messages name the file
+    f = write(tmp_path, 'mechanism = "robot"\n')
+    with pytest.raises(ProblemError) as err:
+        load_problem(f)
+    assert str(err.value) == f'problem file {str(f)!r}: mechanism = \'robot\' must be "exo" or "cable"'
+
+
+def test_a_byte_order_mark_is_read_past_and_a_deep_file_refused(tmp_path):
+    f = tmp_path / "bom.toml"
+    f.write_bytes(b"\xef\xbb\xbf" + GOOD.encode())
+    assert load_problem(f).bounds == {"a1": (20.0, 160.0)}
+    # 40 nested arrays: valid TOML, deeper than the 32 levels a problem file may have
+    deep = write(tmp_path, "design = " + "[" * 40 + "]" * 40 + "\n")
+    with pytest.raises(ProblemError) as err:
+        load_problem(deep)
+    assert str(err.value) == f"problem file {str(deep)!r} is nested more than 32 levels deep"
+
+
+def test_register_mechanism_adds_its_schema(monkeypatch):
+    from exoopt.optimize.core import schema as mod
+
+    monkeypatch.setattr(mod, "MECHANISMS", dict(mod.MECHANISMS))
+    toy = mod.MechanismSchema("toy", "a toy option", {"x": (0.0, 1.0)}, {}, (), (), (), ())
+    assert mod.register_mechanism(toy) is toy
+    assert mod.MECHANISMS["toy"] is toy and mod.mechanism_schema("toy") is toy
