@@ -142,12 +142,20 @@ def test_long_texts_and_parts_are_shortened_beyond_60_characters():
     ],
 )
 def test_nesting_is_counted_up_to_max_depth_for_every_kind_of_operand(fits, too_deep):
+    import sys
+
     from exoopt.optimize.core.expression import MAX_DEPTH
 
     assert MAX_DEPTH == 200
-    assert parse_expression(fits, NAMES).names == ("a1",)
-    with pytest.raises(ExpressionError, match="too deeply nested"):
-        parse_expression(too_deep, NAMES)
+    # room for the frames a call wrapper adds per level (scripts/mutation.py runs this under mutmut's)
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 10_000))
+    try:
+        assert parse_expression(fits, NAMES).names == ("a1",)
+        with pytest.raises(ExpressionError, match="too deeply nested"):
+            parse_expression(too_deep, NAMES)
+    finally:
+        sys.setrecursionlimit(limit)
 
 
 def test_unary_operators_and_functions_by_hand():
