@@ -258,7 +258,7 @@ def _norm_keys(where: str, table: dict[str, Any], prefix: str = "") -> dict[str,
     for k, v in table.items():
         nk = k.replace("-", "_")
         if nk in out:
-            raise ProblemError(f"{where}: key {prefix}{k!r} is given twice")
+            raise ProblemError(f"{where}: key {prefix + k!r} is given twice")
         out[nk] = v
     return out
 
