@@ -478,3 +478,32 @@ def test_register_mechanism_adds_its_schema(monkeypatch):
     toy = mod.MechanismSchema("toy", "a toy option", {"x": (0.0, 1.0)}, {}, (), (), (), ())
     assert mod.register_mechanism(toy) is toy
     assert mod.MECHANISMS["toy"] is toy and mod.mechanism_schema("toy") is toy
+
+
+@pytest.mark.parametrize(
+    ("raw", "message"),
+    [
+        ({"bounds": {"x-y": [0, 1], "x_y": [0, 1]}}, "problem: key 'bounds.x_y' is given twice"),
+        ({"require": {"x-y": 1, "x_y": 1}}, "problem: key 'x_y' is given twice"),
+        ({"optimizer": {"x-y": 1, "x_y": 1}}, "problem: key 'x_y' is given twice"),
+        (
+            {"objective": {"maximize": ["rom", "rom_mean"]}},
+            "problem: objective.maximize = ['rom', 'rom_mean']: a Pareto front is ['rom', 'eps']",
+        ),
+    ],
+)
+def test_duplicate_keys_in_tables_and_unknown_fronts_have_their_exact_message(raw, message):
+    assert _refusal(raw) == message
+
+
+def test_a_file_too_large_for_memory_is_one_line(tmp_path, monkeypatch):
+    import tomllib
+
+    def no_memory(text):
+        raise MemoryError
+
+    monkeypatch.setattr(tomllib, "loads", no_memory)
+    f = write(tmp_path, GOOD)
+    with pytest.raises(ProblemError) as err:
+        load_problem(f)
+    assert str(err.value) == f"problem file {str(f)!r} is too large for the memory available"
