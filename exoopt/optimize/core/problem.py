@@ -68,11 +68,10 @@ class Evaluation:
     def checkpoint_check(self) -> str | None:
         """What makes these figures impossible (read from a checkpoint), or None.
 
-        Violations are never NaN and never negative (an infeasible design's is ``inf``); a
-        design that meets its requirements (violation 0) has a finite objective whatever its
-        keys hold; elsewhere the objective is NaN only where the violation is ``inf`` or the
-        primary key is not finite (a figure undefined at that design), and a key is NaN only
-        where the objective is.
+        Violations are never NaN and never negative (an infeasible design's is ``inf``); a design that
+        meets its requirements (violation 0) has a finite objective whatever its keys hold; elsewhere
+        the objective is NaN only where the violation is ``inf`` or the primary key is not finite (a
+        figure undefined at that design), and a key is NaN only where the objective is.
         """
         from exoopt.optimize.core.codec import numeric_problem
 
