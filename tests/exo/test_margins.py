@@ -1,5 +1,6 @@
 """The symbolic definitions, their numpy evaluation and the counting kernel agree."""
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -168,8 +169,6 @@ def test_user_constraint_extends_the_set():
 def test_symbolic_gradients_match_finite_differences():
     # the CasADi form is the one IPOPT will differentiate: its Jacobian with respect to the
     # design must match central differences of the numeric evaluation of the same definitions
-    import casadi as ca
-
     rng = np.random.default_rng(60)
     R = matrix_from_quaternion(random_rotations(40, seed=61))
     cm = CollisionModel()
@@ -267,8 +266,6 @@ def test_each_collision_margin_by_hand(clearance):
 
 
 def test_collision_margin_factories_symbolically():
-    import casadi as ca
-
     from exoopt.exo.margins import CHECK_POINTS, _arm_margin, _torso_margin
     from exoopt.ops import CASADI
 
@@ -299,7 +296,8 @@ def test_margins_function_defaults_and_names():
             np.testing.assert_allclose(out, [m[n][i] for n in cs.names], atol=1e-12)
 
 
-def test_margins_function_evaluates_the_definitions_symbolically():
+@pytest.mark.parametrize("c_input", [False, True])
+def test_margins_function_evaluates_the_definitions_symbolically(c_input):
     from exoopt.ops import CASADI
 
     seen = []
@@ -309,7 +307,7 @@ def test_margins_function_evaluates_the_definitions_symbolically():
         return ops.where(ops.comp(g.z1, 2) > 0.5, 1.0, -1.0)
 
     cs = default_constraints().with_constraint(Constraint("z1_height", "user", z1_height))
-    f = margins_function(1, 0.0, CollisionModel(), cs)
+    f = margins_function(1, 0.0, CollisionModel(), cs, c_input=c_input)
     assert seen == [CASADI]
     assert f.size1_out(0) == 13
 
@@ -318,3 +316,132 @@ def test_geometry_refuses_an_unknown_mode():
     g = np.array([[1.0], [0], [0]]), np.array([[0.0], [0], [1]])
     with pytest.raises(ValueError, match=r"^mode 0 must be 1 or 2$"):
         exo_geometry(Design.from_degrees([0, 0, 90, 90, 0]).as_array(), *g, 0, 0.0, CollisionModel())
+
+
+def _rot_x(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _rot_y(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
+
+
+def _reach_eq5(a1, a2, c):
+    # eq. (5) with its second bound (docs/constraints.md), from the angle between z0 and z2
+    ang = np.arccos(np.clip(c, -1.0, 1.0))
+    return min(ang - abs(a1 - a2), min(a1 + a2, 2 * np.pi - a1 - a2) - ang)
+
+
+@pytest.mark.parametrize("form", [0, 1, 2])
+def test_margins_function_with_c_input_names_and_uses_its_c(form):
+    rng = np.random.default_rng(90 + form)
+    R = matrix_from_quaternion(random_rotations(60, seed=91 + form))
+    cs = default_constraints()
+    f4 = margins_function(1, 0.1, CollisionModel(), cs, interval_form=form, c_input=True)
+    assert f4.name() == "exo_margins"
+    assert f4.name_in() == ["design", "col1", "col3", "c"] and f4.name_out() == ["margins"]
+    assert f4.n_in() == 4 and f4.size1_in(3) == 1
+    f3 = margins_function(1, 0.1, CollisionModel(), cs, interval_form=form)
+    i_reach = cs.names.index("reach")
+    compared = 0
+    for _ in range(4):
+        d = random_design(rng)
+        v = d.as_array()
+        # z0 = Rx(a0x) Ry(a0y) e3, z2 = R_H (cos a3, 0, sin a3): the base and end axes by hand
+        z0 = _rot_x(d.a0x) @ _rot_y(d.a0y) @ [0.0, 0.0, 1.0]
+        for Ri in R:
+            z2 = Ri @ [np.cos(d.a3), 0.0, np.sin(d.a3)]
+            c = float(np.clip(z0 @ z2, -1.0, 1.0))
+            if _reach_eq5(d.a1, d.a2, c) <= 1e-4:
+                continue
+            compared += 1
+            a = f3(v, Ri[:, 0], Ri[:, 2]).full().ravel()
+            b = f4(design=v, col1=Ri[:, 0], col3=Ri[:, 2], c=c)["margins"].full().ravel()
+            np.testing.assert_allclose(b, a, rtol=0, atol=1e-9)
+            # another c is another geometry: the reach margin follows eq. (5) at that c
+            c_other = c - 0.05 if c > 0 else c + 0.05
+            other = f4(v, Ri[:, 0], Ri[:, 2], c_other).full().ravel()
+            assert other[i_reach] == pytest.approx(_reach_eq5(d.a1, d.a2, c_other), abs=1e-12)
+            assert abs(other[i_reach] - a[i_reach]) > 1e-3
+    assert compared > 20
+
+
+def _cut_box(x, delta=0.01):
+    # design a0x = a0y = 0 (so z0 = e3, e1 = (1, 0, 0), e2 = (0, 1, 0)) and a3 = 0 (so z2 = col1):
+    # z2 = (x, 0, 0.6) has azimuth psi = pi about z0 for x < 0, psi = 0 for x > 0; the box is
+    # +-delta about it in every column entry, and c = z0 . z2 = col1_z spans 0.6 +- delta
+    a1 = np.radians(60.0)
+    d = np.array([0.0, 0.0, a1, a1, 0.0])
+    col1 = np.array([x, 0.0, 0.6])
+    col3 = np.array([-0.6, 0.0, x])  # unit, orthogonal to col1
+    p = np.concatenate([d, col1, col3, [0.6]])
+    w = np.r_[np.zeros(5), np.full(7, delta)]
+    return p - w, p + w, a1
+
+
+@pytest.mark.parametrize("mode", [1, 2])
+def test_interval_forms_have_their_atan2_cuts_half_a_turn_apart(mode):
+    # form 1 takes psi = atan2(z2 . e2, z2 . e1), cut at psi = pi; form 2 turns (e1, e2) half a
+    # turn, which moves the cut to psi = 0. Across a form's cut the enclosure of psi is the whole
+    # circle, so z1's components along e1 and e2, sin a1 cos t and sin a1 sin t, enclose
+    # [-sin a1, sin a1]; across the other form's cut psi, and so z1, stay within the box's size
+    from exoopt.intervals import IntervalFunction
+    from exoopt.ops import CASADI
+
+    d, c1, c3 = ca.SX.sym("design", 5), ca.SX.sym("col1", 3), ca.SX.sym("col3", 3)
+    for form, cut_x in ((1, -0.8), (2, 0.8)):
+        g = exo_geometry(d, c1, c3, mode, 0.0, CollisionModel(), CASADI, interval_form=form)
+        z1 = IntervalFunction(ca.Function("z1", [d, c1, c3], [g.z1]))
+        for x in (cut_x, -cut_x):
+            lo, hi, a1 = _cut_box(x)
+            zl, zh = z1(lo[:11], hi[:11])
+            if x == cut_x:
+                assert np.all(zl[:2] <= -np.sin(a1) + 1e-12) and np.all(zh[:2] >= np.sin(a1) - 1e-12), (form, x)
+            else:
+                assert np.all(zh - zl < 0.2), (form, x, zh - zl)
+            # the point at the box's centre is the same vector in both forms (and the definition's)
+            p = (lo[:11] + hi[:11]) / 2
+            g0 = exo_geometry(p[:5], p[5:8, None], p[8:11, None], mode, 0.0, CollisionModel())
+            assert np.all(zl <= g0.z1[:, 0] + 1e-12) and np.all(g0.z1[:, 0] <= zh + 1e-12)
+
+
+@pytest.mark.parametrize("c_input", [False, True])
+def test_margins_function_builds_the_interval_form_asked_for(c_input):
+    # the arm clearance of z1 on the boxes of the test above: wide (beyond 1 rad) across the
+    # form's own atan2 cut, narrow across the other's; the definition (form 0) has no cut, and
+    # its enclosure is narrow on both boxes
+    from exoopt.intervals import IntervalFunction
+
+    cs = default_constraints()
+    k = cs.names.index("arm_clearance_z1")
+    n_in = 12 if c_input else 11
+    widths = {}
+    for form in (0, 1, 2):
+        f = IntervalFunction(margins_function(1, 0.0, CollisionModel(), cs, interval_form=form, c_input=c_input))
+        for x in (-0.8, 0.8):
+            lo, hi, _a1 = _cut_box(x)
+            ml, mh = f(lo[:n_in], hi[:n_in])
+            widths[form, x] = mh[k] - ml[k]
+    assert widths[1, -0.8] > 1.0 and widths[1, 0.8] < 0.2, widths
+    assert widths[2, 0.8] > 1.0 and widths[2, -0.8] < 0.2, widths
+    assert widths[0, -0.8] < 0.2 and widths[0, 0.8] < 0.2, widths
+
+
+@pytest.mark.parametrize("form", [1, 2])
+def test_interval_forms_with_an_untilted_base(form):
+    # a0x = 0 exactly: e2 = (0, 1, 0) and z1 is the definition's (finite, no 0 / 0)
+    rng = np.random.default_rng(95 + form)
+    R = matrix_from_quaternion(random_rotations(300, seed=96 + form))
+    cs = default_constraints()
+    for _ in range(3):
+        d = random_design(rng).as_array()
+        d[0] = 0.0
+        for mode in (1, 2):
+            g0 = exo_geometry(d, *cols(R), mode, 0.0, CollisionModel())
+            g1 = exo_geometry(d, *cols(R), mode, 0.0, CollisionModel(), interval_form=form)
+            ok = cs.margins(g0)["reach"] > 1e-4
+            assert ok.sum() > 20
+            for name in ("z1", "m01", "m12"):
+                np.testing.assert_allclose(getattr(g1, name)[:, ok], getattr(g0, name)[:, ok], rtol=0, atol=1e-8)
