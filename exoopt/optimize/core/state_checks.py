@@ -1,7 +1,7 @@
 """What each running stage's saved state must hold, checked when a checkpoint is read.
 
 Each kind of resumable work registers its own check (`state_check`) beside the code that
-writes and reads that state; [`Checkpoint`][exoopt.optimize.core.checkpoint.Checkpoint] runs
+writes and reads that state; `Checkpoint` runs
 them (`check_current` on the state's keys and values, the ``fits`` checks against the problem
 resumed). A check raises a one-line `CheckpointError`.
 """
