@@ -161,8 +161,49 @@ def _fits_pymoo_state(kind: str, current: dict[str, Any], problem: Any) -> None:
         need(len(bestx) == n, f"the {kind} stage's state.bestx has {len(bestx)} values, not the problem's {n}")
 
 
-for _kind in ("ga", "nsga2"):
-    state_check(_kind, ("algorithm", "state", "history"), _check_pymoo_state, _fits_pymoo_state)
+#: Objectives of an NSGA-II stage (the first two keys of the problem's evaluation).
+NSGA2_OBJECTIVES = 2
+
+
+def _check_nsga2_state(kind: str, current: dict[str, Any]) -> None:
+    """A saved NSGA-II state (`_check_pymoo_state`) and its lists of every design seen, ``X``,
+    their objectives ``F`` and violations ``V``: one table of each per evaluated population."""
+    from exoopt.optimize.core.codec import numeric_problem
+
+    _check_pymoo_state(kind, current)
+    state = current["state"]
+    for key in ("X", "F", "V"):
+        need(isinstance(state.get(key), list), f"the {kind} stage's state.{key} is not a list")
+    need(
+        len(state["X"]) == len(state["F"]) == len(state["V"]),
+        f"the {kind} stage's state.X, state.F and state.V are not lists of the same length",
+    )
+    for i, (X, F, V) in enumerate(zip(state["X"], state["F"], state["V"], strict=True)):
+        bad = numeric_problem(f"state.X[{i}]", X, 2)
+        if bad is None and not np.all(np.isfinite(X)):
+            bad = f"state.X[{i}] is not finite designs"
+        bad = bad or numeric_problem(f"state.F[{i}]", F, 2, len(X), nan=True)
+        bad = bad or numeric_problem(f"state.V[{i}]", V, 1, len(X))
+        need(bad is None, f"the {kind} stage's {bad}")
+
+
+def _fits_nsga2_state(kind: str, current: dict[str, Any], problem: Any) -> None:
+    """A saved NSGA-II state against the problem resumed (`_fits_pymoo_state`): every design
+    seen of its number of variables, with the stage's two objectives."""
+    _fits_pymoo_state(kind, current, problem)
+    n = int(problem.n_free)
+    state = current["state"]
+    F = current["algorithm"]["F"]
+    if F is not None:
+        need(F.shape[1] == NSGA2_OBJECTIVES, f"the {kind} stage's population has {F.shape[1]} objectives, not 2")
+    for i, (X, F) in enumerate(zip(state["X"], state["F"], strict=True)):
+        need(X.shape[1] == n, f"the {kind} stage's state.X[{i}] has {X.shape[1]} variables, not the problem's {n}")
+        m = NSGA2_OBJECTIVES
+        need(F.shape[1] == m, f"the {kind} stage's state.F[{i}] has {F.shape[1]} objectives, not the stage's {m}")
+
+
+state_check("ga", ("algorithm", "state", "history"), _check_pymoo_state, _fits_pymoo_state)
+state_check("nsga2", ("algorithm", "state", "history"), _check_nsga2_state, _fits_nsga2_state)
 
 
 __all__ = ["capture", "restore"]

@@ -387,3 +387,51 @@ def test_a_refused_grid_block_is_the_only_line(tmp_path, monkeypatch, capsys):
     assert out.out == "" and out.err.splitlines() == [
         "exoopt: error: --resume 'ck': block 1 counts -5 designs, not the 20000 of its place in the grid"
     ]
+
+
+@pytest.fixture
+def stopped_front(tmp_path):
+    """An NSGA-II front stopped after its second generation: the problem file and the folder."""
+    from pathlib import Path
+
+    from exoopt.optimize import optimize
+
+    text = (Path(__file__).parents[3] / "problems" / "seed000_pareto_mode2.toml").read_text()
+    f = tmp_path / "front.toml"
+    f.write_text('n_samples = 300\nsampler = "random"\n' + text)
+    stop = lambda stage, gen, *a: gen >= 1 and request_stop(signal.SIGINT)  # noqa: E731
+    with stop_on_signals(), pytest.raises(Interrupted):
+        optimize(Problem.from_toml(f), population=8, generations=4, progress=stop, checkpoint=tmp_path / "ck")
+    return f, tmp_path / "ck"
+
+
+def _narrow_seen(key, cols):
+    def change(ck):
+        assert ck.current["kind"] == "nsga2"
+        ck.current["state"][key][0] = ck.current["state"][key][0][:, :cols]
+
+    return change
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (_narrow_seen("X", 3), "the nsga2 stage's state.X[0] has 3 variables, not the problem's 6"),
+        (_narrow_seen("F", 1), "the nsga2 stage's state.F[0] has 1 objectives, not the stage's 2"),
+    ],
+)
+def test_the_designs_an_nsga2_stage_saw_are_of_the_problem(stopped_front, monkeypatch, change, message):
+    """The designs, objectives and violations NSGA-II keeps for its front: refused as the folder
+    is opened when of another width (they were stacked with the new ones, a ValueError)."""
+    from exoopt.optimize import optimize
+
+    f, folder = stopped_front
+    _reopened(folder, change)
+    p = Problem.from_toml(f)
+    calls = []
+    real = type(p).evaluate
+    monkeypatch.setattr(type(p), "evaluate", lambda self, X: calls.append(len(X)) or real(self, X))
+    with pytest.raises(CheckpointError) as e:
+        optimize(p, population=8, generations=4, checkpoint=folder, resume=True)
+    assert calls == [], "work before the refusal"
+    assert str(e.value) == f"--resume '{folder}': {message}"
