@@ -324,6 +324,12 @@ def run_restarts(
     With a ``checkpoint``, the run that was going when the stage stopped is resumed; the runs
     before it are recomputed without saving (they are deterministic), the runs after it start
     afresh.
+
+    Raises
+    ------
+    CheckpointError
+        The saved ``state.restart`` is not one of the ``restarts`` runs (refused before any
+        evaluation, naming the folder).
     """
     gens = restart_generations(generations, restarts)
     kw: dict[str, Any] = {
@@ -333,6 +339,14 @@ def run_restarts(
         "stage_index": stage_index,
         "algorithm": algorithm,
     }
+    saved = checkpoint.running(stage_index, "ga") if checkpoint is not None else None
+    resume = saved["state"].get("restart", 0) if saved is not None else 0
+    if not 0 <= resume < restarts:
+        assert checkpoint is not None
+        raise CheckpointError(
+            f"--resume {str(checkpoint.folder)!r}: the ga stage's state.restart {resume} is not one of "
+            f"the {restarts} restarts of the run's settings"
+        )
     if restarts == 1:
         return run_evolution(
             problem, generations=generations, seed=seed, checkpoint=checkpoint, progress=progress, **kw
@@ -361,9 +375,6 @@ def run_restarts(
         shown["offset"] += g
         return r
 
-    saved = checkpoint.running(stage_index, "ga") if checkpoint is not None else None
-    tag = saved["state"].get("restart", 0) if saved is not None else 0
-    resume = tag if isinstance(tag, int) and not isinstance(tag, bool) and 0 <= tag < restarts else 0
     runs = [one(k, g) for k, g in enumerate(gens)]
     best = runs[0]
     for r in runs[1:]:

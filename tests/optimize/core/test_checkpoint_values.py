@@ -435,3 +435,26 @@ def test_the_designs_an_nsga2_stage_saw_are_of_the_problem(stopped_front, monkey
         optimize(p, population=8, generations=4, checkpoint=folder, resume=True)
     assert calls == [], "work before the refusal"
     assert str(e.value) == f"--resume '{folder}': {message}"
+
+
+@pytest.mark.parametrize(("restarts", "tag"), [(3, 3), (3, 7), (1, 1)])
+def test_a_saved_restart_out_of_range_is_refused_before_any_evaluation(tmp_path, monkeypatch, restarts, tag):
+    """A DE state saved in run ``tag`` of a stage of ``restarts`` runs: it was taken for a fresh
+    stage (its saved generations dropped without a word)."""
+    from exoopt.optimize import optimize
+
+    f = tmp_path / "p.toml"
+    f.write_text(SMALL_DE.format(generations=6, restarts=restarts))
+    stop = lambda stage, gen, *a: gen >= 1 and request_stop(signal.SIGINT)  # noqa: E731
+    with stop_on_signals(), pytest.raises(Interrupted):
+        optimize(Problem.from_toml(f), progress=stop, checkpoint=tmp_path / "ck", resume=False)
+    _reopened(tmp_path / "ck", lambda ck: ck.current["state"].update(restart=tag))
+    p = Problem.from_toml(f)
+    calls = []
+    real = type(p).evaluate
+    monkeypatch.setattr(type(p), "evaluate", lambda self, X: calls.append(len(X)) or real(self, X))
+    with pytest.raises(CheckpointError) as e:
+        optimize(p, checkpoint=tmp_path / "ck", resume=True)
+    assert calls == [], "work before the refusal"
+    want = f"the ga stage's state.restart {tag} is not one of the {restarts} restarts of the run's settings"
+    assert str(e.value) == f"--resume '{tmp_path / 'ck'}': {want}"
