@@ -148,6 +148,12 @@ class CableProblem(Problem):
         D = np.stack([v[d] for d in DIMENSIONS], axis=1)
         return evaluate_designs(self.family, D, self.n, self.limits, self.load, self.interference)
 
+    def key_count(self) -> int:
+        """Columns of `evaluate`'s keys, known without evaluating (checked on a resumed checkpoint)."""
+        if self.expression is not None or self.is_pareto:
+            return 2
+        return 3 if self.terms[0] != "wmi" else 2
+
     def evaluate(self, X: Array) -> Evaluation:
         X = np.atleast_2d(np.asarray(X, float))
         s = self.scores(X)

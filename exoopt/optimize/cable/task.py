@@ -305,6 +305,10 @@ class CableTaskProblem(Problem):
             return peak_held
         return self.expression_values(np.atleast_2d(X))
 
+    def key_count(self) -> int:
+        """Columns of `evaluate`'s keys, known without evaluating (checked on a resumed checkpoint)."""
+        return 2 if self.expression is not None else 1
+
     def evaluate(self, X: Array) -> Evaluation:
         X = np.atleast_2d(np.asarray(X, float))
         s = self.task_scores(X)

@@ -327,9 +327,11 @@ class Checkpoint:
         """Refuse a resumed checkpoint whose designs are not of ``problem``, before any work.
 
         Every finished stage's ``x`` must hold the problem's ``n_free`` values, its elite rows
-        as many, and its evaluation the one row of its ``x``; the running stage's state is
-        checked by its kind's ``fits`` (`state_check`): a DE, GA or NSGA-II population and
-        incumbent of the problem's number of variables. Needs only the checkpoint and the
+        as many, and its evaluation the one row of its ``x`` with the objective's number of keys
+        (the problem's ``key_count()``, for the kinds of problem that know it); the running
+        stage's state is checked by its kind's ``fits`` (`state_check`): a DE, GA or NSGA-II
+        population and incumbent of the problem's number of variables, NSGA-II's designs seen
+        with its two objectives. Needs only the checkpoint and the
         problem, so a command runs it as soon as both are read.
 
         Raises
@@ -350,6 +352,8 @@ class Checkpoint:
             )
             rows = len(st.evaluation.objective)
             need(rows == 1, f"{what}: its evaluation has {rows} rows, not the one of its x")
+            cols, want = st.evaluation.keys.shape[1], getattr(problem, "key_count", lambda: None)()
+            need(want is None or cols == want, f"{what}: its evaluation has {cols} keys, not the objective's {want}")
         c = self.current
         if c is not None and c["kind"] in FITS_CHECKS:
             try:

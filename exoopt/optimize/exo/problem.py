@@ -147,6 +147,10 @@ class ExoProblem(Problem):
         metrics.setdefault("rom_quantile(0.1)", np.asarray(q(W), float))
         return rom, viol, metrics
 
+    def key_count(self) -> int:
+        """Columns of `evaluate`'s keys, known without evaluating (checked on a resumed checkpoint)."""
+        return 2 if self.is_pareto or self.expression is not None else 1
+
     def evaluate(self, X: Array) -> Evaluation:
         X = np.atleast_2d(np.asarray(X, float))
         if self.population is not None:

@@ -298,9 +298,15 @@ def _short_stage_elite(ck):
     ck.stages[0].elite = ck.stages[0].elite[:, :3]
 
 
+def _wide_stage_keys(ck):
+    ev = ck.stages[0].evaluation
+    ev.keys = np.hstack([ev.keys, ev.keys])
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
+        (_wide_stage_keys, "finished stage 0 ('de'): its evaluation has 2 keys, not the objective's 1"),
         (
             _nan_stage_objective_and_keys,
             "checkpoint.json is damaged: finished stage 0: a Evaluation whose objective is NaN at a design that "
@@ -458,3 +464,24 @@ def test_a_saved_restart_out_of_range_is_refused_before_any_evaluation(tmp_path,
     assert calls == [], "work before the refusal"
     want = f"the ga stage's state.restart {tag} is not one of the {restarts} restarts of the run's settings"
     assert str(e.value) == f"--resume '{tmp_path / 'ck'}': {want}"
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "seed000_hard_margin_reaching",
+        "seed000_pareto_mode2",
+        "seed000_table3_mode2_eps0.3",
+        "seed001_3_3_pareto",
+        "seed001_3_3_arm_weight",
+        "seed001_exercise_smallest",
+        "seed001_exercise_motors",
+    ],
+)
+def test_a_problems_key_count_is_that_of_its_evaluation(name):
+    """``key_count()`` (what a finished stage's keys are checked against) is the number of
+    columns `Problem.evaluate` gives, for each kind of problem and objective."""
+    from pathlib import Path
+
+    p = Problem.from_toml(Path(__file__).parents[3] / "problems" / f"{name}.toml")
+    assert p.key_count() == p.evaluate(p.lower[None, :]).keys.shape[1]
