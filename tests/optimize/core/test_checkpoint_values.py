@@ -298,9 +298,15 @@ def _short_stage_elite(ck):
     ck.stages[0].elite = ck.stages[0].elite[:, :3]
 
 
+def _wide_stage_keys(ck):
+    ev = ck.stages[0].evaluation
+    ev.keys = np.hstack([ev.keys, ev.keys])
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
+        (_wide_stage_keys, "finished stage 0 ('de'): its evaluation has 2 keys, not the objective's 1"),
         (
             _nan_stage_objective_and_keys,
             "checkpoint.json is damaged: finished stage 0: a Evaluation whose objective is NaN at a design that "
@@ -387,3 +393,95 @@ def test_a_refused_grid_block_is_the_only_line(tmp_path, monkeypatch, capsys):
     assert out.out == "" and out.err.splitlines() == [
         "exoopt: error: --resume 'ck': block 1 counts -5 designs, not the 20000 of its place in the grid"
     ]
+
+
+@pytest.fixture
+def stopped_front(tmp_path):
+    """An NSGA-II front stopped after its second generation: the problem file and the folder."""
+    from pathlib import Path
+
+    from exoopt.optimize import optimize
+
+    text = (Path(__file__).parents[3] / "problems" / "seed000_pareto_mode2.toml").read_text()
+    f = tmp_path / "front.toml"
+    f.write_text('n_samples = 300\nsampler = "random"\n' + text)
+    stop = lambda stage, gen, *a: gen >= 1 and request_stop(signal.SIGINT)  # noqa: E731
+    with stop_on_signals(), pytest.raises(Interrupted):
+        optimize(Problem.from_toml(f), population=8, generations=4, progress=stop, checkpoint=tmp_path / "ck")
+    return f, tmp_path / "ck"
+
+
+def _narrow_seen(key, cols):
+    def change(ck):
+        assert ck.current["kind"] == "nsga2"
+        ck.current["state"][key][0] = ck.current["state"][key][0][:, :cols]
+
+    return change
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (_narrow_seen("X", 3), "the nsga2 stage's state.X[0] has 3 variables, not the problem's 6"),
+        (_narrow_seen("F", 1), "the nsga2 stage's state.F[0] has 1 objectives, not the stage's 2"),
+    ],
+)
+def test_the_designs_an_nsga2_stage_saw_are_of_the_problem(stopped_front, monkeypatch, change, message):
+    """The designs, objectives and violations NSGA-II keeps for its front: refused as the folder
+    is opened when of another width (they were stacked with the new ones, a ValueError)."""
+    from exoopt.optimize import optimize
+
+    f, folder = stopped_front
+    _reopened(folder, change)
+    p = Problem.from_toml(f)
+    calls = []
+    real = type(p).evaluate
+    monkeypatch.setattr(type(p), "evaluate", lambda self, X: calls.append(len(X)) or real(self, X))
+    with pytest.raises(CheckpointError) as e:
+        optimize(p, population=8, generations=4, checkpoint=folder, resume=True)
+    assert calls == [], "work before the refusal"
+    assert str(e.value) == f"--resume '{folder}': {message}"
+
+
+@pytest.mark.parametrize(("restarts", "tag"), [(3, 3), (3, 7), (1, 1)])
+def test_a_saved_restart_out_of_range_is_refused_before_any_evaluation(tmp_path, monkeypatch, restarts, tag):
+    """A DE state saved in run ``tag`` of a stage of ``restarts`` runs: it was taken for a fresh
+    stage (its saved generations dropped without a word)."""
+    from exoopt.optimize import optimize
+
+    f = tmp_path / "p.toml"
+    f.write_text(SMALL_DE.format(generations=6, restarts=restarts))
+    stop = lambda stage, gen, *a: gen >= 1 and request_stop(signal.SIGINT)  # noqa: E731
+    with stop_on_signals(), pytest.raises(Interrupted):
+        optimize(Problem.from_toml(f), progress=stop, checkpoint=tmp_path / "ck", resume=False)
+    _reopened(tmp_path / "ck", lambda ck: ck.current["state"].update(restart=tag))
+    p = Problem.from_toml(f)
+    calls = []
+    real = type(p).evaluate
+    monkeypatch.setattr(type(p), "evaluate", lambda self, X: calls.append(len(X)) or real(self, X))
+    with pytest.raises(CheckpointError) as e:
+        optimize(p, checkpoint=tmp_path / "ck", resume=True)
+    assert calls == [], "work before the refusal"
+    want = f"the ga stage's state.restart {tag} is not one of the {restarts} restarts of the run's settings"
+    assert str(e.value) == f"--resume '{tmp_path / 'ck'}': {want}"
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "seed000_hard_margin_reaching",
+        "seed000_pareto_mode2",
+        "seed000_table3_mode2_eps0.3",
+        "seed001_3_3_pareto",
+        "seed001_3_3_arm_weight",
+        "seed001_exercise_smallest",
+        "seed001_exercise_motors",
+    ],
+)
+def test_a_problems_key_count_is_that_of_its_evaluation(name):
+    """``key_count()`` (what a finished stage's keys are checked against) is the number of
+    columns `Problem.evaluate` gives, for each kind of problem and objective."""
+    from pathlib import Path
+
+    p = Problem.from_toml(Path(__file__).parents[3] / "problems" / f"{name}.toml")
+    assert p.key_count() == p.evaluate(p.lower[None, :]).keys.shape[1]
