@@ -97,15 +97,18 @@ def test_norm_range_brackets_the_norms_in_the_box():
 def test_sinc_terms_enclose_A_and_B(t0, dt):
     t1 = t0 + dt
     alo, ahi, blo, bhi = sinc_terms(np.array([t0]), np.array([t1]))
-    import mpmath
-
-    mpmath.mp.dps = 40  # the true values, to 40 digits
-    for t in np.linspace(t0, min(t1, np.pi), 21):
-        if t > 0:
-            m = mpmath.mpf(float(t))
-            A, B = mpmath.sin(m) / m, 2 * mpmath.sin(m / 2) ** 2 / m**2
-            assert alo[0] <= A <= ahi[0]
-            assert blo[0] <= B <= bhi[0]
+    flint = pytest.importorskip("flint", reason="the test extra's python-flint gives the true values")
+    old = flint.ctx.prec
+    flint.ctx.prec = 200  # the true values, to 60 digits, in Arb's ball arithmetic
+    try:
+        for t in np.linspace(t0, min(t1, np.pi), 21):
+            if t > 0:
+                m = flint.arb(float(t))
+                A, B = m.sin() / m, 2 * (m / 2).sin() ** 2 / m**2
+                assert flint.arb(float(alo[0])) <= A <= flint.arb(float(ahi[0]))
+                assert flint.arb(float(blo[0])) <= B <= flint.arb(float(bhi[0]))
+    finally:
+        flint.ctx.prec = old
 
 
 def test_rotation_columns_enclose_the_rotations_of_a_box():
