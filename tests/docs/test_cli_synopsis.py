@@ -32,7 +32,7 @@ def _synopses() -> list[tuple[str, str, str]]:
 
 def test_synopses_are_found():
     commands = {c for _, c, _ in _synopses()}
-    assert {"rom", "grid", "optimize", "cable", "tensions", "show"} <= commands
+    assert {"rom", "certify", "grid", "optimize", "cable", "tensions", "show"} <= commands
 
 
 @pytest.mark.parametrize("page, command, text", _synopses(), ids=lambda v: str(v).split("\n")[0][:40])
